@@ -1,0 +1,121 @@
+# alvis build. `make` builds build/libalvis.a and build/alvis; `make test` runs every test
+# suite (installing the Debian packages it needs first); see README.md for the rest.
+.SUFFIXES:
+
+PREFIX ?= /usr/local
+DESTDIR ?=
+BUILD ?= build
+CC := cc
+CXX := c++
+OPT ?= -O2 -g
+SAN ?=
+WARN := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -Wstrict-prototypes
+DEPFLAGS = -MMD -MP
+
+# Debian packages the build and the tests need (make deps installs the missing ones).
+DEB_PKGS := build-essential pkg-config libassimp-dev libembree-dev libcglm-dev \
+  libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libegl-dev libgles-dev \
+  libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev
+PKGS := assimp libavformat libavcodec libavutil libswscale egl glesv2 libpng cglm
+
+# core/ sees only its own headers and cglm: nothing else can be included from there.
+CORE_CFLAGS = $(WARN) $(OPT) $(SAN) -Icore
+ALL_CFLAGS = $(WARN) $(OPT) $(SAN) -Icore -Igles -Iplatform -I$(BUILD)/gen \
+  $(shell pkg-config --cflags $(PKGS))
+LIBS = $(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm $(SAN)
+
+CORE_SRC := $(wildcard core/*.c)
+GLES_SRC := $(wildcard gles/*.c)
+PLAT_SRC := $(filter-out platform/main.c,$(wildcard platform/*.c))
+SHADERS := $(wildcard gles/shaders/*.glsl)
+CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/%.o)
+GLES_OBJ := $(GLES_SRC:%.c=$(BUILD)/%.o)
+PLAT_OBJ := $(PLAT_SRC:%.c=$(BUILD)/%.o)
+LIB := $(BUILD)/libalvis.a
+CORELIB := $(BUILD)/libalvis_core.a
+BIN := $(BUILD)/alvis
+
+# Test programs: one per tests/<suite>/test_*.c. unit tests link core only (no GPU, no I/O).
+UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
+OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c))
+DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
+
+.PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench
+all: deps
+	@$(MAKE) --no-print-directory _all
+_all: $(LIB) $(CORELIB) $(BIN) $(DATA_TOOLS)
+
+$(BUILD)/core/%.o: core/%.c
+	@mkdir -p $(@D)
+	$(CC) $(CORE_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(BUILD)/gles/%.o: gles/%.c $(BUILD)/gen/alvis_shaders.h
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(BUILD)/platform/%.o: platform/%.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(BUILD)/gen/alvis_shaders.h: $(SHADERS) core/alvis_layout.h tools/embed_shaders.sh
+	@mkdir -p $(@D)
+	sh tools/embed_shaders.sh $@ core/alvis_layout.h $(SHADERS)
+
+$(CORELIB): $(CORE_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+$(LIB): $(CORE_OBJ) $(GLES_OBJ) $(PLAT_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+$(BIN): $(BUILD)/platform/main.o $(LIB)
+	$(CC) $^ -o $@ $(LIBS)
+
+$(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
+	@mkdir -p $(@D)
+	$(CC) $(CORE_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(CORELIB) -lm $(SAN)
+$(BUILD)/tests/%: tests/%.c $(LIB) tests/harness.h
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(LIB) $(LIBS)
+$(BUILD)/data/%: data/%.c
+	@mkdir -p $(@D)
+	$(CC) $(WARN) $(OPT) $< -o $@ -lm
+
+test: deps
+	@$(MAKE) --no-print-directory _test
+_test: _all $(UNIT_TESTS) $(OTHER_TESTS)
+	@sh tests/run.sh $(BUILD) $(CORE_OBJ) -- $(UNIT_TESTS) $(OTHER_TESTS)
+
+demo: deps
+	@$(MAKE) --no-print-directory _demo
+_demo: _all
+	@sh data/demo.sh $(BUILD)
+
+bench: deps
+	@$(MAKE) --no-print-directory _bench
+_bench: _all
+	@sh tests/bench/run.sh $(BUILD)
+
+check-asan: deps
+	@$(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
+	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" _test
+
+deps:
+	@missing=$$(for p in $(DEB_PKGS); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "make deps: installing $$missing"; \
+	    apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q \
+	      --no-install-recommends $$missing >/dev/null || exit 1; \
+	  else echo "make deps: missing packages; run: sudo apt-get install $$missing"; exit 1; fi; \
+	fi
+
+install: all
+	mkdir -p $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/alvis $(DESTDIR)$(PREFIX)/bin
+	cp $(LIB) $(DESTDIR)$(PREFIX)/lib/
+	cp core/*.h $(DESTDIR)$(PREFIX)/include/alvis/
+	for h in gles/*.h platform/*.h; do [ -f "$$h" ] && cp "$$h" $(DESTDIR)$(PREFIX)/include/alvis/; done; true
+	cp $(BIN) $(DESTDIR)$(PREFIX)/bin/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@PKGS@|$(PKGS)|' alvis.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/alvis.pc
+
+clean:
+	rm -rf $(BUILD) out
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

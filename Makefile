@@ -15,8 +15,8 @@ DEPFLAGS = -MMD -MP
 # Debian packages the build and the tests need (make deps installs the missing ones).
 DEB_PKGS := build-essential pkg-config libassimp-dev libembree-dev libcglm-dev \
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libegl-dev libgles-dev \
-  libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev
-PKGS := assimp libavformat libavcodec libavutil libswscale egl glesv2 libpng cglm
+  libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev
+PKGS := assimp libavformat libavcodec libavutil libswscale egl glesv2 libpng cglm libcjson
 
 # core/ sees only its own headers and cglm: nothing else can be included from there.
 CORE_CFLAGS = $(WARN) $(OPT) $(SAN) -Icore
@@ -73,9 +73,10 @@ $(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
 $(BUILD)/tests/%: tests/%.c $(LIB) tests/harness.h
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(LIB) $(LIBS)
-$(BUILD)/data/%: data/%.c
+# Data generators may use the whole library (PNG and video writers).
+$(BUILD)/data/%: data/%.c $(LIB)
 	@mkdir -p $(@D)
-	$(CC) $(WARN) $(OPT) $< -o $@ -lm
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) $< -o $@ $(LIB) $(LIBS)
 
 test: deps
 	@$(MAKE) --no-print-directory _test

@@ -1,17 +1,37 @@
-/* alvis command line program: render | reference | compare | bench. */
+/* alvis command line program: dispatches to the subcommands in platform/cmd_*.c. */
 #include <stdio.h>
 #include <string.h>
 
-static int usage(void) {
-    fprintf(stderr,
-            "usage: alvis render SCENE --size WxH --out FILE [options]\n"
-            "       alvis reference SCENE --size WxH --out FILE.pfm [--spp N]\n"
-            "       alvis compare A B [--mask M]\n");
+#include "alvis_cmd.h"
+
+typedef struct command {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *synopsis;
+} command;
+
+/* One line per subcommand. Keep each on its own line (branches add theirs independently). */
+static const command commands[] = {
+    /* render */
+    /* reference */
+    /* compare */
+    {NULL, NULL, NULL},
+};
+
+static int usage(FILE *f) {
+    fprintf(f, "usage: alvis COMMAND [options]   (alvis COMMAND --help for its options)\n");
+    for (const command *c = commands; c->name; c++) fprintf(f, "  %s\n", c->synopsis);
     return 2;
 }
 
 int main(int argc, char **argv) {
-    if (argc < 2) return usage();
-    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) { usage(); return 0; }
-    return usage();
+    if (argc < 2) return usage(stderr);
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        usage(stdout);
+        return 0;
+    }
+    for (const command *c = commands; c->name; c++)
+        if (!strcmp(argv[1], c->name)) return c->run(argc - 1, argv + 1);
+    fprintf(stderr, "alvis: unknown command '%s'\n", argv[1]);
+    return usage(stderr);
 }

@@ -17,11 +17,13 @@
 #define ALVIS_VOXEL_RES_MIN 32
 #define ALVIS_VOXEL_RES_MAX 512
 
-/* ---- VPL record as uploaded to the GPU (std430, 16 floats) ----
+/* ---- VPL record as uploaded to the GPU (std430, 20 floats = 5 vec4) ----
  *   [0..2]  position (world), [3]  subset index (interleave), as float
  *   [4..6]  unit normal,       [7]  light index, as float
  *   [8..10] RGB power (W-like: radiance * area of its rectangle), [11] area of its rectangle
- *   [12..15] its rectangle on the light: s0, t0, s1, t1 */
-#define ALVIS_VPL_FLOATS 16
+ *   [12..15] its rectangle on the light: s0, t0, s1, t1
+ *   [16] light cluster index (cx + kx * cy; -1 when the rectangle straddles clusters)
+ *   [17] base stratum index, [18..19] 0 (reserved) */
+#define ALVIS_VPL_FLOATS 20
 
 #endif

@@ -1,0 +1,149 @@
+/* alvis core: the method's render parameters, quality presets, the per-pixel gather and the
+ * geometry-aware filter (shared formulas: gles/ ports them to GLSL), and the allocation-free
+ * CPU renderer of the whole method (core/render_cpu.c), the executable specification.
+ *
+ * Frame: VPLs per light (alvis_vpl_select) -> subsets (alvis_interleave_assign) -> G-buffer by
+ * ray casting (core/bvh.c) -> gather of each pixel's subset with voxel visibility -> filter of
+ * the irradiance over the tile window -> radiance = albedo / pi * E_filtered, emissive pixels
+ * show their emission, background 0. Linear RGB float, row 0 the top row. */
+#ifndef ALVIS_RENDER_H
+#define ALVIS_RENDER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "alvis_base.h"
+#include "alvis_vpl.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum alvis_quality {
+    ALVIS_QUALITY_FAST = 0,
+    ALVIS_QUALITY_DEFAULT = 1,
+    ALVIS_QUALITY_HIGH = 2
+} alvis_quality;
+
+typedef enum alvis_visibility_mode {
+    ALVIS_VIS_NONE = 0,  /* unshadowed: V = 1 */
+    ALVIS_VIS_VOXEL = 1, /* the method: bitmask voxel march (core/alvis_voxel.h) */
+    ALVIS_VIS_EXACT = 2  /* shadow rays through the BVH (testing aid; non-emissive occluders) */
+} alvis_visibility_mode;
+
+typedef struct alvis_render_params {
+    int width, height;        /* pixels, >= 1 */
+    int vpl_budget;           /* VPLs per light (alvis_vpl_options.budget) */
+    int vpl_position_mode;    /* alvis_vpl_position_mode */
+    int tile_w, tile_h;       /* interleave tile; 1 x 1 = brute force (every pixel, all VPLs) */
+    int visibility;           /* alvis_visibility_mode */
+    int voxel_res;            /* fine grid cells along the scene's longest axis */
+    int coarse_factor;        /* fine cells per coarse cell per axis */
+    int coarse_visibility;    /* 1: skip fine marches the coarse classes decide */
+    int filter;               /* 1: geometry-aware filter over the tile window */
+    int near_field;           /* 1: exact rectangle integral close to a VPL */
+    float near_k;             /* near field when r < near_k * sqrt(VPL area) */
+    float filter_plane_tol;   /* filter: weight 0 when |n_p . (x_q - x_p)| >= tol * depth_p */
+    float filter_normal_min;  /* filter: weight 0 when n_p . n_q <= this */
+    int cluster_x, cluster_y; /* light clusters for coarse visibility */
+} alvis_render_params;
+
+/* Presets (shared with gles/), all with visibility voxel, coarse visibility, filter and near
+ * field on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
+ *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4
+ *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4
+ *   high:    512 VPLs, tile 4 x 4 (32 VPLs per pixel), voxel_res 256, coarse 4
+ * width and height are copied into dest. Unknown quality: default. */
+void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *dest);
+
+typedef struct alvis_render_stats {
+    uint64_t vpl_evaluations;  /* (pixel, VPL) pairs considered */
+    uint64_t vpls_skipped;     /* pairs skipped before visibility: back-facing or zero power */
+    uint64_t near_field;       /* pairs evaluated with the exact rectangle integral */
+    uint64_t fine_steps;       /* fine voxel march steps */
+    uint64_t coarse_skipped;   /* fine traversals skipped by coarse visibility */
+    int vpl_count;             /* VPLs over all lights */
+    int nonfinite_texels;      /* light texels read as 0 */
+} alvis_render_stats;
+
+/* ---- the gather formula (one VPL at one receiver; shared with GLSL) ----
+ * Receiver x, unit normal n (facing the viewer). With d = y - x (y = v->position),
+ *   r2 = d.d;  if r2 <= 1e-12: contribution 0 (guard)
+ *   h = ln . (x - y)   (signed height of x over the light plane, ln = v->normal);
+ *       one-sided light: h <= 0 gives 0; two-sided: h = |h|
+ *   r = sqrt(r2);  cos_x = (n . d) / r;  cos_x <= 0 gives 0
+ *   cos_y = h / r
+ *   far field (r2 >= near_k^2 * area, or near field off):
+ *       dest = power * (cos_x * cos_y / r2)      [scalar first, then times each channel]
+ *   near field: dest = (power / area) * G, G = alvis_polygon_cosine_integral of the rectangle
+ *       P(s0,t0), P(s1,t0), P(s1,t1), P(s0,t1) at (x, n)  (finite for x on the light)
+ * No visibility here: the caller multiplies by V. Returns 0 when the contribution is 0 (the
+ * renderer counts those as skipped), 1 for the far field, 2 for the near field. NaN input gives
+ * a 0 contribution. */
+int alvis_gather_vpl(const alvis_light *light, const alvis_vpl *v, const float x[3],
+                     const float n[3], int two_sided, int near_field, float near_k,
+                     float dest[3]);
+
+/* Filter weight of neighbour q for pixel p (shared with GLSL):
+ *   w = max(0, 1 - |n_p . (x_q - x_p)| / (plane_tol * depth_p)) *
+ *       (n_p . n_q > normal_min ? (n_p . n_q - normal_min) / (1 - normal_min) : 0)
+ * The plane distance (not the raw depth difference) keeps a flat region's weights all 1, so a
+ * tile window on a plane mixes every subset equally (no tile pattern). depth_p <= 0 or NaN
+ * gives 0 (and the caller always gives the centre pixel weight 1). */
+float alvis_filter_weight(const float xp[3], const float np[3], float depth_p, const float xq[3],
+                          const float nq[3], float plane_tol, float normal_min);
+
+/* ---- the CPU renderer ---- */
+
+/* Pixel classes in the G-buffer. */
+#define ALVIS_PIXEL_BACKGROUND 0
+#define ALVIS_PIXEL_SURFACE 1
+#define ALVIS_PIXEL_EMISSIVE 2
+
+typedef struct alvis_gbuffer_texel {
+    float position[3], normal[3], albedo[3];
+    float depth;      /* distance along the primary ray */
+    float emission[3];/* emissive pixels: radiance shown */
+    int kind;         /* ALVIS_PIXEL_* */
+} alvis_gbuffer_texel;
+
+/* State of one frame; points into the caller's workspace. Read-only after alvis_cpu_prepare
+ * except the per-row outputs (rows never overlap between threads). */
+typedef struct alvis_cpu_frame {
+    const alvis_scene *scene;
+    alvis_render_params params;
+    struct alvis_bvh *bvh;
+    void *voxel; /* the voxel grid (alvis_voxel.h), NULL without voxel visibility */
+    alvis_vpl *vpls;        /* per light: vpls + l * vpl_budget, vpl_count[l] records */
+    int *vpl_count;
+    alvis_interleave *ilv;  /* per light */
+    alvis_gbuffer_texel *gbuf;
+    float *irradiance;      /* width * height * 3 */
+    int nonfinite_texels;
+} alvis_cpu_frame;
+
+/* Workspace bytes for a scene and params (0 when params are invalid). */
+size_t alvis_cpu_workspace_size(const alvis_scene *scene, const alvis_render_params *params);
+
+/* Builds everything shared by all rows: BVH, voxel grid, VPLs, subsets. ALVIS_E_ARGUMENT for bad
+ * params or NULL, ALVIS_E_CAPACITY when size < alvis_cpu_workspace_size, ALVIS_E_NO_CAMERA. A
+ * light whose selection fails (zero area) contributes nothing. */
+alvis_status alvis_cpu_prepare(const alvis_scene *scene, const alvis_render_params *params,
+                               void *workspace, size_t size, alvis_cpu_frame *dest);
+
+/* G-buffer and gather for rows [y0, y1). stats (may be NULL) is added to, not cleared. */
+void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_render_stats *stats);
+
+/* Filter and composite rows [y0, y1) into rgb_dest (width * height * 3); needs every row's
+ * gather done (the window reaches tile_h rows around). */
+void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *rgb_dest);
+
+/* Whole frame on one thread: prepare, gather, composite. stats may be NULL (it is cleared). */
+alvis_status alvis_cpu_render(const alvis_scene *scene, const alvis_render_params *params,
+                              void *workspace, size_t size, float *rgb_dest,
+                              alvis_render_stats *stats);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

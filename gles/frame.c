@@ -1,0 +1,632 @@
+/* alvis gles: one frame (alvis_renderer_render) and the readback. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <GLES3/gl31.h>
+#include <cglm/cglm.h>
+
+#include "gl_util.h"
+#include "renderer_internal.h"
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+/* Pass timing: glFinish-bracketed CPU time (llvmpipe has no timer queries). Only when the
+ * caller asked for stats, so a kiosk frame is not serialized. */
+static double mark(int timing, double *t) {
+    if (!timing) return 0.0;
+    glFinish();
+    double n = now_ms(), d = n - *t;
+    *t = n;
+    return d;
+}
+
+static GLint U(GLuint p, const char *name) { return glGetUniformLocation(p, name); }
+
+static GLuint attach_tex(GLenum internal, int w, int h, GLenum attachment) {
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexStorage2D(GL_TEXTURE_2D, 1, internal, w, h);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, attachment, GL_TEXTURE_2D, t, 0);
+    return t;
+}
+
+static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
+    if (r->target_w == w && r->target_h == h && r->fbo_g) return ALVIS_OK;
+    glDeleteFramebuffers(1, &r->fbo_g);
+    glDeleteFramebuffers(1, &r->fbo_e);
+    glDeleteFramebuffers(1, &r->fbo_out);
+    glDeleteTextures(3, r->tex_g);
+    glDeleteTextures(1, &r->tex_e);
+    glDeleteTextures(1, &r->tex_out);
+    glDeleteRenderbuffers(1, &r->rb_depth);
+    glGenFramebuffers(1, &r->fbo_g);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_g);
+    for (int i = 0; i < 3; i++)
+        r->tex_g[i] = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0 + (GLenum)i);
+    glGenRenderbuffers(1, &r->rb_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth);
+    const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glDrawBuffers(3, bufs);
+    GLenum s1 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glGenFramebuffers(1, &r->fbo_e);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
+    r->tex_e = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+    GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glGenFramebuffers(1, &r->fbo_out);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
+    r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+    GLenum s3 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    r->target_w = w;
+    r->target_h = h;
+    if (s1 != GL_FRAMEBUFFER_COMPLETE || s2 != GL_FRAMEBUFFER_COMPLETE ||
+        s3 != GL_FRAMEBUFFER_COMPLETE) {
+        r->target_w = r->target_h = 0;
+        return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
+                                "gles: float render targets (RGBA32F) are not supported");
+    }
+    return alvis_gles__check("gles: render targets", r->err, sizeof r->err);
+}
+
+/* ---- light content -> VPLs ---- */
+
+static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
+    /* the app's texture: GPU box downsample to <= ALVIS_GLES_SMALL_MAX on the long side,
+     * then a readback of that small image only */
+    int w = gl->app_w, h = gl->app_h;
+    if (w > ALVIS_GLES_SMALL_MAX || h > ALVIS_GLES_SMALL_MAX) {
+        double s = (double)ALVIS_GLES_SMALL_MAX / (double)(w > h ? w : h);
+        w = (int)fmax(1.0, floor(w * s + 0.5));
+        h = (int)fmax(1.0, floor(h * s + 0.5));
+    }
+    if (!gl->small_fbo || gl->small_w != w || gl->small_h != h) {
+        glDeleteFramebuffers(1, &gl->small_fbo);
+        glDeleteTextures(1, &gl->small_tex);
+        free(gl->small_rgb);
+        glGenFramebuffers(1, &gl->small_fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, gl->small_fbo);
+        gl->small_tex = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+        gl->small_w = w;
+        gl->small_h = h;
+        gl->small_rgb = malloc((size_t)w * (size_t)h * 4 * sizeof(float));
+        if (!gl->small_rgb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, gl->small_fbo);
+    glViewport(0, 0, w, h);
+    glUseProgram(r->prog_down);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, gl->app_tex);
+    glUniform1i(U(r->prog_down, "u_src"), 0);
+    glUniform1i(U(r->prog_down, "u_srgb"), gl->app_srgb);
+    glUniform2i(U(r->prog_down, "u_out_size"), w, h);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, gl->small_rgb);
+    /* RGBA -> RGB in place */
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
+        for (int c = 0; c < 3; c++) gl->small_rgb[i * 3 + (size_t)c] = gl->small_rgb[i * 4 + (size_t)c];
+    gl->image.width = w;
+    gl->image.height = h;
+    gl->image.rgb = gl->small_rgb;
+    gl->light.image = &gl->image;
+    return alvis_gles__check("gles: light downsample", r->err, sizeof r->err);
+}
+
+/* The factor a subset's sum is scaled by to stand for the whole light (as core/render_cpu.c). */
+static float subset_scale(const alvis_interleave *ilv, int k) {
+    (void)k;
+    return (float)ilv->subset_count;
+}
+
+static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *skipped) {
+    int any = 0;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        alvis_gles_light *gl = &r->lights[l];
+        if (gl->selected_serial == gl->content_serial && gl->vpls && !(r->desc.flags & ALVIS_FLAG_NO_SKIP))
+            continue;
+        any = 1;
+        if (gl->app_tex) {
+            alvis_status st = light_small_image(r, gl);
+            if (st != ALVIS_OK) return st;
+        } else if (gl->pixels) {
+            gl->image.rgb = gl->pixels;
+            gl->light.image = &gl->image;
+        } else {
+            gl->light.image = NULL;
+        }
+        int cap = r->p.vpl_budget;
+        if (gl->vpl_capacity < cap) {
+            free(gl->vpls);
+            gl->vpls = malloc((size_t)cap * sizeof *gl->vpls);
+            if (!gl->vpls) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+            gl->vpl_capacity = cap;
+        }
+        alvis_vpl_options o;
+        memset(&o, 0, sizeof o);
+        o.budget = cap;
+        o.position_mode = r->p.vpl_position_mode;
+        o.cluster_x = r->p.cluster_x;
+        o.cluster_y = r->p.cluster_y;
+        o.light_index = (int)l;
+        gl->vpl_count = 0;
+        alvis_status st = alvis_vpl_select(&gl->light, &o, gl->vpls, cap, &gl->vpl_count, &gl->vstats);
+        if (st != ALVIS_OK) gl->vpl_count = 0; /* a degenerate light contributes nothing */
+        alvis_interleave_init(r->p.tile_w, r->p.tile_h, &gl->ilv);
+        int *scratch = malloc((size_t)(2 * (gl->vpl_count + 1)) * sizeof(int));
+        if (!scratch) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+        alvis_interleave_assign(gl->vpls, gl->vpl_count, scratch, &gl->ilv);
+        free(scratch);
+        gl->selected_serial = gl->content_serial;
+    }
+    for (uint32_t l = 0; l < r->light_count; l++) *skipped += (uint32_t)r->lights[l].vstats.dark_strata;
+    *reselected = any;
+    if (!any && r->ssbo_vpl) return ALVIS_OK;
+    /* upload every light's records and the (light, subset) ranges with their scale */
+    int total = 0;
+    for (uint32_t l = 0; l < r->light_count; l++) total += r->lights[l].vpl_count;
+    int subsets = r->p.tile_w * r->p.tile_h;
+    float *rec = malloc((size_t)(total + 1) * ALVIS_VPL_FLOATS * sizeof(float));
+    int32_t *rg = calloc((size_t)(r->light_count ? r->light_count : 1) * (size_t)subsets * 4,
+                         sizeof(int32_t));
+    if (!rec || !rg) {
+        free(rec);
+        free(rg);
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    }
+    int base = 0;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        alvis_gles_light *gl = &r->lights[l];
+        for (int i = 0; i < gl->vpl_count; i++)
+            alvis_vpl_pack(&gl->vpls[i], rec + (size_t)(base + i) * ALVIS_VPL_FLOATS);
+        for (int k = 0; k < subsets; k++) {
+            int first = 0, n = 0;
+            alvis_interleave_range(gl->vpls, gl->vpl_count, k, &first, &n);
+            float scale = subset_scale(&gl->ilv, k);
+            int32_t *q = rg + ((size_t)l * (size_t)subsets + (size_t)k) * 4;
+            q[0] = base + first;
+            q[1] = n;
+            memcpy(&q[2], &scale, sizeof scale);
+        }
+        base += gl->vpl_count;
+    }
+    if (!r->ssbo_vpl) glGenBuffers(1, &r->ssbo_vpl);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vpl);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((size_t)(total + 1) * ALVIS_VPL_FLOATS * 4),
+                 rec, GL_DYNAMIC_DRAW);
+    if (!r->ssbo_ranges) glGenBuffers(1, &r->ssbo_ranges);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_ranges);
+    glBufferData(GL_SHADER_STORAGE_BUFFER,
+                 (GLsizeiptr)((size_t)(r->light_count ? r->light_count : 1) * (size_t)subsets * 16),
+                 rg, GL_DYNAMIC_DRAW);
+    r->vpl_bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 +
+                   (uint64_t)(r->light_count ? r->light_count : 1) * (uint64_t)subsets * 16;
+    free(rec);
+    free(rg);
+    r->vpl_total = total;
+    return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
+}
+
+/* ---- voxel grid and coarse classes ---- */
+
+static int identity(const float *m) {
+    static const float id[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    return !memcmp(m, id, sizeof id);
+}
+
+static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
+    memcpy(bmin, r->bounds_min, 12);
+    memcpy(bmax, r->bounds_max, 12);
+    for (uint32_t m = 0; m < r->mesh_count; m++) {
+        const alvis_gles_mesh *gm = &r->meshes[m];
+        if (identity(gm->transform)) continue;
+        /* a moved mesh: the transformed corners of the scene box bound it (cheap, loose) */
+        for (int c = 0; c < 8; c++) {
+            vec4 p = {(c & 1) ? r->bounds_max[0] : r->bounds_min[0],
+                      (c & 2) ? r->bounds_max[1] : r->bounds_min[1],
+                      (c & 4) ? r->bounds_max[2] : r->bounds_min[2], 1.0f};
+            vec4 q;
+            glm_mat4_mulv((vec4 *)gm->transform, p, q);
+            for (int k = 0; k < 3; k++) {
+                if (q[k] < bmin[k]) bmin[k] = q[k];
+                if (q[k] > bmax[k]) bmax[k] = q[k];
+            }
+        }
+    }
+}
+
+static alvis_status voxelize(alvis_renderer *r) {
+    float bmin[3], bmax[3];
+    grid_bounds(r, bmin, bmax);
+    alvis_voxel_grid g;
+    alvis_status st = alvis_voxel_grid_setup(bmin, bmax, r->p.voxel_res, NULL, 0, &g);
+    if (st != ALVIS_E_CAPACITY)
+        return alvis_gles__fail(r, st, "gles: voxel grid: %s", alvis_status_message(st));
+    GLint max_ssbo = 0;
+    glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_ssbo);
+    if ((uint64_t)g.word_count * 4 > (uint64_t)(unsigned)max_ssbo)
+        return alvis_gles__fail(r, ALVIS_E_LIMIT,
+                                "gles: voxel grid of %zu words exceeds the SSBO limit (%d bytes)",
+                                g.word_count, max_ssbo);
+    if (!r->cpu_words || r->grid.word_count != g.word_count) {
+        free(r->cpu_words);
+        r->cpu_words = calloc(g.word_count, 4);
+        if (!r->cpu_words) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    } else {
+        memset(r->cpu_words, 0, g.word_count * 4);
+    }
+    g.words = r->cpu_words;
+    g.word_capacity = g.word_count;
+    r->grid = g;
+    if (!r->ssbo_vox) glGenBuffers(1, &r->ssbo_vox);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(g.word_count * 4), r->cpu_words,
+                 GL_DYNAMIC_DRAW);
+    r->vox_bytes = (uint64_t)g.word_count * 4;
+    int use_xf = 0;
+    for (uint32_t m = 0; m < r->mesh_count; m++)
+        if (!identity(r->meshes[m].transform)) use_xf = 1;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_tris);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_mesh_xf);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox);
+    GLuint p = r->use_fragment_voxelizer ? r->prog_vox_fs : r->prog_vox_cs;
+    glUseProgram(p);
+    glUniform3fv(U(p, "u_vox_origin"), 1, g.origin);
+    glUniform1f(U(p, "u_vox_inv_cell"), g.inv_cell);
+    glUniform3i(U(p, "u_vox_res"), g.res[0], g.res[1], g.res[2]);
+    glUniform1i(U(p, "u_use_xf"), use_xf);
+    if (r->occluder_count) {
+        if (r->use_fragment_voxelizer) {
+            GLuint fbo;
+            glGenFramebuffers(1, &fbo);
+            glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, g.res[0]);
+            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_HEIGHT, g.res[1]);
+            glViewport(0, 0, g.res[0], g.res[1]);
+            glDisable(GL_DEPTH_TEST);
+            glDisable(GL_CULL_FACE);
+            glBindVertexArray(r->empty_vao);
+            glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(r->occluder_count * 6));
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            glDeleteFramebuffers(1, &fbo);
+        } else {
+            glUniform1ui(U(p, "u_tri_count"), r->occluder_count);
+            glDispatchCompute((r->occluder_count + 63) / 64, 1, 1);
+        }
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
+}
+
+static alvis_status classify(alvis_renderer *r) {
+    /* the grid back from the GPU (a few hundred KB, only when geometry changed), then core's
+     * conservative classification, whose classes the gather reads */
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+    const void *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
+                                     (GLsizeiptr)(r->grid.word_count * 4), GL_MAP_READ_BIT);
+    if (!m) return alvis_gles__fail(r, ALVIS_E_GL, "gles: cannot map the voxel grid");
+    memcpy(r->cpu_words, m, r->grid.word_count * 4);
+    glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    size_t cells = alvis_coarse_cell_count(&r->grid, r->p.coarse_factor);
+    free(r->coarse_flags);
+    free(r->cell_mask);
+    r->coarse_flags = malloc(cells ? cells : 1);
+    r->cell_mask = malloc(cells ? cells : 1);
+    if (!r->coarse_flags || !r->cell_mask)
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    alvis_status st = alvis_coarse_build(&r->grid, r->p.coarse_factor, r->coarse_flags, cells,
+                                         &r->coarse);
+    if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse grid: %s", alvis_status_message(st));
+    alvis_coarse_mask_near_occupied(&r->coarse, r->cell_mask);
+    int kx = r->p.cluster_x, ky = r->p.cluster_y;
+    r->cluster_count = r->light_count * (uint32_t)(kx * ky);
+    size_t words = alvis_vis_class_words(cells, r->cluster_count ? r->cluster_count : 1);
+    free(r->classes);
+    r->classes = calloc(words ? words : 1, 4);
+    if (!r->classes) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    alvis_light lights[ALVIS_GLES_MAX_LIGHTS];
+    for (uint32_t l = 0; l < r->light_count; l++) lights[l] = r->lights[l].light;
+    size_t unocc = 0;
+    float eps = ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell;
+    st = alvis_coarse_classify(&r->grid, &r->coarse, lights, r->light_count, kx, ky, eps,
+                               r->cell_mask, r->classes, words, &unocc);
+    if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse classes: %s", alvis_status_message(st));
+    size_t masked = 0;
+    for (size_t c = 0; c < cells; c++) masked += r->cell_mask[c] != 0;
+    r->unoccluded_fraction = masked && r->cluster_count
+                                 ? (double)unocc / ((double)masked * (double)r->cluster_count)
+                                 : 0.0;
+    if (!r->ssbo_classes) glGenBuffers(1, &r->ssbo_classes);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_classes);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((words ? words : 1) * 4), r->classes,
+                 GL_DYNAMIC_DRAW);
+    r->class_bytes = (uint64_t)(words ? words : 1) * 4;
+    return alvis_gles__check("gles: classes", r->err, sizeof r->err);
+}
+
+/* ---- G-buffer ---- */
+
+static void camera_matrices(const alvis_renderer *r, int w, int h, mat4 viewproj, vec3 eye) {
+    mat4 view, proj;
+    glm_mat4_inv((vec4 *)r->camera.world, view);
+    float ext = glm_vec3_distance((float *)r->bounds_min, (float *)r->bounds_max);
+    if (!(ext > 0.0f)) ext = 1.0f;
+    vec3 cam = {r->camera.world[12], r->camera.world[13], r->camera.world[14]};
+    vec3 center;
+    glm_vec3_center((float *)r->bounds_min, (float *)r->bounds_max, center);
+    float dist = glm_vec3_distance(cam, center);
+    float zn = r->camera.znear > 0.0f ? r->camera.znear : ext * 1e-3f;
+    float zf = r->camera.zfar > zn ? r->camera.zfar : (dist + ext) * 2.0f;
+    glm_perspective(r->camera.yfov, (float)w / (float)h, zn, zf, proj);
+    /* row 0 of every internal image is the top row: flip y */
+    proj[0][1] = -proj[0][1];
+    proj[1][1] = -proj[1][1];
+    proj[2][1] = -proj[2][1];
+    proj[3][1] = -proj[3][1];
+    glm_mat4_mul(proj, view, viewproj);
+    glm_vec3_copy(cam, eye);
+}
+
+static void draw_gbuffer(alvis_renderer *r, int w, int h) {
+    mat4 vp;
+    vec3 eye;
+    camera_matrices(r, w, h, vp, eye);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_g);
+    glViewport(0, 0, w, h);
+    const float zero[4] = {0, 0, 0, 0};
+    for (int i = 0; i < 3; i++) glClearBufferfv(GL_COLOR, i, zero);
+    glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_CULL_FACE);
+    GLuint p = r->prog_gbuffer;
+    glUseProgram(p);
+    glUniformMatrix4fv(U(p, "u_viewproj"), 1, GL_FALSE, (const float *)vp);
+    glUniform3fv(U(p, "u_cam"), 1, eye);
+    glUniform1i(U(p, "u_tex"), 0);
+    glUniform1i(U(p, "u_l_tex"), 1);
+    glBindVertexArray(r->vao);
+    for (uint32_t m = 0; m < r->mesh_count; m++) {
+        const alvis_gles_mesh *gm = &r->meshes[m];
+        if (!gm->triangle_count) continue;
+        mat4 model, inv;
+        mat3 nm;
+        memcpy(model, gm->transform, 64);
+        glm_mat4_inv(model, inv);
+        glm_mat4_transpose(inv);
+        glm_mat4_pick3(inv, nm);
+        glUniformMatrix4fv(U(p, "u_model"), 1, GL_FALSE, gm->transform);
+        glUniformMatrix3fv(U(p, "u_nmodel"), 1, GL_FALSE, (const float *)nm);
+        const alvis_material *mat = gm->material >= 0 && (uint32_t)gm->material < r->material_count
+                                        ? &r->materials[gm->material]
+                                        : NULL;
+        float base[3] = {0.8f, 0.8f, 0.8f};
+        int img = -1;
+        if (mat) {
+            memcpy(base, mat->base_color, sizeof base);
+            img = mat->base_color_image;
+        }
+        glUniform3fv(U(p, "u_base"), 1, base);
+        int has_tex = img >= 0 && (uint32_t)img < r->image_count && r->image_tex[img];
+        glUniform1i(U(p, "u_has_tex"), has_tex);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, has_tex ? r->image_tex[img] : 0);
+        int emissive = gm->light >= 0 || (mat && alvis_material_is_emissive(mat));
+        glUniform1i(U(p, "u_emissive"), emissive);
+        if (gm->light >= 0) {
+            const alvis_gles_light *gl = &r->lights[gm->light];
+            const alvis_light *l = &gl->light;
+            glUniform3fv(U(p, "u_l_origin"), 1, l->origin);
+            glUniform3fv(U(p, "u_l_dual_s"), 1, gl->dual_s);
+            glUniform3fv(U(p, "u_l_dual_t"), 1, gl->dual_t);
+            glUniform3fv(U(p, "u_l_normal"), 1, l->normal);
+            glUniform3fv(U(p, "u_l_radiance"), 1, l->radiance);
+            glUniform2fv(U(p, "u_l_uv0"), 1, l->uv_origin);
+            glUniform2fv(U(p, "u_l_uvs"), 1, l->uv_s);
+            glUniform2fv(U(p, "u_l_uvt"), 1, l->uv_t);
+            glUniform1i(U(p, "u_l_two_sided"), l->two_sided);
+            GLuint lt = gl->app_tex ? gl->app_tex : gl->tex;
+            glUniform1i(U(p, "u_l_has_tex"), lt != 0);
+            glUniform1i(U(p, "u_l_srgb"), gl->app_tex ? gl->app_srgb : 0);
+            glActiveTexture(GL_TEXTURE1);
+            glBindTexture(GL_TEXTURE_2D, lt);
+        } else if (emissive) {
+            /* an emissive mesh that is not a light (should not happen after finalize) */
+            float zero3[3] = {0, 0, 0};
+            glUniform3fv(U(p, "u_l_radiance"), 1, zero3);
+            glUniform1i(U(p, "u_l_has_tex"), 0);
+            glUniform1i(U(p, "u_l_two_sided"), 1);
+        }
+        glDrawElements(GL_TRIANGLES, (GLsizei)(gm->triangle_count * 3), GL_UNSIGNED_INT,
+                       (const void *)(uintptr_t)((size_t)gm->first_triangle * 12));
+    }
+    glBindVertexArray(0);
+    glDisable(GL_DEPTH_TEST);
+}
+
+static void bind_gtex(GLuint p, const alvis_renderer *r) {
+    const char *names[3] = {"g_pos", "g_nrm", "g_col"};
+    for (int i = 0; i < 3; i++) {
+        glActiveTexture(GL_TEXTURE0 + (GLenum)i);
+        glBindTexture(GL_TEXTURE_2D, r->tex_g[i]);
+        glUniform1i(U(p, names[i]), i);
+    }
+}
+
+static void draw_gather(alvis_renderer *r, int w, int h) {
+    GLuint p = r->prog_gather;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
+    glViewport(0, 0, w, h);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
+    int vis = r->p.visibility == ALVIS_VIS_VOXEL && r->ssbo_vox;
+    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
+    glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
+    glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
+    glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
+    glUniform1i(U(p, "u_light_count"), (int)r->light_count);
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        char name[32];
+        const alvis_light *li = &r->lights[l].light;
+        snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->origin);
+        snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->edge_s);
+        snprintf(name, sizeof name, "u_l_et[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->edge_t);
+        snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
+        glUniform1i(U(p, name), li->two_sided);
+    }
+    const alvis_interleave *ilv = r->light_count ? &r->lights[0].ilv : NULL;
+    int subsets = r->p.tile_w * r->p.tile_h;
+    glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
+    glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
+    glUniform1i(U(p, "u_subsets"), subsets);
+    if (ilv) {
+        glUniform1iv(U(p, "u_subset_of"), subsets, ilv->subset_of);
+        glUniform1iv(U(p, "u_offset_of"), subsets, ilv->offset_of);
+    }
+    glUniform1i(U(p, "u_visibility"), vis);
+    glUniform1i(U(p, "u_coarse"), coarse);
+    glUniform1f(U(p, "u_eps"), ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell);
+    glUniform1i(U(p, "u_near"), r->p.near_field);
+    glUniform1f(U(p, "u_near_k"), r->p.near_k);
+    glUniform3i(U(p, "u_coarse_res"), r->coarse.res[0], r->coarse.res[1], r->coarse.res[2]);
+    glUniform1i(U(p, "u_coarse_factor"), r->coarse.factor > 0 ? r->coarse.factor : 1);
+    glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
+    glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+static void draw_filter(alvis_renderer *r, int w, int h) {
+    GLuint p = r->prog_filter;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
+    glViewport(0, 0, w, h);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, r->tex_e);
+    glUniform1i(U(p, "u_e"), 3);
+    glUniform1i(U(p, "u_filter"), r->p.filter);
+    glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
+    glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
+    glUniform1f(U(p, "u_plane_tol"), r->p.filter_plane_tol);
+    glUniform1f(U(p, "u_normal_min"), r->p.filter_normal_min);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+static void present(alvis_renderer *r, unsigned fb, int x, int y, int w, int h) {
+    GLuint p = r->prog_present;
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    glViewport(x, y, w, h);
+    glUseProgram(p);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, r->tex_out);
+    glUniform1i(U(p, "u_img"), 0);
+    glUniform1i(U(p, "u_linear"), (r->desc.flags & ALVIS_FLAG_LINEAR_OUTPUT) != 0);
+    glUniform4i(U(p, "u_viewport"), x, y, w, h);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
+                                   int w, int h, alvis_frame_stats *stats) {
+    alvis_frame_stats s;
+    memset(&s, 0, sizeof s);
+    if (!r) return ALVIS_E_ARGUMENT;
+    if (!r->has_scene) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: no scene set");
+    GLint maxdim = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxdim);
+    if (w < 1 || h < 1 || w > maxdim || h > maxdim)
+        return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: size %dx%d outside 1..%d", w, h, maxdim);
+    alvis_status st = ensure_targets(r, w, h);
+    if (st != ALVIS_OK) return st;
+    int timing = stats != NULL;
+    double t = timing ? (glFinish(), now_ms()) : 0.0, t_start = t;
+    int skip = !(r->desc.flags & ALVIS_FLAG_NO_SKIP);
+    if (skip && r->frame_valid && r->frame_w == w && r->frame_h == h &&
+        r->frame_camera_serial == r->camera_serial && r->frame_geometry_serial == r->geometry_serial &&
+        r->frame_light_serial == r->light_serial) {
+        /* nothing changed: the previous frame again, at the cost of the present pass */
+        present(r, framebuffer, x, y, w, h);
+        s.frame_reused = 1;
+        s.ms_filter = mark(timing, &t);
+        s.ms_total = s.ms_filter;
+        s.vpls = (uint32_t)r->vpl_total;
+        memcpy(s.voxel_res, r->grid.res, sizeof s.voxel_res);
+        if (stats) *stats = s;
+        return alvis_gles__check("gles: render", r->err, sizeof r->err);
+    }
+    st = update_vpls(r, &s.vpls_reselected, &s.strata_skipped);
+    if (st != ALVIS_OK) return st;
+    s.vpls = (uint32_t)r->vpl_total;
+    s.ms_light = mark(timing, &t);
+    int vis = r->p.visibility == ALVIS_VIS_VOXEL;
+    if (vis && (r->geometry_dirty || !skip)) {
+        st = voxelize(r);
+        if (st != ALVIS_OK) return st;
+        r->geometry_dirty = 0;
+        r->classes_dirty = 1;
+        s.voxelized = 1;
+    }
+    s.ms_voxelize = mark(timing, &t);
+    if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
+        st = classify(r);
+        if (st != ALVIS_OK) return st;
+        r->classes_dirty = 0;
+        s.classified = 1;
+    }
+    s.coarse_unoccluded_fraction = r->unoccluded_fraction;
+    s.ms_coarse = mark(timing, &t);
+    draw_gbuffer(r, w, h);
+    s.ms_gbuffer = mark(timing, &t);
+    draw_gather(r, w, h);
+    s.ms_gather = mark(timing, &t);
+    draw_filter(r, w, h);
+    present(r, framebuffer, x, y, w, h);
+    s.ms_filter = mark(timing, &t);
+    s.ms_total = timing ? t - t_start : 0.0;
+    memcpy(s.voxel_res, r->grid.res, sizeof s.voxel_res);
+    st = alvis_gles__check("gles: render", r->err, sizeof r->err);
+    if (st != ALVIS_OK) return st;
+    r->frame_valid = 1;
+    r->frame_w = w;
+    r->frame_h = h;
+    r->frame_camera_serial = r->camera_serial;
+    r->frame_geometry_serial = r->geometry_serial;
+    r->frame_light_serial = r->light_serial;
+    if (stats) *stats = s;
+    return ALVIS_OK;
+}
+
+alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest) {
+    if (!r || !rgb_dest) return ALVIS_E_ARGUMENT;
+    if (!r->frame_valid) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: nothing rendered yet");
+    int w = r->target_w, h = r->target_h;
+    float *rgba = malloc((size_t)w * (size_t)h * 16);
+    if (!rgba) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, rgba);
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
+        for (int c = 0; c < 3; c++) {
+            rgb_dest[i * 3 + (size_t)c] = rgba[i * 4 + (size_t)c];
+        }
+    free(rgba);
+    return alvis_gles__check("gles: read_linear", r->err, sizeof r->err);
+}

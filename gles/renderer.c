@@ -1,0 +1,231 @@
+/* alvis gles: the GLES 3.1 renderer of the method (see gles/alvis.h for the API).
+ *
+ * Per frame: light content -> VPLs (core/vpl.c on a small image: the CPU pixels themselves, or
+ * a GPU downsample of the app's texture read back), interleave subsets (core) -> voxel grid
+ * (fragment-stage SSBO atomics or a compute voxelizer; only when geometry changed) -> coarse
+ * grid and (cell, cluster) classes (core on the CPU from a readback of the grid: it runs only
+ * when geometry changed, and core is its executable specification) -> G-buffer (raster) ->
+ * interleaved gather with fine marching (gather_fs.glsl) -> geometry-aware filter and
+ * composite (filter_fs.glsl) -> present into the app's framebuffer (sRGB).
+ * All internal images keep row 0 at the top (the projection flips y), like core's. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <GLES3/gl31.h>
+#include <cglm/cglm.h>
+
+#include "alvis.h"
+#include "alvis_shaders.h"
+#include "alvis_voxel.h"
+#include "alvis_vpl.h"
+#include "gl_util.h"
+#include "renderer_internal.h"
+
+/* ------------------------------------------------------------------ helpers */
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(r->err, sizeof r->err, fmt, ap);
+    va_end(ap);
+    if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
+    return st;
+}
+
+static void log_line(alvis_renderer *r, const char *fmt, ...) {
+    if (!r->desc.log) return;
+    char line[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    r->desc.log(r->desc.log_user, line);
+}
+
+static uint64_t tex_bytes(int w, int h, int bpp) { return (uint64_t)w * (uint64_t)h * (uint64_t)bpp; }
+
+/* ------------------------------------------------------------------ create / destroy */
+
+static void resolve_params(alvis_renderer *r) {
+    const alvis_renderer_desc *d = &r->desc;
+    alvis_render_params p;
+    alvis_quality_preset(d->quality, 1, 1, &p);
+    if (d->vpls > 0) p.vpl_budget = d->vpls;
+    if (d->tile_w > 0) p.tile_w = d->tile_w;
+    if (d->tile_h > 0) p.tile_h = d->tile_h;
+    if (d->voxel_res > 0) p.voxel_res = d->voxel_res;
+    if (d->coarse_factor > 0) p.coarse_factor = d->coarse_factor;
+    if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VIS_NONE;
+    if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
+    if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
+    if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
+    if (p.tile_w * p.tile_h <= 1) p.filter = 0;
+    r->p = p;
+}
+
+static alvis_status build_programs(alvis_renderer *r) {
+    alvis_status st;
+    char defs[256];
+    snprintf(defs, sizeof defs, "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS);
+    size_t lib_len = strlen(defs) + strlen(alvis_shader_common) + 1;
+    char *lib = malloc(lib_len);
+    if (!lib) return ALVIS_E_NO_MEMORY;
+    snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
+#define PROG(field, name, ka, a, kb, b)                                                       \
+    st = alvis_gles__program(name, lib, ka, a, kb, b, &r->field, r->err, sizeof r->err);      \
+    if (st != ALVIS_OK) goto done;
+    PROG(prog_gbuffer, "gbuffer", GL_VERTEX_SHADER, alvis_shader_gbuffer_vs, GL_FRAGMENT_SHADER,
+         alvis_shader_gbuffer_fs)
+    PROG(prog_gather, "gather", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
+         alvis_shader_gather_fs)
+    PROG(prog_filter, "filter", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
+         alvis_shader_filter_fs)
+    PROG(prog_present, "present", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
+         GL_FRAGMENT_SHADER, alvis_shader_present_fs)
+    PROG(prog_down, "downsample", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
+         GL_FRAGMENT_SHADER, alvis_shader_downsample_fs)
+    PROG(prog_vox_cs, "voxelize_cs", GL_COMPUTE_SHADER, alvis_shader_voxelize_cs, 0, NULL)
+    if (r->fragment_ssbo) {
+        PROG(prog_vox_fs, "voxelize_fs", GL_VERTEX_SHADER, alvis_shader_voxelize_vs,
+             GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs)
+    }
+#undef PROG
+done:
+    free(lib);
+    if (st != ALVIS_OK && r->desc.log) r->desc.log(r->desc.log_user, r->err);
+    return st;
+}
+
+alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_renderer **dest) {
+    if (!dest) return ALVIS_E_ARGUMENT;
+    *dest = NULL;
+    alvis_renderer *r = calloc(1, sizeof *r);
+    if (!r) return ALVIS_E_NO_MEMORY;
+    if (desc) r->desc = *desc;
+    const char *version = (const char *)glGetString(GL_VERSION);
+    if (!version) {
+        free(r);
+        return ALVIS_E_GL; /* no current context */
+    }
+    GLint v = 0;
+    glGetIntegerv(GL_MAX_FRAGMENT_SHADER_STORAGE_BLOCKS, &v);
+    r->fragment_ssbo = v > 0;
+    if (r->desc.voxelizer == ALVIS_VOXELIZER_FRAGMENT && !r->fragment_ssbo) {
+        alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
+                         "gles: the fragment voxelizer needs fragment shader storage blocks");
+        alvis_status st = ALVIS_E_UNSUPPORTED;
+        free(r);
+        return st;
+    }
+    r->use_fragment_voxelizer = r->desc.voxelizer == ALVIS_VOXELIZER_FRAGMENT ||
+                                (r->desc.voxelizer == ALVIS_VOXELIZER_AUTO && r->fragment_ssbo);
+    resolve_params(r);
+    alvis_status st = build_programs(r);
+    if (st != ALVIS_OK) {
+        /* keep the message reachable for the caller through the log; free everything */
+        alvis_renderer_destroy(r);
+        return st;
+    }
+    glGenVertexArrays(1, &r->empty_vao);
+    log_line(r, "alvis gles: %s, %s voxelizer", version,
+             r->use_fragment_voxelizer ? "fragment" : "compute");
+    *dest = r;
+    return alvis_gles__check("gles: create", r->err, sizeof r->err);
+}
+
+static void free_targets(alvis_renderer *r) {
+    glDeleteFramebuffers(1, &r->fbo_g);
+    glDeleteFramebuffers(1, &r->fbo_e);
+    glDeleteFramebuffers(1, &r->fbo_out);
+    glDeleteTextures(3, r->tex_g);
+    glDeleteTextures(1, &r->tex_e);
+    glDeleteTextures(1, &r->tex_out);
+    glDeleteRenderbuffers(1, &r->rb_depth);
+    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_out = r->rb_depth = 0;
+    memset(r->tex_g, 0, sizeof r->tex_g);
+    r->target_w = r->target_h = 0;
+}
+
+void alvis_gles__free_scene(alvis_renderer *r) {
+    glDeleteBuffers(1, &r->vbo);
+    glDeleteBuffers(1, &r->ibo);
+    glDeleteVertexArrays(1, &r->vao);
+    glDeleteBuffers(1, &r->ssbo_tris);
+    glDeleteBuffers(1, &r->ssbo_vox);
+    glDeleteBuffers(1, &r->ssbo_classes);
+    glDeleteBuffers(1, &r->ssbo_vpl);
+    glDeleteBuffers(1, &r->ssbo_ranges);
+    glDeleteBuffers(1, &r->ssbo_mesh_xf);
+    r->vbo = r->ibo = r->vao = r->ssbo_tris = r->ssbo_vox = r->ssbo_classes = 0;
+    r->ssbo_vpl = r->ssbo_ranges = r->ssbo_mesh_xf = 0;
+    for (uint32_t i = 0; i < r->image_count; i++) glDeleteTextures(1, &r->image_tex[i]);
+    for (uint32_t i = 0; i < r->light_count; i++) {
+        alvis_gles_light *l = &r->lights[i];
+        glDeleteTextures(1, &l->tex);
+        glDeleteTextures(1, &l->small_tex);
+        glDeleteFramebuffers(1, &l->small_fbo);
+        free(l->pixels);
+        free(l->small_rgb);
+        free(l->vpls);
+    }
+    free(r->image_tex);
+    free(r->image_bytes);
+    r->image_bytes = NULL;
+    free(r->lights);
+    free(r->meshes);
+    free(r->materials);
+    free(r->tri_mesh);
+    free(r->cpu_words);
+    free(r->coarse_flags);
+    free(r->classes);
+    free(r->cell_mask);
+    r->image_tex = NULL;
+    r->lights = NULL;
+    r->meshes = NULL;
+    r->materials = NULL;
+    r->tri_mesh = NULL;
+    r->cpu_words = NULL;
+    r->coarse_flags = NULL;
+    r->classes = NULL;
+    r->cell_mask = NULL;
+    r->image_count = r->light_count = r->mesh_count = r->material_count = 0;
+    r->triangle_count = 0;
+    r->has_scene = 0;
+}
+
+void alvis_renderer_destroy(alvis_renderer *r) {
+    if (!r) return;
+    alvis_gles__free_scene(r);
+    free_targets(r);
+    GLuint progs[] = {r->prog_gbuffer, r->prog_gather, r->prog_filter, r->prog_present,
+                      r->prog_down, r->prog_vox_cs, r->prog_vox_fs};
+    for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
+        if (progs[i]) glDeleteProgram(progs[i]);
+    glDeleteVertexArrays(1, &r->empty_vao);
+    free(r);
+}
+
+const char *alvis_renderer_last_error(const alvis_renderer *r) { return r ? r->err : ""; }
+
+uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
+    if (!r) return 0;
+    uint64_t b = r->geometry_bytes + r->vox_bytes + r->class_bytes + r->vpl_bytes;
+    b += 3 * tex_bytes(r->target_w, r->target_h, 16) + tex_bytes(r->target_w, r->target_h, 4);
+    b += 2 * tex_bytes(r->target_w, r->target_h, 16);
+    for (uint32_t i = 0; i < r->light_count; i++)
+        b += tex_bytes(r->lights[i].tex_w, r->lights[i].tex_h, 16) +
+             tex_bytes(r->lights[i].small_w, r->lights[i].small_h, 16);
+    for (uint32_t i = 0; i < r->image_count; i++) b += r->image_bytes[i];
+    return b;
+}

@@ -1,0 +1,102 @@
+/* alvis gles: the renderer's private state, shared by renderer.c (objects), scene.c (uploads)
+ * and frame.c (the passes). */
+#ifndef ALVIS_RENDERER_INTERNAL_H
+#define ALVIS_RENDERER_INTERNAL_H
+
+#include <GLES3/gl31.h>
+
+#include "alvis.h"
+#include "alvis_render.h"
+#include "alvis_voxel.h"
+#include "alvis_vpl.h"
+
+#define ALVIS_GLES_MAX_LIGHTS 4
+#define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
+
+typedef struct alvis_gles_mesh {
+    uint32_t first_triangle, triangle_count;
+    int material;
+    int light;          /* light index for emissive meshes, -1 otherwise */
+    int dynamic;
+    int solid;          /* closed: solid-filled in the voxel grid */
+    float transform[16]; /* on top of the imported world positions */
+} alvis_gles_mesh;
+
+typedef struct alvis_gles_light {
+    alvis_light light;          /* geometry and factors; light.image points at `image` */
+    alvis_image image;          /* CPU content (pixels owned here), or the small readback */
+    float *pixels;
+    GLuint tex;                 /* own texture of the CPU content */
+    int tex_w, tex_h;
+    GLuint app_tex;             /* app's texture (0: none) */
+    int app_w, app_h, app_srgb;
+    GLuint small_fbo, small_tex; /* downsample target of the app's texture */
+    int small_w, small_h;
+    float *small_rgb;
+    uint64_t content_serial, selected_serial;
+    alvis_vpl *vpls;
+    int vpl_count, vpl_capacity;
+    alvis_interleave ilv;
+    alvis_vpl_stats vstats;
+    float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */
+} alvis_gles_light;
+
+struct alvis_renderer {
+    alvis_renderer_desc desc;
+    alvis_render_params p;
+    char err[512];
+    int fragment_ssbo, use_fragment_voxelizer;
+
+    GLuint prog_gbuffer, prog_gather, prog_filter, prog_present, prog_down;
+    GLuint prog_vox_cs, prog_vox_fs;
+    GLuint empty_vao;
+
+    /* scene */
+    int has_scene;
+    GLuint vao, vbo, ibo;
+    GLuint ssbo_tris;    /* per triangle 3 x vec4 world positions (w = mesh index) */
+    GLuint ssbo_mesh_xf; /* per mesh mat4 transform */
+    GLuint ssbo_vox, ssbo_classes, ssbo_vpl, ssbo_ranges;
+    uint32_t triangle_count, vertex_count, occluder_count;
+    uint32_t *tri_mesh;
+    alvis_gles_mesh *meshes;
+    uint32_t mesh_count;
+    alvis_material *materials;
+    uint32_t material_count;
+    GLuint *image_tex;
+    uint64_t *image_bytes;
+    uint32_t image_count;
+    alvis_gles_light *lights;
+    uint32_t light_count;
+    float bounds_min[3], bounds_max[3];
+    uint64_t geometry_bytes, vox_bytes, class_bytes, vpl_bytes;
+
+    /* voxel grid and coarse visibility */
+    alvis_voxel_grid grid; /* words point at cpu_words (the readback for classification) */
+    uint32_t *cpu_words;
+    alvis_coarse_grid coarse;
+    uint8_t *coarse_flags, *cell_mask;
+    uint32_t *classes;
+    size_t class_words;
+    uint32_t cluster_count;
+    double unoccluded_fraction;
+    int geometry_dirty, classes_dirty;
+
+    alvis_camera camera;
+    int has_camera;
+    uint64_t camera_serial, geometry_serial, light_serial;
+    uint64_t frame_camera_serial, frame_geometry_serial, frame_light_serial;
+    int frame_valid, frame_w, frame_h;
+    int vpl_total;
+
+    /* targets */
+    int target_w, target_h;
+    GLuint fbo_g, tex_g[3], rb_depth;
+    GLuint fbo_e, tex_e;
+    GLuint fbo_out, tex_out;
+};
+
+alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);
+void alvis_gles__free_scene(alvis_renderer *r);
+
+#endif

@@ -1,0 +1,308 @@
+/* alvis gles: scene, camera and light content uploads (gles/alvis.h). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <GLES3/gl31.h>
+#include <cglm/cglm.h>
+
+#include "gl_util.h"
+#include "renderer_internal.h"
+
+static GLuint upload_rgba(const float *rgb, int w, int h) {
+    float *rgba = malloc((size_t)w * (size_t)h * 4 * sizeof(float));
+    if (!rgba) return 0;
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+        for (int c = 0; c < 3; c++) {
+            float v = rgb[i * 3 + (size_t)c];
+            rgba[i * 4 + (size_t)c] = isfinite(v) ? v : 0.0f;
+        }
+        rgba[i * 4 + 3] = 1.0f;
+    }
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, w, h);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, rgba);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    free(rgba);
+    return t;
+}
+
+/* (p - origin) . dual_s = s for points of the light's plane (dual basis of edge_s, edge_t). */
+static void light_dual(alvis_gles_light *gl) {
+    const alvis_light *l = &gl->light;
+    float ss = glm_vec3_dot((float *)l->edge_s, (float *)l->edge_s);
+    float tt = glm_vec3_dot((float *)l->edge_t, (float *)l->edge_t);
+    float st = glm_vec3_dot((float *)l->edge_s, (float *)l->edge_t);
+    float det = ss * tt - st * st;
+    if (!(fabsf(det) > 0.0f)) det = 1.0f;
+    for (int i = 0; i < 3; i++) {
+        gl->dual_s[i] = (tt * l->edge_s[i] - st * l->edge_t[i]) / det;
+        gl->dual_t[i] = (ss * l->edge_t[i] - st * l->edge_s[i]) / det;
+    }
+}
+
+static alvis_status set_light_image(alvis_renderer *r, alvis_gles_light *gl, const float *rgb,
+                                    int w, int h) {
+    size_t n = (size_t)w * (size_t)h * 3;
+    if (gl->tex && (gl->tex_w != w || gl->tex_h != h)) {
+        glDeleteTextures(1, &gl->tex);
+        gl->tex = 0;
+    }
+    float *px = gl->pixels;
+    if (!px || gl->image.width != w || gl->image.height != h) {
+        px = realloc(gl->pixels, n * sizeof(float));
+        if (!px) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: light image: out of memory");
+    }
+    memcpy(px, rgb, n * sizeof(float));
+    gl->pixels = px;
+    gl->image.width = w;
+    gl->image.height = h;
+    gl->image.rgb = px;
+    gl->light.image = &gl->image;
+    if (!gl->tex) {
+        gl->tex = upload_rgba(px, w, h);
+        gl->tex_w = w;
+        gl->tex_h = h;
+    } else {
+        float *rgba = malloc((size_t)w * (size_t)h * 4 * sizeof(float));
+        if (!rgba) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: light image: out of memory");
+        for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+            for (int c = 0; c < 3; c++) {
+                float v = px[i * 3 + (size_t)c];
+                rgba[i * 4 + (size_t)c] = isfinite(v) ? v : 0.0f;
+            }
+            rgba[i * 4 + 3] = 1.0f;
+        }
+        glBindTexture(GL_TEXTURE_2D, gl->tex);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, rgba);
+        free(rgba);
+    }
+    gl->app_tex = 0;
+    gl->content_serial++;
+    r->light_serial++;
+    return ALVIS_OK;
+}
+
+alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
+    if (!r || !s) return ALVIS_E_ARGUMENT;
+    r->err[0] = '\0';
+    /* free the old scene (GL objects and copies) */
+    alvis_gles__free_scene(r);
+    if (s->light_count > ALVIS_GLES_MAX_LIGHTS)
+        return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: scene has %u lights (at most %d)",
+                                (unsigned)s->light_count, ALVIS_GLES_MAX_LIGHTS);
+    r->mesh_count = s->mesh_count;
+    r->material_count = s->material_count;
+    r->image_count = s->image_count;
+    r->light_count = s->light_count;
+    r->triangle_count = s->triangle_count;
+    r->vertex_count = s->vertex_count;
+    r->meshes = calloc(s->mesh_count ? s->mesh_count : 1, sizeof *r->meshes);
+    r->materials = calloc(s->material_count ? s->material_count : 1, sizeof *r->materials);
+    r->image_tex = calloc(s->image_count ? s->image_count : 1, sizeof *r->image_tex);
+    r->image_bytes = calloc(s->image_count ? s->image_count : 1, sizeof *r->image_bytes);
+    r->lights = calloc(s->light_count ? s->light_count : 1, sizeof *r->lights);
+    r->tri_mesh = calloc(s->triangle_count ? s->triangle_count : 1, sizeof *r->tri_mesh);
+    if (!r->meshes || !r->materials || !r->image_tex || !r->image_bytes || !r->lights ||
+        !r->tri_mesh)
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    memcpy(r->materials, s->materials, s->material_count * sizeof *r->materials);
+    if (s->triangle_count) memcpy(r->tri_mesh, s->tri_mesh, s->triangle_count * sizeof(uint32_t));
+    for (uint32_t m = 0; m < s->mesh_count; m++) {
+        alvis_gles_mesh *gm = &r->meshes[m];
+        gm->first_triangle = s->meshes[m].first_triangle;
+        gm->triangle_count = s->meshes[m].triangle_count;
+        gm->material = s->meshes[m].material;
+        gm->dynamic = s->meshes[m].dynamic;
+        gm->light = -1;
+        glm_mat4_identity((vec4 *)gm->transform);
+    }
+    for (uint32_t l = 0; l < s->light_count; l++) {
+        alvis_gles_light *gl = &r->lights[l];
+        gl->light = s->lights[l];
+        gl->light.image = NULL;
+        if (s->lights[l].mesh < s->mesh_count) r->meshes[s->lights[l].mesh].light = (int)l;
+        light_dual(gl);
+        const alvis_image *img = s->lights[l].image;
+        if (img && img->rgb && img->width > 0 && img->height > 0) {
+            alvis_status st = set_light_image(r, gl, img->rgb, img->width, img->height);
+            if (st != ALVIS_OK) return st;
+        }
+        gl->content_serial = 1;
+    }
+    for (uint32_t i = 0; i < s->image_count; i++) {
+        const alvis_image *img = &s->images[i];
+        if (img->rgb && img->width > 0 && img->height > 0) {
+            r->image_tex[i] = upload_rgba(img->rgb, img->width, img->height);
+            r->image_bytes[i] = (uint64_t)img->width * (uint64_t)img->height * 16;
+        }
+    }
+    /* vertex buffer: position, normal, uv interleaved */
+    size_t nv = s->vertex_count;
+    float *vb = malloc((nv ? nv : 1) * 8 * sizeof(float));
+    if (!vb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    for (size_t v = 0; v < nv; v++) {
+        float *o = vb + v * 8;
+        for (int c = 0; c < 3; c++) {
+            float p = s->positions[v * 3 + (size_t)c], n = s->normals[v * 3 + (size_t)c];
+            o[c] = isfinite(p) ? p : 0.0f;
+            o[3 + c] = isfinite(n) ? n : 0.0f;
+        }
+        o[6] = s->uvs ? s->uvs[v * 2] : 0.0f;
+        o[7] = s->uvs ? s->uvs[v * 2 + 1] : 0.0f;
+    }
+    glGenVertexArrays(1, &r->vao);
+    glBindVertexArray(r->vao);
+    glGenBuffers(1, &r->vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, r->vbo);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)((nv ? nv : 1) * 8 * sizeof(float)), vb,
+                 GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 32, (const void *)0);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 32, (const void *)12);
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 32, (const void *)24);
+    glGenBuffers(1, &r->ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 (GLsizeiptr)((s->triangle_count ? s->triangle_count : 1) * 3 * sizeof(uint32_t)),
+                 s->indices, GL_STATIC_DRAW);
+    glBindVertexArray(0);
+    r->geometry_bytes = nv * 32 + (uint64_t)s->triangle_count * 12;
+    /* occluder triangles for the voxelizers: exactly those core's voxelizer would consider
+     * (non-emissive meshes, finite vertices; core skips zero-area ones itself, so do we in
+     * the shader with the same test) */
+    size_t nt = s->triangle_count;
+    float *tb = malloc((nt ? nt : 1) * 12 * sizeof(float));
+    if (!tb) {
+        free(vb);
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    }
+    uint32_t kept = 0;
+    for (size_t t = 0; t < nt; t++) {
+        uint32_t m = s->tri_mesh[t];
+        if (m >= s->mesh_count) continue;
+        int mat = s->meshes[m].material;
+        if (mat >= 0 && (uint32_t)mat < s->material_count &&
+            alvis_material_is_emissive(&s->materials[mat]))
+            continue;
+        int finite = 1;
+        float *o = tb + (size_t)kept * 12;
+        for (int k = 0; k < 3; k++) {
+            uint32_t vi = s->indices[t * 3 + (size_t)k];
+            if (vi >= s->vertex_count) { finite = 0; break; }
+            for (int c = 0; c < 3; c++) {
+                float p = s->positions[(size_t)vi * 3 + (size_t)c];
+                if (!isfinite(p)) finite = 0;
+                o[k * 4 + c] = p;
+            }
+            o[k * 4 + 3] = (float)m;
+        }
+        if (finite) kept++;
+    }
+    r->occluder_count = kept;
+    glGenBuffers(1, &r->ssbo_tris);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_tris);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((kept ? kept : 1) * 12 * sizeof(float)),
+                 tb, GL_STATIC_DRAW);
+    r->geometry_bytes += (uint64_t)kept * 48;
+    free(vb);
+    free(tb);
+    glGenBuffers(1, &r->ssbo_mesh_xf);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_mesh_xf);
+    float *xf = malloc((s->mesh_count ? s->mesh_count : 1) * 16 * sizeof(float));
+    if (!xf) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    for (uint32_t m = 0; m < s->mesh_count; m++) memcpy(xf + m * 16, r->meshes[m].transform, 64);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((s->mesh_count ? s->mesh_count : 1) * 64),
+                 xf, GL_DYNAMIC_DRAW);
+    free(xf);
+    memcpy(r->bounds_min, s->bounds_min, sizeof r->bounds_min);
+    memcpy(r->bounds_max, s->bounds_max, sizeof r->bounds_max);
+    if (s->has_camera) r->camera = s->camera;
+    else alvis_camera_fit(s->bounds_min, s->bounds_max, &r->camera);
+    r->has_camera = 1;
+    r->has_scene = 1;
+    r->geometry_dirty = 1;
+    r->classes_dirty = 1;
+    r->frame_valid = 0;
+    r->geometry_serial++;
+    r->camera_serial++;
+    r->light_serial++;
+    return alvis_gles__check("gles: set_scene", r->err, sizeof r->err);
+}
+
+alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
+                                               const float transform[16]) {
+    if (!r || !transform) return ALVIS_E_ARGUMENT;
+    if (!r->has_scene || mesh >= r->mesh_count)
+        return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: no mesh %u", (unsigned)mesh);
+    for (int i = 0; i < 16; i++)
+        if (!isfinite(transform[i]))
+            return alvis_gles__fail(r, ALVIS_E_NON_FINITE, "gles: mesh %u: non-finite transform",
+                                    (unsigned)mesh);
+    if (r->meshes[mesh].light >= 0)
+        return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
+                                "gles: mesh %u is a light; moving lights is not supported",
+                                (unsigned)mesh);
+    if (!memcmp(r->meshes[mesh].transform, transform, 64)) return ALVIS_OK;
+    memcpy(r->meshes[mesh].transform, transform, 64);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_mesh_xf);
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, (GLintptr)mesh * 64, 64, transform);
+    r->geometry_dirty = 1;
+    r->classes_dirty = 1;
+    r->geometry_serial++;
+    return ALVIS_OK;
+}
+
+alvis_status alvis_renderer_set_camera(alvis_renderer *r, const alvis_camera *c) {
+    if (!r || !c) return ALVIS_E_ARGUMENT;
+    for (int i = 0; i < 16; i++)
+        if (!isfinite(c->world[i]))
+            return alvis_gles__fail(r, ALVIS_E_NON_FINITE, "gles: camera: non-finite transform");
+    if (!(c->yfov > 0.0f && c->yfov < 3.14f))
+        return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: camera: yfov out of (0, pi)");
+    if (r->has_camera && !memcmp(&r->camera, c, sizeof *c)) return ALVIS_OK;
+    r->camera = *c;
+    r->has_camera = 1;
+    r->camera_serial++;
+    return ALVIS_OK;
+}
+
+alvis_status alvis_renderer_set_light_pixels(alvis_renderer *r, uint32_t light, const float *rgb,
+                                             int width, int height) {
+    if (!r || !rgb || width <= 0 || height <= 0 || width > 16384 || height > 16384)
+        return ALVIS_E_ARGUMENT;
+    if (light >= r->light_count)
+        return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light %u", (unsigned)light);
+    alvis_gles_light *gl = &r->lights[light];
+    /* unchanged content: nothing to redo (a still image, a paused video) */
+    if (!gl->app_tex && gl->pixels && gl->image.width == width && gl->image.height == height &&
+        !memcmp(gl->pixels, rgb, (size_t)width * (size_t)height * 3 * sizeof(float)))
+        return ALVIS_OK;
+    return set_light_image(r, gl, rgb, width, height);
+}
+
+alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
+                                              unsigned int texture, int width, int height,
+                                              alvis_texture_encoding encoding) {
+    if (!r) return ALVIS_E_ARGUMENT;
+    if (light >= r->light_count)
+        return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light %u", (unsigned)light);
+    alvis_gles_light *gl = &r->lights[light];
+    if (texture && (width <= 0 || height <= 0 || !glIsTexture(texture)))
+        return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: light %u: texture %u is not a %s",
+                                (unsigned)light, texture, "valid GL texture of that size");
+    gl->app_tex = texture;
+    gl->app_w = width;
+    gl->app_h = height;
+    gl->app_srgb = encoding == ALVIS_TEXTURE_SRGB;
+    gl->content_serial++;
+    r->light_serial++;
+    return ALVIS_OK;
+}

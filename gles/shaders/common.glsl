@@ -1,0 +1,178 @@
+// Shared GLSL: line-by-line ports of core's voxel routines (core/voxel.c), the gather formula
+// (core/render_cpu.c, alvis_gather_vpl) and the filter weight. Same statements, same order, so
+// the GPU and CPU paths agree (bit for bit for the voxelizer; to float rounding elsewhere).
+
+// ---- voxel grid (core/alvis_voxel.h) ----
+uniform vec3 u_vox_origin;
+uniform float u_vox_inv_cell;
+uniform ivec3 u_vox_res;
+
+uint vox_word_index(ivec3 v) {
+    return uint(ALVIS_VOXEL_WORD_INDEX(v.x, v.y, v.z, u_vox_res.x, u_vox_res.y));
+}
+
+int ifloor_c(float u) {
+    float f = floor(u);
+    if (f < -1.0e6) return -1000000;
+    if (f > 1.0e6) return 1000000;
+    return int(f);
+}
+
+// alvis_tri_box_overlap (Akenine-Moller, 13 axes), in voxel units.
+bool tri_box_overlap(vec3 center, vec3 half_, float slack, vec3 v0, vec3 v1, vec3 v2) {
+    vec3 h = half_ + vec3(slack);
+    vec3 v[3];
+    v[0] = v0 - center;
+    v[1] = v1 - center;
+    v[2] = v2 - center;
+    for (int k = 0; k < 3; k++) {
+        float lo = min(v[0][k], min(v[1][k], v[2][k]));
+        float hi = max(v[0][k], max(v[1][k], v[2][k]));
+        if (lo > h[k] || hi < -h[k]) return false;
+    }
+    vec3 e[3];
+    e[0] = v[1] - v[0];
+    e[1] = v[2] - v[1];
+    e[2] = v[0] - v[2];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            vec3 ax = vec3(0.0);
+            int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+            ax[j1] = -e[i][j2];
+            ax[j2] = e[i][j1];
+            float p0 = ax[0] * v[0][0] + ax[1] * v[0][1] + ax[2] * v[0][2];
+            float p1 = ax[0] * v[1][0] + ax[1] * v[1][1] + ax[2] * v[1][2];
+            float p2 = ax[0] * v[2][0] + ax[1] * v[2][1] + ax[2] * v[2][2];
+            float lo = min(p0, min(p1, p2));
+            float hi = max(p0, max(p1, p2));
+            float r = h[0] * abs(ax[0]) + h[1] * abs(ax[1]) + h[2] * abs(ax[2]);
+            if (lo > r || hi < -r) return false;
+        }
+    vec3 nrm;
+    nrm[0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
+    nrm[1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
+    nrm[2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
+    vec3 vmin, vmax;
+    for (int k = 0; k < 3; k++) {
+        if (nrm[k] > 0.0) {
+            vmin[k] = -h[k] - v[0][k];
+            vmax[k] = h[k] - v[0][k];
+        } else {
+            vmin[k] = h[k] - v[0][k];
+            vmax[k] = -h[k] - v[0][k];
+        }
+    }
+    if (nrm[0] * vmin[0] + nrm[1] * vmin[1] + nrm[2] * vmin[2] > 0.0) return false;
+    if (nrm[0] * vmax[0] + nrm[1] * vmax[1] + nrm[2] * vmax[2] < 0.0) return false;
+    return true;
+}
+
+#define VOX_SLACK 1e-3
+
+// Per-triangle setup of alvis__voxelize_one: returns false for zero area or no overlap with
+// the grid; b0/b1 the clamped voxel box, n/d/nsum the plane.
+bool vox_tri_setup(vec3 u0, vec3 u1, vec3 u2, out ivec3 b0, out ivec3 b1, out vec3 n,
+                   out float d, out float nsum) {
+    vec3 e0 = u1 - u0, e1 = u2 - u0;
+    n[0] = e0[1] * e1[2] - e0[2] * e1[1];
+    n[1] = e0[2] * e1[0] - e0[0] * e1[2];
+    n[2] = e0[0] * e1[1] - e0[1] * e1[0];
+    d = 0.0;
+    nsum = 0.0;
+    b0 = ivec3(0);
+    b1 = ivec3(-1);
+    if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0) return false;
+    d = n[0] * u0[0] + n[1] * u0[1] + n[2] * u0[2];
+    nsum = abs(n[0]) + abs(n[1]) + abs(n[2]);
+    for (int k = 0; k < 3; k++) {
+        float lo = min(u0[k], min(u1[k], u2[k]));
+        float hi = max(u0[k], max(u1[k], u2[k]));
+        b0[k] = ifloor_c(lo - VOX_SLACK);
+        b1[k] = ifloor_c(hi + VOX_SLACK);
+        if (b1[k] < 0 || b0[k] >= u_vox_res[k]) return false;
+        b0[k] = clamp(b0[k], 0, u_vox_res[k] - 1);
+        b1[k] = clamp(b1[k], 0, u_vox_res[k] - 1);
+    }
+    return true;
+}
+
+// The z range of column (x, y) to test (alvis__voxelize_one).
+ivec2 vox_column_range(int x, int y, ivec3 b0, ivec3 b1, vec3 n, float d, float nsum) {
+    int z0 = b0[2], z1 = b1[2];
+    if (abs(n[2]) > 1e-3 * nsum) {
+        float X0 = float(x), X1 = float(x + 1), Y0 = float(y), Y1 = float(y + 1);
+        float za = (d - n[0] * X0 - n[1] * Y0) / n[2];
+        float zb = (d - n[0] * X1 - n[1] * Y0) / n[2];
+        float zc = (d - n[0] * X0 - n[1] * Y1) / n[2];
+        float zd = (d - n[0] * X1 - n[1] * Y1) / n[2];
+        float zlo = min(min(za, zb), min(zc, zd)) - 0.01;
+        float zhi = max(max(za, zb), max(zc, zd)) + 0.01;
+        int c0 = ifloor_c(zlo), c1 = ifloor_c(zhi);
+        if (c0 > z0) z0 = c0;
+        if (c1 < z1) z1 = c1;
+    }
+    return ivec2(z0, z1);
+}
+
+#ifdef ALVIS_VOXEL_READ
+layout(std430, binding = 2) readonly buffer Voxels { uint vox_words[]; };
+
+#define MARCH_BIG 1.0e30
+
+// alvis__march: 1 if a set voxel lies on [a, b]; use_box limits it to the voxel box [lo, hi].
+bool vox_march(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint steps) {
+    vec3 A, D, tmax;
+    float t0 = 0.0, t1 = 1.0;
+    ivec3 v, stp;
+    int n = 0;
+    for (int k = 0; k < 3; k++) {
+        float B = (b[k] - u_vox_origin[k]) * u_vox_inv_cell;
+        A[k] = (a[k] - u_vox_origin[k]) * u_vox_inv_cell;
+        D[k] = B - A[k];
+    }
+    for (int k = 0; k < 3; k++) {
+        float r = float(u_vox_res[k]);
+        if (D[k] == 0.0) {
+            if (A[k] < 0.0 || A[k] >= r) return false;
+        } else {
+            float ta = (0.0 - A[k]) / D[k];
+            float tb = (r - A[k]) / D[k];
+            t0 = max(t0, min(ta, tb));
+            t1 = min(t1, max(ta, tb));
+        }
+    }
+    if (t0 > t1) return false;
+    for (int k = 0; k < 3; k++) {
+        float p = A[k] + D[k] * t0;
+        v[k] = clamp(ifloor_c(p), 0, u_vox_res[k] - 1);
+        if (D[k] > 0.0) {
+            stp[k] = 1;
+            tmax[k] = (float(v[k] + 1) - A[k]) / D[k];
+        } else if (D[k] < 0.0) {
+            stp[k] = -1;
+            tmax[k] = (float(v[k]) - A[k]) / D[k];
+        } else {
+            stp[k] = 0;
+            tmax[k] = MARCH_BIG;
+        }
+    }
+    int nmax = u_vox_res.x + u_vox_res.y + u_vox_res.z + 3;
+    while (n < nmax) {
+        if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, u_vox_res))) break;
+        if (use_box && (any(lessThan(v, lo)) || any(greaterThan(v, hi)))) break;
+        n++;
+        if (((vox_words[vox_word_index(v)] >> uint(ALVIS_VOXEL_BIT_INDEX(v.z))) & 1u) != 0u) {
+            steps += uint(n);
+            return true;
+        }
+        int m = 0;
+        if (tmax[1] < tmax[m]) m = 1;
+        if (tmax[2] < tmax[m]) m = 2;
+        if (tmax[m] > t1) break;
+        v[m] += stp[m];
+        tmax[m] = (float(stp[m] > 0 ? v[m] + 1 : v[m]) - A[m]) / D[m];
+    }
+    steps += uint(n);
+    return false;
+}
+#endif

@@ -1,0 +1,143 @@
+// Interleaved gather: each pixel sums its VPL subset's contributions (alvis_gather_vpl) with
+// voxel visibility (coarse classes first, fine march where needed). Output: irradiance E
+// scaled to the whole light, w = 1 for lit surface pixels. Mirrors core/render_cpu.c.
+#define ALVIS_VOXEL_READ
+layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; }; // ALVIS_VPL_FLOATS / 4 each
+layout(std430, binding = 1) readonly buffer Ranges { ivec4 ranges[]; }; // first, count, scale bits
+layout(std430, binding = 3) readonly buffer Classes { uint classes[]; };
+uniform sampler2D g_pos;
+uniform sampler2D g_nrm;
+uniform int u_light_count;
+uniform vec3 u_l_origin[ALVIS_GLES_MAX_LIGHTS];
+uniform vec3 u_l_es[ALVIS_GLES_MAX_LIGHTS];
+uniform vec3 u_l_et[ALVIS_GLES_MAX_LIGHTS];
+uniform int u_l_two[ALVIS_GLES_MAX_LIGHTS];
+uniform int u_tile_w, u_tile_h, u_subsets;
+uniform int u_subset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
+uniform int u_offset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
+uniform int u_visibility; // 0 none, 1 voxel march
+uniform int u_coarse;     // 1: use the coarse classes
+uniform float u_eps;
+uniform int u_near;
+uniform float u_near_k;
+uniform ivec3 u_coarse_res;
+uniform int u_coarse_factor;
+uniform int u_cluster_count;      // all lights
+uniform int u_clusters_per_light; // kx * ky
+layout(location = 0) out vec4 o_e;
+
+#define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
+
+// Lambert's polygon formula for a rectangle clipped to the receiver's upper half-space
+// (alvis_polygon_cosine_integral, in float).
+float rect_cosine_integral(vec3 p[4], vec3 x, vec3 n) {
+    vec3 c[8];
+    int m = 0;
+    for (int i = 0; i < 4; i++) {
+        vec3 a = p[i], b = p[(i + 1) % 4];
+        float da = dot(a - x, n), db = dot(b - x, n);
+        if (da >= 0.0) c[m++] = a;
+        if ((da >= 0.0) != (db >= 0.0)) c[m++] = mix(a, b, da / (da - db));
+    }
+    if (m < 3) return 0.0;
+    float sum = 0.0;
+    for (int i = 0; i < m; i++) {
+        vec3 u = c[i] - x, v = c[(i + 1) % m] - x;
+        float lu = length(u), lv = length(v);
+        if (!(lu > 0.0) || !(lv > 0.0)) continue;
+        vec3 cr = cross(u, v);
+        float lc = length(cr);
+        if (!(lc > 0.0)) continue;
+        float th = atan(lc, dot(u, v));
+        sum += th * dot(cr, n) / lc;
+    }
+    return 0.5 * abs(sum);
+}
+
+uint class_of(ivec3 cell, int cluster) {
+    int ci = (cell.z * u_coarse_res.y + cell.y) * u_coarse_res.x + cell.x;
+    uint pair = uint(ci) * uint(u_cluster_count) + uint(cluster);
+    return (classes[pair >> 4] >> ((pair & 15u) * 2u)) & 3u;
+}
+
+// alvis_voxel_visible_classified
+bool visible(vec3 a, vec3 b, int cluster, inout uint steps) {
+    ivec3 v = ivec3(floor((a - u_vox_origin) * u_vox_inv_cell));
+    bool inside = all(greaterThanEqual(v, ivec3(0))) && all(lessThan(v, u_vox_res));
+    if (u_coarse != 0 && inside && cluster >= 0) {
+        ivec3 c = v / u_coarse_factor;
+        if (class_of(c, cluster) == 1u) { // ALVIS_VIS_UNOCCLUDED
+            ivec3 lo = (c - 1) * u_coarse_factor;
+            ivec3 hi = (c + 2) * u_coarse_factor - 1;
+            return !vox_march(a, b, true, lo, hi, steps);
+        }
+    }
+    return !vox_march(a, b, false, ivec3(0), ivec3(0), steps);
+}
+
+void main() {
+    ivec2 px = ivec2(gl_FragCoord.xy);
+    vec4 P = texelFetch(g_pos, px, 0);
+    if (P.w != 1.0) { // background or emissive: no gather
+        o_e = vec4(0.0);
+        return;
+    }
+    vec3 x = P.xyz;
+    vec3 n = texelFetch(g_nrm, px, 0).xyz;
+    int k = (px.y % u_tile_h) * u_tile_w + (px.x % u_tile_w);
+    int subset = u_subset_of[k];
+    int o = u_offset_of[k];
+    vec2 off = u_subsets > 1 ? vec2((float(o % u_tile_w) + 0.5) / float(u_tile_w),
+                                    (float(o / u_tile_w) + 0.5) / float(u_tile_h))
+                             : vec2(-1.0);
+    vec3 E = vec3(0.0);
+    uint steps = 0u;
+    for (int l = 0; l < u_light_count; l++) {
+        ivec4 rg = ranges[l * u_subsets + subset];
+        float scale = intBitsToFloat(rg.z);
+        vec3 sum = vec3(0.0);
+        for (int i = rg.x; i < rg.x + rg.y; i++) {
+            vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
+            vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
+            vec3 y = q0.xyz, ln = q1.xyz, power = q2.xyz;
+            float area = q2.w;
+            vec3 d = y - x;
+            float r2 = dot(d, d);
+            if (r2 <= 1e-12) continue;
+            float h = dot(ln, x - y);
+            if (u_l_two[l] != 0) h = abs(h);
+            else if (h <= 0.0) continue;
+            float r = sqrt(r2);
+            float cos_x = dot(n, d) / r;
+            if (cos_x <= 0.0) continue;
+            float cos_y = h / r;
+            vec3 c;
+            if (u_near == 0 || r2 >= u_near_k * u_near_k * area) {
+                c = power * (cos_x * cos_y / r2);
+            } else {
+                vec3 o0 = u_l_origin[l], es = u_l_es[l], et = u_l_et[l];
+                vec3 rect[4];
+                rect[0] = o0 + q3.x * es + q3.y * et;
+                rect[1] = o0 + q3.z * es + q3.y * et;
+                rect[2] = o0 + q3.z * es + q3.w * et;
+                rect[3] = o0 + q3.x * es + q3.w * et;
+                c = (power / area) * rect_cosine_integral(rect, x, n);
+            }
+            if (u_visibility != 0 && (c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
+                vec3 yv = y;
+                if (off.x >= 0.0)
+                    yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
+                         (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+                vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
+                vec3 a = x + n * u_eps;
+                vec3 b = yv + ny * u_eps;
+                int cl = int(q4.x);
+                int cluster = cl >= 0 ? l * u_clusters_per_light + cl : -1;
+                if (!visible(a, b, cluster, steps)) continue;
+            }
+            sum += c;
+        }
+        E += sum * scale;
+    }
+    o_e = vec4(E, 1.0);
+}

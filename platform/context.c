@@ -1,0 +1,224 @@
+/* alvis platform: EGL (surfaceless, device) and OSMesa contexts. See alvis_context.h. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#include <GL/osmesa.h>
+#include <GLES3/gl31.h>
+
+#include "alvis_context.h"
+
+struct alvis_context {
+    alvis_context_kind kind;
+    EGLDisplay display;
+    EGLContext egl;
+    OSMesaContext osmesa;
+    unsigned char osmesa_buffer[4 * 4 * 4];
+    char describe[256];
+};
+
+/* One backend per process (shared GL dispatch): the first kind created wins. */
+static alvis_context_kind process_kind = ALVIS_CONTEXT_AUTO;
+
+static int has_extension(const char *list, const char *name) {
+    size_t n = strlen(name);
+    for (const char *p = list; p && (p = strstr(p, name)) != NULL; p += n)
+        if ((p == list || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) return 1;
+    return 0;
+}
+
+static alvis_status egl_context(alvis_context *c, EGLDisplay d, char *err, size_t errlen) {
+    EGLint major, minor;
+    if (!eglInitialize(d, &major, &minor)) {
+        snprintf(err, errlen, "EGL: eglInitialize failed (0x%x)", (unsigned)eglGetError());
+        return ALVIS_E_GL;
+    }
+    c->display = d;
+    if (!eglBindAPI(EGL_OPENGL_ES_API)) {
+        snprintf(err, errlen, "EGL: no OpenGL ES API");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    const EGLint cfg_attr[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE,
+                               EGL_PBUFFER_BIT, EGL_NONE};
+    EGLConfig cfg = NULL;
+    EGLint n = 0;
+    const char *exts = eglQueryString(d, EGL_EXTENSIONS);
+    if (!eglChooseConfig(d, cfg_attr, &cfg, 1, &n) || n < 1) {
+        /* surfaceless displays may have no pbuffer configs: no-config contexts then */
+        if (!has_extension(exts, "EGL_KHR_no_config_context")) {
+            snprintf(err, errlen, "EGL: no GLES 3 config");
+            return ALVIS_E_UNSUPPORTED;
+        }
+        cfg = NULL;
+    }
+    const EGLint ctx_attr[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 1,
+                               EGL_NONE};
+    c->egl = eglCreateContext(d, cfg, EGL_NO_CONTEXT, ctx_attr);
+    if (c->egl == EGL_NO_CONTEXT) {
+        snprintf(err, errlen, "EGL: cannot create a GLES 3.1 context (0x%x)",
+                 (unsigned)eglGetError());
+        return ALVIS_E_UNSUPPORTED;
+    }
+    if (!eglMakeCurrent(d, EGL_NO_SURFACE, EGL_NO_SURFACE, c->egl)) {
+        snprintf(err, errlen, "EGL: eglMakeCurrent without a surface failed (0x%x)",
+                 (unsigned)eglGetError());
+        return ALVIS_E_UNSUPPORTED;
+    }
+    return ALVIS_OK;
+}
+
+static alvis_status make_egl_device(alvis_context *c, int want_gpu, char *err, size_t errlen) {
+    PFNEGLQUERYDEVICESEXTPROC query =
+        (PFNEGLQUERYDEVICESEXTPROC)eglGetProcAddress("eglQueryDevicesEXT");
+    PFNEGLQUERYDEVICESTRINGEXTPROC qstr =
+        (PFNEGLQUERYDEVICESTRINGEXTPROC)eglGetProcAddress("eglQueryDeviceStringEXT");
+    PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
+        (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
+    if (!query || !get_display) {
+        snprintf(err, errlen, "EGL: EGL_EXT_platform_device is not available");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    EGLDeviceEXT devs[16];
+    EGLint n = 0;
+    if (!query(16, devs, &n) || n < 1) {
+        snprintf(err, errlen, "EGL: no EGL devices");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    /* Prefer a device backed by real hardware (it has a DRM node or is not Mesa's software
+     * device); fall back to the first. */
+    int pick = 0;
+    for (EGLint i = 0; i < n; i++) {
+        const char *e = qstr ? qstr(devs[i], EGL_EXTENSIONS) : NULL;
+        if (e && !has_extension(e, "EGL_MESA_device_software")) { pick = (int)i; break; }
+        if (want_gpu && i == n - 1) {
+            snprintf(err, errlen, "EGL: no hardware EGL device");
+            return ALVIS_E_NOT_FOUND;
+        }
+    }
+    EGLDisplay d = get_display(EGL_PLATFORM_DEVICE_EXT, devs[pick], NULL);
+    if (d == EGL_NO_DISPLAY) {
+        snprintf(err, errlen, "EGL: no display for the device");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    return egl_context(c, d, err, errlen);
+}
+
+static alvis_status make_egl_surfaceless(alvis_context *c, char *err, size_t errlen) {
+    const char *client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+    PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
+        (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
+    if (!get_display || !has_extension(client, "EGL_MESA_platform_surfaceless")) {
+        snprintf(err, errlen, "EGL: EGL_MESA_platform_surfaceless is not available");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    EGLDisplay d = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
+    if (d == EGL_NO_DISPLAY) {
+        snprintf(err, errlen, "EGL: no surfaceless display");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    return egl_context(c, d, err, errlen);
+}
+
+static alvis_status make_osmesa(alvis_context *c, char *err, size_t errlen) {
+    const int attr[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                        OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+    c->osmesa = OSMesaCreateContextAttribs(attr, NULL);
+    if (!c->osmesa) {
+        snprintf(err, errlen, "OSMesa: cannot create a GL 4.5 core context");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    if (!OSMesaMakeCurrent(c->osmesa, c->osmesa_buffer, GL_UNSIGNED_BYTE, 4, 4)) {
+        snprintf(err, errlen, "OSMesa: make current failed");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    return ALVIS_OK;
+}
+
+static const char *kind_name(alvis_context_kind k) {
+    switch (k) {
+    case ALVIS_CONTEXT_EGL_SURFACELESS: return "EGL surfaceless";
+    case ALVIS_CONTEXT_EGL_DEVICE: return "EGL device";
+    case ALVIS_CONTEXT_OSMESA: return "OSMesa";
+    default: return "auto";
+    }
+}
+
+alvis_status alvis_context_create(alvis_context_kind kind, alvis_context **dest, char *err,
+                                  size_t errlen) {
+    if (!dest) return ALVIS_E_ARGUMENT;
+    *dest = NULL;
+    if (!err || !errlen) {
+        static char sink[8];
+        err = sink;
+        errlen = sizeof sink;
+    }
+    err[0] = '\0';
+    alvis_context *c = calloc(1, sizeof *c);
+    if (!c) return ALVIS_E_NO_MEMORY;
+    alvis_status st;
+    if (process_kind != ALVIS_CONTEXT_AUTO && kind != ALVIS_CONTEXT_AUTO &&
+        (kind == ALVIS_CONTEXT_OSMESA) != (process_kind == ALVIS_CONTEXT_OSMESA)) {
+        snprintf(err, errlen, "%s: this process already uses %s (one GL backend per process)",
+                 kind_name(kind), kind_name(process_kind));
+        free(c);
+        return ALVIS_E_UNSUPPORTED;
+    }
+    if (kind == ALVIS_CONTEXT_AUTO && process_kind == ALVIS_CONTEXT_OSMESA)
+        kind = ALVIS_CONTEXT_OSMESA;
+    switch (kind) {
+    case ALVIS_CONTEXT_EGL_SURFACELESS: st = make_egl_surfaceless(c, err, errlen); break;
+    case ALVIS_CONTEXT_EGL_DEVICE: st = make_egl_device(c, 0, err, errlen); break;
+    case ALVIS_CONTEXT_OSMESA: st = make_osmesa(c, err, errlen); break;
+    default:
+        kind = ALVIS_CONTEXT_EGL_DEVICE;
+        st = make_egl_device(c, 1, err, errlen);
+        if (st != ALVIS_OK) {
+            if (c->display != EGL_NO_DISPLAY && c->display) eglTerminate(c->display);
+            memset(c, 0, sizeof *c);
+            kind = ALVIS_CONTEXT_EGL_SURFACELESS;
+            st = make_egl_surfaceless(c, err, errlen);
+        }
+        break;
+    }
+    c->kind = kind;
+    if (st != ALVIS_OK) {
+        alvis_context_destroy(c);
+        return st;
+    }
+    process_kind = kind;
+    snprintf(c->describe, sizeof c->describe, "%s: %s (%s)", kind_name(kind),
+             (const char *)glGetString(GL_VERSION), (const char *)glGetString(GL_RENDERER));
+    err[0] = '\0';
+    *dest = c;
+    return ALVIS_OK;
+}
+
+const char *alvis_context_describe(const alvis_context *c) { return c ? c->describe : ""; }
+alvis_context_kind alvis_context_get_kind(const alvis_context *c) {
+    return c ? c->kind : ALVIS_CONTEXT_AUTO;
+}
+
+void alvis_context_destroy(alvis_context *c) {
+    if (!c) return;
+    if (c->osmesa) {
+        OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
+        OSMesaDestroyContext(c->osmesa);
+    }
+    if (c->display) {
+        eglMakeCurrent(c->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        if (c->egl) eglDestroyContext(c->display, c->egl);
+        eglTerminate(c->display);
+    }
+    free(c);
+}
+
+int alvis_context_kind_parse(const char *name) {
+    if (!name) return -1;
+    if (!strcmp(name, "auto") || !strcmp(name, "gles")) return ALVIS_CONTEXT_AUTO;
+    if (!strcmp(name, "egl") || !strcmp(name, "surfaceless")) return ALVIS_CONTEXT_EGL_SURFACELESS;
+    if (!strcmp(name, "device")) return ALVIS_CONTEXT_EGL_DEVICE;
+    if (!strcmp(name, "osmesa")) return ALVIS_CONTEXT_OSMESA;
+    return -1;
+}

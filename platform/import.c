@@ -1,0 +1,636 @@
+/* alvis platform: scene import through assimp (glTF 2.0 .gltf/.glb, OBJ/MTL) into a heap-owned
+ * alvis_scene.
+ *
+ * The node hierarchy is walked here (no aiProcess_PreTransformVertices, so mesh names and node
+ * transforms survive): positions get the node's global transform, normals its inverse
+ * transpose, and a mirroring transform flips the winding so front faces stay front faces.
+ * What assimp 5.2 gets wrong or drops is fixed from the file itself: KHR_materials_emissive_
+ * strength is read from the glTF JSON with cJSON, the camera comes from its node's global
+ * transform alone and yfov = mHorizontalFOV / mAspect, and uv v is flipped back to glTF's
+ * top-left origin (aiProcess_FlipUVs). */
+#define _POSIX_C_SOURCE 200809L
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <assimp/cimport.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <cJSON.h>
+
+#include "alvis_io.h"
+
+/* Absurd sizes are refused before anything is allocated. */
+#define ALVIS__MAX_TRIANGLES 50000000u
+#define ALVIS__MAX_VERTICES 150000000u
+#define ALVIS__MAX_MESHES 1000000u
+#define ALVIS__MAX_NODE_DEPTH 256
+#define ALVIS__SCENE_FILE_MAX ((long)1 << 30)
+
+typedef struct alvis__import {
+    const struct aiScene *ai;
+    const char *path;
+    char dir[4096];  /* the scene's folder, with a trailing '/', or "" */
+    alvis_scene *sc; /* being filled */
+    char *err;
+    size_t errlen;
+    /* image cache: one entry per distinct texture reference */
+    char **image_keys;
+    uint64_t nverts, ntris, nmeshes; /* counting pass */
+    int too_deep;
+} alvis__import;
+
+static alvis_status alvis__err(alvis__import *im, alvis_status st, const char *fmt, ...) {
+    if (im->err && im->errlen) {
+        va_list ap;
+        int n = snprintf(im->err, im->errlen, "%s: ", im->path);
+        if (n >= 0 && (size_t)n < im->errlen) {
+            char *p;
+            va_start(ap, fmt);
+            vsnprintf(im->err + n, im->errlen - (size_t)n, fmt, ap);
+            va_end(ap);
+            for (p = im->err; *p; p++)
+                if (*p == '\n' || *p == '\r') *p = ' '; /* one line, whatever assimp says */
+        }
+    }
+    return st;
+}
+
+static void alvis__copy_name(char *dest, const struct aiString *s) {
+    size_t n = s ? s->length : 0;
+    if (n >= ALVIS_NAME_MAX) n = ALVIS_NAME_MAX - 1;
+    if (n) memcpy(dest, s->data, n);
+    dest[n] = 0;
+}
+
+/* ---- glTF JSON: KHR_materials_emissive_strength ---- */
+
+static unsigned char *alvis__read_file(const char *path, long *n_out) {
+    FILE *f = fopen(path, "rb");
+    long n;
+    unsigned char *buf;
+    if (!f) return NULL;
+    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || n > ALVIS__SCENE_FILE_MAX ||
+        fseek(f, 0, SEEK_SET) != 0) {
+        fclose(f);
+        return NULL;
+    }
+    buf = (unsigned char *)malloc((size_t)n + 1);
+    if (buf && n > 0 && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        free(buf);
+        buf = NULL;
+    }
+    if (buf) buf[n] = 0;
+    fclose(f);
+    *n_out = n;
+    return buf;
+}
+
+static uint32_t alvis__le32(const unsigned char *p) {
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) | ((uint32_t)p[3] << 24);
+}
+
+/* The glTF JSON document of a .gltf or .glb file, or NULL if the file is neither. */
+static cJSON *alvis__gltf_json(const char *path) {
+    long n = 0;
+    unsigned char *buf = alvis__read_file(path, &n);
+    cJSON *root = NULL;
+    if (!buf) return NULL;
+    if (n >= 20 && !memcmp(buf, "glTF", 4)) {
+        uint32_t len0 = alvis__le32(buf + 12), type0 = alvis__le32(buf + 16);
+        if (type0 == 0x4E4F534Au && len0 <= (uint32_t)(n - 20))
+            root = cJSON_ParseWithLength((const char *)buf + 20, len0);
+    } else {
+        long i = 0;
+        while (i < n && isspace(buf[i])) i++;
+        if (i < n && buf[i] == '{') root = cJSON_ParseWithLength((const char *)buf, (size_t)n);
+    }
+    free(buf);
+    return root;
+}
+
+static int alvis__is_gltf(const char *path) {
+    const char *dot = strrchr(path, '.');
+    if (!dot) return 0;
+    return !strcmp(dot, ".gltf") || !strcmp(dot, ".glb") || !strcmp(dot, ".GLTF") ||
+           !strcmp(dot, ".GLB");
+}
+
+static double alvis__emissive_strength_of(const cJSON *jm) {
+    const cJSON *ext = cJSON_GetObjectItemCaseSensitive(jm, "extensions");
+    const cJSON *es = cJSON_GetObjectItemCaseSensitive(ext, "KHR_materials_emissive_strength");
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(es, "emissiveStrength");
+    if (cJSON_IsNumber(v) && isfinite(v->valuedouble) && v->valuedouble >= 0.0)
+        return v->valuedouble;
+    return 1.0;
+}
+
+/* Strength for assimp material ai_index named `name`. assimp keeps glTF's material order and
+ * appends its default material, so index i is glTF material i when the names agree; otherwise
+ * the material is looked up by name (a material that matches nothing gets 1). */
+static double alvis__emissive_strength(const cJSON *root, unsigned ai_index, const char *name) {
+    const cJSON *mats = cJSON_GetObjectItemCaseSensitive(root, "materials");
+    const cJSON *jm, *jn;
+    int n = cJSON_IsArray(mats) ? cJSON_GetArraySize(mats) : 0;
+    if ((int)ai_index < n) {
+        jm = cJSON_GetArrayItem(mats, (int)ai_index);
+        jn = cJSON_GetObjectItemCaseSensitive(jm, "name");
+        if (!cJSON_IsString(jn) || !name[0] || !strncmp(jn->valuestring, name, ALVIS_NAME_MAX - 1))
+            return alvis__emissive_strength_of(jm);
+    }
+    if (!name[0]) return 1.0;
+    cJSON_ArrayForEach(jm, mats) {
+        jn = cJSON_GetObjectItemCaseSensitive(jm, "name");
+        if (cJSON_IsString(jn) && !strncmp(jn->valuestring, name, ALVIS_NAME_MAX - 1))
+            return alvis__emissive_strength_of(jm);
+    }
+    return 1.0;
+}
+
+/* ---- textures ---- */
+
+static float alvis__srgb8(unsigned v) {
+    double c = v / 255.0;
+    return (float)(c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
+}
+
+/* Percent-decodes a URI path into dest (glTF URIs may escape spaces and the like). */
+static void alvis__uri_decode(const char *s, char *dest, size_t cap) {
+    size_t o = 0;
+    while (*s && o + 1 < cap) {
+        if (s[0] == '%' && isxdigit((unsigned char)s[1]) && isxdigit((unsigned char)s[2])) {
+            char hex[3] = {s[1], s[2], 0};
+            dest[o++] = (char)strtol(hex, NULL, 16);
+            s += 3;
+        } else {
+            dest[o++] = *s++;
+        }
+    }
+    dest[o] = 0;
+}
+
+static alvis_status alvis__load_texture(alvis__import *im, const char *ref, alvis_image *dest) {
+    const struct aiScene *ai = im->ai;
+    const struct aiTexture *tex = NULL;
+    unsigned i;
+    char local[256];
+    alvis_status st;
+    if (ref[0] == '*') {
+        char *end;
+        long k = strtol(ref + 1, &end, 10);
+        if (*end || k < 0 || (unsigned long)k >= ai->mNumTextures)
+            return alvis__err(im, ALVIS_E_PARSE, "texture reference '%s' out of range", ref);
+        tex = ai->mTextures[k];
+    } else {
+        const char *base = strrchr(ref, '/');
+        base = base ? base + 1 : ref;
+        for (i = 0; i < ai->mNumTextures && !tex; i++) {
+            const char *fn = ai->mTextures[i]->mFilename.data;
+            const char *fb = strrchr(fn, '/');
+            fb = fb ? fb + 1 : fn;
+            if (ai->mTextures[i]->mFilename.length && !strcmp(fb, base)) tex = ai->mTextures[i];
+        }
+    }
+    if (tex) {
+        snprintf(local, sizeof local, "%s (embedded texture %s)", im->path, ref);
+        if (tex->mHeight == 0) {
+            if (!tex->pcData || tex->mWidth == 0)
+                return alvis__err(im, ALVIS_E_PARSE, "embedded texture %s is empty", ref);
+            st = alvis_image_decode_memory(tex->pcData, tex->mWidth, local, 1, dest, im->err,
+                                           im->errlen);
+            return st;
+        }
+        /* uncompressed BGRA8 texels */
+        if (tex->mWidth > 16384 || tex->mHeight > 16384)
+            return alvis__err(im, ALVIS_E_LIMIT, "embedded texture %s too large", ref);
+        dest->rgb = (float *)malloc((size_t)tex->mWidth * tex->mHeight * 3 * sizeof(float));
+        if (!dest->rgb) return alvis__err(im, ALVIS_E_NO_MEMORY, "out of memory");
+        dest->width = (int)tex->mWidth;
+        dest->height = (int)tex->mHeight;
+        for (i = 0; i < tex->mWidth * tex->mHeight; i++) {
+            dest->rgb[i * 3 + 0] = alvis__srgb8(tex->pcData[i].r);
+            dest->rgb[i * 3 + 1] = alvis__srgb8(tex->pcData[i].g);
+            dest->rgb[i * 3 + 2] = alvis__srgb8(tex->pcData[i].b);
+        }
+        return ALVIS_OK;
+    }
+    {
+        char dec[4096], full[8192];
+        alvis__uri_decode(ref, dec, sizeof dec);
+        if (dec[0] == '/' || !strncmp(dec, "file:", 5) || !im->dir[0])
+            snprintf(full, sizeof full, "%s", dec);
+        else
+            snprintf(full, sizeof full, "%s%s", im->dir, dec);
+        if (!strncmp(dec, "data:", 5))
+            return alvis__err(im, ALVIS_E_UNSUPPORTED, "texture data URI not decoded by assimp");
+        st = alvis_image_load(full, 1, dest, im->err, im->errlen);
+        return st;
+    }
+}
+
+/* Index of the scene image for a material texture slot, loading it once; -1 if none. */
+static alvis_status alvis__texture(alvis__import *im, const struct aiMaterial *m,
+                                   enum aiTextureType type, int *index) {
+    struct aiString p;
+    alvis_scene *sc = im->sc;
+    uint32_t i;
+    alvis_status st;
+    *index = -1;
+    if (aiGetMaterialTextureCount(m, type) == 0) return ALVIS_OK;
+    if (aiGetMaterialTexture(m, type, 0, &p, NULL, NULL, NULL, NULL, NULL, NULL) != aiReturn_SUCCESS ||
+        p.length == 0)
+        return ALVIS_OK;
+    for (i = 0; i < sc->image_count; i++)
+        if (!strcmp(im->image_keys[i], p.data)) {
+            *index = (int)i;
+            return ALVIS_OK;
+        }
+    if (sc->image_count >= sc->image_capacity)
+        return alvis__err(im, ALVIS_E_CAPACITY, "too many textures");
+    st = alvis__load_texture(im, p.data, &sc->images[sc->image_count]);
+    if (st != ALVIS_OK) return st;
+    im->image_keys[sc->image_count] = strdup(p.data);
+    if (!im->image_keys[sc->image_count]) {
+        alvis_image_free(&sc->images[sc->image_count]);
+        return alvis__err(im, ALVIS_E_NO_MEMORY, "out of memory");
+    }
+    *index = (int)sc->image_count++;
+    return ALVIS_OK;
+}
+
+static alvis_status alvis__materials(alvis__import *im) {
+    const struct aiScene *ai = im->ai;
+    alvis_scene *sc = im->sc;
+    cJSON *json = alvis__is_gltf(im->path) ? alvis__gltf_json(im->path) : NULL;
+    alvis_status st = ALVIS_OK;
+    unsigned i;
+    for (i = 0; i < ai->mNumMaterials && st == ALVIS_OK; i++) {
+        const struct aiMaterial *m = ai->mMaterials[i];
+        alvis_material *d = &sc->materials[i];
+        struct aiString name;
+        struct aiColor4D c;
+        int two = 0;
+        double strength = 1.0;
+        memset(d, 0, sizeof *d);
+        if (aiGetMaterialString(m, AI_MATKEY_NAME, &name) == aiReturn_SUCCESS)
+            alvis__copy_name(d->name, &name);
+        d->base_color[0] = d->base_color[1] = d->base_color[2] = 1.0f;
+        if (aiGetMaterialColor(m, AI_MATKEY_BASE_COLOR, &c) == aiReturn_SUCCESS ||
+            aiGetMaterialColor(m, AI_MATKEY_COLOR_DIFFUSE, &c) == aiReturn_SUCCESS) {
+            d->base_color[0] = c.r;
+            d->base_color[1] = c.g;
+            d->base_color[2] = c.b;
+        }
+        if (aiGetMaterialColor(m, AI_MATKEY_COLOR_EMISSIVE, &c) == aiReturn_SUCCESS) {
+            d->emissive[0] = c.r;
+            d->emissive[1] = c.g;
+            d->emissive[2] = c.b;
+        }
+        if (json) strength = alvis__emissive_strength(json, i, d->name);
+        d->emissive[0] = (float)(d->emissive[0] * strength);
+        d->emissive[1] = (float)(d->emissive[1] * strength);
+        d->emissive[2] = (float)(d->emissive[2] * strength);
+        if (aiGetMaterialIntegerArray(m, AI_MATKEY_TWOSIDED, &two, NULL) == aiReturn_SUCCESS)
+            d->double_sided = two != 0;
+        st = alvis__texture(im, m, aiTextureType_BASE_COLOR, &d->base_color_image);
+        if (st == ALVIS_OK && d->base_color_image < 0)
+            st = alvis__texture(im, m, aiTextureType_DIFFUSE, &d->base_color_image);
+        if (st == ALVIS_OK) st = alvis__texture(im, m, aiTextureType_EMISSIVE, &d->emissive_image);
+        sc->material_count = i + 1;
+    }
+    cJSON_Delete(json);
+    return st;
+}
+
+/* ---- geometry ---- */
+
+static void alvis__count(alvis__import *im, const struct aiNode *n, int depth) {
+    unsigned i, f;
+    if (depth > ALVIS__MAX_NODE_DEPTH) {
+        im->too_deep = 1;
+        return;
+    }
+    for (i = 0; i < n->mNumMeshes; i++) {
+        const struct aiMesh *m;
+        if (n->mMeshes[i] >= im->ai->mNumMeshes) continue;
+        m = im->ai->mMeshes[n->mMeshes[i]];
+        im->nmeshes++;
+        im->nverts += m->mNumVertices;
+        for (f = 0; f < m->mNumFaces; f++)
+            if (m->mFaces[f].mNumIndices == 3) im->ntris++;
+    }
+    for (i = 0; i < n->mNumChildren; i++) alvis__count(im, n->mChildren[i], depth + 1);
+}
+
+/* column-major 4x4 product dest = a * b */
+static void alvis__mul4(const float *a, const float *b, float *dest) {
+    int r, c, k;
+    for (c = 0; c < 4; c++)
+        for (r = 0; r < 4; r++) {
+            float s = 0.0f;
+            for (k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
+            dest[c * 4 + r] = s;
+        }
+}
+
+static void alvis__from_ai(const struct aiMatrix4x4 *m, float *dest) {
+    const float rows[4][4] = {{m->a1, m->a2, m->a3, m->a4},
+                              {m->b1, m->b2, m->b3, m->b4},
+                              {m->c1, m->c2, m->c3, m->c4},
+                              {m->d1, m->d2, m->d3, m->d4}};
+    int r, c;
+    for (r = 0; r < 4; r++)
+        for (c = 0; c < 4; c++) dest[c * 4 + r] = rows[r][c];
+}
+
+static void alvis__add_mesh(alvis__import *im, const struct aiNode *node, const struct aiMesh *m,
+                            const float *w) {
+    alvis_scene *sc = im->sc;
+    alvis_mesh *d = &sc->meshes[sc->mesh_count];
+    uint32_t base = sc->vertex_count, v, f;
+    float nm[9], det;
+    int mirror;
+    memset(d, 0, sizeof *d);
+    if (node->mName.length) alvis__copy_name(d->name, &node->mName);
+    else alvis__copy_name(d->name, &m->mName);
+    memcpy(d->world, w, sizeof d->world);
+    d->material = (int)m->mMaterialIndex;
+    d->first_vertex = base;
+    d->first_triangle = sc->triangle_count;
+    /* normal matrix: cofactors of the upper 3x3 (= det * inverse transpose), column-major */
+    nm[0] = w[5] * w[10] - w[6] * w[9];
+    nm[1] = w[6] * w[8] - w[4] * w[10];
+    nm[2] = w[4] * w[9] - w[5] * w[8];
+    nm[3] = w[9] * w[2] - w[10] * w[1];
+    nm[4] = w[10] * w[0] - w[8] * w[2];
+    nm[5] = w[8] * w[1] - w[9] * w[0];
+    nm[6] = w[1] * w[6] - w[2] * w[5];
+    nm[7] = w[2] * w[4] - w[0] * w[6];
+    nm[8] = w[0] * w[5] - w[1] * w[4];
+    det = w[0] * nm[0] + w[1] * nm[1] + w[2] * nm[2];
+    mirror = det < 0.0f;
+    for (v = 0; v < m->mNumVertices; v++) {
+        const struct aiVector3D *p = &m->mVertices[v];
+        float *op = sc->positions + (size_t)(base + v) * 3;
+        float *on = sc->normals + (size_t)(base + v) * 3;
+        float *ou = sc->uvs + (size_t)(base + v) * 2;
+        int k;
+        for (k = 0; k < 3; k++) op[k] = w[k] * p->x + w[4 + k] * p->y + w[8 + k] * p->z + w[12 + k];
+        if (m->mNormals) {
+            const struct aiVector3D *q = &m->mNormals[v];
+            float len, s = mirror ? -1.0f : 1.0f;
+            for (k = 0; k < 3; k++) on[k] = s * (nm[k] * q->x + nm[3 + k] * q->y + nm[6 + k] * q->z);
+            len = sqrtf(on[0] * on[0] + on[1] * on[1] + on[2] * on[2]);
+            if (len > 0.0f && isfinite(len))
+                for (k = 0; k < 3; k++) on[k] /= len;
+            else
+                on[0] = on[1] = on[2] = 0.0f; /* finalize puts the face normal here */
+        } else {
+            on[0] = on[1] = on[2] = 0.0f;
+        }
+        if (m->mTextureCoords[0]) {
+            ou[0] = m->mTextureCoords[0][v].x;
+            ou[1] = m->mTextureCoords[0][v].y;
+        } else {
+            ou[0] = ou[1] = 0.0f;
+        }
+    }
+    sc->vertex_count += m->mNumVertices;
+    for (f = 0; f < m->mNumFaces; f++) {
+        const struct aiFace *fc = &m->mFaces[f];
+        uint32_t *ix;
+        int k;
+        if (fc->mNumIndices != 3) continue;
+        ix = sc->indices + (size_t)sc->triangle_count * 3;
+        for (k = 0; k < 3; k++) {
+            unsigned src = fc->mIndices[mirror && k ? 3 - k : k];
+            /* an out-of-range index becomes one finalize collapses */
+            ix[k] = src < m->mNumVertices ? base + src : UINT32_MAX;
+        }
+        sc->triangle_count++;
+    }
+    d->vertex_count = sc->vertex_count - base;
+    d->triangle_count = sc->triangle_count - d->first_triangle;
+    sc->mesh_count++;
+}
+
+static void alvis__walk(alvis__import *im, const struct aiNode *n, const float *parent) {
+    float local[16], global[16];
+    unsigned i;
+    alvis__from_ai(&n->mTransformation, local);
+    alvis__mul4(parent, local, global);
+    for (i = 0; i < n->mNumMeshes; i++)
+        if (n->mMeshes[i] < im->ai->mNumMeshes)
+            alvis__add_mesh(im, n, im->ai->mMeshes[n->mMeshes[i]], global);
+    for (i = 0; i < n->mNumChildren; i++) alvis__walk(im, n->mChildren[i], global);
+}
+
+/* Global transform of the node named `name`; 1 if found. */
+static int alvis__find_node(const struct aiNode *n, const struct aiString *name, const float *parent,
+                            float *dest, int depth) {
+    float local[16], global[16];
+    unsigned i;
+    if (depth > ALVIS__MAX_NODE_DEPTH) return 0;
+    alvis__from_ai(&n->mTransformation, local);
+    alvis__mul4(parent, local, global);
+    if (n->mName.length == name->length && !memcmp(n->mName.data, name->data, name->length)) {
+        memcpy(dest, global, sizeof global);
+        return 1;
+    }
+    for (i = 0; i < n->mNumChildren; i++)
+        if (alvis__find_node(n->mChildren[i], name, global, dest, depth + 1)) return 1;
+    return 0;
+}
+
+static void alvis__camera(alvis__import *im) {
+    static const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    const struct aiCamera *c;
+    alvis_camera *cam = &im->sc->camera;
+    float w[16];
+    int k, col;
+    if (im->ai->mNumCameras == 0 || !im->ai->mCameras[0]) return;
+    c = im->ai->mCameras[0];
+    if (!alvis__find_node(im->ai->mRootNode, &c->mName, identity, w, 0)) {
+        /* a camera without a node (not glTF): its own position, default orientation */
+        memcpy(w, identity, sizeof w);
+        w[12] = c->mPosition.x;
+        w[13] = c->mPosition.y;
+        w[14] = c->mPosition.z;
+    }
+    /* looks down local -Z with +Y up: keep the node's rotation, drop any scale */
+    for (col = 0; col < 3; col++) {
+        float len = sqrtf(w[col * 4] * w[col * 4] + w[col * 4 + 1] * w[col * 4 + 1] +
+                          w[col * 4 + 2] * w[col * 4 + 2]);
+        if (len > 0.0f)
+            for (k = 0; k < 3; k++) w[col * 4 + k] /= len;
+        w[col * 4 + 3] = 0.0f;
+    }
+    w[15] = 1.0f;
+    memcpy(cam->world, w, sizeof w);
+    cam->yfov = c->mAspect > 0.0f ? c->mHorizontalFOV / c->mAspect : c->mHorizontalFOV;
+    if (!(cam->yfov > 0.0f && cam->yfov < 3.14159f)) cam->yfov = 0.8f;
+    cam->znear = c->mClipPlaneNear > 0.0f ? c->mClipPlaneNear : 0.01f;
+    cam->zfar = c->mClipPlaneFar > cam->znear ? c->mClipPlaneFar : 1000.0f;
+    im->sc->has_camera = 1;
+}
+
+static const char *alvis__light_problem(alvis_status st) {
+    switch (st) {
+    case ALVIS_E_NOT_PLANAR: return "is not planar";
+    case ALVIS_E_NOT_PARALLELOGRAM: return "is not a parallelogram";
+    case ALVIS_E_UV_NOT_AFFINE: return "has a uv mapping that is not affine";
+    case ALVIS_E_DEGENERATE: return "has zero area";
+    case ALVIS_E_NON_FINITE: return "has non-finite vertices";
+    default: return alvis_status_message(st);
+    }
+}
+
+void alvis_scene_free(alvis_scene *s) {
+    uint32_t i;
+    if (!s) return;
+    free(s->positions);
+    free(s->normals);
+    free(s->uvs);
+    free(s->indices);
+    free(s->tri_mesh);
+    free(s->meshes);
+    free(s->materials);
+    if (s->images)
+        for (i = 0; i < s->image_count; i++) alvis_image_free(&s->images[i]);
+    free(s->images);
+    free(s->lights);
+    memset(s, 0, sizeof *s);
+}
+
+static void *alvis__calloc(uint64_t n, size_t size) {
+    return calloc(n ? (size_t)n : 1, size);
+}
+
+alvis_status alvis_scene_import(const char *path, alvis_scene *dest, char *err, size_t errlen) {
+    static const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    alvis__import im;
+    alvis_scene sc;
+    alvis_status st = ALVIS_OK;
+    uint32_t i, nlights = 0, bad = UINT32_MAX;
+    FILE *f;
+    const char *slash;
+
+    memset(&im, 0, sizeof im);
+    memset(&sc, 0, sizeof sc);
+    im.path = path ? path : "(null)";
+    im.err = err;
+    im.errlen = errlen;
+    im.sc = &sc;
+    if (err && errlen) err[0] = 0;
+    if (!dest) return alvis__err(&im, ALVIS_E_ARGUMENT, "no destination scene");
+    memset(dest, 0, sizeof *dest);
+    if (!path) return alvis__err(&im, ALVIS_E_ARGUMENT, "no path");
+    f = fopen(path, "rb");
+    if (!f) return alvis__err(&im, ALVIS_E_IO, "cannot open (%s)", strerror(errno));
+    fclose(f);
+    slash = strrchr(path, '/');
+    if (slash && (size_t)(slash - path + 1) < sizeof im.dir) {
+        memcpy(im.dir, path, (size_t)(slash - path + 1));
+        im.dir[slash - path + 1] = 0;
+    }
+
+    im.ai = aiImportFile(path, aiProcess_Triangulate | aiProcess_GenSmoothNormals |
+                                   aiProcess_JoinIdenticalVertices | aiProcess_FlipUVs |
+                                   aiProcess_ValidateDataStructure);
+    if (!im.ai) {
+        const char *why = aiGetErrorString();
+        return alvis__err(&im, ALVIS_E_PARSE, "cannot import (%s)", why && why[0] ? why : "unknown error");
+    }
+    if (im.ai->mRootNode && im.ai->mNumMeshes == 0) {
+        st = alvis__err(&im, ALVIS_E_PARSE, "scene has no triangles");
+        goto fail;
+    }
+    if (!im.ai->mRootNode || (im.ai->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
+        st = alvis__err(&im, ALVIS_E_PARSE, "incomplete scene");
+        goto fail;
+    }
+    alvis__count(&im, im.ai->mRootNode, 0);
+    if (im.too_deep) {
+        st = alvis__err(&im, ALVIS_E_LIMIT, "node hierarchy deeper than %d", ALVIS__MAX_NODE_DEPTH);
+        goto fail;
+    }
+    if (im.ntris > ALVIS__MAX_TRIANGLES || im.nverts > ALVIS__MAX_VERTICES ||
+        im.nmeshes > ALVIS__MAX_MESHES) {
+        st = alvis__err(&im, ALVIS_E_LIMIT, "%llu triangles, %llu vertices exceed the limit (%u triangles)",
+                        (unsigned long long)im.ntris, (unsigned long long)im.nverts,
+                        ALVIS__MAX_TRIANGLES);
+        goto fail;
+    }
+    if (im.ntris == 0) {
+        st = alvis__err(&im, ALVIS_E_PARSE, "scene has no triangles");
+        goto fail;
+    }
+    if (im.ai->mNumMaterials == 0) {
+        st = alvis__err(&im, ALVIS_E_PARSE, "scene has no materials");
+        goto fail;
+    }
+    sc.positions = (float *)alvis__calloc(im.nverts * 3, sizeof(float));
+    sc.normals = (float *)alvis__calloc(im.nverts * 3, sizeof(float));
+    sc.uvs = (float *)alvis__calloc(im.nverts * 2, sizeof(float));
+    sc.indices = (uint32_t *)alvis__calloc(im.ntris * 3, sizeof(uint32_t));
+    sc.tri_mesh = (uint32_t *)alvis__calloc(im.ntris, sizeof(uint32_t));
+    sc.meshes = (alvis_mesh *)alvis__calloc(im.nmeshes, sizeof(alvis_mesh));
+    sc.materials = (alvis_material *)alvis__calloc(im.ai->mNumMaterials, sizeof(alvis_material));
+    sc.images = (alvis_image *)alvis__calloc(2u * im.ai->mNumMaterials, sizeof(alvis_image));
+    im.image_keys = (char **)alvis__calloc(2u * im.ai->mNumMaterials, sizeof(char *));
+    if (!sc.positions || !sc.normals || !sc.uvs || !sc.indices || !sc.tri_mesh || !sc.meshes ||
+        !sc.materials || !sc.images || !im.image_keys) {
+        st = alvis__err(&im, ALVIS_E_NO_MEMORY, "out of memory for %llu triangles",
+                        (unsigned long long)im.ntris);
+        goto fail;
+    }
+    sc.vertex_capacity = (uint32_t)im.nverts;
+    sc.triangle_capacity = (uint32_t)im.ntris;
+    sc.mesh_capacity = (uint32_t)im.nmeshes;
+    sc.material_capacity = im.ai->mNumMaterials;
+    sc.image_capacity = 2u * im.ai->mNumMaterials;
+
+    st = alvis__materials(&im);
+    if (st != ALVIS_OK) goto fail;
+    alvis__walk(&im, im.ai->mRootNode, identity);
+    for (i = 0; i < sc.mesh_count; i++) {
+        if (sc.meshes[i].material < 0 || (uint32_t)sc.meshes[i].material >= sc.material_count) {
+            st = alvis__err(&im, ALVIS_E_PARSE, "mesh '%s' has no valid material", sc.meshes[i].name);
+            goto fail;
+        }
+        if (alvis_material_is_emissive(&sc.materials[sc.meshes[i].material])) nlights++;
+    }
+    sc.lights = (alvis_light *)alvis__calloc(nlights, sizeof(alvis_light));
+    if (!sc.lights) {
+        st = alvis__err(&im, ALVIS_E_NO_MEMORY, "out of memory");
+        goto fail;
+    }
+    sc.light_capacity = nlights;
+    alvis__camera(&im);
+    st = alvis_scene_finalize(&sc, &bad);
+    if (st != ALVIS_OK) {
+        if (bad < sc.mesh_count)
+            alvis__err(&im, st, "emissive mesh '%s' %s", sc.meshes[bad].name, alvis__light_problem(st));
+        else
+            alvis__err(&im, st, "%s", alvis_status_message(st));
+        goto fail;
+    }
+    for (i = 0; i < sc.image_count; i++) free(im.image_keys[i]);
+    free(im.image_keys);
+    aiReleaseImport(im.ai);
+    *dest = sc;
+    return ALVIS_OK;
+fail:
+    if (im.image_keys)
+        for (i = 0; i < sc.image_count; i++) free(im.image_keys[i]);
+    free(im.image_keys);
+    alvis_scene_free(&sc);
+    aiReleaseImport(im.ai);
+    return st;
+}

@@ -1,0 +1,628 @@
+/* alvis data: writes the demo scene and the two small test scenes as glTF 2.0.
+ *
+ *   build/data/mkscene DIR     ->  DIR/demo.gltf + demo.bin + demo_testcard.png + demo_checker.png
+ *                                  DIR/quad_light.gltf + .bin, DIR/box_shadow.gltf + .bin
+ *
+ * Everything is generated from the numbers in this file (no randomness), so the output is the
+ * same on every run. Solids are closed, wound counter-clockwise seen from outside, and carry
+ * normals; room surfaces face into the room. The demo screen's KHR_materials_emissive_strength
+ * is solved here, with Lambert's polygon formula, so that the floor 1.5 m in front of the
+ * screen shades to FLOOR_TARGET (linear radiance) with albedo 0.6. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <png.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alvis_analytic.h"
+
+#define PI 3.14159265358979323846
+#define FLOOR_TARGET 0.4 /* radiance of the floor (albedo 0.6) 1.5 m in front of the screen */
+
+/* ---- growable buffers ---- */
+typedef struct strbuf {
+    char *p;
+    size_t n, cap;
+} strbuf;
+
+static void sb_printf(strbuf *s, const char *fmt, ...) {
+    va_list ap;
+    int need;
+    va_start(ap, fmt);
+    need = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (need < 0) exit(1);
+    if (s->n + (size_t)need + 1 > s->cap) {
+        s->cap = (s->n + (size_t)need + 1) * 2;
+        s->p = (char *)realloc(s->p, s->cap);
+        if (!s->p) exit(1);
+    }
+    va_start(ap, fmt);
+    vsnprintf(s->p + s->n, (size_t)need + 1, fmt, ap);
+    va_end(ap);
+    s->n += (size_t)need;
+}
+static void sb_bytes(strbuf *s, const void *p, size_t n) {
+    if (s->n + n + 1 > s->cap) {
+        s->cap = (s->n + n + 1) * 2;
+        s->p = (char *)realloc(s->p, s->cap);
+        if (!s->p) exit(1);
+    }
+    memcpy(s->p + s->n, p, n);
+    s->n += n;
+}
+
+/* ---- mesh under construction (local space) ---- */
+typedef struct mesh {
+    float *pos, *nrm, *uv;
+    uint32_t *idx;
+    uint32_t nv, ni, capv, capi;
+} mesh;
+
+static void mesh_reset(mesh *m) {
+    m->nv = m->ni = 0;
+}
+
+static uint32_t mesh_vertex(mesh *m, const float p[3], const float n[3], float u, float v) {
+    if (m->nv == m->capv) {
+        m->capv = m->capv ? m->capv * 2 : 256;
+        m->pos = (float *)realloc(m->pos, m->capv * 3 * sizeof(float));
+        m->nrm = (float *)realloc(m->nrm, m->capv * 3 * sizeof(float));
+        m->uv = (float *)realloc(m->uv, m->capv * 2 * sizeof(float));
+        if (!m->pos || !m->nrm || !m->uv) exit(1);
+    }
+    memcpy(m->pos + m->nv * 3, p, 3 * sizeof(float));
+    memcpy(m->nrm + m->nv * 3, n, 3 * sizeof(float));
+    m->uv[m->nv * 2] = u;
+    m->uv[m->nv * 2 + 1] = v;
+    return m->nv++;
+}
+
+static void mesh_tri(mesh *m, uint32_t a, uint32_t b, uint32_t c) {
+    if (m->ni + 3 > m->capi) {
+        m->capi = m->capi ? m->capi * 2 : 768;
+        m->idx = (uint32_t *)realloc(m->idx, m->capi * sizeof(uint32_t));
+        if (!m->idx) exit(1);
+    }
+    m->idx[m->ni++] = a;
+    m->idx[m->ni++] = b;
+    m->idx[m->ni++] = c;
+}
+
+static void cross(const float a[3], const float b[3], float d[3]) {
+    d[0] = a[1] * b[2] - a[2] * b[1];
+    d[1] = a[2] * b[0] - a[0] * b[2];
+    d[2] = a[0] * b[1] - a[1] * b[0];
+}
+static void normalize(float v[3]) {
+    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0) { v[0] /= l; v[1] /= l; v[2] /= l; }
+}
+
+/* Parallelogram p0, p1, p1 + p3 - p0, p3, counter-clockwise seen from its front; uv (0,0) at
+ * p3 (top-left of the image) and (1,1) at p1, repeated `rep` times. */
+static void mesh_quad(mesh *m, const float p0[3], const float p1[3], const float p3[3], float rep) {
+    float p2[3], e1[3], e2[3], n[3];
+    uint32_t a, b, c, d;
+    int k;
+    for (k = 0; k < 3; k++) {
+        p2[k] = p1[k] + p3[k] - p0[k];
+        e1[k] = p1[k] - p0[k];
+        e2[k] = p3[k] - p0[k];
+    }
+    cross(e1, e2, n);
+    normalize(n);
+    a = mesh_vertex(m, p0, n, 0, rep);
+    b = mesh_vertex(m, p1, n, rep, rep);
+    c = mesh_vertex(m, p2, n, rep, 0);
+    d = mesh_vertex(m, p3, n, 0, 0);
+    mesh_tri(m, a, b, c);
+    mesh_tri(m, a, c, d);
+}
+
+/* Axis-aligned box [lo, hi], six outward faces, each with uv 0..1 upright. */
+static void mesh_box(mesh *m, const float lo[3], const float hi[3]) {
+    /* each face: p0 (bottom-left), p1 (bottom-right), p3 (top-left) seen from outside */
+    static const int f[6][3][3] = {
+        {{1, 0, 1}, {1, 0, 0}, {1, 1, 1}}, /* +X */
+        {{0, 0, 0}, {0, 0, 1}, {0, 1, 0}}, /* -X */
+        {{0, 1, 1}, {1, 1, 1}, {0, 1, 0}}, /* +Y */
+        {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}, /* -Y */
+        {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}}, /* +Z */
+        {{1, 0, 0}, {0, 0, 0}, {1, 1, 0}}, /* -Z */
+    };
+    int i, j, k;
+    for (i = 0; i < 6; i++) {
+        float p[3][3];
+        for (j = 0; j < 3; j++)
+            for (k = 0; k < 3; k++) p[j][k] = f[i][j][k] ? hi[k] : lo[k];
+        mesh_quad(m, p[0], p[1], p[2], 1.0f);
+    }
+}
+
+/* UV sphere, smooth normals; the pole rows are fans (no zero-area triangles). */
+static void mesh_sphere(mesh *m, const float c[3], float r, int slices, int stacks) {
+    uint32_t base = m->nv;
+    int i, j;
+    for (j = 0; j <= stacks; j++)
+        for (i = 0; i <= slices; i++) {
+            double th = PI * j / stacks, ph = 2.0 * PI * i / slices;
+            float n[3], p[3];
+            n[0] = (float)(sin(th) * cos(ph));
+            n[1] = (float)cos(th);
+            n[2] = (float)(-sin(th) * sin(ph));
+            p[0] = c[0] + r * n[0];
+            p[1] = c[1] + r * n[1];
+            p[2] = c[2] + r * n[2];
+            mesh_vertex(m, p, n, (float)i / slices, (float)j / stacks);
+        }
+    for (j = 0; j < stacks; j++)
+        for (i = 0; i < slices; i++) {
+            uint32_t a = base + (uint32_t)(j * (slices + 1) + i), b = a + 1;
+            uint32_t d = a + (uint32_t)(slices + 1), e = d + 1;
+            if (j > 0) mesh_tri(m, a, d, b);
+            if (j < stacks - 1) mesh_tri(m, b, d, e);
+        }
+}
+
+/* ---- glTF document under construction ---- */
+typedef struct doc {
+    strbuf bin, accessors, views, meshes, nodes, materials, images, textures;
+    int n_acc, n_view, n_mesh, n_node, n_mat, n_img;
+    int roots[64], n_roots;
+    int total_tris;
+} doc;
+
+static void doc_reset(doc *d) {
+    strbuf *all[8];
+    strbuf keep[8];
+    int i;
+    all[0] = &d->bin; all[1] = &d->accessors; all[2] = &d->views; all[3] = &d->meshes;
+    all[4] = &d->nodes; all[5] = &d->materials; all[6] = &d->images; all[7] = &d->textures;
+    for (i = 0; i < 8; i++) keep[i] = *all[i];
+    memset(d, 0, sizeof *d);
+    all[0] = &d->bin; all[1] = &d->accessors; all[2] = &d->views; all[3] = &d->meshes;
+    all[4] = &d->nodes; all[5] = &d->materials; all[6] = &d->images; all[7] = &d->textures;
+    for (i = 0; i < 8; i++) {
+        *all[i] = keep[i];
+        all[i]->n = 0;
+        sb_printf(all[i], "%s", ""); /* never a NULL string */
+    }
+}
+
+static int doc_view(doc *d, const void *p, size_t n, int target) {
+    size_t off = d->bin.n;
+    static const char zero[4] = {0, 0, 0, 0};
+    sb_bytes(&d->bin, p, n);
+    if (d->bin.n % 4) sb_bytes(&d->bin, zero, 4 - d->bin.n % 4);
+    sb_printf(&d->views, "%s\n    {\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu,\"target\":%d}",
+              d->n_view ? "," : "", off, n, target);
+    return d->n_view++;
+}
+
+static int doc_accessor(doc *d, int view, int ctype, uint32_t count, const char *type,
+                        const char *minmax) {
+    sb_printf(&d->accessors,
+              "%s\n    {\"bufferView\":%d,\"componentType\":%d,\"count\":%u,\"type\":\"%s\"%s}",
+              d->n_acc ? "," : "", view, ctype, count, type, minmax ? minmax : "");
+    return d->n_acc++;
+}
+
+static int doc_mesh(doc *d, const char *name, const mesh *m, int material) {
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    char mm[256];
+    uint32_t i;
+    int k, ap, an, at, ai;
+    for (i = 0; i < m->nv; i++)
+        for (k = 0; k < 3; k++) {
+            if (m->pos[i * 3 + k] < lo[k]) lo[k] = m->pos[i * 3 + k];
+            if (m->pos[i * 3 + k] > hi[k]) hi[k] = m->pos[i * 3 + k];
+        }
+    snprintf(mm, sizeof mm, ",\"min\":[%.9g,%.9g,%.9g],\"max\":[%.9g,%.9g,%.9g]", lo[0], lo[1], lo[2],
+             hi[0], hi[1], hi[2]);
+    ap = doc_accessor(d, doc_view(d, m->pos, m->nv * 12, 34962), 5126, m->nv, "VEC3", mm);
+    an = doc_accessor(d, doc_view(d, m->nrm, m->nv * 12, 34962), 5126, m->nv, "VEC3", NULL);
+    at = doc_accessor(d, doc_view(d, m->uv, m->nv * 8, 34962), 5126, m->nv, "VEC2", NULL);
+    ai = doc_accessor(d, doc_view(d, m->idx, m->ni * 4, 34963), 5125, m->ni, "SCALAR", NULL);
+    sb_printf(&d->meshes,
+              "%s\n    {\"name\":\"%s\",\"primitives\":[{\"attributes\":{\"POSITION\":%d,"
+              "\"NORMAL\":%d,\"TEXCOORD_0\":%d},\"indices\":%d,\"material\":%d}]}",
+              d->n_mesh ? "," : "", name, ap, an, at, ai, material);
+    d->total_tris += (int)(m->ni / 3);
+    return d->n_mesh++;
+}
+
+/* A node; mesh/camera -1 for none; rot_y_deg and pitch_deg (about +X, applied first) give its
+ * rotation; children: count and list. root != 0 puts it in the scene's node list. */
+static int doc_node(doc *d, const char *name, int mesh_i, int camera, const float t[3],
+                    double rot_y_deg, double pitch_deg, const int *children, int nchildren,
+                    int root) {
+    int i;
+    sb_printf(&d->nodes, "%s\n    {\"name\":\"%s\"", d->n_node ? "," : "", name);
+    if (mesh_i >= 0) sb_printf(&d->nodes, ",\"mesh\":%d", mesh_i);
+    if (camera >= 0) sb_printf(&d->nodes, ",\"camera\":%d", camera);
+    if (t) sb_printf(&d->nodes, ",\"translation\":[%.9g,%.9g,%.9g]", t[0], t[1], t[2]);
+    if (rot_y_deg != 0.0 || pitch_deg != 0.0) {
+        /* q = q_y(yaw) * q_x(pitch) */
+        double hy = rot_y_deg * PI / 360.0, hx = pitch_deg * PI / 360.0;
+        double qx = cos(hy) * sin(hx), qy = sin(hy) * cos(hx), qz = -sin(hy) * sin(hx),
+               qw = cos(hy) * cos(hx);
+        sb_printf(&d->nodes, ",\"rotation\":[%.9g,%.9g,%.9g,%.9g]", qx, qy, qz, qw);
+    }
+    if (nchildren > 0) {
+        sb_printf(&d->nodes, ",\"children\":[");
+        for (i = 0; i < nchildren; i++) sb_printf(&d->nodes, "%s%d", i ? "," : "", children[i]);
+        sb_printf(&d->nodes, "]");
+    }
+    sb_printf(&d->nodes, "}");
+    if (root) d->roots[d->n_roots++] = d->n_node;
+    return d->n_node++;
+}
+
+/* Material: base colour, optional base colour texture (image index), emissive factor, emissive
+ * texture, emissive strength (1: no extension). */
+static int doc_material(doc *d, const char *name, const float base[3], int base_tex,
+                        const float *emissive, int emissive_tex, double strength) {
+    sb_printf(&d->materials,
+              "%s\n    {\"name\":\"%s\",\"pbrMetallicRoughness\":{\"baseColorFactor\":[%.9g,%.9g,%.9g,1],"
+              "\"metallicFactor\":0,\"roughnessFactor\":1",
+              d->n_mat ? "," : "", name, base[0], base[1], base[2]);
+    if (base_tex >= 0) sb_printf(&d->materials, ",\"baseColorTexture\":{\"index\":%d}", base_tex);
+    sb_printf(&d->materials, "}");
+    if (emissive) sb_printf(&d->materials, ",\"emissiveFactor\":[%.9g,%.9g,%.9g]", emissive[0], emissive[1], emissive[2]);
+    if (emissive_tex >= 0) sb_printf(&d->materials, ",\"emissiveTexture\":{\"index\":%d}", emissive_tex);
+    if (strength != 1.0)
+        sb_printf(&d->materials,
+                  ",\"extensions\":{\"KHR_materials_emissive_strength\":{\"emissiveStrength\":%.9g}}",
+                  strength);
+    sb_printf(&d->materials, "}");
+    return d->n_mat++;
+}
+
+/* An image file next to the .gltf and a texture using it (nearest filtering, clamp). */
+static int doc_texture(doc *d, const char *uri) {
+    sb_printf(&d->images, "%s\n    {\"uri\":\"%s\"}", d->n_img ? "," : "", uri);
+    sb_printf(&d->textures, "%s\n    {\"source\":%d,\"sampler\":0}", d->n_img ? "," : "", d->n_img);
+    return d->n_img++;
+}
+
+static int write_whole(const char *path, const void *p, size_t n) {
+    char tmp[4200];
+    FILE *f;
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    f = fopen(tmp, "wb");
+    if (!f || fwrite(p, 1, n, f) != n || fclose(f) != 0) {
+        fprintf(stderr, "%s: cannot write\n", tmp);
+        return 0;
+    }
+    if (rename(tmp, path) != 0) {
+        fprintf(stderr, "%s: cannot rename\n", path);
+        return 0;
+    }
+    return 1;
+}
+
+/* Writes DIR/NAME.gltf and DIR/NAME.bin. camera: yfov (rad), 0 for none. */
+static int doc_write(doc *d, const char *dir, const char *name, double yfov, double aspect) {
+    strbuf j = {NULL, 0, 0};
+    char path[4096];
+    int i, ok;
+    sb_printf(&j, "{\n  \"asset\":{\"version\":\"2.0\",\"generator\":\"alvis data/mkscene.c\"},\n");
+    sb_printf(&j, "  \"extensionsUsed\":[\"KHR_materials_emissive_strength\"],\n");
+    sb_printf(&j, "  \"scene\":0,\n  \"scenes\":[{\"name\":\"%s\",\"nodes\":[", name);
+    for (i = 0; i < d->n_roots; i++) sb_printf(&j, "%s%d", i ? "," : "", d->roots[i]);
+    sb_printf(&j, "]}],\n  \"nodes\":[%s\n  ],\n", d->nodes.p);
+    if (yfov > 0)
+        sb_printf(&j,
+                  "  \"cameras\":[{\"name\":\"camera\",\"type\":\"perspective\",\"perspective\":"
+                  "{\"yfov\":%.9g,\"aspectRatio\":%.9g,\"znear\":0.05,\"zfar\":100}}],\n",
+                  yfov, aspect);
+    sb_printf(&j, "  \"meshes\":[%s\n  ],\n", d->meshes.p);
+    sb_printf(&j, "  \"materials\":[%s\n  ],\n", d->materials.p);
+    if (d->n_img)
+        sb_printf(&j,
+                  "  \"samplers\":[{\"magFilter\":9728,\"minFilter\":9728,\"wrapS\":33071,\"wrapT\":33071}],\n"
+                  "  \"images\":[%s\n  ],\n  \"textures\":[%s\n  ],\n",
+                  d->images.p, d->textures.p);
+    sb_printf(&j, "  \"buffers\":[{\"uri\":\"%s.bin\",\"byteLength\":%zu}],\n", name, d->bin.n);
+    sb_printf(&j, "  \"bufferViews\":[%s\n  ],\n", d->views.p);
+    sb_printf(&j, "  \"accessors\":[%s\n  ]\n}\n", d->accessors.p);
+    snprintf(path, sizeof path, "%s/%s.bin", dir, name);
+    ok = write_whole(path, d->bin.p, d->bin.n);
+    snprintf(path, sizeof path, "%s/%s.gltf", dir, name);
+    ok = ok && write_whole(path, j.p, j.n);
+    free(j.p);
+    if (ok) printf("%s: %d triangles\n", path, d->total_tris);
+    return ok;
+}
+
+/* ---- PNG (8-bit sRGB RGB) ---- */
+static int write_png(const char *path, int w, int h, const unsigned char *rgb) {
+    char tmp[4200];
+    FILE *f;
+    png_structp png;
+    png_infop info;
+    int y;
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    f = fopen(tmp, "wb");
+    if (!f) return 0;
+    png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    info = png_create_info_struct(png);
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        fclose(f);
+        return 0;
+    }
+    png_init_io(png, f);
+    png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    png_write_info(png, info);
+    for (y = 0; y < h; y++) png_write_row(png, rgb + (size_t)y * w * 3);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    if (fclose(f) != 0 || rename(tmp, path) != 0) return 0;
+    return 1;
+}
+
+static double srgb_to_linear(double c) {
+    return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
+}
+
+#define CARD_W 128
+#define CARD_H 72
+
+/* 16:9 test card: 75% colour bars (white, yellow, cyan, green, magenta, red, blue) over the top
+ * two thirds, a black-to-white ramp below, and a red square in the top-left corner so the uv
+ * orientation is visible. Returns its mean linear value (over texels and channels). */
+static double make_testcard(unsigned char *px) {
+    static const unsigned char bars[7][3] = {{191, 191, 191}, {191, 191, 0}, {0, 191, 191},
+                                             {0, 191, 0},     {191, 0, 191}, {191, 0, 0},
+                                             {0, 0, 191}};
+    double sum = 0;
+    int x, y, k;
+    for (y = 0; y < CARD_H; y++)
+        for (x = 0; x < CARD_W; x++) {
+            unsigned char *p = px + ((size_t)y * CARD_W + x) * 3;
+            if (y < 48) {
+                int b = x * 7 / CARD_W;
+                memcpy(p, bars[b], 3);
+            } else {
+                p[0] = p[1] = p[2] = (unsigned char)(x * 255 / (CARD_W - 1));
+            }
+            if (x >= 2 && x < 12 && y >= 2 && y < 12) {
+                p[0] = 255;
+                p[1] = 0;
+                p[2] = 0;
+            }
+            for (k = 0; k < 3; k++) sum += srgb_to_linear(p[k] / 255.0);
+        }
+    return sum / (CARD_W * CARD_H * 3);
+}
+
+#define CHECK_N 8
+static void make_checker(unsigned char *px) {
+    static const unsigned char a[3] = {215, 200, 170}, b[3] = {70, 85, 110};
+    int x, y;
+    for (y = 0; y < CHECK_N; y++)
+        for (x = 0; x < CHECK_N; x++) memcpy(px + (y * CHECK_N + x) * 3, ((x + y) & 1) ? b : a, 3);
+}
+
+/* ---- the scenes ---- */
+
+static int demo(doc *d, mesh *m, const char *dir) {
+    static const float floor_c[3] = {0.6f, 0.6f, 0.6f}, wall_c[3] = {0.7f, 0.67f, 0.6f},
+                       ceil_c[3] = {0.75f, 0.75f, 0.75f}, red_c[3] = {0.7f, 0.25f, 0.2f},
+                       white_c[3] = {1, 1, 1}, blue_c[3] = {0.3f, 0.45f, 0.75f},
+                       pole_c[3] = {0.8f, 0.8f, 0.75f}, wood_c[3] = {0.55f, 0.38f, 0.22f},
+                       black_c[3] = {0, 0, 0}, one[3] = {1, 1, 1};
+    /* screen: 3.2 x 1.8 m, bottom edge 0.6 m up, 3 cm in front of the back wall (z = -3) */
+    const float sz = -2.97f, sy0 = 0.6f, sy1 = 2.4f, sx = 1.6f;
+    unsigned char card[CARD_W * CARD_H * 3], checker[CHECK_N * CHECK_N * 3];
+    char path[4096];
+    double mean, strength, G;
+    int mat_floor, mat_wall, mat_ceil, mat_screen, mat_red, mat_check, mat_blue, mat_pole, mat_wood;
+    int me, kids[8], leg_mesh, i;
+    float t[3];
+
+    mean = make_testcard(card);
+    make_checker(checker);
+    snprintf(path, sizeof path, "%s/demo_testcard.png", dir);
+    if (!write_png(path, CARD_W, CARD_H, card)) return 0;
+    snprintf(path, sizeof path, "%s/demo_checker.png", dir);
+    if (!write_png(path, CHECK_N, CHECK_N, checker)) return 0;
+    {
+        /* irradiance factor at the floor point 1.5 m in front of the screen */
+        const float poly[4][3] = {{-sx, sy0, sz}, {sx, sy0, sz}, {sx, sy1, sz}, {-sx, sy1, sz}};
+        const float x[3] = {0, 0, sz + 1.5f}, nx[3] = {0, 1, 0};
+        G = alvis_polygon_cosine_integral(poly, 4, x, nx);
+        /* L_out = albedo / pi * strength * mean * G */
+        strength = FLOOR_TARGET * PI / (0.6 * mean * G);
+        strength = floor(strength * 100.0 + 0.5) / 100.0;
+        printf("demo: screen G at floor = %.5f, mean test card = %.4f, emissive strength %.2f "
+               "-> floor radiance %.3f\n",
+               G, mean, strength, 0.6 / PI * strength * mean * G);
+    }
+
+    doc_reset(d);
+    {
+        int tex_card = doc_texture(d, "demo_testcard.png");
+        int tex_check = doc_texture(d, "demo_checker.png");
+        mat_floor = doc_material(d, "floor", floor_c, -1, NULL, -1, 1.0);
+        mat_wall = doc_material(d, "wall", wall_c, -1, NULL, -1, 1.0);
+        mat_ceil = doc_material(d, "ceiling", ceil_c, -1, NULL, -1, 1.0);
+        mat_screen = doc_material(d, "screen", black_c, -1, one, tex_card, strength);
+        mat_red = doc_material(d, "red", red_c, -1, NULL, -1, 1.0);
+        mat_check = doc_material(d, "checker", white_c, tex_check, NULL, -1, 1.0);
+        mat_blue = doc_material(d, "blue", blue_c, -1, NULL, -1, 1.0);
+        mat_pole = doc_material(d, "pole", pole_c, -1, NULL, -1, 1.0);
+        mat_wood = doc_material(d, "wood", wood_c, -1, NULL, -1, 1.0);
+    }
+    /* room: x in [-4, 4], y in [0, 3], z in [-3, 3], open at z = +3; surfaces face inward */
+    {
+        const float f0[3] = {-4, 0, 3}, f1[3] = {4, 0, 3}, f3[3] = {-4, 0, -3};
+        mesh_reset(m);
+        mesh_quad(m, f0, f1, f3, 1.0f);
+        me = doc_mesh(d, "floor", m, mat_floor);
+        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    {
+        const float b0[3] = {-4, 0, -3}, b1[3] = {4, 0, -3}, b3[3] = {-4, 3, -3};
+        mesh_reset(m);
+        mesh_quad(m, b0, b1, b3, 1.0f);
+        me = doc_mesh(d, "back_wall", m, mat_wall);
+        doc_node(d, "back_wall", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    {
+        const float l0[3] = {-4, 0, 3}, l1[3] = {-4, 0, -3}, l3[3] = {-4, 3, 3};
+        const float r0[3] = {4, 0, -3}, r1[3] = {4, 0, 3}, r3[3] = {4, 3, -3};
+        mesh_reset(m);
+        mesh_quad(m, l0, l1, l3, 1.0f);
+        me = doc_mesh(d, "left_wall", m, mat_wall);
+        doc_node(d, "left_wall", me, -1, NULL, 0, 0, NULL, 0, 1);
+        mesh_reset(m);
+        mesh_quad(m, r0, r1, r3, 1.0f);
+        me = doc_mesh(d, "right_wall", m, mat_wall);
+        doc_node(d, "right_wall", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    {
+        const float c0[3] = {-4, 3, -3}, c1[3] = {4, 3, -3}, c3[3] = {-4, 3, 3};
+        mesh_reset(m);
+        mesh_quad(m, c0, c1, c3, 1.0f);
+        me = doc_mesh(d, "ceiling", m, mat_ceil);
+        doc_node(d, "ceiling", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    /* the screen, facing +Z into the room; image upright seen from the room */
+    {
+        const float s0[3] = {-sx, sy0, sz}, s1[3] = {sx, sy0, sz}, s3[3] = {-sx, sy1, sz};
+        mesh_reset(m);
+        mesh_quad(m, s0, s1, s3, 1.0f);
+        me = doc_mesh(d, "screen", m, mat_screen);
+        doc_node(d, "screen", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    /* a large textured box, rotated 30 degrees, and a small red one */
+    {
+        const float lo[3] = {-0.4f, 0, -0.4f}, hi[3] = {0.4f, 0.8f, 0.4f};
+        mesh_reset(m);
+        mesh_box(m, lo, hi);
+        me = doc_mesh(d, "box_large", m, mat_check);
+        t[0] = -1.6f; t[1] = 0; t[2] = -0.9f;
+        doc_node(d, "box_large", me, -1, t, 30.0, 0, NULL, 0, 1);
+    }
+    {
+        const float lo[3] = {-0.25f, 0, -0.25f}, hi[3] = {0.25f, 0.5f, 0.25f};
+        mesh_reset(m);
+        mesh_box(m, lo, hi);
+        me = doc_mesh(d, "box_small", m, mat_red);
+        t[0] = 1.1f; t[1] = 0; t[2] = -1.4f;
+        doc_node(d, "box_small", me, -1, t, 0, 0, NULL, 0, 1);
+    }
+    /* sphere, 24 x 16 */
+    {
+        const float c[3] = {0, 0, 0};
+        mesh_reset(m);
+        mesh_sphere(m, c, 0.45f, 24, 16);
+        me = doc_mesh(d, "sphere", m, mat_blue);
+        t[0] = 0.1f; t[1] = 0.45f; t[2] = 0.2f;
+        doc_node(d, "sphere", me, -1, t, 0, 0, NULL, 0, 1);
+    }
+    /* a thin pole, 5 cm square, 2.2 m tall */
+    {
+        const float lo[3] = {-0.025f, 0, -0.025f}, hi[3] = {0.025f, 2.2f, 0.025f};
+        mesh_reset(m);
+        mesh_box(m, lo, hi);
+        me = doc_mesh(d, "pole", m, mat_pole);
+        t[0] = -0.5f; t[1] = 0; t[2] = -1.9f;
+        doc_node(d, "pole", me, -1, t, 0, 0, NULL, 0, 1);
+    }
+    /* table: a top and four instances of one leg mesh under a rotated "table" node */
+    {
+        const float tlo[3] = {-0.6f, 0.72f, -0.35f}, thi[3] = {0.6f, 0.77f, 0.35f};
+        const float llo[3] = {-0.025f, 0, -0.025f}, lhi[3] = {0.025f, 0.72f, 0.025f};
+        static const float lx[4] = {-0.55f, 0.55f, 0.55f, -0.55f}, lz[4] = {-0.3f, -0.3f, 0.3f, 0.3f};
+        char nm[32];
+        mesh_reset(m);
+        mesh_box(m, tlo, thi);
+        me = doc_mesh(d, "table_top", m, mat_wood);
+        kids[0] = doc_node(d, "table_top", me, -1, NULL, 0, 0, NULL, 0, 0);
+        mesh_reset(m);
+        mesh_box(m, llo, lhi);
+        leg_mesh = doc_mesh(d, "table_leg", m, mat_wood);
+        for (i = 0; i < 4; i++) {
+            t[0] = lx[i]; t[1] = 0; t[2] = lz[i];
+            snprintf(nm, sizeof nm, "table_leg_%d", i);
+            kids[1 + i] = doc_node(d, nm, leg_mesh, -1, t, 0, 0, NULL, 0, 0);
+            d->total_tris += 12 * (i > 0); /* instances beyond the first */
+        }
+        t[0] = 2.2f; t[1] = 0; t[2] = 0.3f;
+        doc_node(d, "table", -1, -1, t, -15.0, 0, kids, 5, 1);
+    }
+    /* camera inside the room near the open front, looking at the screen and the floor */
+    {
+        const float eye[3] = {0, 1.6f, 2.8f}, target[3] = {0, 0.7f, -1.5f};
+        double pitch = atan2(target[1] - eye[1], eye[2] - target[2]) * 180.0 / PI;
+        doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
+    }
+    return doc_write(d, dir, "demo", 55.0 * PI / 180.0, 16.0 / 9.0);
+}
+
+/* Floor 4 x 4 m (albedo 0.8) under a 1 x 1 m light 2 m up facing down (radiance 4), camera
+ * above and in front; with_box adds a 0.6 m box floating between them. */
+static int small_scene(doc *d, mesh *m, const char *dir, const char *name, int with_box) {
+    static const float grey[3] = {0.8f, 0.8f, 0.8f}, box_c[3] = {0.6f, 0.5f, 0.4f},
+                       black[3] = {0, 0, 0}, one[3] = {1, 1, 1};
+    int mf, ml, mb, me;
+    doc_reset(d);
+    mf = doc_material(d, "floor", grey, -1, NULL, -1, 1.0);
+    ml = doc_material(d, "light", black, -1, one, -1, 4.0);
+    mb = with_box ? doc_material(d, "box", box_c, -1, NULL, -1, 1.0) : -1;
+    {
+        const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+        mesh_reset(m);
+        mesh_quad(m, f0, f1, f3, 1.0f);
+        me = doc_mesh(d, "floor", m, mf);
+        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    {
+        /* facing down: (p1 - p0) x (p3 - p0) = -Y */
+        const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
+        mesh_reset(m);
+        mesh_quad(m, l0, l1, l3, 1.0f);
+        me = doc_mesh(d, "light", m, ml);
+        doc_node(d, "light", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    if (with_box) {
+        const float lo[3] = {-0.3f, 0.6f, -0.3f}, hi[3] = {0.3f, 1.2f, 0.3f};
+        mesh_reset(m);
+        mesh_box(m, lo, hi);
+        me = doc_mesh(d, "box", m, mb);
+        doc_node(d, "box", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    {
+        const float eye[3] = {0, 3.0f, 4.5f};
+        double pitch = atan2(-3.0, 4.5) * 180.0 / PI; /* at the origin */
+        doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
+    }
+    return doc_write(d, dir, name, 50.0 * PI / 180.0, 1.0);
+}
+
+int main(int argc, char **argv) {
+    doc d;
+    mesh m;
+    int ok;
+    if (argc != 2) {
+        fprintf(stderr, "usage: mkscene DIR   (writes demo.gltf, quad_light.gltf, box_shadow.gltf)\n");
+        return 2;
+    }
+    memset(&d, 0, sizeof d);
+    memset(&m, 0, sizeof m);
+    ok = demo(&d, &m, argv[1]) && small_scene(&d, &m, argv[1], "quad_light", 0) &&
+         small_scene(&d, &m, argv[1], "box_shadow", 1);
+    free(m.pos); free(m.nrm); free(m.uv); free(m.idx);
+    free(d.bin.p); free(d.accessors.p); free(d.views.p); free(d.meshes.p); free(d.nodes.p);
+    free(d.materials.p); free(d.images.p); free(d.textures.p);
+    return ok ? 0 : 1;
+}

@@ -289,6 +289,5 @@ alvis_status alvis_image_read_linear(const char *path, alvis_image *dest, char *
     /* by content, not by name: a PFM is linear whatever it is called */
     if (got == 2 && magic[0] == 'P' && (magic[1] == 'F' || magic[1] == 'f'))
         return alvis_pfm_read(path, dest, err, errlen);
-    /* non-PFM images are decoded by platform/image_decode.c (branch h/io) once it lands */
-    return alvis__fail(err, errlen, ALVIS_E_UNSUPPORTED, path, "not a PFM file");
+    return alvis_image_load(path, 1, dest, err, errlen);
 }

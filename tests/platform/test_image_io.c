@@ -116,12 +116,12 @@ static void test_pfm_round_trip_keeps_nonfinite(void) {
         else same &= memcmp(&im.rgb[i], &rgb[i], 4) == 0;
     }
     CHECK(same);
-    free(im.rgb);
+    alvis_image_free(&im);
     /* read_linear sniffs the magic, whatever the name */
     CHECK(rename(path_in("r.pfm"), path_in("r.dat")) == 0);
     CHECK(alvis_image_read_linear(path_in("r.dat"), &im, err, sizeof err) == ALVIS_OK);
     CHECK(im.width == 4 && im.rgb && im.rgb[35] == rgb[35]);
-    free(im.rgb);
+    alvis_image_free(&im);
 }
 
 /* Big-endian colour (scale +1) and little-endian gray (Pf, scale -2.5: magnitude ignored). */
@@ -140,7 +140,7 @@ static void test_pfm_read_byte_orders_and_gray(void) {
     CHECK(im.width == 2 && im.height == 1);
     if (im.rgb) {
         for (i = 0; i < 6; i++) CHECK(im.rgb[i] == v[i]);
-        free(im.rgb);
+        alvis_image_free(&im);
     }
     /* gray 2x2: file rows bottom first: bottom = {1,2}, top = {3,4} */
     memcpy(buf, h2, n2);
@@ -152,7 +152,7 @@ static void test_pfm_read_byte_orders_and_gray(void) {
         CHECK(im.rgb[0] == 3.0f && im.rgb[1] == 3.0f && im.rgb[2] == 3.0f); /* top-left */
         CHECK(im.rgb[3] == 4.0f && im.rgb[5] == 4.0f);
         CHECK(im.rgb[6] == 1.0f && im.rgb[11] == 2.0f); /* bottom row */
-        free(im.rgb);
+        alvis_image_free(&im);
     }
 }
 
@@ -165,7 +165,7 @@ static alvis_status read_text(const char *text, size_t extra_bytes, char *err) {
     memset(buf + n, 0, extra_bytes);
     write_bytes(path_in("bad.pfm"), buf, n + extra_bytes);
     st = alvis_pfm_read(path_in("bad.pfm"), &im, err, 256);
-    if (st == ALVIS_OK) free(im.rgb);
+    if (st == ALVIS_OK) alvis_image_free(&im);
     else CHECK(im.rgb == NULL && im.width == 0);
     return st;
 }
@@ -225,8 +225,20 @@ static void test_write_dispatch_and_failures(void) {
     CHECK(alvis_image_write(path_in("x.PFM"), rgb, 1, 1, err, sizeof err) == ALVIS_OK);
     CHECK(alvis_image_read_linear(path_in("x.PFM"), &im, err, sizeof err) == ALVIS_OK);
     CHECK(im.rgb && im.rgb[2] == 3.0f);
-    free(im.rgb);
-    CHECK(alvis_image_write(path_in("x.png"), rgb, 1, 1, err, sizeof err) == ALVIS_OK);
+    alvis_image_free(&im);
+    {
+        float g[3] = {0.5f, 0.0f, 1.0f};
+        CHECK(alvis_image_write(path_in("x.png"), g, 1, 1, err, sizeof err) == ALVIS_OK);
+    }
+    /* PNG back through image_decode: 0.5 -> 188 -> ((188/255 + 0.055) / 1.055)^2.4 = 0.50289 */
+    CHECK(alvis_image_read_linear(path_in("x.png"), &im, err, sizeof err) == ALVIS_OK);
+    CHECK(im.width == 1 && im.height == 1 && im.rgb);
+    if (im.rgb) {
+        CHECK_NEAR(im.rgb[0], 0.50289, 2e-4);
+        CHECK_NEAR(im.rgb[1], 0.0, 1e-7);
+        CHECK_NEAR(im.rgb[2], 1.0, 1e-6);
+    }
+    alvis_image_free(&im);
     CHECK(entries() == 2);
     CHECK(alvis_image_write(path_in("x.txt"), rgb, 1, 1, err, sizeof err) == ALVIS_E_UNSUPPORTED);
     CHECK(alvis_image_write(path_in("x.pfm"), rgb, 0, 1, err, sizeof err) == ALVIS_E_ARGUMENT);

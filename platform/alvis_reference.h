@@ -52,9 +52,9 @@ typedef struct alvis_reference_stats {
     uint64_t rays;          /* primary + shadow rays traced */
     double seconds;         /* wall time of the render (BVH build included) */
     double rays_per_second;
-    /* sum over pixels of the standard error of the channel mean, divided by the sum over pixels
-     * of the channel mean (a ratio of means: penumbra pixels near 0 do not blow it up); 0 for a
-     * black image; -1 with a single pass (not estimable). */
+    /* over the shaded (non-emissive, non-background) pixels: the sum of the standard errors of
+     * the channel mean, divided by the sum of the channel means (a ratio of means: penumbra
+     * pixels near 0 do not blow it up); 0 when that sum is 0; -1 with a single pass. */
     double mean_rel_stderr;
     int passes, max_strata; /* what was actually used (max_strata: largest ns or nt) */
 } alvis_reference_stats;

@@ -13,8 +13,8 @@ typedef struct command {
 /* One line per subcommand. Keep each on its own line (branches add theirs independently). */
 static const command commands[] = {
     /* render */
-    /* reference */
-    /* compare */
+    {"reference", alvis_cmd_reference, "reference SCENE --size WxH --out FILE.pfm|.png [--spp N] [--threads N]"},
+    {"compare", alvis_cmd_compare, "compare A B [--mask M]   (prints rmse, rel_rmse, relmse, psnr, max_abs, nonfinite, pixels)"},
     {NULL, NULL, NULL},
 };
 

@@ -1,0 +1,233 @@
+/* alvis command line: `alvis reference` (Embree ground truth of a scene) and `alvis compare`
+ * (error metrics of one image against another). */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alvis_cmd.h"
+#include "alvis_io.h"
+#include "alvis_metrics.h"
+#include "alvis_reference.h"
+
+static const char *const reference_usage =
+    "usage: alvis reference SCENE --size WxH --out FILE.pfm|.png [--spp N] [--strata N]\n"
+    "                       [--threads N] [--seed N] [--quiet]\n"
+    "  --spp N      passes: one jittered sample per light stratum each (default 4)\n"
+    "  --strata N   strata per light side (default: the light texture's resolution, 8..64)\n"
+    "  --threads N  render threads (default: all cores)\n"
+    "  prints rays_per_s=... rel_stderr=... on stderr unless --quiet\n";
+
+static const char *const compare_usage =
+    "usage: alvis compare A B [--mask M]\n"
+    "  A, B: PFM or PNG of one size; B is the reference. M: an image of that size whose\n"
+    "  non-zero pixels are the ones compared. Prints rmse, rel_rmse, relmse, psnr (peak = max\n"
+    "  of B, or 1 if B is all zero), max_abs, nonfinite (pixels of A), pixels.\n";
+
+/* strict decimal int in [lo, hi] */
+static int parse_int(const char *s, long lo, long hi, int *dest) {
+    char *end;
+    long v;
+    if (!s || !*s) return 0;
+    errno = 0;
+    v = strtol(s, &end, 10);
+    if (errno || *end || v < lo || v > hi) return 0;
+    *dest = (int)v;
+    return 1;
+}
+
+static int parse_size(const char *s, int *w, int *h) {
+    char buf[64], *x;
+    if (!s || strlen(s) >= sizeof buf) return 0;
+    strcpy(buf, s);
+    x = strchr(buf, 'x');
+    if (!x) return 0;
+    *x = 0;
+    return parse_int(buf, 1, 16384, w) && parse_int(x + 1, 1, 16384, h);
+}
+
+static int has_ext(const char *path, const char *ext) {
+    size_t n = strlen(path), e = strlen(ext), i;
+    if (n <= e) return 0;
+    for (i = 0; i < e; i++) {
+        char c = path[n - e + i];
+        if (c >= 'A' && c <= 'Z') c = (char)(c - 'A' + 'a');
+        if (c != ext[i]) return 0;
+    }
+    return 1;
+}
+
+static int bad_usage(const char *cmd, const char *what, const char *arg) {
+    if (arg) fprintf(stderr, "alvis %s: %s '%s' (see alvis %s --help)\n", cmd, what, arg, cmd);
+    else fprintf(stderr, "alvis %s: %s (see alvis %s --help)\n", cmd, what, cmd);
+    return 2;
+}
+
+static int input_status_exit(alvis_status st) {
+    return (st == ALVIS_E_NO_MEMORY || st == ALVIS_E_UNSUPPORTED) ? 1 : 2;
+}
+
+int alvis_cmd_reference(int argc, char **argv) {
+    const char *scene_path = NULL, *out = NULL;
+    alvis_reference_desc desc;
+    alvis_reference_stats stats;
+    alvis_scene scene;
+    alvis_status st;
+    char err[512] = "";
+    float *rgb;
+    int i, quiet = 0, seed = 0, rc = 0;
+
+    memset(&desc, 0, sizeof desc);
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int *target = NULL;
+        long lo = 0, hi = 0;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            fputs(reference_usage, stdout);
+            return 0;
+        } else if (!strcmp(a, "--quiet")) {
+            quiet = 1;
+            continue;
+        } else if (!strcmp(a, "--size")) {
+            if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
+            if (!parse_size(argv[++i], &desc.width, &desc.height))
+                return bad_usage("reference", "bad --size (WxH, 1..16384 each)", argv[i]);
+            continue;
+        } else if (!strcmp(a, "--out")) {
+            if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
+            out = argv[++i];
+            continue;
+        } else if (!strcmp(a, "--spp")) {
+            target = &desc.passes; lo = 1; hi = 1 << 20;
+        } else if (!strcmp(a, "--strata")) {
+            target = &desc.strata; lo = 1; hi = ALVIS_REFERENCE_MAX_STRATA;
+        } else if (!strcmp(a, "--threads")) {
+            target = &desc.threads; lo = 1; hi = 256;
+        } else if (!strcmp(a, "--seed")) {
+            target = &seed; lo = 0; hi = INT_MAX;
+        } else if (a[0] == '-' && a[1]) {
+            return bad_usage("reference", "unknown option", a);
+        } else if (!scene_path) {
+            scene_path = a;
+            continue;
+        } else {
+            return bad_usage("reference", "unexpected argument", a);
+        }
+        if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
+        if (!parse_int(argv[i + 1], lo, hi, target)) return bad_usage("reference", "bad value", argv[i + 1]);
+        i++;
+    }
+    desc.seed = (uint32_t)seed;
+    if (!scene_path) return bad_usage("reference", "missing SCENE", NULL);
+    if (!desc.width) return bad_usage("reference", "missing --size WxH", NULL);
+    if (!out) return bad_usage("reference", "missing --out FILE", NULL);
+    if (!has_ext(out, ".pfm") && !has_ext(out, ".png"))
+        return bad_usage("reference", "--out must end in .pfm or .png", out);
+
+    st = alvis_scene_import(scene_path, &scene, err, sizeof err);
+    if (st != ALVIS_OK) {
+        fprintf(stderr, "%s\n", err[0] ? err : alvis_status_message(st));
+        return input_status_exit(st);
+    }
+    rgb = (float *)malloc((size_t)desc.width * (size_t)desc.height * 3 * sizeof(float));
+    if (!rgb) {
+        fprintf(stderr, "alvis reference: out of memory\n");
+        alvis_scene_free(&scene);
+        return 1;
+    }
+    /* desc.camera NULL: the scene's camera, or alvis_camera_fit of its bounds */
+    st = alvis_reference_render(&scene, &desc, rgb, NULL, &stats, err, sizeof err);
+    if (st != ALVIS_OK) {
+        fprintf(stderr, "%s\n", err);
+        rc = 1;
+    } else {
+        st = alvis_image_write(out, rgb, desc.width, desc.height, err, sizeof err);
+        if (st != ALVIS_OK) {
+            fprintf(stderr, "%s\n", err);
+            rc = 1;
+        } else if (!quiet) {
+            if (stats.mean_rel_stderr < 0)
+                fprintf(stderr, "rays_per_s=%.4g rel_stderr=n/a rays=%llu seconds=%.3f\n",
+                        stats.rays_per_second, (unsigned long long)stats.rays, stats.seconds);
+            else
+                fprintf(stderr, "rays_per_s=%.4g rel_stderr=%.4g rays=%llu seconds=%.3f\n",
+                        stats.rays_per_second, stats.mean_rel_stderr,
+                        (unsigned long long)stats.rays, stats.seconds);
+        }
+    }
+    free(rgb);
+    alvis_scene_free(&scene);
+    return rc;
+}
+
+static void print_metric(const char *name, double v) {
+    if (isinf(v)) printf("%s=%s\n", name, v > 0 ? "inf" : "-inf");
+    else printf("%s=%.9g\n", name, v);
+}
+
+int alvis_cmd_compare(int argc, char **argv) {
+    const char *pa = NULL, *pb = NULL, *pm = NULL;
+    alvis_image a, b, m;
+    alvis_compare_result r;
+    alvis_status st;
+    char err[512] = "";
+    int i, rc = 0;
+
+    for (i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+            fputs(compare_usage, stdout);
+            return 0;
+        } else if (!strcmp(s, "--mask")) {
+            if (i + 1 >= argc) return bad_usage("compare", "missing value for", s);
+            pm = argv[++i];
+        } else if (s[0] == '-' && s[1]) {
+            return bad_usage("compare", "unknown option", s);
+        } else if (!pa) {
+            pa = s;
+        } else if (!pb) {
+            pb = s;
+        } else {
+            return bad_usage("compare", "unexpected argument", s);
+        }
+    }
+    if (!pa || !pb) return bad_usage("compare", "needs two images A B", NULL);
+
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    memset(&m, 0, sizeof m);
+    st = alvis_image_read_linear(pa, &a, err, sizeof err);
+    if (st == ALVIS_OK) st = alvis_image_read_linear(pb, &b, err, sizeof err);
+    if (st == ALVIS_OK && pm) st = alvis_image_read_linear(pm, &m, err, sizeof err);
+    if (st != ALVIS_OK) {
+        fprintf(stderr, "%s\n", err[0] ? err : alvis_status_message(st));
+        rc = st == ALVIS_E_NO_MEMORY ? 1 : 2;
+    } else if (a.width != b.width || a.height != b.height) {
+        fprintf(stderr, "%s: size %dx%d differs from %s (%dx%d)\n", pb, b.width, b.height, pa,
+                a.width, a.height);
+        rc = 2;
+    } else if (pm && (m.width != a.width || m.height != a.height)) {
+        fprintf(stderr, "%s: mask size %dx%d differs from the images' %dx%d\n", pm, m.width,
+                m.height, a.width, a.height);
+        rc = 2;
+    } else if (alvis_image_compare(a.rgb, b.rgb, pm ? m.rgb : NULL, a.width, a.height, &r) !=
+               ALVIS_OK) {
+        fprintf(stderr, "%s: cannot compare\n", pa);
+        rc = 1;
+    } else {
+        print_metric("rmse", r.rmse);
+        print_metric("rel_rmse", r.rel_rmse);
+        print_metric("relmse", r.relmse);
+        print_metric("psnr", r.psnr);
+        print_metric("max_abs", r.max_abs);
+        printf("nonfinite=%llu\n", (unsigned long long)r.nonfinite);
+        printf("pixels=%llu\n", (unsigned long long)r.pixels);
+    }
+    alvis_image_free(&a);
+    alvis_image_free(&b);
+    alvis_image_free(&m);
+    return rc;
+}

@@ -16,6 +16,15 @@
 #define ALVIS_VOXEL_BIT_INDEX(z) ((z) & 31)
 #define ALVIS_VOXEL_RES_MIN 32
 #define ALVIS_VOXEL_RES_MAX 512
+/* Ray end points are pushed off their surfaces by ALVIS_VOXEL_OFFSET_CELLS fine cells along
+ * their normals (~sqrt(3): conservative voxels of a plane lie within sqrt(3) cells of it). */
+#define ALVIS_VOXEL_OFFSET_CELLS 1.75
+/* Coarse visibility classes, 2 bits per (coarse cell, light cluster) pair, 16 pairs per
+ * uint32 word: pair p is bits (p & 15) * 2 .. +1 of word p >> 4. 0 (what a cleared array
+ * holds) means "march the whole segment". OCCLUDED is reserved, never produced. */
+#define ALVIS_VIS_PARTIAL 0
+#define ALVIS_VIS_UNOCCLUDED 1
+#define ALVIS_VIS_OCCLUDED 2
 
 /* ---- VPL record as uploaded to the GPU (std430, 16 floats) ----
  *   [0..2]  position (world), [3]  subset index (interleave), as float

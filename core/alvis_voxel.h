@@ -1,0 +1,212 @@
+/* alvis core: the fine bitmask voxel grid, the CPU voxelizer, the fine ray march (3D DDA) and
+ * the coarse visibility precompute (OR-reduced coarse grid + conservative classification of
+ * (coarse cell, light cluster) pairs).
+ *
+ * Layout of the words: core/alvis_layout.h (32 z slices per uint32, word index
+ * ((z >> 5) * ry + y) * rx + x, bit z & 31). All memory is the caller's.
+ *
+ * The march (alvis_voxel_segment_blocked*) is what the GLES gather ports line by line: it uses
+ * only + - * / min max abs floor and comparisons, in the operation order written in voxel.c.
+ *
+ * Self-shadowing rule (every renderer uses it):
+ *   a = x + n_x * eps,   b = y + n_y * eps,   eps = ALVIS_VOXEL_OFFSET_CELLS * cell
+ * x, n_x: receiver point and its shading normal (flipped to the light's side by the caller);
+ * y, n_y: VPL position and the light's normal toward the receiver (for a two-sided light the
+ * side facing x). A conservatively voxelized plane lies within sqrt(3) cells of its voxels'
+ * extent, so the pushed-off ends do not start inside their own surface's voxels and the
+ * wall behind the light is not hit. The segment [a, b] is then marched. */
+#ifndef ALVIS_VOXEL_H
+#define ALVIS_VOXEL_H
+
+#include "alvis_base.h"
+#include "alvis_layout.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---------------------------------------------------------------- grid */
+
+/* A fine grid. Voxel (x,y,z) covers [origin + (x,y,z)*cell, origin + (x+1,y+1,z+1)*cell).
+ * World to voxel units: u = (p - origin) * inv_cell (that order, per axis). */
+typedef struct alvis_voxel_grid {
+    float origin[3];      /* min corner of voxel (0,0,0) */
+    float cell;           /* cubic edge length, > 0 */
+    float inv_cell;       /* 1.0f / cell */
+    int res[3];           /* res[2] is a multiple of 32; all 0 after a failed setup */
+    uint32_t *words;      /* caller-owned, word_count words used */
+    size_t word_count;    /* res[0] * res[1] * res[2] / 32 */
+    size_t word_capacity; /* words available at `words` */
+} alvis_voxel_grid;
+
+/* res[0] * res[1] * ceil(res[2] / 32); 0 if any res <= 0. */
+size_t alvis_voxel_word_count(const int res[3]);
+
+/* Fits a grid to the box [bmin, bmax]: cubic cells, cell = longest extent / (resolution - 2),
+ * so the longest axis has exactly `resolution` voxels including one padding cell on each
+ * side; every other axis has ceil(extent / cell) + 2 voxels (res[2] then rounded up to a
+ * multiple of 32) and the box is centred in the grid, so it is padded by >= one cell on
+ * every side. A flat box (zero extent on one or two axes) is fine (3 voxels there, 32 in z).
+ * Always fills origin/cell/res/word_count (also when the words do not fit), then:
+ *   ALVIS_E_CAPACITY  words == NULL or word_count > word_capacity (dest->words = NULL);
+ *                     call with NULL first to learn the count;
+ *   ALVIS_E_ARGUMENT  resolution outside [ALVIS_VOXEL_RES_MIN, ALVIS_VOXEL_RES_MAX], or
+ *                     bmin > bmax on an axis;
+ *   ALVIS_E_NON_FINITE a non-finite bound;
+ *   ALVIS_E_DEGENERATE all extents zero (a point or empty scene).
+ * On the last three *dest is zeroed (res 0, no words). The words are not cleared. */
+alvis_status alvis_voxel_grid_setup(const float bmin[3], const float bmax[3], int resolution,
+                                    uint32_t *words, size_t word_capacity,
+                                    alvis_voxel_grid *dest);
+
+/* Zeroes all word_count words. */
+void alvis_voxel_clear(alvis_voxel_grid *g);
+
+/* Voxel bit; coordinates outside the grid read 0 (set ignores them). */
+int alvis_voxel_get(const alvis_voxel_grid *g, int x, int y, int z);
+void alvis_voxel_set(alvis_voxel_grid *g, int x, int y, int z);
+
+/* Voxel containing p (floor of voxel units; may lie outside the grid). Returns 1 if inside
+ * the grid, 0 if outside or p is not finite (dest then holds -1s for non-finite p). */
+int alvis_voxel_of_point(const alvis_voxel_grid *g, const float p[3], int dest[3]);
+
+/* ---------------------------------------------------------------- voxelizer */
+
+/* Triangle / axis-aligned box overlap (Akenine-Moller separating axis test, 13 axes), in
+ * whatever units the caller uses. Touching counts as overlap; the box is grown by
+ * `slack` on every side first (0 for the exact test). Degenerate triangles (a segment or a
+ * point) are tested correctly as the segment/point; non-finite input returns 0. */
+int alvis_tri_box_overlap(const float center[3], const float half[3], float slack,
+                          const float v0[3], const float v1[3], const float v2[3]);
+
+/* Surface voxelization of triangles [first, first + count) (clamped to the scene): sets
+ * every voxel that touches the triangle (box grown by 1e-3 cell, so float rounding never
+ * loses a voxel: conservative). Skips triangles of emissive meshes (they do not occlude),
+ * zero-area and non-finite triangles. Does not clear. For re-voxelizing a dynamic mesh:
+ * clear, then voxelize all (bits cannot be removed per triangle).
+ * ALVIS_E_ARGUMENT: grid without words. */
+alvis_status alvis_voxelize_triangles(alvis_voxel_grid *g, const alvis_scene *scene,
+                                      uint32_t first, uint32_t count);
+
+/* Solid fill of one closed mesh: every voxel whose centre is inside the mesh (odd number of
+ * crossings along +z of the triangles' xy projections, top-left fill rule on shared edges,
+ * evaluated in double) is set, by XOR-ing "all slices above the crossing" into the scratch
+ * grid per column and OR-ing the result into g. scratch must hold g->word_count words.
+ * Surface voxels are not set here (call alvis_voxelize_triangles too). The result is only
+ * meaningful for a closed mesh (alvis_mesh_is_closed). Emissive meshes are skipped.
+ * ALVIS_E_CAPACITY scratch too small; ALVIS_E_ARGUMENT bad mesh index or no words. */
+alvis_status alvis_voxelize_mesh_solid(alvis_voxel_grid *g, const alvis_scene *scene,
+                                       uint32_t mesh, uint32_t *scratch, size_t scratch_words);
+
+/* Scratch bytes alvis_mesh_is_closed needs for a mesh of n triangles. */
+size_t alvis_mesh_closed_scratch_bytes(uint32_t triangle_count);
+
+/* *dest = 1 if the mesh is closed and consistently oriented: every directed edge (positions
+ * snapped to a lattice of `quantum`, e.g. cell / 256, so split vertices along a uv seam
+ * match) is cancelled by the opposite edge of another triangle (hash of the undirected edge
+ * -> signed count, in the caller's scratch). Zero-area triangles are ignored. Non-finite
+ * positions or quantum <= 0: *dest = 0, ALVIS_E_NON_FINITE / ALVIS_E_ARGUMENT.
+ * ALVIS_E_CAPACITY scratch too small (see alvis_mesh_closed_scratch_bytes). */
+alvis_status alvis_mesh_is_closed(const alvis_scene *scene, uint32_t mesh, float quantum,
+                                  void *scratch, size_t scratch_bytes, int *dest);
+
+/* Clears g, surface-voxelizes every triangle, then solid-fills each mesh m with
+ * mesh_solid[m] != 0 (mesh_solid may be NULL: surface only; scratch may then be NULL).
+ * The caller decides which meshes are closed (e.g. alvis_mesh_is_closed once at load). */
+alvis_status alvis_voxelize_scene(alvis_voxel_grid *g, const alvis_scene *scene,
+                                  const unsigned char *mesh_solid, uint32_t *scratch,
+                                  size_t scratch_words);
+
+/* ---------------------------------------------------------------- fine march */
+
+/* a = x + nx * eps, b = y + ny * eps (component-wise, multiply then add). */
+void alvis_voxel_segment_endpoints(const float x[3], const float nx[3], const float y[3],
+                                   const float ny[3], float eps, float a[3], float b[3]);
+
+/* 1 if any set voxel lies on the closed segment [a, b], else 0. 3D DDA (Amanatides & Woo) in
+ * voxel units over the part of the segment inside the grid box (slab clip; outside = empty).
+ * Visits the voxel of the entry point, then steps one axis at a time (at ties the lower axis
+ * first: x, y, z), so every voxel the segment passes through is visited, including the voxel
+ * floor(b) when b lies exactly on a voxel boundary (half-open voxels), plus at most a corner
+ * neighbour at exact ties. At most res[0] + res[1] + res[2] + 3 voxels.
+ * Edges: a == b checks the one voxel containing a; any non-finite coordinate returns 0
+ * (unblocked: no information, no shadow), steps 0. *steps (if not NULL) = voxels visited. */
+int alvis_voxel_segment_blocked(const alvis_voxel_grid *g, const float a[3], const float b[3],
+                                uint32_t *steps);
+
+/* Same march, but stops (returning 0) at the first visited voxel outside the voxel index box
+ * [lo, hi] (inclusive). The visited voxels are exactly a prefix of the full march's. */
+int alvis_voxel_segment_blocked_box(const alvis_voxel_grid *g, const float a[3],
+                                    const float b[3], const int lo[3], const int hi[3],
+                                    uint32_t *steps);
+
+/* ---------------------------------------------------------------- coarse visibility */
+
+#define ALVIS_COARSE_ANY 1u /* some fine voxel of the cell is set */
+#define ALVIS_COARSE_ALL 2u /* every fine voxel of the cell (inside the fine grid) is set */
+
+typedef struct alvis_coarse_grid {
+    int factor;        /* fine voxels per coarse cell per axis: 2, 4 or 8 */
+    int res[3];        /* ceil(fine res / factor) */
+    uint8_t *flags;    /* cell_count bytes, cell index (z * res[1] + y) * res[0] + x */
+    size_t cell_count; /* res[0] * res[1] * res[2] */
+} alvis_coarse_grid;
+
+/* Cells a coarse grid over `fine` with this factor has (0 if factor is not 2, 4 or 8). */
+size_t alvis_coarse_cell_count(const alvis_voxel_grid *fine, int factor);
+
+/* OR-reduces the fine grid into flags (ANY / ALL per cell). Cells sticking out of the fine
+ * grid count voxels outside as empty. ALVIS_E_ARGUMENT bad factor; ALVIS_E_CAPACITY
+ * capacity < cell count. */
+alvis_status alvis_coarse_build(const alvis_voxel_grid *fine, int factor, uint8_t *flags,
+                                size_t capacity, alvis_coarse_grid *dest);
+
+/* Cluster of (s, t) on a light split into kx x ky rectangles: cy * kx + cx with
+ * cx = floor(s * kx) clamped to [0, kx-1] (likewise t); non-finite s or t gives 0. */
+int alvis_light_cluster(int kx, int ky, float s, float t);
+
+/* dest[c] = 1 for every coarse cell that is ANY or 26-adjacent to an ANY cell (where a start
+ * point a = x + n eps can fall when eps <= factor cells), else 0. */
+void alvis_coarse_mask_near_occupied(const alvis_coarse_grid *coarse, uint8_t *dest);
+
+/* Class of one pair: cell index c (must be inside), cluster rectangle [s0,s1] x [t0,t1] of
+ * light l, pushed off by eps (both sides if two-sided). ALVIS_VIS_UNOCCLUDED when no set
+ * fine voxel outside the 3x3x3 coarse block around c may touch the convex hull of box(c)
+ * and the pushed rectangle (separating-axis test, voxels grown by 1e-3 cell), else
+ * ALVIS_VIS_PARTIAL. *tests (if not NULL) is increased by the box-vs-hull tests done. */
+unsigned alvis_coarse_classify_pair(const alvis_voxel_grid *fine,
+                                    const alvis_coarse_grid *coarse, size_t c,
+                                    const alvis_light *l, float s0, float t0, float s1,
+                                    float t1, float eps, uint32_t *tests);
+
+/* Words of a class array for cells x clusters pairs (2 bits each). */
+size_t alvis_vis_class_words(size_t cell_count, uint32_t cluster_count);
+
+/* Classifies every pair (c, k) with cell_mask[c] != 0 (mask NULL: all cells) for lights
+ * [0, light_count) split into kx x ky clusters each: global cluster k = light * kx * ky +
+ * alvis_light_cluster(...), pair index c * cluster_count + k with cluster_count =
+ * light_count * kx * ky. Unmasked pairs are written PARTIAL. ALVIS_E_CAPACITY class_words
+ * too small; ALVIS_E_ARGUMENT kx or ky < 1, eps not finite or < 0. *unoccluded (if not
+ * NULL) = number of UNOCCLUDED pairs. */
+alvis_status alvis_coarse_classify(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
+                                   const alvis_light *lights, uint32_t light_count, int kx,
+                                   int ky, float eps, const uint8_t *cell_mask,
+                                   uint32_t *classes, size_t class_words, size_t *unoccluded);
+
+/* 2-bit class of pair p. */
+unsigned alvis_vis_class_get(const uint32_t *classes, size_t pair);
+
+/* The gather's visibility query: 1 if [a, b] is unblocked. C = coarse cell of a's fine
+ * voxel. UNOCCLUDED pair (C, cluster): march only the prefix inside the 3x3x3 block of
+ * coarse cells around C (alvis_voxel_segment_blocked_box); otherwise (PARTIAL, a outside
+ * the grid, non-finite input) march all of [a, b]. Returns exactly
+ * !alvis_voxel_segment_blocked(fine, a, b) when b lies in the cluster's pushed rectangle. */
+int alvis_voxel_visible_classified(const alvis_voxel_grid *fine,
+                                   const alvis_coarse_grid *coarse, const uint32_t *classes,
+                                   uint32_t cluster_count, const float a[3], const float b[3],
+                                   uint32_t cluster, uint32_t *steps);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

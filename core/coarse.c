@@ -1,0 +1,338 @@
+/* alvis core: coarse visibility precompute. An OR-reduced coarse grid over the fine voxels,
+ * and a conservative classification of (coarse cell, light cluster) pairs: UNOCCLUDED when no
+ * set fine voxel outside the cell's 3x3x3 near block can touch any segment from the cell to
+ * the cluster's pushed-off rectangle, so the gather marches only the near block. See
+ * alvis_voxel.h. OCCLUDED is never produced (no criterion proven conservative here). */
+#include "alvis_voxel.h"
+
+#include <math.h>
+#include <string.h>
+
+size_t alvis_coarse_cell_count(const alvis_voxel_grid *fine, int factor) {
+    size_t n = 1;
+    int k;
+    if (factor != 2 && factor != 4 && factor != 8) return 0;
+    for (k = 0; k < 3; k++) {
+        if (fine->res[k] <= 0) return 0;
+        n *= (size_t)((fine->res[k] + factor - 1) / factor);
+    }
+    return n;
+}
+
+alvis_status alvis_coarse_build(const alvis_voxel_grid *fine, int factor, uint8_t *flags,
+                                size_t capacity, alvis_coarse_grid *dest) {
+    size_t count = alvis_coarse_cell_count(fine, factor);
+    int cx, cy, cz, k;
+    memset(dest, 0, sizeof *dest);
+    if (count == 0 || !fine->words) return ALVIS_E_ARGUMENT;
+    if (!flags || capacity < count) return ALVIS_E_CAPACITY;
+    dest->factor = factor;
+    for (k = 0; k < 3; k++) dest->res[k] = (fine->res[k] + factor - 1) / factor;
+    dest->flags = flags;
+    dest->cell_count = count;
+    /* factor divides 32, so a cell's z slices lie in one word: one mask per cell */
+    for (cz = 0; cz < dest->res[2]; cz++) {
+        int z0 = cz * factor;
+        uint32_t zmask = (factor == 32 ? 0xffffffffu : ((1u << (unsigned)factor) - 1u))
+                         << (unsigned)(z0 & 31);
+        size_t wz = (size_t)(z0 >> 5);
+        for (cy = 0; cy < dest->res[1]; cy++)
+            for (cx = 0; cx < dest->res[0]; cx++) {
+                int x, y, any = 0, all = 1;
+                int x1 = cx * factor + factor, y1 = cy * factor + factor;
+                if (x1 > fine->res[0] || y1 > fine->res[1]) all = 0;
+                if (x1 > fine->res[0]) x1 = fine->res[0];
+                if (y1 > fine->res[1]) y1 = fine->res[1];
+                for (y = cy * factor; y < y1; y++)
+                    for (x = cx * factor; x < x1; x++) {
+                        uint32_t w = fine->words[(wz * (size_t)fine->res[1] + (size_t)y) *
+                                                     (size_t)fine->res[0] + (size_t)x] & zmask;
+                        if (w) any = 1;
+                        if (w != zmask) all = 0;
+                    }
+                flags[((size_t)cz * (size_t)dest->res[1] + (size_t)cy) * (size_t)dest->res[0] +
+                      (size_t)cx] = (uint8_t)((any ? ALVIS_COARSE_ANY : 0u) |
+                                              (any && all ? ALVIS_COARSE_ALL : 0u));
+            }
+    }
+    return ALVIS_OK;
+}
+
+int alvis_light_cluster(int kx, int ky, float s, float t) {
+    int cx, cy;
+    float fs, ft;
+    if (kx < 1 || ky < 1 || !isfinite(s) || !isfinite(t)) return 0;
+    fs = floorf(s * (float)kx);
+    ft = floorf(t * (float)ky);
+    cx = fs < 0.0f ? 0 : (fs > (float)(kx - 1) ? kx - 1 : (int)fs);
+    cy = ft < 0.0f ? 0 : (ft > (float)(ky - 1) ? ky - 1 : (int)ft);
+    return cy * kx + cx;
+}
+
+void alvis_coarse_mask_near_occupied(const alvis_coarse_grid *c, uint8_t *dest) {
+    int x, y, z, dx, dy, dz;
+    for (z = 0; z < c->res[2]; z++)
+        for (y = 0; y < c->res[1]; y++)
+            for (x = 0; x < c->res[0]; x++) {
+                int near = 0;
+                for (dz = -1; dz <= 1 && !near; dz++)
+                    for (dy = -1; dy <= 1 && !near; dy++)
+                        for (dx = -1; dx <= 1 && !near; dx++) {
+                            int X = x + dx, Y = y + dy, Z = z + dz;
+                            if (X < 0 || Y < 0 || Z < 0 || X >= c->res[0] || Y >= c->res[1] ||
+                                Z >= c->res[2])
+                                continue;
+                            if (c->flags[((size_t)Z * (size_t)c->res[1] + (size_t)Y) *
+                                             (size_t)c->res[0] + (size_t)X] & ALVIS_COARSE_ANY)
+                                near = 1;
+                        }
+                dest[((size_t)z * (size_t)c->res[1] + (size_t)y) * (size_t)c->res[0] +
+                     (size_t)x] = (uint8_t)near;
+            }
+}
+
+/* ---- box vs hull(box(C) u pushed rectangle), separating axes, fine voxel units ---- */
+
+#define ALVIS__HULL_MAX_AXES 192
+#define ALVIS__HULL_SLACK 1e-3 /* fine voxel units the tested boxes grow by */
+
+typedef struct alvis__hull {
+    double axis[ALVIS__HULL_MAX_AXES][3];
+    double l1[ALVIS__HULL_MAX_AXES]; /* |ax| + |ay| + |az| */
+    double lo[ALVIS__HULL_MAX_AXES], hi[ALVIS__HULL_MAX_AXES];
+    int n;
+    double bmin[3], bmax[3]; /* bounding box of the hull */
+} alvis__hull;
+
+static void alvis__cross(const double a[3], const double b[3], double d[3]) {
+    d[0] = a[1] * b[2] - a[2] * b[1];
+    d[1] = a[2] * b[0] - a[0] * b[2];
+    d[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void alvis__add_axis(alvis__hull *h, const double a[3]) {
+    double len = fabs(a[0]) + fabs(a[1]) + fabs(a[2]);
+    int k;
+    if (!(len > 1e-12) || h->n >= ALVIS__HULL_MAX_AXES) return;
+    for (k = 0; k < 3; k++) h->axis[h->n][k] = a[k] / len; /* unit l1 norm */
+    h->l1[h->n] = 1.0;
+    h->n++;
+}
+
+static void alvis__hull_build(alvis__hull *h, const double (*pts)[3], int npts,
+                              const double (*rect)[3], int nrect, const double bc[3],
+                              const double es[3], const double et[3], const double nl[3]) {
+    static const double W[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    double ax[3];
+    int i, j, k;
+    h->n = 0;
+    for (j = 0; j < 3; j++) alvis__add_axis(h, W[j]);
+    alvis__add_axis(h, nl);
+    /* side faces of the frustum-like hull: rectangle edge x (rect corner - box centre) */
+    for (i = 0; i < nrect; i++) {
+        double d[3];
+        for (k = 0; k < 3; k++) d[k] = rect[i][k] - bc[k];
+        alvis__cross(es, d, ax);
+        alvis__add_axis(h, ax);
+        alvis__cross(et, d, ax);
+        alvis__add_axis(h, ax);
+        for (j = 0; j < 3; j++) {
+            alvis__cross(W[j], d, ax);
+            alvis__add_axis(h, ax);
+        }
+    }
+    /* side faces through box corners: rect edge x (rect corner - box corner) */
+    for (i = 0; i < nrect; i++)
+        for (j = 0; j < 8; j++) {
+            double d[3];
+            for (k = 0; k < 3; k++) d[k] = rect[i][k] - pts[j][k];
+            alvis__cross(es, d, ax);
+            alvis__add_axis(h, ax);
+            alvis__cross(et, d, ax);
+            alvis__add_axis(h, ax);
+        }
+    for (j = 0; j < 3; j++) {
+        alvis__cross(W[j], es, ax);
+        alvis__add_axis(h, ax);
+        alvis__cross(W[j], et, ax);
+        alvis__add_axis(h, ax);
+    }
+    for (i = 0; i < h->n; i++) {
+        double lo = 1e300, hi = -1e300;
+        for (j = 0; j < npts; j++) {
+            double p = h->axis[i][0] * pts[j][0] + h->axis[i][1] * pts[j][1] +
+                       h->axis[i][2] * pts[j][2];
+            if (p < lo) lo = p;
+            if (p > hi) hi = p;
+        }
+        h->lo[i] = lo;
+        h->hi[i] = hi;
+    }
+    for (k = 0; k < 3; k++) {
+        h->bmin[k] = 1e300;
+        h->bmax[k] = -1e300;
+        for (j = 0; j < npts; j++) {
+            if (pts[j][k] < h->bmin[k]) h->bmin[k] = pts[j][k];
+            if (pts[j][k] > h->bmax[k]) h->bmax[k] = pts[j][k];
+        }
+    }
+}
+
+/* 0 only if some axis separates the cube [c - half, c + half] (grown by slack) from the hull */
+static int alvis__hull_touches(const alvis__hull *h, const double c[3], double half) {
+    double r = half + ALVIS__HULL_SLACK;
+    int i;
+    for (i = 0; i < h->n; i++) {
+        double p = h->axis[i][0] * c[0] + h->axis[i][1] * c[1] + h->axis[i][2] * c[2];
+        double e = r * h->l1[i];
+        if (p - e > h->hi[i] || p + e < h->lo[i]) return 0;
+    }
+    return 1;
+}
+
+unsigned alvis_coarse_classify_pair(const alvis_voxel_grid *fine,
+                                    const alvis_coarse_grid *coarse, size_t c,
+                                    const alvis_light *l, float s0, float t0, float s1,
+                                    float t1, float eps, uint32_t *tests) {
+    alvis__hull h;
+    double pts[16][3], O[3], es[3], et[3], nl[3], bc[3], e = (double)eps * fine->inv_cell;
+    int f = coarse->factor, C[3], lo[3], hi[3], k, i, npts = 0, nrect, X, Y, Z;
+    double ss[2], tt[2];
+    uint32_t ntests = 0;
+    C[0] = (int)(c % (size_t)coarse->res[0]);
+    C[1] = (int)(c / (size_t)coarse->res[0] % (size_t)coarse->res[1]);
+    C[2] = (int)(c / ((size_t)coarse->res[0] * (size_t)coarse->res[1]));
+    for (k = 0; k < 3; k++) {
+        O[k] = ((double)l->origin[k] - (double)fine->origin[k]) * fine->inv_cell;
+        es[k] = (double)l->edge_s[k] * fine->inv_cell;
+        et[k] = (double)l->edge_t[k] * fine->inv_cell;
+        nl[k] = (double)l->normal[k];
+        bc[k] = ((double)C[k] + 0.5) * f;
+    }
+    for (i = 0; i < 8; i++, npts++)
+        for (k = 0; k < 3; k++)
+            pts[npts][k] = (double)((C[k] + ((i >> k) & 1)) * f);
+    ss[0] = s0; ss[1] = s1; tt[0] = t0; tt[1] = t1;
+    for (i = 0; i < (l->two_sided ? 8 : 4); i++, npts++) {
+        double side = i < 4 ? e : -e;
+        for (k = 0; k < 3; k++)
+            pts[npts][k] = O[k] + ss[i & 1] * es[k] + tt[(i >> 1) & 1] * et[k] + side * nl[k];
+    }
+    nrect = npts - 8;
+    alvis__hull_build(&h, (const double (*)[3])pts, npts, (const double (*)[3])(pts + 8), nrect,
+                      bc, es, et, nl);
+    /* coarse cells overlapping the hull's bounding box, outside the near block */
+    for (k = 0; k < 3; k++) {
+        lo[k] = (int)floor((h.bmin[k] - ALVIS__HULL_SLACK) / f);
+        hi[k] = (int)floor((h.bmax[k] + ALVIS__HULL_SLACK) / f);
+        if (lo[k] < 0) lo[k] = 0;
+        if (hi[k] > coarse->res[k] - 1) hi[k] = coarse->res[k] - 1;
+    }
+    for (Z = lo[2]; Z <= hi[2]; Z++)
+        for (Y = lo[1]; Y <= hi[1]; Y++)
+            for (X = lo[0]; X <= hi[0]; X++) {
+                uint8_t fl = coarse->flags[((size_t)Z * (size_t)coarse->res[1] + (size_t)Y) *
+                                               (size_t)coarse->res[0] + (size_t)X];
+                double cc[3];
+                int x, y, z;
+                if (!(fl & ALVIS_COARSE_ANY)) continue;
+                if (X >= C[0] - 1 && X <= C[0] + 1 && Y >= C[1] - 1 && Y <= C[1] + 1 &&
+                    Z >= C[2] - 1 && Z <= C[2] + 1)
+                    continue;
+                cc[0] = ((double)X + 0.5) * f;
+                cc[1] = ((double)Y + 0.5) * f;
+                cc[2] = ((double)Z + 0.5) * f;
+                ntests++;
+                if (!alvis__hull_touches(&h, cc, 0.5 * f)) continue;
+                if (fl & ALVIS_COARSE_ALL) {
+                    if (tests) *tests += ntests;
+                    return ALVIS_VIS_PARTIAL;
+                }
+                for (z = Z * f; z < Z * f + f; z++)
+                    for (y = Y * f; y < Y * f + f; y++)
+                        for (x = X * f; x < X * f + f; x++) {
+                            double vc[3];
+                            if (!alvis_voxel_get(fine, x, y, z)) continue;
+                            vc[0] = x + 0.5;
+                            vc[1] = y + 0.5;
+                            vc[2] = z + 0.5;
+                            ntests++;
+                            if (alvis__hull_touches(&h, vc, 0.5)) {
+                                if (tests) *tests += ntests;
+                                return ALVIS_VIS_PARTIAL;
+                            }
+                        }
+            }
+    if (tests) *tests += ntests;
+    return ALVIS_VIS_UNOCCLUDED;
+}
+
+size_t alvis_vis_class_words(size_t cell_count, uint32_t cluster_count) {
+    return (cell_count * (size_t)cluster_count + 15) / 16;
+}
+
+unsigned alvis_vis_class_get(const uint32_t *classes, size_t pair) {
+    return (unsigned)(classes[pair >> 4] >> ((pair & 15) * 2)) & 3u;
+}
+
+static void alvis__class_set(uint32_t *classes, size_t pair, unsigned v) {
+    uint32_t sh = (uint32_t)((pair & 15) * 2);
+    classes[pair >> 4] = (classes[pair >> 4] & ~(3u << sh)) | ((uint32_t)v << sh);
+}
+
+alvis_status alvis_coarse_classify(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
+                                   const alvis_light *lights, uint32_t light_count, int kx,
+                                   int ky, float eps, const uint8_t *cell_mask,
+                                   uint32_t *classes, size_t class_words, size_t *unoccluded) {
+    uint32_t clusters, li;
+    size_t c, nu = 0;
+    if (unoccluded) *unoccluded = 0;
+    if (kx < 1 || ky < 1 || !isfinite(eps) || eps < 0.0f || !coarse->flags || !fine->words)
+        return ALVIS_E_ARGUMENT;
+    clusters = light_count * (uint32_t)kx * (uint32_t)ky;
+    if (!classes || class_words < alvis_vis_class_words(coarse->cell_count, clusters))
+        return ALVIS_E_CAPACITY;
+    for (c = 0; c < coarse->cell_count; c++) {
+        int masked = !cell_mask || cell_mask[c];
+        for (li = 0; li < light_count; li++) {
+            int cx, cy;
+            for (cy = 0; cy < ky; cy++)
+                for (cx = 0; cx < kx; cx++) {
+                    uint32_t k = li * (uint32_t)(kx * ky) + (uint32_t)(cy * kx + cx);
+                    unsigned v = ALVIS_VIS_PARTIAL;
+                    if (masked)
+                        v = alvis_coarse_classify_pair(
+                            fine, coarse, c, &lights[li], (float)cx / (float)kx,
+                            (float)cy / (float)ky, (float)(cx + 1) / (float)kx,
+                            (float)(cy + 1) / (float)ky, eps, NULL);
+                    if (v == ALVIS_VIS_UNOCCLUDED) nu++;
+                    alvis__class_set(classes, c * clusters + k, v);
+                }
+        }
+    }
+    if (unoccluded) *unoccluded = nu;
+    return ALVIS_OK;
+}
+
+int alvis_voxel_visible_classified(const alvis_voxel_grid *fine,
+                                   const alvis_coarse_grid *coarse, const uint32_t *classes,
+                                   uint32_t cluster_count, const float a[3], const float b[3],
+                                   uint32_t cluster, uint32_t *steps) {
+    int v[3], lo[3], hi[3], k, f = coarse->factor;
+    size_t c;
+    if (cluster < cluster_count && coarse->flags && alvis_voxel_of_point(fine, a, v) &&
+        isfinite(b[0]) && isfinite(b[1]) && isfinite(b[2])) {
+        int C[3];
+        for (k = 0; k < 3; k++) C[k] = v[k] / f;
+        c = ((size_t)C[2] * (size_t)coarse->res[1] + (size_t)C[1]) * (size_t)coarse->res[0] +
+            (size_t)C[0];
+        if (alvis_vis_class_get(classes, c * cluster_count + cluster) == ALVIS_VIS_UNOCCLUDED) {
+            for (k = 0; k < 3; k++) {
+                lo[k] = (C[k] - 1) * f;
+                hi[k] = (C[k] + 2) * f - 1;
+            }
+            return !alvis_voxel_segment_blocked_box(fine, a, b, lo, hi, steps);
+        }
+    }
+    return !alvis_voxel_segment_blocked(fine, a, b, steps);
+}

@@ -1,0 +1,354 @@
+/* Unit tests: coarse grid reduction, light clusters, near-occupied mask, and the coarse
+ * classification's identity: the classified query returns exactly the full fine march on
+ * many random segments in a room, a thin-wall and a sphere scene; UNOCCLUDED is common in
+ * the open room and saves fine steps. */
+#include "alvis_voxel.h"
+#include "harness.h"
+#include "scene_builder.h"
+
+#include <stdint.h>
+
+#define RES 64
+static uint32_t fine_words[RES * RES * (RES / 32) * 2];
+static uint32_t scratch_words[RES * RES * (RES / 32) * 2];
+static uint8_t cflags[32 * 32 * 32], cmask[32 * 32 * 32];
+static uint32_t classes[32 * 32 * 32 * 16 / 16 + 16];
+
+static uint32_t rng_state = 777u;
+static double rnd(void) {
+    rng_state = rng_state * 1664525u + 1013904223u;
+    return (double)(rng_state >> 8) / 16777216.0;
+}
+
+/* ---------------------------------------------------------------- scenes */
+
+static alvis_scene *room_scene(void) {
+    float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    float w0[3] = {-2, 0, -2}, w1[3] = {2, 0, -2}, w3[3] = {-2, 3, -2};
+    float l0[3] = {-0.8f, 1, -1.8f}, l1[3] = {0.8f, 1, -1.8f}, l3[3] = {-0.8f, 1.9f, -1.8f};
+    float b0[3] = {-1.2f, 0, -0.5f}, b1[3] = {-0.6f, 0.6f, 0.1f};
+    float c0[3] = {0.4f, 0, 0.2f}, c1[3] = {1.0f, 0.9f, 0.8f};
+    float eye[3] = {0, 1.5f, 4}, at[3] = {0, 1, 0};
+    int m, e;
+    tsb_reset();
+    m = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
+    e = tsb_material(0, 0, 0, 4, 4, 4, 0);
+    tsb_quad(m, f0, f1, f3);
+    tsb_quad(m, w0, w1, w3);
+    tsb_quad(e, l0, l1, l3);
+    tsb_box(m, b0, b1);
+    tsb_box(m, c0, c1);
+    tsb_look_at(eye, at, 0.8f);
+    return tsb_finish();
+}
+
+/* floor, a zero-thickness partition and a two-sided light facing +-x */
+static alvis_scene *wall_scene(void) {
+    float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    float p0[3] = {-0.5f, 0, -1}, p1[3] = {-0.5f, 0, 1}, p3[3] = {-0.5f, 1.2f, -1};
+    float q0[3] = {0.7f, 0.2f, 0.5f}, q1[3] = {0.7f, 0.2f, -0.5f}, q3[3] = {0.7f, 0.6f, 0.5f};
+    float l0[3] = {-1.5f, 0.5f, 0.6f}, l1[3] = {-1.5f, 0.5f, -0.6f}, l3[3] = {-1.5f, 1.5f, 0.6f};
+    int m, e;
+    tsb_reset();
+    m = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
+    e = tsb_material(0, 0, 0, 4, 4, 4, 1);
+    tsb_quad(m, f0, f1, f3);
+    tsb_quad(m, p0, p1, p3);
+    tsb_quad(m, q0, q1, q3);
+    tsb_quad(e, l0, l1, l3);
+    return tsb_finish();
+}
+
+static alvis_scene *sphere_scene(void) {
+    float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    float l0[3] = {-0.5f, 2, 0.5f}, l1[3] = {0.5f, 2, 0.5f}, l3[3] = {-0.5f, 2, -0.5f};
+    float s0[3] = {-0.6f, 0.5f, 0.2f}, s1[3] = {0.7f, 0.9f, -0.4f};
+    int m, e;
+    tsb_reset();
+    m = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
+    e = tsb_material(0, 0, 0, 4, 4, 4, 0);
+    tsb_quad(m, f0, f1, f3);
+    tsb_quad(e, l0, l3, l1); /* facing down */
+    tsb_sphere(m, s0, 0.45f, 24, 12);
+    tsb_sphere(m, s1, 0.3f, 16, 8);
+    return tsb_finish();
+}
+
+typedef struct world {
+    alvis_scene *sc;
+    alvis_voxel_grid g;
+    alvis_coarse_grid c;
+    uint32_t clusters;
+    size_t masked, unoccluded;
+} world;
+
+static int build_world(alvis_scene *sc, int factor, world *w) {
+    unsigned char solid[TSB_MAX_MESHES];
+    static unsigned char edge_scratch[1 << 20];
+    uint32_t m;
+    size_t i;
+    float eps;
+    w->sc = sc;
+    if (!sc) return 0;
+    for (m = 0; m < sc->mesh_count; m++) {
+        int closed = 0;
+        alvis_mesh_is_closed(sc, m, 1e-4f, edge_scratch, sizeof edge_scratch, &closed);
+        solid[m] = (unsigned char)closed;
+    }
+    if (alvis_voxel_grid_setup(sc->bounds_min, sc->bounds_max, RES, fine_words,
+                               sizeof fine_words / 4, &w->g) != ALVIS_OK)
+        return 0;
+    if (alvis_voxelize_scene(&w->g, sc, solid, scratch_words, sizeof scratch_words / 4) != ALVIS_OK)
+        return 0;
+    if (alvis_coarse_build(&w->g, factor, cflags, sizeof cflags, &w->c) != ALVIS_OK) return 0;
+    alvis_coarse_mask_near_occupied(&w->c, cmask);
+    for (i = 0, w->masked = 0; i < w->c.cell_count; i++) w->masked += cmask[i];
+    w->clusters = sc->light_count * 16;
+    eps = (float)ALVIS_VOXEL_OFFSET_CELLS * w->g.cell;
+    return alvis_coarse_classify(&w->g, &w->c, sc->lights, sc->light_count, 4, 4, eps, cmask,
+                                 classes, sizeof classes / 4, &w->unoccluded) == ALVIS_OK;
+}
+
+/* Random receivers on the scene's surfaces (and random points in the grid) toward random
+ * points on the light: classified answer == full march. Returns mismatches. */
+static int identity_check(const world *w, int n, double *steps_full, double *steps_cls) {
+    const alvis_scene *sc = w->sc;
+    const alvis_light *l = &sc->lights[0];
+    float eps = (float)ALVIS_VOXEL_OFFSET_CELLS * w->g.cell;
+    int i, bad = 0;
+    *steps_full = *steps_cls = 0;
+    for (i = 0; i < n; i++) {
+        float x[3], nx[3], y[3], ny[3], a[3], b[3], s = (float)rnd(), t = (float)rnd(), side;
+        int k, full, cls;
+        uint32_t sf, scl, cluster = (uint32_t)alvis_light_cluster(4, 4, s, t);
+        for (k = 0; k < 3; k++) y[k] = l->origin[k] + s * l->edge_s[k] + t * l->edge_t[k];
+        if (i % 4 != 3) { /* a point on a random occluding triangle */
+            uint32_t tri = (uint32_t)(rnd() * sc->triangle_count);
+            const float *p0, *p1, *p2;
+            float u = (float)rnd(), v = (float)rnd(), e1[3], e2[3], len, toL = 0;
+            if (alvis_material_is_emissive(&sc->materials[sc->meshes[sc->tri_mesh[tri]].material]))
+                continue;
+            if (u + v > 1) { u = 1 - u; v = 1 - v; }
+            p0 = sc->positions + 3 * sc->indices[3 * tri];
+            p1 = sc->positions + 3 * sc->indices[3 * tri + 1];
+            p2 = sc->positions + 3 * sc->indices[3 * tri + 2];
+            for (k = 0; k < 3; k++) {
+                x[k] = p0[k] + u * (p1[k] - p0[k]) + v * (p2[k] - p0[k]);
+                e1[k] = p1[k] - p0[k];
+                e2[k] = p2[k] - p0[k];
+            }
+            nx[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            nx[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            nx[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            len = sqrtf(nx[0] * nx[0] + nx[1] * nx[1] + nx[2] * nx[2]);
+            if (!(len > 0)) continue;
+            for (k = 0; k < 3; k++) { nx[k] /= len; toL += nx[k] * (y[k] - x[k]); }
+            if (toL < 0) for (k = 0; k < 3; k++) nx[k] = -nx[k];
+        } else { /* anywhere in the grid */
+            for (k = 0; k < 3; k++) {
+                x[k] = w->g.origin[k] + (float)rnd() * (float)w->g.res[k] * w->g.cell;
+                nx[k] = 0;
+            }
+        }
+        side = 0;
+        for (k = 0; k < 3; k++) side += l->normal[k] * (x[k] - y[k]);
+        if (!l->two_sided && side <= 0) continue; /* behind a one-sided light */
+        for (k = 0; k < 3; k++) ny[k] = side >= 0 ? l->normal[k] : -l->normal[k];
+        alvis_voxel_segment_endpoints(x, nx, y, ny, eps, a, b);
+        full = !alvis_voxel_segment_blocked(&w->g, a, b, &sf);
+        cls = alvis_voxel_visible_classified(&w->g, &w->c, classes, w->clusters, a, b, cluster, &scl);
+        if (full != cls) bad++;
+        *steps_full += sf;
+        *steps_cls += scl;
+    }
+    return bad;
+}
+
+/* a uniformly anywhere in UNOCCLUDED cells, b anywhere on the pushed cluster rectangle */
+static int identity_in_cells(const world *w, int n, int *tested) {
+    const alvis_light *l = &w->sc->lights[0];
+    float eps = (float)ALVIS_VOXEL_OFFSET_CELLS * w->g.cell;
+    int i, bad = 0, f = w->c.factor;
+    *tested = 0;
+    for (i = 0; i < n * 50 && *tested < n; i++) {
+        size_t c = (size_t)(rnd() * (double)w->c.cell_count);
+        uint32_t k = (uint32_t)(rnd() * 16);
+        int C[3], q;
+        if (!cmask[c] || alvis_vis_class_get(classes, c * w->clusters + k) != ALVIS_VIS_UNOCCLUDED)
+            continue;
+        C[0] = (int)(c % (size_t)w->c.res[0]);
+        C[1] = (int)(c / (size_t)w->c.res[0] % (size_t)w->c.res[1]);
+        C[2] = (int)(c / ((size_t)w->c.res[0] * (size_t)w->c.res[1]));
+        for (q = 0; q < 8; q++) {
+            float a[3], b[3], s = ((float)(k % 4) + (float)rnd()) / 4.0f,
+                              t = ((float)(k / 4) + (float)rnd()) / 4.0f;
+            int j, full, cls, v[3];
+            float sg = (l->two_sided && (q & 1)) ? -1.0f : 1.0f;
+            for (j = 0; j < 3; j++) {
+                a[j] = w->g.origin[j] + ((float)(C[j] * f) + (float)rnd() * (float)f) * w->g.cell;
+                b[j] = l->origin[j] + s * l->edge_s[j] + t * l->edge_t[j] + sg * l->normal[j] * eps;
+            }
+            if (!alvis_voxel_of_point(&w->g, a, v) || v[0] / f != C[0] || v[1] / f != C[1] ||
+                v[2] / f != C[2])
+                continue;
+            full = !alvis_voxel_segment_blocked(&w->g, a, b, NULL);
+            cls = alvis_voxel_visible_classified(&w->g, &w->c, classes, w->clusters, a, b, k, NULL);
+            if (full != cls) bad++;
+            (*tested)++;
+        }
+    }
+    return bad;
+}
+
+/* ---------------------------------------------------------------- tests */
+
+static void test_coarse_build(void) {
+    alvis_voxel_grid g;
+    alvis_coarse_grid c;
+    float lo[3] = {0, 0, 0}, hi[3] = {1, 0.6f, 0.9f};
+    int f, x, y, z, bad = 0;
+    CHECK(alvis_voxel_grid_setup(lo, hi, 45, fine_words, sizeof fine_words / 4, &g) == ALVIS_OK);
+    alvis_voxel_clear(&g);
+    for (z = 0; z < g.res[2]; z++)
+        for (y = 0; y < g.res[1]; y++)
+            for (x = 0; x < g.res[0]; x++)
+                if (rnd() < 0.02 || (x < 8 && y < 8 && z < 8)) alvis_voxel_set(&g, x, y, z);
+    CHECK(alvis_coarse_build(&g, 3, cflags, sizeof cflags, &c) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_coarse_build(&g, 4, cflags, 10, &c) == ALVIS_E_CAPACITY);
+    CHECK(alvis_coarse_cell_count(&g, 5) == 0);
+    for (f = 2; f <= 8; f *= 2) {
+        CHECK(alvis_coarse_build(&g, f, cflags, sizeof cflags, &c) == ALVIS_OK);
+        CHECK(c.res[0] == (g.res[0] + f - 1) / f && c.res[2] == g.res[2] / f);
+        CHECK(c.cell_count == alvis_coarse_cell_count(&g, f));
+        for (z = 0; z < c.res[2]; z++)
+            for (y = 0; y < c.res[1]; y++)
+                for (x = 0; x < c.res[0]; x++) {
+                    int any = 0, all = 1, i, j, k;
+                    unsigned want, got;
+                    for (k = z * f; k < z * f + f; k++)
+                        for (j = y * f; j < y * f + f; j++)
+                            for (i = x * f; i < x * f + f; i++) {
+                                int s = alvis_voxel_get(&g, i, j, k);
+                                any |= s;
+                                all &= s;
+                            }
+                    want = (any ? ALVIS_COARSE_ANY : 0u) | (all ? ALVIS_COARSE_ALL : 0u);
+                    got = cflags[((size_t)z * c.res[1] + y) * c.res[0] + x];
+                    if (want != got) bad++;
+                }
+        CHECK(cflags[0] == (ALVIS_COARSE_ANY | ALVIS_COARSE_ALL));
+    }
+    CHECK(bad == 0);
+}
+
+static void test_clusters(void) {
+    CHECK(alvis_light_cluster(4, 4, 0.0f, 0.0f) == 0);
+    CHECK(alvis_light_cluster(4, 4, 0.3f, 0.0f) == 1);
+    CHECK(alvis_light_cluster(4, 4, 0.3f, 0.6f) == 9);
+    CHECK(alvis_light_cluster(4, 4, 1.0f, 1.0f) == 15);
+    CHECK(alvis_light_cluster(4, 4, -0.2f, 7.0f) == 12);
+    CHECK(alvis_light_cluster(4, 4, NAN, 0.5f) == 0);
+    CHECK(alvis_light_cluster(0, 4, 0.5f, 0.5f) == 0);
+    CHECK(alvis_light_cluster(3, 2, 0.99f, 0.5f) == 5);
+    CHECK(alvis_vis_class_words(10, 16) == 10);
+    CHECK(alvis_vis_class_words(1, 3) == 1);
+}
+
+static void test_mask(void) {
+    alvis_coarse_grid c;
+    uint8_t fl[5 * 4 * 3], mk[5 * 4 * 3];
+    int x, y, z, bad = 0;
+    memset(fl, 0, sizeof fl);
+    c.factor = 4;
+    c.res[0] = 5; c.res[1] = 4; c.res[2] = 3;
+    c.flags = fl;
+    c.cell_count = 60;
+    fl[(1 * 4 + 2) * 5 + 0] = ALVIS_COARSE_ANY; /* (0, 2, 1) */
+    alvis_coarse_mask_near_occupied(&c, mk);
+    for (z = 0; z < 3; z++)
+        for (y = 0; y < 4; y++)
+            for (x = 0; x < 5; x++) {
+                int want = x <= 1 && y >= 1 && y <= 3;
+                if (mk[(z * 4 + y) * 5 + x] != want) bad++;
+            }
+    CHECK(bad == 0);
+}
+
+static void test_classify_errors(void) {
+    world w;
+    CHECK(build_world(room_scene(), 4, &w));
+    CHECK(alvis_coarse_classify(&w.g, &w.c, w.sc->lights, 1, 0, 4, 0.01f, cmask, classes,
+                                sizeof classes / 4, NULL) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_coarse_classify(&w.g, &w.c, w.sc->lights, 1, 4, 4, NAN, cmask, classes,
+                                sizeof classes / 4, NULL) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_coarse_classify(&w.g, &w.c, w.sc->lights, 1, 4, 4, 0.01f, cmask, classes, 5,
+                                NULL) == ALVIS_E_CAPACITY);
+    /* non-finite and out-of-grid queries fall back to the full march */
+    {
+        float a[3] = {NAN, 1, 1}, b[3] = {0, 1, 0}, o[3] = {50, 50, 50};
+        CHECK(alvis_voxel_visible_classified(&w.g, &w.c, classes, w.clusters, a, b, 0, NULL) == 1);
+        CHECK(alvis_voxel_visible_classified(&w.g, &w.c, classes, w.clusters, o, b, 0, NULL) ==
+              !alvis_voxel_segment_blocked(&w.g, o, b, NULL));
+        a[0] = 0;
+        CHECK(alvis_voxel_visible_classified(&w.g, &w.c, classes, w.clusters, a, b, 999, NULL) ==
+              !alvis_voxel_segment_blocked(&w.g, a, b, NULL));
+    }
+}
+
+static void test_identity_room(void) {
+    world w;
+    double sf, sc;
+    int tested;
+    CHECK(build_world(room_scene(), 4, &w));
+    CHECK(identity_check(&w, 20000, &sf, &sc) == 0);
+    CHECK(identity_in_cells(&w, 3000, &tested) == 0);
+    CHECK(tested >= 3000);
+    /* an open room: most pairs near surfaces are unoccluded, and the march gets shorter */
+    printf("room: %zu masked cells x %u clusters, %.1f%% unoccluded, fine steps saved %.1f%%\n",
+           w.masked, w.clusters, 100.0 * (double)w.unoccluded / ((double)w.masked * w.clusters),
+           100.0 * (1.0 - sc / sf));
+    CHECK((double)w.unoccluded > 0.3 * (double)w.masked * w.clusters);
+    CHECK(sc < 0.8 * sf);
+}
+
+static void test_identity_walls(void) {
+    world w;
+    double sf, sc;
+    int tested, f;
+    for (f = 2; f <= 8; f *= 2) {
+        CHECK(build_world(wall_scene(), f, &w));
+        CHECK(w.sc->lights[0].two_sided == 1);
+        CHECK(identity_check(&w, 6000, &sf, &sc) == 0);
+        CHECK(identity_in_cells(&w, 1500, &tested) == 0);
+        CHECK(w.unoccluded > 0);
+    }
+}
+
+static void test_identity_spheres(void) {
+    world w;
+    double sf, sc;
+    int tested;
+    CHECK(build_world(sphere_scene(), 4, &w));
+    CHECK(identity_check(&w, 10000, &sf, &sc) == 0);
+    CHECK(identity_in_cells(&w, 1500, &tested) == 0);
+    CHECK(w.unoccluded > 0);
+    /* the solid fill made the sphere interiors occupied: a coarse cell at a centre is ALL */
+    {
+        float p[3] = {-0.6f, 0.5f, 0.2f};
+        int v[3];
+        CHECK(alvis_voxel_of_point(&w.g, p, v));
+        CHECK(w.c.flags[((size_t)(v[2] / 4) * w.c.res[1] + (size_t)(v[1] / 4)) * w.c.res[0] +
+                        (size_t)(v[0] / 4)] == (ALVIS_COARSE_ANY | ALVIS_COARSE_ALL));
+    }
+}
+
+int main(void) {
+    RUN(test_coarse_build);
+    RUN(test_clusters);
+    RUN(test_mask);
+    RUN(test_classify_errors);
+    RUN(test_identity_room);
+    RUN(test_identity_walls);
+    RUN(test_identity_spheres);
+    TEST_MAIN_END();
+}

@@ -99,6 +99,8 @@ typedef struct alvis_video_writer alvis_video_writer; /* opaque encoder handle *
  * conversion (alvis_frame_path) is an image sequence of PNGs, each written whole by its write
  * call. Video: sRGB 8-bit converted to yuv420p BT.709 limited range, tagged as such (matrix
  * BT.709, primaries BT.709, transfer sRGB, range limited); width and height must be even.
+ * (.y4m cannot carry a matrix: there frames under 720 lines use BT.601, the matrix readers
+ * assume for untagged SD video, and are tagged SMPTE170M.)
  * Errors: ALVIS_E_ARGUMENT (sizes, fps, pattern), ALVIS_E_UNSUPPORTED (unknown extension or
  * no encoder), ALVIS_E_IO (folder missing or not writable: nothing is created). */
 alvis_status alvis_video_writer_open(const char *path, int width, int height, double fps,

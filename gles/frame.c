@@ -1,4 +1,5 @@
 /* alvis gles: one frame (alvis_renderer_render) and the readback. */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -629,4 +630,22 @@ alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest) {
         }
     free(rgba);
     return alvis_gles__check("gles: read_linear", r->err, sizeof r->err);
+}
+
+alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,
+                                     alvis_voxel_grid *grid) {
+    if (!r->ssbo_vox) return ALVIS_E_ARGUMENT;
+    if (cap < r->grid.word_count) return ALVIS_E_CAPACITY;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+    const void *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
+                                     (GLsizeiptr)(r->grid.word_count * 4), GL_MAP_READ_BIT);
+    if (!m) return ALVIS_E_GL;
+    memcpy(dest, m, r->grid.word_count * 4);
+    glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    if (grid) {
+        *grid = r->grid;
+        grid->words = dest;
+        grid->word_capacity = cap;
+    }
+    return ALVIS_OK;
 }

@@ -8,6 +8,7 @@
  * interleaved gather with fine marching (gather_fs.glsl) -> geometry-aware filter and
  * composite (filter_fs.glsl) -> present into the app's framebuffer (sRGB).
  * All internal images keep row 0 at the top (the projection flips y), like core's. */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -26,12 +27,6 @@
 #include "renderer_internal.h"
 
 /* ------------------------------------------------------------------ helpers */
-
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...) {
     va_list ap;

@@ -26,9 +26,9 @@ typedef enum alvis_quality {
 } alvis_quality;
 
 typedef enum alvis_visibility_mode {
-    ALVIS_VIS_NONE = 0,  /* unshadowed: V = 1 */
-    ALVIS_VIS_VOXEL = 1, /* the method: bitmask voxel march (core/alvis_voxel.h) */
-    ALVIS_VIS_EXACT = 2  /* shadow rays through the BVH (testing aid; non-emissive occluders) */
+    ALVIS_VISIBILITY_NONE = 0,  /* unshadowed: V = 1 */
+    ALVIS_VISIBILITY_VOXEL = 1, /* the method: bitmask voxel march (core/alvis_voxel.h) */
+    ALVIS_VISIBILITY_EXACT = 2  /* shadow rays through the BVH (testing aid; non-emissive occluders) */
 } alvis_visibility_mode;
 
 typedef struct alvis_render_params {

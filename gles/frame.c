@@ -472,7 +472,7 @@ static void draw_gather(alvis_renderer *r, int w, int h) {
     bind_gtex(p, r);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
-    int vis = r->p.visibility == ALVIS_VIS_VOXEL && r->ssbo_vox;
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
     int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count;
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
@@ -578,7 +578,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     if (st != ALVIS_OK) return st;
     s.vpls = (uint32_t)r->vpl_total;
     s.ms_light = mark(timing, &t);
-    int vis = r->p.visibility == ALVIS_VIS_VOXEL;
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL;
     if (vis && (r->geometry_dirty || !skip)) {
         st = voxelize(r);
         if (st != ALVIS_OK) return st;

@@ -60,7 +60,7 @@ static void resolve_params(alvis_renderer *r) {
     if (d->tile_h > 0) p.tile_h = d->tile_h;
     if (d->voxel_res > 0) p.voxel_res = d->voxel_res;
     if (d->coarse_factor > 0) p.coarse_factor = d->coarse_factor;
-    if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VIS_NONE;
+    if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VISIBILITY_NONE;
     if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
     if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;

@@ -22,18 +22,26 @@ void main() {
     vec4 P = texelFetch(g_pos, px, 0);
     vec3 col = texelFetch(g_col, px, 0).rgb;
     if (P.w == 0.0) { o_col = vec4(0.0, 0.0, 0.0, 1.0); return; }
-    if (P.w == 2.0) { o_col = vec4(col, 1.0); return; }
+    if (P.w == 2.0) {
+        bvec3 bad = bvec3(isnan(col.r) || isinf(col.r), isnan(col.g) || isinf(col.g), isnan(col.b) || isinf(col.b));
+        o_col = vec4(mix(col, vec3(0.0), bad), 1.0);
+        return;
+    }
     vec3 E = texelFetch(u_e, px, 0).rgb;
     if (u_filter != 0) {
         vec4 N = texelFetch(g_nrm, px, 0);
         ivec2 sz = textureSize(u_e, 0);
         vec3 acc = E;
         float wsum = 1.0;
+        // the tile window around the pixel, shifted inside the image so it still holds one
+        // pixel of each tile position (each subset once), as core/render_cpu.c
         int x0 = px.x - u_tile_w / 2, y0 = px.y - u_tile_h / 2;
+        x0 = max(min(x0, sz.x - u_tile_w), 0);
+        y0 = max(min(y0, sz.y - u_tile_h), 0);
         for (int j = 0; j < u_tile_h; j++)
             for (int i = 0; i < u_tile_w; i++) {
                 ivec2 q = ivec2(x0 + i, y0 + j);
-                if (q == px || any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, sz))) continue;
+                if (q == px || any(greaterThanEqual(q, sz))) continue;
                 vec4 Pq = texelFetch(g_pos, q, 0);
                 if (Pq.w != 1.0) continue;
                 float w = filter_weight(P.xyz, N.xyz, N.w, Pq.xyz, texelFetch(g_nrm, q, 0).xyz);
@@ -44,5 +52,8 @@ void main() {
             }
         E = acc / wsum;
     }
-    o_col = vec4(col * (1.0 / 3.14159265358979) * E, 1.0);
+    vec3 o = col / 3.14159265358979 * E;
+    // never NaN or Inf on screen (as core): a non-finite value becomes 0
+    bvec3 bad = bvec3(isnan(o.r) || isinf(o.r), isnan(o.g) || isinf(o.g), isnan(o.b) || isinf(o.b));
+    o_col = vec4(mix(o, vec3(0.0), bvec3(bad)), 1.0);
 }

@@ -42,6 +42,7 @@ typedef struct alvis__import {
     size_t errlen;
     /* image cache: one entry per distinct texture reference */
     char **image_keys;
+    cJSON *json;                     /* the glTF document (NULL for other formats) */
     uint64_t nverts, ntris, nmeshes; /* counting pass */
     int too_deep;
 } alvis__import;
@@ -267,7 +268,7 @@ static alvis_status alvis__texture(alvis__import *im, const struct aiMaterial *m
 static alvis_status alvis__materials(alvis__import *im) {
     const struct aiScene *ai = im->ai;
     alvis_scene *sc = im->sc;
-    cJSON *json = alvis__is_gltf(im->path) ? alvis__gltf_json(im->path) : NULL;
+    const cJSON *json = im->json;
     alvis_status st = ALVIS_OK;
     unsigned i;
     for (i = 0; i < ai->mNumMaterials && st == ALVIS_OK; i++) {
@@ -304,8 +305,33 @@ static alvis_status alvis__materials(alvis__import *im) {
         if (st == ALVIS_OK) st = alvis__texture(im, m, aiTextureType_EMISSIVE, &d->emissive_image);
         sc->material_count = i + 1;
     }
-    cJSON_Delete(json);
     return st;
+}
+
+/* glTF external buffers must exist and hold their byteLength: checked here, before assimp,
+ * because assimp 5.2 leaks its file stream when it rejects a short buffer. */
+static alvis_status alvis__check_buffers(alvis__import *im) {
+    const cJSON *bufs = cJSON_GetObjectItemCaseSensitive(im->json, "buffers"), *b;
+    cJSON_ArrayForEach(b, bufs) {
+        const cJSON *uri = cJSON_GetObjectItemCaseSensitive(b, "uri");
+        const cJSON *len = cJSON_GetObjectItemCaseSensitive(b, "byteLength");
+        char dec[4096], full[8192];
+        FILE *f;
+        long n;
+        if (!cJSON_IsString(uri) || !strncmp(uri->valuestring, "data:", 5)) continue;
+        alvis__uri_decode(uri->valuestring, dec, sizeof dec);
+        if (dec[0] == '/' || !im->dir[0]) snprintf(full, sizeof full, "%s", dec);
+        else snprintf(full, sizeof full, "%s%s", im->dir, dec);
+        f = fopen(full, "rb");
+        if (!f) return alvis__err(im, ALVIS_E_IO, "buffer '%s' cannot be opened (%s)", dec, strerror(errno));
+        n = (fseek(f, 0, SEEK_END) == 0) ? ftell(f) : -1;
+        fclose(f);
+        if (n < 0) return alvis__err(im, ALVIS_E_IO, "buffer '%s' cannot be read", dec);
+        if (cJSON_IsNumber(len) && (double)n < len->valuedouble)
+            return alvis__err(im, ALVIS_E_PARSE, "buffer '%s' has %ld bytes, byteLength says %.0f", dec,
+                              n, len->valuedouble);
+    }
+    return ALVIS_OK;
 }
 
 /* ---- geometry ---- */
@@ -540,11 +566,21 @@ alvis_status alvis_scene_import(const char *path, alvis_scene *dest, char *err, 
         im.dir[slash - path + 1] = 0;
     }
 
+    if (alvis__is_gltf(path)) {
+        im.json = alvis__gltf_json(path);
+        if (!im.json) return alvis__err(&im, ALVIS_E_PARSE, "not a glTF 2.0 file (bad JSON or GLB header)");
+        st = alvis__check_buffers(&im);
+        if (st != ALVIS_OK) {
+            cJSON_Delete(im.json);
+            return st;
+        }
+    }
     im.ai = aiImportFile(path, aiProcess_Triangulate | aiProcess_GenSmoothNormals |
                                    aiProcess_JoinIdenticalVertices | aiProcess_FlipUVs |
                                    aiProcess_ValidateDataStructure);
     if (!im.ai) {
         const char *why = aiGetErrorString();
+        cJSON_Delete(im.json);
         return alvis__err(&im, ALVIS_E_PARSE, "cannot import (%s)", why && why[0] ? why : "unknown error");
     }
     if (im.ai->mRootNode && im.ai->mNumMeshes == 0) {
@@ -624,6 +660,7 @@ alvis_status alvis_scene_import(const char *path, alvis_scene *dest, char *err, 
     for (i = 0; i < sc.image_count; i++) free(im.image_keys[i]);
     free(im.image_keys);
     aiReleaseImport(im.ai);
+    cJSON_Delete(im.json);
     *dest = sc;
     return ALVIS_OK;
 fail:
@@ -632,5 +669,6 @@ fail:
     free(im.image_keys);
     alvis_scene_free(&sc);
     aiReleaseImport(im.ai);
+    cJSON_Delete(im.json);
     return st;
 }

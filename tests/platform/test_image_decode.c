@@ -8,6 +8,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <libavcodec/avcodec.h>
+
 #include "alvis_io.h"
 #include "harness.h"
 
@@ -179,6 +181,73 @@ static void test_garbage_and_empty(void) {
     }
 }
 
+/* A JPEG made here by libav's MJPEG encoder (a flat colour, 4:2:0 full range) goes through the
+ * libswscale path; a flat block survives JPEG up to a code value or two. */
+static void test_jpeg_flat(void) {
+    const AVCodec *enc = avcodec_find_encoder(AV_CODEC_ID_MJPEG);
+    AVCodecContext *c;
+    AVFrame *f;
+    AVPacket *pkt;
+    alvis_image img;
+    char err[256];
+    int x, y, ok = 0;
+    /* RGB (180, 100, 60) in BT.601 full range */
+    const double R = 180, G = 100, B = 60;
+    const double Y = 0.299 * R + 0.587 * G + 0.114 * B;
+    const double Cb = 128 - 0.168736 * R - 0.331264 * G + 0.5 * B;
+    const double Cr = 128 + 0.5 * R - 0.418688 * G - 0.081312 * B;
+    if (!enc) SKIP("no MJPEG encoder in this libav");
+    c = avcodec_alloc_context3(enc);
+    f = av_frame_alloc();
+    pkt = av_packet_alloc();
+    c->width = 32;
+    c->height = 16;
+    c->pix_fmt = AV_PIX_FMT_YUVJ420P;
+    c->time_base.num = 1;
+    c->time_base.den = 25;
+    c->flags |= AV_CODEC_FLAG_QSCALE;
+    c->global_quality = FF_QP2LAMBDA * 2;
+    if (avcodec_open2(c, enc, NULL) >= 0) {
+        f->format = c->pix_fmt;
+        f->width = c->width;
+        f->height = c->height;
+        f->quality = c->global_quality;
+        if (av_frame_get_buffer(f, 0) >= 0) {
+            for (y = 0; y < 16; y++)
+                for (x = 0; x < 32; x++) f->data[0][y * f->linesize[0] + x] = (uint8_t)lround(Y);
+            for (y = 0; y < 8; y++)
+                for (x = 0; x < 16; x++) {
+                    f->data[1][y * f->linesize[1] + x] = (uint8_t)lround(Cb);
+                    f->data[2][y * f->linesize[2] + x] = (uint8_t)lround(Cr);
+                }
+            if (avcodec_send_frame(c, f) >= 0 && avcodec_send_frame(c, NULL) >= 0 &&
+                avcodec_receive_packet(c, pkt) >= 0)
+                ok = 1;
+        }
+    }
+    CHECK(ok);
+    if (ok) {
+        CHECK(alvis_image_decode_memory(pkt->data, (size_t)pkt->size, "flat.jpg", 1, &img, err,
+                                        sizeof err) == ALVIS_OK);
+        CHECK(img.width == 32 && img.height == 16);
+        if (img.rgb) {
+            /* centre texel against the sRGB EOTF of the source colour, +-3 code values */
+            const float *p = img.rgb + (8 * 32 + 16) * 3;
+            CHECK(fabs(p[0] - eotf(R / 255)) < eotf((R + 3) / 255) - eotf(R / 255));
+            CHECK(fabs(p[1] - eotf(G / 255)) < eotf((G + 3) / 255) - eotf(G / 255));
+            CHECK(fabs(p[2] - eotf(B / 255)) < eotf((B + 3) / 255) - eotf(B / 255));
+        }
+        alvis_image_free(&img);
+        /* the same JPEG cut in half */
+        CHECK(alvis_image_decode_memory(pkt->data, (size_t)pkt->size / 2, "cut.jpg", 1, &img, err,
+                                        sizeof err) != ALVIS_OK);
+        CHECK(img.rgb == NULL);
+    }
+    av_packet_free(&pkt);
+    av_frame_free(&f);
+    avcodec_free_context(&c);
+}
+
 static void test_missing_file(void) {
     alvis_image img;
     char err[256], path[300];
@@ -202,6 +271,7 @@ int main(void) {
     RUN(test_png_gray_and_palette);
     RUN(test_truncated_png);
     RUN(test_garbage_and_empty);
+    RUN(test_jpeg_flat);
     RUN(test_missing_file);
     {
         char cmd[300];

@@ -454,7 +454,15 @@ static void test_malformed(void) {
     gltf_json(json, sizeof json, "shortbuf.bin", NULL);
     write_file("shortbuf.gltf", json, strlen(json));
     path_in(path, sizeof path, "shortbuf.gltf");
-    CHECK(alvis_scene_import(path, &s, err, sizeof err) != ALVIS_OK);
+    CHECK(alvis_scene_import(path, &s, err, sizeof err) == ALVIS_E_PARSE);
+    CHECK(strstr(err, "shortbuf.bin") != NULL);
+    CHECK(s.positions == NULL);
+    /* a buffer file that is not there */
+    gltf_json(json, sizeof json, "gone.bin", NULL);
+    write_file("gone.gltf", json, strlen(json));
+    path_in(path, sizeof path, "gone.gltf");
+    CHECK(alvis_scene_import(path, &s, err, sizeof err) == ALVIS_E_IO);
+    CHECK(strstr(err, "gone.bin") != NULL);
     CHECK(s.positions == NULL);
 }
 
@@ -486,6 +494,140 @@ static void test_missing_texture(void) {
     CHECK(s.positions == NULL && s.images == NULL);
 }
 
+/* Solid meshes of the committed demo scene: every edge is shared by exactly two triangles (by
+ * position, so uv seams do not count) and the signed volume is positive (outward winding). */
+static void check_closed(const alvis_scene *s, uint32_t mi, double volume) {
+    const alvis_mesh *m = &s->meshes[mi];
+    uint32_t t, u, e, f, open = 0;
+    double vol = 0;
+    for (t = m->first_triangle; t < m->first_triangle + m->triangle_count; t++) {
+        const uint32_t *ix = s->indices + t * 3;
+        const float *a = s->positions + ix[0] * 3, *b = s->positions + ix[1] * 3, *c = s->positions + ix[2] * 3;
+        vol += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                a[2] * (b[0] * c[1] - b[1] * c[0])) / 6.0;
+        for (e = 0; e < 3; e++) {
+            const float *p = s->positions + ix[e] * 3, *q = s->positions + ix[(e + 1) % 3] * 3;
+            int twins = 0;
+            for (u = m->first_triangle; u < m->first_triangle + m->triangle_count; u++)
+                for (f = 0; f < 3; f++) {
+                    const float *p2 = s->positions + s->indices[u * 3 + f] * 3;
+                    const float *q2 = s->positions + s->indices[u * 3 + (f + 1) % 3] * 3;
+                    /* the opposite half-edge: q -> p */
+                    if (fabsf(p2[0] - q[0]) + fabsf(p2[1] - q[1]) + fabsf(p2[2] - q[2]) < 1e-5f &&
+                        fabsf(q2[0] - p[0]) + fabsf(q2[1] - p[1]) + fabsf(q2[2] - p[2]) < 1e-5f)
+                        twins++;
+                }
+            if (twins != 1) open++;
+        }
+    }
+    if (open) fprintf(stderr, "mesh %s: %u unmatched half-edges\n", m->name, open);
+    CHECK(open == 0);
+    CHECK_NEAR(vol, volume, 0.02 * volume);
+}
+
+static void test_demo_scene(void) {
+    alvis_scene s;
+    char err[512];
+    uint32_t i, screen = 99, floor_m = 99;
+    CHECK(alvis_scene_import("data/scenes/demo.gltf", &s, err, sizeof err) == ALVIS_OK);
+    if (err[0]) fprintf(stderr, "%s\n", err);
+    CHECK(s.triangle_count > 500 && s.triangle_count < 20000);
+    CHECK(s.light_count == 1);
+    for (i = 0; i < s.mesh_count; i++) {
+        const char *n = s.meshes[i].name;
+        if (!strcmp(n, "screen")) screen = i;
+        if (!strcmp(n, "floor")) floor_m = i;
+        if (!strcmp(n, "box_large")) check_closed(&s, i, 0.8 * 0.8 * 0.8);
+        if (!strcmp(n, "box_small")) check_closed(&s, i, 0.5 * 0.5 * 0.5);
+        if (!strcmp(n, "pole")) check_closed(&s, i, 0.05 * 0.05 * 2.2);
+        if (!strcmp(n, "table_top")) check_closed(&s, i, 1.2 * 0.05 * 0.7);
+        if (!strncmp(n, "table_leg_", 10)) check_closed(&s, i, 0.05 * 0.05 * 0.72);
+        /* a 24 x 16 UV sphere of radius 0.45 has a little less volume than the ball */
+        if (!strcmp(n, "sphere")) check_closed(&s, i, 4.0 / 3.0 * 3.14159265 * 0.45 * 0.45 * 0.45 * 0.96);
+    }
+    CHECK(screen < s.mesh_count && floor_m < s.mesh_count);
+    if (s.light_count == 1 && screen < s.mesh_count) {
+        const alvis_light *L = &s.lights[0];
+        const alvis_material *mt = &s.materials[s.meshes[screen].material];
+        float x[3] = {0, 0, -1.47f}, E[3] = {0, 0, 0};
+        int a, b, k, N = 64;
+        CHECK(!strcmp(mt->name, "screen"));
+        CHECK(L->mesh == screen);
+        CHECK_NEAR(L->area, 3.2 * 1.8, 1e-4);
+        CHECK_NEAR(L->normal[2], 1, 1e-6);
+        /* uv (0,0) = the image's top-left at the screen's top-left seen from the room */
+        CHECK_NEAR(L->origin[0], -1.6, 1e-5); CHECK_NEAR(L->origin[1], 2.4, 1e-5);
+        CHECK_NEAR(L->origin[2], -2.97, 1e-5);
+        CHECK_NEAR(L->edge_s[0], 3.2, 1e-5); CHECK_NEAR(L->edge_t[1], -1.8, 1e-5);
+        CHECK(L->image != NULL && L->image->width == 128 && L->image->height == 72);
+        /* the test card's red corner marker sits at uv (0.05, 0.1) */
+        if (L->image) {
+            float c[3];
+            alvis_light_radiance(L, 0.05f, 0.1f, c);
+            CHECK(c[0] > 10.0f * (c[1] + 1e-3f) && c[2] < 1e-3f);
+        }
+        /* floor radiance 1.5 m in front of the screen by brute force over the light
+         * (nothing occludes that point): albedo 0.6 / pi * E, aimed at ~0.4 */
+        for (a = 0; a < N; a++)
+            for (b = 0; b < N; b++) {
+                float sp = (a + 0.5f) / N, tp = (b + 0.5f) / N, y[3], d[3], r2, cx, cy, Le[3];
+                for (k = 0; k < 3; k++) { y[k] = L->origin[k] + sp * L->edge_s[k] + tp * L->edge_t[k]; d[k] = x[k] - y[k]; }
+                r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                cy = (d[0] * L->normal[0] + d[1] * L->normal[1] + d[2] * L->normal[2]) / sqrtf(r2);
+                cx = -d[1] / sqrtf(r2);
+                if (cy <= 0 || cx <= 0) continue;
+                alvis_light_radiance(L, sp, tp, Le);
+                for (k = 0; k < 3; k++) E[k] += Le[k] * cx * cy / r2 * L->area / (float)(N * N);
+            }
+        {
+            const alvis_material *fm = &s.materials[s.meshes[floor_m].material];
+            double Lo = fm->base_color[1] / 3.14159265 * (E[0] + E[1] + E[2]) / 3.0;
+            CHECK_NEAR(fm->base_color[1], 0.6, 1e-6);
+            CHECK(Lo > 0.2 && Lo < 0.6);
+            CHECK_NEAR(Lo, 0.4, 0.05);
+        }
+    }
+    /* one textured non-emissive material (the checker) */
+    {
+        int textured = 0;
+        for (i = 0; i < s.material_count; i++)
+            if (s.materials[i].base_color_image >= 0) textured++;
+        CHECK(textured == 1);
+    }
+    CHECK(s.has_camera);
+    CHECK_NEAR(s.camera.yfov, 55.0 * 3.14159265 / 180.0, 1e-5);
+    CHECK_NEAR(s.camera.world[12], 0, 1e-5); CHECK_NEAR(s.camera.world[13], 1.6, 1e-5);
+    CHECK_NEAR(s.camera.world[14], 2.8, 1e-5);
+    {
+        float org[3], dir[3], want[3] = {0, 0.7f - 1.6f, -1.5f - 2.8f}, len;
+        len = sqrtf(want[1] * want[1] + want[2] * want[2]);
+        alvis_camera_ray(&s.camera, 16, 9, 8.0f, 4.5f, org, dir);
+        CHECK_NEAR(dir[0], 0, 1e-5); CHECK_NEAR(dir[1], want[1] / len, 1e-5);
+        CHECK_NEAR(dir[2], want[2] / len, 1e-5);
+    }
+    alvis_scene_free(&s);
+}
+
+/* The small committed test scenes: one light each, the box scene has one more solid. */
+static void test_small_scenes(void) {
+    alvis_scene s;
+    char err[512];
+    CHECK(alvis_scene_import("data/scenes/quad_light.gltf", &s, err, sizeof err) == ALVIS_OK);
+    CHECK(s.triangle_count == 4 && s.light_count == 1 && s.has_camera);
+    if (s.light_count == 1) {
+        CHECK_NEAR(s.lights[0].normal[1], -1, 1e-6);
+        CHECK_NEAR(s.lights[0].area, 1, 1e-5);
+        CHECK_NEAR(s.lights[0].radiance[0], 4, 1e-6);
+        CHECK_NEAR(s.lights[0].origin[1], 2, 1e-6);
+        CHECK(s.lights[0].image == NULL);
+    }
+    alvis_scene_free(&s);
+    CHECK(alvis_scene_import("data/scenes/box_shadow.gltf", &s, err, sizeof err) == ALVIS_OK);
+    CHECK(s.triangle_count == 16 && s.light_count == 1 && s.mesh_count == 3);
+    if (s.mesh_count == 3) check_closed(&s, 2, 0.6 * 0.6 * 0.6);
+    alvis_scene_free(&s);
+}
+
 int main(void) {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/alvis_test_import_XXXXXX");
     if (!mkdtemp(tmpdir)) {
@@ -501,6 +643,8 @@ int main(void) {
     RUN(test_malformed);
     RUN(test_non_planar_light);
     RUN(test_missing_texture);
+    RUN(test_demo_scene);
+    RUN(test_small_scenes);
     {
         char cmd[300];
         snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);

@@ -127,8 +127,8 @@ void alvis_voxel_segment_endpoints(const float x[3], const float nx[3], const fl
  * voxel units over the part of the segment inside the grid box (slab clip; outside = empty).
  * Visits the voxel of the entry point, then steps one axis at a time (at ties the lower axis
  * first: x, y, z), so every voxel the segment passes through is visited, including the voxel
- * floor(b) when b lies exactly on a voxel boundary (half-open voxels), plus at most a corner
- * neighbour at exact ties. At most res[0] + res[1] + res[2] + 3 voxels.
+ * floor(b) when b lies exactly on a voxel boundary (half-open voxels: a step in -axis
+ * exactly at the end parameter is not taken), plus at most a corner neighbour at exact ties. At most res[0] + res[1] + res[2] + 3 voxels.
  * Edges: a == b checks the one voxel containing a; any non-finite coordinate returns 0
  * (unblocked: no information, no shadow), steps 0. *steps (if not NULL) = voxels visited. */
 int alvis_voxel_segment_blocked(const alvis_voxel_grid *g, const float a[3], const float b[3],

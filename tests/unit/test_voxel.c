@@ -391,6 +391,9 @@ static void test_solid_fill(void) {
                     if (set) outside_bad++;
                 }
             }
+    CHECK(alvis_voxelize_mesh_solid(&g, sc, 2, words_b, sizeof words_b / 4) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_voxelize_mesh_solid(&g, sc, 0, words_b, 5) == ALVIS_E_CAPACITY);
+    CHECK(alvis_voxelize_mesh_solid(&g, sc, 0, NULL, 0) == ALVIS_E_CAPACITY);
     CHECK(filled > 1000);
     CHECK(inside_bad == 0);
     CHECK(outside_bad == 0);
@@ -437,6 +440,12 @@ static void test_march_edges(void) {
     CHECK(alvis_voxel_segment_blocked(&g, a, b, NULL) == 0);
     b[0] = 2.999f;
     CHECK(alvis_voxel_segment_blocked(&g, a, b, NULL) == 1);
+    /* a grid without words (failed setup) is empty */
+    {
+        alvis_voxel_grid z;
+        memset(&z, 0, sizeof z);
+        CHECK(alvis_voxel_segment_blocked(&z, a, b, &steps) == 0 && steps == 0);
+    }
     /* the march never exceeds sum res + 3 */
     a[0] = -0.99f; a[1] = -0.99f; a[2] = -0.99f; b[0] = 30.9f; b[1] = 30.9f; b[2] = 30.9f;
     alvis_voxel_clear(&g);

@@ -558,6 +558,10 @@ static alvis_status alvis__fit(alvis_video *v, int ow, int oh, alvis_fit fit, fl
         ox = (ow - dw * s) * 0.5;
         oy = (oh - sh * s) * 0.5;
     }
+    if (sx == 1.0 && sy == 1.0 && ox == 0.0 && oy == 0.0 && ow == sw && oh == sh) {
+        memcpy(dest, v->lin, (size_t)sw * (size_t)sh * 3 * sizeof(float)); /* native size */
+        return ALVIS_OK;
+    }
     alvis__axis ax = {0}, ay = {0};
     size_t tneed = (size_t)ow * (size_t)sh * 3 * sizeof(float);
     float *nt = alvis__grow(v->tmp, &v->tmp_cap, tneed);

@@ -236,7 +236,9 @@ static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
                       (c & 2) ? r->bounds_max[1] : r->bounds_min[1],
                       (c & 4) ? r->bounds_max[2] : r->bounds_min[2], 1.0f};
             vec4 q;
-            glm_mat4_mulv((vec4 *)gm->transform, p, q);
+            mat4 xf;
+            memcpy(xf, gm->transform, sizeof xf);
+            glm_mat4_mulv(xf, p, q);
             for (int k = 0; k < 3; k++) {
                 if (q[k] < bmin[k]) bmin[k] = q[k];
                 if (q[k] > bmax[k]) bmax[k] = q[k];
@@ -358,7 +360,9 @@ static alvis_status classify(alvis_renderer *r) {
 
 static void camera_matrices(const alvis_renderer *r, int w, int h, mat4 viewproj, vec3 eye) {
     mat4 view, proj;
-    glm_mat4_inv((vec4 *)r->camera.world, view);
+    mat4 world;
+    memcpy(world, r->camera.world, sizeof world);
+    glm_mat4_inv(world, view);
     float ext = glm_vec3_distance((float *)r->bounds_min, (float *)r->bounds_max);
     if (!(ext > 0.0f)) ext = 1.0f;
     vec3 cam = {r->camera.world[12], r->camera.world[13], r->camera.world[14]};
@@ -535,6 +539,8 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
 static void present(alvis_renderer *r, unsigned fb, int x, int y, int w, int h) {
     GLuint p = r->prog_present;
     glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    /* a surfaceless context has no default framebuffer: then the frame is only read back */
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return;
     glViewport(x, y, w, h);
     glUseProgram(p);
     glActiveTexture(GL_TEXTURE0);

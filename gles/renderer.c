@@ -82,8 +82,14 @@ static alvis_status build_programs(alvis_renderer *r) {
     if (st != ALVIS_OK) goto done;
     PROG(prog_gbuffer, "gbuffer", GL_VERTEX_SHADER, alvis_shader_gbuffer_vs, GL_FRAGMENT_SHADER,
          alvis_shader_gbuffer_fs)
+    free(lib);
+    lib_len += 32;
+    lib = malloc(lib_len);
+    if (!lib) return ALVIS_E_NO_MEMORY;
+    snprintf(lib, lib_len, "%s#define ALVIS_VOXEL_READ\n%s", defs, alvis_shader_common);
     PROG(prog_gather, "gather", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
          alvis_shader_gather_fs)
+    snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
     PROG(prog_filter, "filter", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
          alvis_shader_filter_fs)
     PROG(prog_present, "present", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,

@@ -120,7 +120,8 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
         gm->material = s->meshes[m].material;
         gm->dynamic = s->meshes[m].dynamic;
         gm->light = -1;
-        glm_mat4_identity((vec4 *)gm->transform);
+        memset(gm->transform, 0, sizeof gm->transform);
+        gm->transform[0] = gm->transform[5] = gm->transform[10] = gm->transform[15] = 1.0f;
     }
     for (uint32_t l = 0; l < s->light_count; l++) {
         alvis_gles_light *gl = &r->lights[l];

@@ -1,7 +1,6 @@
 // Interleaved gather: each pixel sums its VPL subset's contributions (alvis_gather_vpl) with
 // voxel visibility (coarse classes first, fine march where needed). Output: irradiance E
 // scaled to the whole light, w = 1 for lit surface pixels. Mirrors core/render_cpu.c.
-#define ALVIS_VOXEL_READ
 layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; }; // ALVIS_VPL_FLOATS / 4 each
 layout(std430, binding = 1) readonly buffer Ranges { ivec4 ranges[]; }; // first, count, scale bits
 layout(std430, binding = 3) readonly buffer Classes { uint classes[]; };

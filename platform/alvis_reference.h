@@ -12,7 +12,8 @@
  * reproducible whatever the thread count) and traces an exact shadow ray to it. The pixel is
  * the mean of the passes; the spread of the passes gives its standard error.
  *
- * Shadow ray offset: the origin moves eps = 1e-4 * (scene bounds diagonal, or 1 if zero) along
+ * Shadow ray offset: the origin moves eps = max(1e-4 * (scene bounds diagonal, or 1 if zero),
+ * 4 * FLT_EPSILON * (largest |coordinate| of the bounds): float hit points far from the origin) along
  * the hit triangle's geometric normal, on the side the light sample lies, and the ray stops at
  * eps before the sample point. Samples with cos_x <= 0, a back-facing cos_y on a one-sided
  * light, or r^2 < 1e-20 contribute 0 without a ray. A non-finite contribution (e.g. a NaN

@@ -5,6 +5,7 @@
  * time; each pixel's result depends only on (seed, pixel, pass), not on the thread. */
 #define _POSIX_C_SOURCE 200809L
 #include <embree3/rtcore.h>
+#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -432,6 +433,17 @@ alvis_status alvis_reference_render(const alvis_scene *sc, const alvis_reference
         diag = sqrt((double)alvis__dot(d, d));
         if (!(diag > 0.0) || !isfinite(diag)) diag = 1.0;
         c.eps = (float)(1e-4 * diag);
+        /* far from the origin a float hit point is off by ulps of its coordinates (7.8e-3 m at
+         * 1e5): an offset below that self-shadows (tests/stress: room at 1e5) */
+        {
+            double far = 0.0;
+            for (k = 0; k < 3; k++) {
+                if (fabs((double)sc->bounds_min[k]) > far) far = fabs((double)sc->bounds_min[k]);
+                if (fabs((double)sc->bounds_max[k]) > far) far = fabs((double)sc->bounds_max[k]);
+            }
+            if (isfinite(far) && 4.0 * FLT_EPSILON * far > (double)c.eps)
+                c.eps = (float)(4.0 * FLT_EPSILON * far);
+        }
     }
     memset(rgb_dest, 0, (size_t)c.width * (size_t)c.height * 3 * sizeof(float));
     if (stderr_dest)

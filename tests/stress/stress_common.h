@@ -1,0 +1,199 @@
+/* alvis stress tests: shared scene generators and render/compare helpers for
+ * tests/stress/test_stress.c (EGL) and tests/stress/test_stress_osmesa.c (OSMesa; the two cannot
+ * share a process). Header-only, included once per program after harness.h and scene_builder.h.
+ *
+ * Every scene is generated here: a room (floor, back wall, a 0.6 x 0.4 light facing down at
+ * height 1, optionally a box occluder) built through a similarity transform (scale S, offset O),
+ * so the same room can be rendered at 1e-3 m, 1e4 m or 1e5 m away from the origin. */
+#ifndef ALVIS_STRESS_COMMON_H
+#define ALVIS_STRESS_COMMON_H
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alvis.h"
+#include "alvis_metrics.h"
+#include "alvis_reference.h"
+#include "alvis_vpl.h"
+
+#define SW 48
+#define SH 32
+#define SN (SW * SH * 3)
+
+/* Until core/render_cpu.c (h/method) lands on main, the GLES renderer's alvis_quality_preset has
+ * no definition in the library: this weak one follows the header's documented presets. The
+ * library's strong definition replaces it as soon as it exists. */
+__attribute__((weak)) void alvis_quality_preset(alvis_quality q, int width, int height,
+                                                alvis_render_params *dest) {
+    memset(dest, 0, sizeof *dest);
+    dest->width = width;
+    dest->height = height;
+    dest->vpl_budget = q == ALVIS_QUALITY_FAST ? 128 : q == ALVIS_QUALITY_HIGH ? 512 : 256;
+    dest->voxel_res = q == ALVIS_QUALITY_FAST ? 64 : q == ALVIS_QUALITY_HIGH ? 256 : 128;
+    dest->tile_w = dest->tile_h = 4;
+    dest->visibility = ALVIS_VISIBILITY_VOXEL;
+    dest->coarse_factor = 4;
+    dest->coarse_visibility = 1;
+    dest->filter = 1;
+    dest->near_field = 1;
+    dest->near_k = 2.0f;
+    dest->filter_plane_tol = 0.02f;
+    dest->filter_normal_min = 0.9f;
+    dest->cluster_x = dest->cluster_y = 4;
+}
+
+static float st_ref[SN], st_gl[SN];
+static double st_S = 1.0, st_O[3] = {0, 0, 0};
+
+/* world point of room coordinates (x, y, z) */
+static inline void st_p(float x, float y, float z, float dest[3]) {
+    dest[0] = (float)(st_O[0] + st_S * x);
+    dest[1] = (float)(st_O[1] + st_S * y);
+    dest[2] = (float)(st_O[2] + st_S * z);
+}
+
+static inline int st_quad(int mat, const float a[3], const float b[3], const float c[3]) {
+    float p0[3], p1[3], p3[3];
+    st_p(a[0], a[1], a[2], p0);
+    st_p(b[0], b[1], b[2], p1);
+    st_p(c[0], c[1], c[2], p3);
+    return tsb_quad(mat, p0, p1, p3);
+}
+
+static inline int st_box(int mat, float x0, float y0, float z0, float x1, float y1, float z1) {
+    float lo[3], hi[3];
+    st_p(x0, y0, z0, lo);
+    st_p(x1, y1, z1, hi);
+    return tsb_box(mat, lo, hi);
+}
+
+static inline void st_look(float ex, float ey, float ez, float tx, float ty, float tz, float yfov) {
+    float e[3], t[3];
+    st_p(ex, ey, ez, e);
+    st_p(tx, ty, tz, t);
+    tsb_look_at(e, t, yfov);
+    /* the clip planes scale with the room (the GLES G-buffer clips at them; the reference
+     * traces rays without clip planes) */
+    tsb_scene.camera.znear = (float)(0.01 * st_S);
+    tsb_scene.camera.zfar = (float)(100.0 * st_S);
+}
+
+/* Floor (4 x 4 at y = 0), back wall (z = -2), and the light: 0.6 (x) by 0.4 (z) at y = 1 facing
+ * down with radiance (lr, lr, lr); camera from (0, 0.8, 2.5) towards (0, 0.2, -0.5). */
+static inline int st_room(float lr) {
+    static const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    static const float w0[3] = {-2, 0, -2}, w1[3] = {2, 0, -2}, w3[3] = {-2, 3, -2};
+    static const float l0[3] = {-0.3f, 1, -0.7f}, l1[3] = {0.3f, 1, -0.7f}, l3[3] = {-0.3f, 1, -0.3f};
+    int fm = tsb_material(0.7f, 0.7f, 0.7f, 0, 0, 0, 0);
+    int wm = tsb_material(0.5f, 0.6f, 0.7f, 0, 0, 0, 0);
+    int lm = tsb_material(1, 1, 1, lr, lr, lr, 0);
+    st_quad(fm, f0, f1, f3);
+    st_quad(wm, w0, w1, w3);
+    st_quad(lm, l0, l1, l3);
+    st_look(0, 0.8f, 2.5f, 0, 0.2f, -0.5f, 1.0f);
+    return fm;
+}
+
+/* Reference: 4 passes, 16 x 16 strata (const lights), seed fixed. */
+static inline int st_reference(const alvis_scene *sc, float *dest) {
+    alvis_reference_desc d;
+    char err[256] = "";
+    memset(&d, 0, sizeof d);
+    d.width = SW;
+    d.height = SH;
+    d.threads = 2;
+    d.seed = 7;
+    if (alvis_reference_render(sc, &d, dest, NULL, NULL, err, sizeof err) != ALVIS_OK) {
+        fprintf(stderr, "reference: %s\n", err);
+        return 0;
+    }
+    return 1;
+}
+
+/* GLES renderer with the given VPL budget / voxel res (0 = preset), tile 4x4, flags. */
+static inline int st_gles_desc(const alvis_scene *sc, const alvis_renderer_desc *d, float *dest) {
+    alvis_renderer *r = NULL;
+    alvis_status s = alvis_renderer_create(d, &r);
+    int ok = 0;
+    if (s != ALVIS_OK) {
+        fprintf(stderr, "gles create: %s\n", alvis_status_message(s));
+        return 0;
+    }
+    if ((s = alvis_renderer_set_scene(r, sc)) == ALVIS_OK &&
+        (s = alvis_renderer_set_camera(r, &sc->camera)) == ALVIS_OK &&
+        (s = alvis_renderer_render(r, 0, 0, 0, SW, SH, NULL)) == ALVIS_OK &&
+        (s = alvis_renderer_read_linear(r, dest)) == ALVIS_OK)
+        ok = 1;
+    if (!ok) fprintf(stderr, "gles: %s (%s)\n", alvis_renderer_last_error(r), alvis_status_message(s));
+    alvis_renderer_destroy(r);
+    return ok;
+}
+
+/* Fast preset with tile 1 x 1 (every pixel gathers every VPL: no interleave/filter error, so
+ * the comparison isolates the gather and the voxel visibility). voxel_res < 0: |voxel_res|
+ * without coarse visibility (the coarse classification costs ~64 s at 512 on llvmpipe). */
+static inline int st_gles(const alvis_scene *sc, int vpls, int voxel_res, float *dest) {
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.quality = ALVIS_QUALITY_FAST;
+    d.vpls = vpls;
+    d.tile_w = d.tile_h = 1;
+    d.voxel_res = voxel_res < 0 ? -voxel_res : voxel_res;
+    d.flags = ALVIS_FLAG_NO_SKIP | (voxel_res < 0 ? ALVIS_FLAG_NO_COARSE : 0u);
+    return st_gles_desc(sc, &d, dest);
+}
+
+static inline long st_nonfinite(const float *img) {
+    long n = 0;
+    int i;
+    for (i = 0; i < SN; i++) n += !isfinite(img[i]);
+    return n;
+}
+
+static inline double st_rel(const float *a, const float *b) {
+    alvis_compare_result r;
+    if (alvis_image_compare(a, b, NULL, SW, SH, &r) != ALVIS_OK) return HUGE_VAL;
+    return r.rel_rmse;
+}
+
+static inline double st_mean(const float *img) {
+    double s = 0;
+    int i;
+    for (i = 0; i < SN; i++) s += img[i];
+    return s / SN;
+}
+
+/* mean of channel 0 over rows [j0, j1), columns [i0, i1) */
+static inline double st_region(const float *img, int i0, int i1, int j0, int j1) {
+    double s = 0;
+    int i, j, n = 0;
+    for (j = j0; j < j1; j++)
+        for (i = i0; i < i1; i++) s += img[(j * SW + i) * 3], n++;
+    return n ? s / n : 0;
+}
+
+/* Renders sc with the reference and GLES, checks no non-finite pixel in either and GLES's
+ * rel_rmse against the reference <= bound; prints the measured value. Returns the error. */
+static inline double st_check(const char *name, const alvis_scene *sc, int vpls, int voxel_res, double bound) {
+    double e;
+    CHECK(sc != NULL);
+    if (!sc) return HUGE_VAL;
+    CHECK(st_reference(sc, st_ref));
+    CHECK(st_gles(sc, vpls, voxel_res, st_gl));
+    CHECK(st_nonfinite(st_ref) == 0);
+    CHECK(st_nonfinite(st_gl) == 0);
+    e = st_rel(st_gl, st_ref);
+    printf("  %-28s gles rel_rmse %.4f (bound %.2f), ref mean %.4g\n", name, e, bound, st_mean(st_ref));
+    CHECK(e <= bound);
+    return e;
+}
+
+static inline void st_begin(double scale, double ox, double oy, double oz) {
+    st_S = scale;
+    st_O[0] = ox;
+    st_O[1] = oy;
+    st_O[2] = oz;
+    tsb_reset();
+}
+
+#endif

@@ -12,6 +12,7 @@
 
 #include <libavcodec/avcodec.h>
 #include <libavutil/imgutils.h>
+#include <libavutil/log.h>
 #include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
 
@@ -166,6 +167,9 @@ alvis_status alvis_image_decode_memory(const void *data, size_t size, const char
     int r;
 
     if (err && errlen) err[0] = 0;
+    /* decoder complaints come back as the status and err, never on stderr (as in video.c):
+     * a truncated PNG texture printed "[png @ ...] chunk too big" before the CLI's one line */
+    av_log_set_level(AV_LOG_FATAL);
     if (!dest) return alvis__ierr(err, errlen, ALVIS_E_ARGUMENT, what, "no destination image");
     memset(dest, 0, sizeof *dest);
     if (!data || size == 0) return alvis__ierr(err, errlen, ALVIS_E_PARSE, what, "empty image");

@@ -209,6 +209,9 @@ void alvis_renderer_destroy(alvis_renderer *r) {
     if (!r) return;
     alvis_gles__free_scene(r);
     free_targets(r);
+    /* a program still current is only flagged for deletion (it and its shaders live on in the
+     * app's context): the soak found the filter program and its two shaders left after destroy */
+    glUseProgram(0);
     GLuint progs[] = {r->prog_gbuffer, r->prog_gather, r->prog_filter, r->prog_present,
                       r->prog_down, r->prog_vox_cs, r->prog_vox_fs};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)

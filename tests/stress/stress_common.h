@@ -20,27 +20,7 @@
 #define SH 32
 #define SN (SW * SH * 3)
 
-/* Until core/render_cpu.c (h/method) lands on main, the GLES renderer's alvis_quality_preset has
- * no definition in the library: this weak one follows the header's documented presets. The
- * library's strong definition replaces it as soon as it exists. */
-__attribute__((weak)) void alvis_quality_preset(alvis_quality q, int width, int height,
-                                                alvis_render_params *dest) {
-    memset(dest, 0, sizeof *dest);
-    dest->width = width;
-    dest->height = height;
-    dest->vpl_budget = q == ALVIS_QUALITY_FAST ? 128 : q == ALVIS_QUALITY_HIGH ? 512 : 256;
-    dest->voxel_res = q == ALVIS_QUALITY_FAST ? 64 : q == ALVIS_QUALITY_HIGH ? 256 : 128;
-    dest->tile_w = dest->tile_h = 4;
-    dest->visibility = ALVIS_VISIBILITY_VOXEL;
-    dest->coarse_factor = 4;
-    dest->coarse_visibility = 1;
-    dest->filter = 1;
-    dest->near_field = 1;
-    dest->near_k = 2.0f;
-    dest->filter_plane_tol = 0.02f;
-    dest->filter_normal_min = 0.9f;
-    dest->cluster_x = dest->cluster_y = 4;
-}
+#include "preset_fallback.h"
 
 static float st_ref[SN], st_gl[SN];
 static double st_S = 1.0, st_O[3] = {0, 0, 0};

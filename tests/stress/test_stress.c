@@ -23,6 +23,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <GLES3/gl31.h>
+
 #include "alvis_context.h"
 #include "harness.h"
 #include "scene_builder.h"
@@ -428,6 +430,30 @@ static void test_voxel_extremes(void) {
     st_check("voxel_res 512 (no coarse)", sc, 0, -ALVIS_VOXEL_RES_MAX, 0.10);
 }
 
+static int gl_names_in_use(void) {
+    GLuint i;
+    int n = 0;
+    for (i = 1; i <= 1024; i++)
+        n += glIsBuffer(i) + glIsTexture(i) + glIsFramebuffer(i) + glIsRenderbuffer(i) +
+             glIsProgram(i) + glIsShader(i) + glIsVertexArray(i);
+    return n;
+}
+
+/* Regression: destroy left the last-used (still current) program and its two shaders alive
+ * in the context; now every GL object the renderer made is gone after destroy. */
+static void test_destroy_releases_gl(void) {
+    alvis_scene *sc;
+    int before;
+    NEED_GL();
+    st_begin(1, 0, 0, 0);
+    st_room(3);
+    sc = tsb_finish();
+    glUseProgram(0); /* earlier tests' renderers are gone: nothing of theirs may stay current */
+    before = gl_names_in_use();
+    CHECK(st_gles(sc, 0, 0, st_gl));
+    CHECK(gl_names_in_use() == before);
+}
+
 int main(void) {
     alvis_context *ctx = NULL;
     char err[256] = "";
@@ -453,6 +479,7 @@ int main(void) {
     RUN(test_black_frame);
     RUN(test_vpl_extremes);
     RUN(test_voxel_extremes);
+    RUN(test_destroy_releases_gl);
     if (ctx) alvis_context_destroy(ctx);
     TEST_MAIN_END();
 }

@@ -40,7 +40,7 @@ UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
 OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c))
 DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
 
-.PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench
+.PHONY: all test bench demo deps install clean fuzz fuzz-build check-asan soak _all _test _demo _bench _fuzz
 all: deps
 	@$(MAKE) --no-print-directory _all
 _all: $(LIB) $(CORELIB) $(BIN) $(DATA_TOOLS)
@@ -80,7 +80,7 @@ $(BUILD)/data/%: data/%.c $(LIB)
 
 test: deps
 	@$(MAKE) --no-print-directory _test
-_test: _all $(UNIT_TESTS) $(OTHER_TESTS)
+_test: _all $(UNIT_TESTS) $(OTHER_TESTS) $(BUILD)/tests/stress/soak
 	@sh tests/run.sh $(BUILD) $(CORE_OBJ) -- $(UNIT_TESTS) $(OTHER_TESTS)
 
 demo: deps
@@ -88,14 +88,49 @@ demo: deps
 _demo: _all
 	@sh data/demo.sh $(BUILD)
 
+# Long-run soak of the video demo (2000 frames; tests/stress/soak.c), not part of make test.
+soak: deps
+	@$(MAKE) --no-print-directory _all $(BUILD)/tests/stress/soak
+	$(BUILD)/tests/stress/soak $(SOAK_ARGS)
+
 bench: deps
 	@$(MAKE) --no-print-directory _bench
 _bench: _all
 	@sh tests/bench/run.sh $(BUILD)
 
+# LeakSanitizer: tests/lsan.supp lists third-party leaks only (never alvis code).
+LSAN_ENV = LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
 check-asan: deps
-	@$(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
+	@$(LSAN_ENV) $(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" _test
+
+# libFuzzer harnesses tests/fuzz/fuzz_*.c (clang): the library is rebuilt with coverage and
+# ASan+UBSan under build/fuzz/obj; each harness runs FUZZ_SECONDS on its corpus
+# (build/fuzz/corpus/<name>, seeded from tests/fuzz/corpus/<name>). Crashes land in build/fuzz/.
+# Slow unwinding on malloc: assimp has no frame pointers, and its suppression needs the stack.
+FUZZ_SECONDS ?= 60
+FUZZ_MAX_LEN ?= 16384
+FUZZ_CC ?= clang
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=undefined
+FUZZ_HARNESSES := $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard tests/fuzz/fuzz_*.c))
+fuzz: deps
+	@$(MAKE) --no-print-directory _fuzz
+_fuzz: fuzz-build
+	@cd $(BUILD)/fuzz && for h in $(notdir $(FUZZ_HARNESSES)); do \
+	  mkdir -p corpus/$$h; echo "fuzz: $$h for $(FUZZ_SECONDS) s"; \
+	  $(LSAN_ENV) ASAN_OPTIONS=fast_unwind_on_malloc=0 ./$$h -max_total_time=$(FUZZ_SECONDS) \
+	    -max_len=$(FUZZ_MAX_LEN) -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+	    corpus/$$h $(CURDIR)/tests/fuzz/corpus/$$h > $$h.log 2>&1; \
+	  grep -E 'stat::number_of_executed_units|ERROR|SUMMARY' $$h.log; done; \
+	  if ls crash-* leak-* timeout-* oom-* 2>/dev/null; then echo "fuzz: findings above"; exit 1; fi
+fuzz-build:
+	@$(MAKE) --no-print-directory BUILD=$(BUILD)/fuzz/obj CC=$(FUZZ_CC) OPT="-O1 -g" \
+	  SAN="-fsanitize=fuzzer-no-link $(FUZZ_SAN)" $(BUILD)/fuzz/obj/libalvis.a
+	@$(MAKE) --no-print-directory $(FUZZ_HARNESSES)
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(BUILD)/fuzz/obj/libalvis.a
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(WARN) -Wno-pedantic -O1 -g -fsanitize=fuzzer $(FUZZ_SAN) -Icore -Igles -Iplatform \
+	  $< -o $@ $(BUILD)/fuzz/obj/libalvis.a $(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm
 
 deps:
 	@missing=$$(for p in $(DEB_PKGS); do \

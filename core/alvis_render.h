@@ -20,8 +20,8 @@ extern "C" {
 #endif
 
 typedef enum alvis_quality {
-    ALVIS_QUALITY_FAST = 0,
-    ALVIS_QUALITY_DEFAULT = 1,
+    ALVIS_QUALITY_DEFAULT = 0, /* 0 so that a zeroed desc means the default preset */
+    ALVIS_QUALITY_FAST = 1,
     ALVIS_QUALITY_HIGH = 2
 } alvis_quality;
 
@@ -46,6 +46,10 @@ typedef struct alvis_render_params {
     float filter_plane_tol;   /* filter: weight 0 when |n_p . (x_q - x_p)| >= tol * depth_p */
     float filter_normal_min;  /* filter: weight 0 when n_p . n_q <= this */
     int cluster_x, cluster_y; /* light clusters for coarse visibility */
+    int ratio;                /* 1: ratio estimator in the filter (beyond the paper): the
+                                 filter averages only the visible fraction, E = F * sum w S /
+                                 sum w U, F = every VPL unshadowed at the pixel, S / U = the
+                                 subset's shadowed / unshadowed sums; 0: E = sum w S / sum w */
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with visibility voxel, coarse visibility, filter and near

@@ -43,6 +43,8 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_NO_NEAR_FIELD 0x8u /* point-VPL term everywhere (unbounded near the light) */
 #define ALVIS_FLAG_LINEAR_OUTPUT 0x10u /* write linear radiance instead of sRGB to the target */
 #define ALVIS_FLAG_NO_SKIP 0x20u     /* recompute everything every frame (for tests) */
+#define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone
+                                        (default: ratio estimator, see alvis_render.h) */
 
 /* Zero-initialise, set what you need; 0 means the quality preset's value. */
 typedef struct alvis_renderer_desc {

@@ -47,6 +47,7 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDeleteFramebuffers(1, &r->fbo_out);
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
+    glDeleteTextures(1, &r->tex_u);
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
     glGenFramebuffers(1, &r->fbo_g);
@@ -63,6 +64,8 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glGenFramebuffers(1, &r->fbo_e);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
     r->tex_e = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+    r->tex_u = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT1);
+    glDrawBuffers(2, bufs);
     GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glGenFramebuffers(1, &r->fbo_out);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
@@ -527,6 +530,32 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, r->tex_e);
     glUniform1i(U(p, "u_e"), 3);
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_2D, r->tex_u);
+    glUniform1i(U(p, "u_u"), 4);
+    glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
+    glUniform1i(U(p, "u_light_count"), (int)r->light_count);
+    int first = 0;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        char name[32];
+        const alvis_light *li = &r->lights[l].light;
+        snprintf(name, sizeof name, "u_l_first[%u]", (unsigned)l);
+        glUniform1i(U(p, name), first);
+        snprintf(name, sizeof name, "u_l_count[%u]", (unsigned)l);
+        glUniform1i(U(p, name), r->lights[l].vpl_count);
+        first += r->lights[l].vpl_count;
+        snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->origin);
+        snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->edge_s);
+        snprintf(name, sizeof name, "u_l_et[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->edge_t);
+        snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
+        glUniform1i(U(p, name), li->two_sided);
+    }
+    glUniform1i(U(p, "u_near"), r->p.near_field);
+    glUniform1f(U(p, "u_near_k"), r->p.near_k);
     glUniform1i(U(p, "u_filter"), r->p.filter);
     glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
     glUniform1i(U(p, "u_tile_h"), r->p.tile_h);

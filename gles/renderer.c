@@ -55,6 +55,7 @@ static void resolve_params(alvis_renderer *r) {
     const alvis_renderer_desc *d = &r->desc;
     alvis_render_params p;
     alvis_quality_preset(d->quality, 1, 1, &p);
+    p.ratio = 1; /* TODO(core preset) */
     if (d->vpls > 0) p.vpl_budget = d->vpls;
     if (d->tile_w > 0) p.tile_w = d->tile_w;
     if (d->tile_h > 0) p.tile_h = d->tile_h;
@@ -64,6 +65,7 @@ static void resolve_params(alvis_renderer *r) {
     if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
     if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
+    if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;
 }
@@ -151,9 +153,10 @@ static void free_targets(alvis_renderer *r) {
     glDeleteFramebuffers(1, &r->fbo_out);
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
+    glDeleteTextures(1, &r->tex_u);
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
-    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_out = r->rb_depth = 0;
+    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
     memset(r->tex_g, 0, sizeof r->tex_g);
     r->target_w = r->target_h = 0;
 }

@@ -92,7 +92,7 @@ struct alvis_renderer {
     /* targets */
     int target_w, target_h;
     GLuint fbo_g, tex_g[3], rb_depth;
-    GLuint fbo_e, tex_e;
+    GLuint fbo_e, tex_e, tex_u;
     GLuint fbo_out, tex_out;
 };
 

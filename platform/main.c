@@ -15,6 +15,7 @@ static const command commands[] = {
     /* render */
     {"reference", alvis_cmd_reference, "reference SCENE --size WxH --out FILE.pfm|.png [--spp N] [--threads N]"},
     {"compare", alvis_cmd_compare, "compare A B [--mask M]   (prints rmse, rel_rmse, relmse, psnr, max_abs, nonfinite, pixels)"},
+    {"montage", alvis_cmd_montage, "montage OUT.png IMAGE... [--columns N]   (contact sheet)"},
     {NULL, NULL, NULL},
 };
 

@@ -114,6 +114,32 @@ ivec2 vox_column_range(int x, int y, ivec3 b0, ivec3 b1, vec3 n, float d, float 
     return ivec2(z0, z1);
 }
 
+// Lambert's polygon formula for a rectangle clipped to the receiver's upper half-space
+// (alvis_polygon_cosine_integral, in float).
+float rect_cosine_integral(vec3 p[4], vec3 x, vec3 n) {
+    vec3 c[8];
+    int m = 0;
+    for (int i = 0; i < 4; i++) {
+        vec3 a = p[i], b = p[(i + 1) % 4];
+        float da = dot(a - x, n), db = dot(b - x, n);
+        if (da >= 0.0) c[m++] = a;
+        if ((da >= 0.0) != (db >= 0.0)) c[m++] = mix(a, b, da / (da - db));
+    }
+    if (m < 3) return 0.0;
+    float sum = 0.0;
+    for (int i = 0; i < m; i++) {
+        vec3 u = c[i] - x, v = c[(i + 1) % m] - x;
+        float lu = length(u), lv = length(v);
+        if (!(lu > 0.0) || !(lv > 0.0)) continue;
+        vec3 cr = cross(u, v);
+        float lc = length(cr);
+        if (!(lc > 0.0)) continue;
+        float th = atan(lc, dot(u, v));
+        sum += th * dot(cr, n) / lc;
+    }
+    return 0.5 * abs(sum);
+}
+
 #ifdef ALVIS_VOXEL_READ
 layout(std430, binding = 2) readonly buffer Voxels { uint vox_words[]; };
 

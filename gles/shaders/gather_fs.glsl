@@ -1,6 +1,7 @@
 // Interleaved gather: each pixel sums its VPL subset's contributions (alvis_gather_vpl) with
-// voxel visibility (coarse classes first, fine march where needed). Output: irradiance E
-// scaled to the whole light, w = 1 for lit surface pixels. Mirrors core/render_cpu.c.
+// voxel visibility (coarse classes first, fine march where needed). Outputs, each scaled to
+// the whole light: 0 = shadowed sum S, 1 = the same subset unshadowed U (for the filter's
+// ratio estimator). Mirrors core/render_cpu.c.
 layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; }; // ALVIS_VPL_FLOATS / 4 each
 layout(std430, binding = 1) readonly buffer Ranges { ivec4 ranges[]; }; // first, count, scale bits
 layout(std430, binding = 3) readonly buffer Classes { uint classes[]; };
@@ -24,34 +25,9 @@ uniform int u_coarse_factor;
 uniform int u_cluster_count;      // all lights
 uniform int u_clusters_per_light; // kx * ky
 layout(location = 0) out vec4 o_e;
+layout(location = 1) out vec4 o_u;
 
 #define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
-
-// Lambert's polygon formula for a rectangle clipped to the receiver's upper half-space
-// (alvis_polygon_cosine_integral, in float).
-float rect_cosine_integral(vec3 p[4], vec3 x, vec3 n) {
-    vec3 c[8];
-    int m = 0;
-    for (int i = 0; i < 4; i++) {
-        vec3 a = p[i], b = p[(i + 1) % 4];
-        float da = dot(a - x, n), db = dot(b - x, n);
-        if (da >= 0.0) c[m++] = a;
-        if ((da >= 0.0) != (db >= 0.0)) c[m++] = mix(a, b, da / (da - db));
-    }
-    if (m < 3) return 0.0;
-    float sum = 0.0;
-    for (int i = 0; i < m; i++) {
-        vec3 u = c[i] - x, v = c[(i + 1) % m] - x;
-        float lu = length(u), lv = length(v);
-        if (!(lu > 0.0) || !(lv > 0.0)) continue;
-        vec3 cr = cross(u, v);
-        float lc = length(cr);
-        if (!(lc > 0.0)) continue;
-        float th = atan(lc, dot(u, v));
-        sum += th * dot(cr, n) / lc;
-    }
-    return 0.5 * abs(sum);
-}
 
 uint class_of(ivec3 cell, int cluster) {
     int ci = (cell.z * u_coarse_res.y + cell.y) * u_coarse_res.x + cell.x;
@@ -79,6 +55,7 @@ void main() {
     vec4 P = texelFetch(g_pos, px, 0);
     if (P.w != 1.0) { // background or emissive: no gather
         o_e = vec4(0.0);
+        o_u = vec4(0.0);
         return;
     }
     vec3 x = P.xyz;
@@ -89,12 +66,12 @@ void main() {
     vec2 off = u_subsets > 1 ? vec2((float(o % u_tile_w) + 0.5) / float(u_tile_w),
                                     (float(o / u_tile_w) + 0.5) / float(u_tile_h))
                              : vec2(-1.0);
-    vec3 E = vec3(0.0);
+    vec3 E = vec3(0.0), EU = vec3(0.0);
     uint steps = 0u;
     for (int l = 0; l < u_light_count; l++) {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
-        vec3 sum = vec3(0.0);
+        vec3 sum = vec3(0.0), usum = vec3(0.0);
         for (int i = rg.x; i < rg.x + rg.y; i++) {
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
             vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
@@ -122,6 +99,7 @@ void main() {
                 rect[3] = o0 + q3.x * es + q3.w * et;
                 c = (power / area) * rect_cosine_integral(rect, x, n);
             }
+            usum += c;
             if (u_visibility != 0 && (c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
                 vec3 yv = y;
                 if (off.x >= 0.0)
@@ -137,6 +115,8 @@ void main() {
             sum += c;
         }
         E += sum * scale;
+        EU += usum * scale;
     }
     o_e = vec4(E, 1.0);
+    o_u = vec4(EU, 1.0);
 }

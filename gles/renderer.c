@@ -55,7 +55,6 @@ static void resolve_params(alvis_renderer *r) {
     const alvis_renderer_desc *d = &r->desc;
     alvis_render_params p;
     alvis_quality_preset(d->quality, 1, 1, &p);
-    p.ratio = 1; /* TODO(core preset) */
     if (d->vpls > 0) p.vpl_budget = d->vpls;
     if (d->tile_w > 0) p.tile_w = d->tile_w;
     if (d->tile_h > 0) p.tile_h = d->tile_h;

@@ -1,0 +1,27 @@
+/* alvis core: the quality presets shared by the CPU and GLES renderers (alvis_render.h). */
+#include <string.h>
+
+#include "alvis_render.h"
+
+void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *d) {
+    memset(d, 0, sizeof *d);
+    d->width = width;
+    d->height = height;
+    d->vpl_position_mode = ALVIS_VPL_CENTROID;
+    d->tile_w = d->tile_h = 4;
+    d->visibility = ALVIS_VISIBILITY_VOXEL;
+    d->coarse_factor = 4;
+    d->coarse_visibility = 1;
+    d->filter = 1;
+    d->near_field = 1;
+    d->near_k = 2.0f;
+    d->filter_plane_tol = 0.02f;
+    d->filter_normal_min = 0.9f;
+    d->cluster_x = d->cluster_y = ALVIS_VPL_CLUSTER_DEFAULT;
+    d->ratio = 1;
+    switch (q) {
+    case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; break;
+    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 256; break;
+    default: d->vpl_budget = 256; d->voxel_res = 128; break;
+    }
+}

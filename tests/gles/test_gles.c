@@ -1,0 +1,299 @@
+/* GLES renderer on llvmpipe through EGL surfaceless: voxel grids equal core's CPU voxelizer bit
+ * for bit (fragment and compute paths), an unoccluded floor matches Lambert's polygon formula,
+ * the app-texture light path matches the CPU-pixels path, skipping never changes the image. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <GLES3/gl31.h>
+
+#include "alvis.h"
+#include "alvis_analytic.h"
+#include "alvis_context.h"
+#include "alvis_voxel.h"
+#include "harness.h"
+#include "renderer_internal.h"
+#include "scene_builder.h"
+
+static alvis_context *ctx;
+
+/* floor 4x4 at y=0, 1x1 light 2 m above facing down, optional box, sphere and thin pole */
+static alvis_scene *build_scene(int occluders, float light_rgb) {
+    tsb_reset();
+    int fl = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
+    int li = tsb_material(1, 1, 1, light_rgb, light_rgb, light_rgb, 0);
+    int ob = tsb_material(0.6f, 0.5f, 0.4f, 0, 0, 0, 0);
+    const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    tsb_quad(fl, f0, f1, f3);
+    /* facing down: CCW seen from below */
+    const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
+    tsb_quad(li, l0, l1, l3);
+    if (occluders) {
+        const float lo[3] = {-0.3f, 0.6f, -0.3f}, hi[3] = {0.3f, 1.2f, 0.3f};
+        tsb_box(ob, lo, hi);
+        const float c[3] = {0.9f, 0.35f, 0.6f};
+        tsb_sphere(ob, c, 0.35f, 16, 10);
+        const float plo[3] = {-1.2f, 0.0f, 0.9f}, phi[3] = {-1.17f, 1.5f, 0.93f};
+        tsb_box(ob, plo, phi); /* a pole thinner than a voxel */
+    }
+    const float eye[3] = {0, 3.2f, 3.8f}, at[3] = {0, 0, 0};
+    tsb_look_at(eye, at, 0.9f);
+    return tsb_finish();
+}
+
+static alvis_renderer *make(const alvis_scene *s, alvis_renderer_desc *d) {
+    alvis_renderer *r = NULL;
+    if (alvis_renderer_create(d, &r) != ALVIS_OK) return NULL;
+    if (alvis_renderer_set_scene(r, s) != ALVIS_OK) {
+        fprintf(stderr, "set_scene: %s\n", alvis_renderer_last_error(r));
+        alvis_renderer_destroy(r);
+        return NULL;
+    }
+    return r;
+}
+
+static float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *st) {
+    float *rgb = malloc((size_t)w * (size_t)h * 12);
+    if (alvis_renderer_render(r, 0, 0, 0, w, h, st) != ALVIS_OK ||
+        alvis_renderer_read_linear(r, rgb) != ALVIS_OK) {
+        fprintf(stderr, "render: %s\n", alvis_renderer_last_error(r));
+        free(rgb);
+        return NULL;
+    }
+    return rgb;
+}
+
+static void voxels_equal(alvis_voxelizer which) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.voxelizer = which;
+    d.voxel_res = 64;
+    d.flags = ALVIS_FLAG_NO_COARSE;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *img = render(r, 32, 24, NULL);
+    CHECK(img != NULL);
+    alvis_voxel_grid g, c;
+    size_t cap = 1u << 22;
+    uint32_t *gw = calloc(cap, 4), *cw = calloc(cap, 4);
+    CHECK(alvis_gles__read_voxels(r, gw, cap, &g) == ALVIS_OK);
+    CHECK(alvis_voxel_grid_setup(s->bounds_min, s->bounds_max, 64, cw, cap, &c) == ALVIS_OK);
+    alvis_voxel_clear(&c);
+    CHECK(alvis_voxelize_triangles(&c, s, 0, s->triangle_count) == ALVIS_OK);
+    CHECK(g.word_count == c.word_count);
+    CHECK(!memcmp(g.res, c.res, sizeof g.res));
+    size_t diff = 0, set = 0;
+    for (size_t i = 0; i < c.word_count && i < g.word_count; i++) {
+        uint32_t x = gw[i] ^ cw[i];
+        while (x) { diff += x & 1u; x >>= 1; }
+        uint32_t y = cw[i];
+        while (y) { set += y & 1u; y >>= 1; }
+    }
+    printf("     %s voxelizer: %zu set voxels, %zu differ\n",
+           which == ALVIS_VOXELIZER_FRAGMENT ? "fragment" : "compute", set, diff);
+    CHECK(set > 1000);
+    CHECK(diff == 0);
+    free(gw);
+    free(cw);
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+static void test_voxels_fragment(void) { voxels_equal(ALVIS_VOXELIZER_FRAGMENT); }
+static void test_voxels_compute(void) { voxels_equal(ALVIS_VOXELIZER_COMPUTE); }
+
+/* Unoccluded floor: each floor pixel vs albedo/pi * L * G(light, x, n) (Lambert). The VPL
+ * point term with 256 VPLs over a 1 m light 2 m away is accurate to well under 1%; the bound
+ * 2% leaves room for the G-buffer's float positions and the filter's plane weighting. */
+static void test_floor_analytic(void) {
+    alvis_scene *s = build_scene(0, 4.0f);
+    CHECK(s != NULL);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    if (getenv("T_TILE")) d.tile_w = d.tile_h = atoi(getenv("T_TILE"));
+    if (getenv("T_FLAGS")) d.flags = (unsigned)atoi(getenv("T_FLAGS"));
+    if (getenv("T_VPLS")) d.vpls = atoi(getenv("T_VPLS"));
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    int w = 64, h = 48;
+    float *img = render(r, w, h, NULL);
+    CHECK(img != NULL);
+    if (!img) return;
+    const alvis_light *L = &s->lights[0];
+    float poly[4][3];
+    for (int k = 0; k < 3; k++) {
+        poly[0][k] = L->origin[k];
+        poly[1][k] = L->origin[k] + L->edge_s[k];
+        poly[2][k] = L->origin[k] + L->edge_s[k] + L->edge_t[k];
+        poly[3][k] = L->origin[k] + L->edge_t[k];
+    }
+    double se = 0, sr = 0;
+    int n = 0;
+    for (int j = 0; j < h; j++)
+        for (int i = 0; i < w; i++) {
+            float o[3], dir[3];
+            alvis_camera_ray(&s->camera, w, h, i + 0.5f, j + 0.5f, o, dir);
+            if (!(dir[1] < -1e-3f)) continue;
+            float t = -o[1] / dir[1];
+            float x[3] = {o[0] + t * dir[0], 0.0f, o[2] + t * dir[2]};
+            if (fabsf(x[0]) > 1.9f || fabsf(x[2]) > 1.9f) continue;
+            const float nx[3] = {0, 1, 0};
+            double expect = 0.8 / 3.14159265358979 * 4.0 *
+                            alvis_polygon_cosine_integral((const float(*)[3])poly, 4, x, nx);
+            double got = img[((size_t)j * w + i) * 3 + 1];
+            if (getenv("ALVIS_TEST_VERBOSE") && (i % 8 == 0) && (j % 8 == 0))
+                printf("       px %d %d x %.2f %.2f got %.4f expect %.4f\n", i, j, x[0], x[2], got, expect);
+            se += (got - expect) * (got - expect);
+            sr += expect;
+            n++;
+        }
+    double rel = n ? sqrt(se / n) / (sr / n) : 1.0;
+    printf("     unoccluded floor: %d pixels, relative RMSE %.4f\n", n, rel);
+    CHECK(n > 500);
+    CHECK(rel < 0.02);
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+/* The app's own texture (RGBA8, sRGB-encoded) gives the same image as the same content handed
+ * as linear CPU pixels (the shaders' sRGB decode equals the formula up to float rounding), and
+ * a uniform colour c on the light gives exactly c times the untextured image. */
+static void test_app_texture(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *white = render(r, 48, 36, NULL);
+    int tw = 16, th = 16;
+    unsigned char px[16 * 16 * 4];
+    for (int i = 0; i < tw * th; i++) {
+        px[i * 4 + 0] = 200;
+        px[i * 4 + 1] = 120;
+        px[i * 4 + 2] = 40;
+        px[i * 4 + 3] = 255;
+    }
+    GLuint tex;
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, tw, th);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, tw, th, GL_RGBA, GL_UNSIGNED_BYTE, px);
+    CHECK(alvis_renderer_set_light_texture(r, 0, tex, tw, th, ALVIS_TEXTURE_SRGB) == ALVIS_OK);
+    float *a = render(r, 48, 36, NULL);
+    float lin[16 * 16 * 3];
+    for (int i = 0; i < tw * th; i++)
+        for (int c = 0; c < 3; c++) {
+            double v = px[i * 4 + c] / 255.0;
+            lin[i * 3 + c] = (float)(v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4));
+        }
+    CHECK(alvis_renderer_set_light_pixels(r, 0, lin, tw, th) == ALVIS_OK);
+    float *b = render(r, 48, 36, NULL);
+    CHECK(a && b);
+    if (a && b) {
+        double maxrel = 0, mean = 0;
+        for (int i = 0; i < 48 * 36 * 3; i++) mean += b[i];
+        mean /= 48 * 36 * 3;
+        for (int i = 0; i < 48 * 36 * 3; i++) {
+            double e = fabs(a[i] - b[i]) / (mean > 0 ? mean : 1);
+            if (e > maxrel) maxrel = e;
+        }
+        printf("     app texture vs pixels: mean %.4f, max abs diff / mean = %.2e\n", mean, maxrel);
+        CHECK(mean > 0.003);
+        CHECK(maxrel < 1e-3);
+        double maxc = 0;
+        for (int i = 0; i < 48 * 36; i++)
+            for (int c = 0; c < 3; c++) {
+                size_t e = (size_t)i * 3 + (size_t)c;
+                double want = white ? white[e] * lin[c] : 0;
+                double dev = fabs(b[e] - want) / (mean > 0 ? mean : 1);
+                if (dev > maxc) maxc = dev;
+            }
+        printf("     coloured light vs white light x colour: max diff / mean = %.2e\n", maxc);
+        CHECK(white && maxc < 1e-3);
+    }
+    free(white);
+    glDeleteTextures(1, &tex);
+    free(a);
+    free(b);
+    alvis_renderer_destroy(r);
+}
+
+/* Nothing changed: the second frame is the first again (reused), and with skipping disabled
+ * the image is identical. */
+static void test_skip_identical(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = make(s, &d);
+    d.flags = ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *q = make(s, &d);
+    CHECK(r && q);
+    if (!r || !q) return;
+    alvis_frame_stats st1, st2, st3;
+    float *a = render(r, 40, 30, &st1);
+    float *b = render(r, 40, 30, &st2);
+    float *c = render(q, 40, 30, &st3);
+    CHECK(a && b && c);
+    CHECK(st1.frame_reused == 0 && st1.voxelized == 1);
+    CHECK(st2.frame_reused == 1);
+    CHECK(st3.frame_reused == 0);
+    if (a && b && c) {
+        CHECK(!memcmp(a, b, 40 * 30 * 12));
+        CHECK(!memcmp(a, c, 40 * 30 * 12));
+    }
+    /* a camera move is not skipped, and does not re-voxelize */
+    alvis_camera cam = s->camera;
+    cam.world[12] += 0.1f;
+    CHECK(alvis_renderer_set_camera(r, &cam) == ALVIS_OK);
+    float *e = render(r, 40, 30, &st2);
+    CHECK(e && st2.frame_reused == 0 && st2.voxelized == 0);
+    free(a);
+    free(b);
+    free(c);
+    free(e);
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+}
+
+/* Bad calls get a status and a message, never a crash. */
+static void test_errors(void) {
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = NULL;
+    CHECK(alvis_renderer_create(&d, &r) == ALVIS_OK);
+    if (!r) return;
+    float px[3] = {1, 1, 1};
+    CHECK(alvis_renderer_render(r, 0, 0, 0, 8, 8, NULL) == ALVIS_E_ARGUMENT);
+    CHECK(strstr(alvis_renderer_last_error(r), "no scene") != NULL);
+    alvis_scene *s = build_scene(0, 4.0f);
+    CHECK(alvis_renderer_set_scene(r, s) == ALVIS_OK);
+    CHECK(alvis_renderer_set_light_pixels(r, 5, px, 1, 1) == ALVIS_E_NOT_FOUND);
+    CHECK(alvis_renderer_render(r, 0, 0, 0, 0, 8, NULL) == ALVIS_E_LIMIT);
+    CHECK(alvis_renderer_render(r, 0, 0, 0, 100000, 8, NULL) == ALVIS_E_LIMIT);
+    float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, NAN, 1};
+    CHECK(alvis_renderer_set_mesh_transform(r, 0, m) == ALVIS_E_NON_FINITE);
+    alvis_renderer_destroy(r);
+}
+
+int main(void) {
+    char err[256];
+    if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
+        printf("SKIP gles: %s\n", err);
+        TEST_MAIN_END();
+    }
+    RUN(test_voxels_fragment);
+    RUN(test_voxels_compute);
+    RUN(test_floor_analytic);
+    RUN(test_app_texture);
+    RUN(test_skip_identical);
+    RUN(test_errors);
+    alvis_context_destroy(ctx);
+    TEST_MAIN_END();
+}

@@ -203,6 +203,28 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         }
         base += gl->vpl_count;
     }
+    /* compact copy (position, area, power) for the filter's unshadowed loop, as a UBO */
+    float *cmp = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
+    if (!cmp) {
+        free(rec);
+        free(rg);
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    }
+    for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4 / 2; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        float *c = cmp + (size_t)i * 8;
+        c[0] = q[0];
+        c[1] = q[1];
+        c[2] = q[2];
+        c[3] = q[11];
+        c[4] = q[8];
+        c[5] = q[9];
+        c[6] = q[10];
+    }
+    if (!r->ubo_compact) glGenBuffers(1, &r->ubo_compact);
+    glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_compact);
+    glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, cmp, GL_DYNAMIC_DRAW);
+    free(cmp);
     if (!r->ssbo_vpl) glGenBuffers(1, &r->ssbo_vpl);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vpl);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((size_t)(total + 1) * ALVIS_VPL_FLOATS * 4),
@@ -536,6 +558,8 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glUniform1i(U(p, "u_light_count"), (int)r->light_count);
+    glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
+    glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo_compact);
     int first = 0;
     for (uint32_t l = 0; l < r->light_count; l++) {
         char name[32];
@@ -553,6 +577,8 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
         glUniform3fv(U(p, name), 1, li->edge_t);
         snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
         glUniform1i(U(p, name), li->two_sided);
+        snprintf(name, sizeof name, "u_l_normal[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->normal);
     }
     glUniform1i(U(p, "u_near"), r->p.near_field);
     glUniform1f(U(p, "u_near_k"), r->p.near_k);

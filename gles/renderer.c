@@ -72,8 +72,9 @@ static void resolve_params(alvis_renderer *r) {
 static alvis_status build_programs(alvis_renderer *r) {
     alvis_status st;
     char defs[256];
-    snprintf(defs, sizeof defs, "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n",
-             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS);
+    snprintf(defs, sizeof defs,
+             "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n#define ALVIS_GLES_COMPACT_VEC4 %d\n",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4);
     size_t lib_len = strlen(defs) + strlen(alvis_shader_common) + 1;
     char *lib = malloc(lib_len);
     if (!lib) return ALVIS_E_NO_MEMORY;
@@ -170,6 +171,8 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     glDeleteBuffers(1, &r->ssbo_vpl);
     glDeleteBuffers(1, &r->ssbo_ranges);
     glDeleteBuffers(1, &r->ssbo_mesh_xf);
+    glDeleteBuffers(1, &r->ubo_compact);
+    r->ubo_compact = 0;
     r->vbo = r->ibo = r->vao = r->ssbo_tris = r->ssbo_vox = r->ssbo_classes = 0;
     r->ssbo_vpl = r->ssbo_ranges = r->ssbo_mesh_xf = 0;
     for (uint32_t i = 0; i < r->image_count; i++) glDeleteTextures(1, &r->image_tex[i]);

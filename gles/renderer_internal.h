@@ -11,7 +11,10 @@
 #include "alvis_vpl.h"
 
 #define ALVIS_GLES_MAX_LIGHTS 4
-#define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
+#define ALVIS_GLES_SMALL_MAX 128
+/* vec4s of the compact VPL uniform block: 2 per VPL, 64 KB (the GLES minimum is 16 KB: a
+ * driver with less gets a shader error at create) */
+#define ALVIS_GLES_COMPACT_VEC4 4096 /* longest side of the light image VPL selection reads */
 
 typedef struct alvis_gles_mesh {
     uint32_t first_triangle, triangle_count;
@@ -56,7 +59,7 @@ struct alvis_renderer {
     GLuint vao, vbo, ibo;
     GLuint ssbo_tris;    /* per triangle 3 x vec4 world positions (w = mesh index) */
     GLuint ssbo_mesh_xf; /* per mesh mat4 transform */
-    GLuint ssbo_vox, ssbo_classes, ssbo_vpl, ssbo_ranges;
+    GLuint ssbo_vox, ssbo_classes, ssbo_vpl, ssbo_ranges, ubo_compact;
     uint32_t triangle_count, vertex_count, occluder_count;
     uint32_t *tri_mesh;
     alvis_gles_mesh *meshes;

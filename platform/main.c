@@ -12,7 +12,7 @@ typedef struct command {
 
 /* One line per subcommand. Keep each on its own line (branches add theirs independently). */
 static const command commands[] = {
-    /* render */
+    {"render", alvis_cmd_render, "render SCENE --size WxH --out FILE [--backend gles|osmesa|cpu] [--light FILE] ..."},
     {"reference", alvis_cmd_reference, "reference SCENE --size WxH --out FILE.pfm|.png [--spp N] [--threads N]"},
     {"compare", alvis_cmd_compare, "compare A B [--mask M]   (prints rmse, rel_rmse, relmse, psnr, max_abs, nonfinite, pixels)"},
     {"montage", alvis_cmd_montage, "montage OUT.png IMAGE... [--columns N]   (contact sheet)"},

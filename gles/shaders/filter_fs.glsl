@@ -14,6 +14,10 @@ uniform sampler2D u_u;
 uniform int u_ratio;
 #define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
 layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; };
+// compact copy for the unshadowed loop: [2i] = position, area; [2i+1] = power (uniform reads
+// are much cheaper than storage-buffer reads on llvmpipe)
+layout(std140) uniform VplCompact { vec4 vplc[ALVIS_GLES_COMPACT_VEC4]; };
+uniform vec3 u_l_normal[ALVIS_GLES_MAX_LIGHTS];
 uniform int u_light_count;
 uniform int u_l_first[ALVIS_GLES_MAX_LIGHTS];
 uniform int u_l_count[ALVIS_GLES_MAX_LIGHTS];
@@ -41,9 +45,9 @@ vec3 unshadowed_all(vec3 x, vec3 n) {
     vec3 F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
         for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
-            vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
-            vec3 y = q0.xyz, ln = q1.xyz, power = q2.xyz;
-            float area = q2.w;
+            vec4 q0 = vplc[2 * i], q2 = vplc[2 * i + 1];
+            vec3 y = q0.xyz, ln = u_l_normal[l], power = q2.xyz;
+            float area = q0.w;
             vec3 d = y - x;
             float r2 = dot(d, d);
             if (r2 <= 1e-12) continue;

@@ -461,7 +461,8 @@ int alvis_cmd_render(int argc, char **argv) {
             goto done;
         }
     }
-    if (is_video || pattern) {
+    int pfm_seq = pattern && !strcmp(ext, "pfm");
+    if (is_video || (pattern && !pfm_seq)) {
         alvis_video_writer_desc wd;
         memset(&wd, 0, sizeof wd);
         wd.first_index = (int)a;
@@ -536,8 +537,16 @@ int alvis_cmd_render(int argc, char **argv) {
                 unocc = fs.coarse_unoccluded_fraction;
             }
         }
-        if (writer) st = alvis_video_writer_write(writer, rgb, err, sizeof err);
-        else st = alvis_image_write(o.out, rgb, o.width, o.height, err, sizeof err);
+        if (writer) {
+            st = alvis_video_writer_write(writer, rgb, err, sizeof err);
+        } else if (pfm_seq) {
+            char path[PATH_MAX];
+            st = alvis_frame_path(o.out, k, path, sizeof path);
+            if (st == ALVIS_OK) st = alvis_image_write(path, rgb, o.width, o.height, err, sizeof err);
+            else snprintf(err, sizeof err, "%s: bad frame pattern", o.out);
+        } else {
+            st = alvis_image_write(o.out, rgb, o.width, o.height, err, sizeof err);
+        }
         if (st != ALVIS_OK) {
             fprintf(stderr, "alvis render: %s\n", err);
             goto done;

@@ -117,6 +117,7 @@ typedef struct alvis_cpu_frame {
     alvis_vpl *vpls;        /* per light: vpls + l * vpl_budget, vpl_count[l] records */
     int *vpl_count;
     alvis_interleave *ilv;  /* per light */
+    int *subset_first;      /* per light: ALVIS_SUBSET_MAX + 1 starts into that light's VPLs */
     alvis_gbuffer_texel *gbuf;
     float *irradiance;      /* width * height * 3 */
     int nonfinite_texels;

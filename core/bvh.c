@@ -31,23 +31,23 @@ static void alvis__bounds(const alvis_bvh *b, uint32_t first, uint32_t count, al
         }
 }
 
-/* quickselect on tris[first..first+count) by centroid axis so element mid is in place */
+/* quickselect (Lomuto) on tris[lo, hi) by centroid axis so element mid is in place */
 static void alvis__select(uint32_t *tris, const float *cen, int axis, uint32_t lo, uint32_t hi,
                           uint32_t mid) {
     while (hi > lo + 1) {
-        float pivot = cen[(size_t)tris[lo + (hi - lo) / 2] * 3 + axis];
-        uint32_t i = lo, j = hi - 1;
-        for (;;) {
-            uint32_t t;
-            while (cen[(size_t)tris[i] * 3 + axis] < pivot) i++;
-            while (cen[(size_t)tris[j] * 3 + axis] > pivot) j--;
-            if (i >= j) break;
-            t = tris[i]; tris[i] = tris[j]; tris[j] = t;
-            i++; j--;
-        }
-        /* [lo, j] <= pivot <= [j+1, hi) */
-        if (mid <= j) hi = j + 1;
-        else lo = j + 1;
+        uint32_t pi = lo + (hi - lo) / 2, store = lo, i, t;
+        float pv;
+        t = tris[pi]; tris[pi] = tris[hi - 1]; tris[hi - 1] = t;
+        pv = cen[(size_t)tris[hi - 1] * 3 + axis];
+        for (i = lo; i + 1 < hi; i++)
+            if (cen[(size_t)tris[i] * 3 + axis] < pv) {
+                t = tris[i]; tris[i] = tris[store]; tris[store] = t;
+                store++;
+            }
+        t = tris[store]; tris[store] = tris[hi - 1]; tris[hi - 1] = t;
+        if (mid == store) return;
+        if (mid < store) hi = store;
+        else lo = store + 1;
     }
 }
 

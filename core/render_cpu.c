@@ -12,7 +12,7 @@
 
 #define ALVIS__PI 3.14159265358979f
 /* 1 once core/voxel.c (branch h/voxel) is merged; 0: voxel visibility is ALVIS_E_UNSUPPORTED */
-#define ALVIS__HAVE_VOXEL 0
+#define ALVIS__HAVE_VOXEL 1
 
 void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *d) {
     memset(d, 0, sizeof *d);

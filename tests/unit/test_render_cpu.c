@@ -356,7 +356,41 @@ static void test_exact_shadow(void) {
     }
 }
 
+/* Voxel visibility with an occluder box: coarse visibility on and off give identical images
+ * (it may only skip marches whose answer it knows), it skips some traversals, and the voxel
+ * shadows agree with exact BVH shadow rays to within a few % RMSE. */
+static void test_voxel_coarse_identical(void) {
+    alvis_scene *sc = floor_scene(1, 0);
+    alvis_render_params p;
+    alvis_render_stats s_on, s_off;
+    int W = 96, H = 64, i, nan = 0;
+    static float img_c[160 * 120 * 3];
+    double num = 0, den = 0;
+    CHECK(sc != NULL);
+    if (!sc) return;
+    alvis_quality_preset(ALVIS_QUALITY_DEFAULT, W, H, &p);
+    CHECK(alvis_cpu_workspace_size(sc, &p) <= WS_BYTES);
+    CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_a, &s_on) == ALVIS_OK);
+    p.coarse_visibility = 0;
+    CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_b, &s_off) == ALVIS_OK);
+    CHECK(memcmp(img_a, img_b, sizeof(float) * 3 * (size_t)(W * H)) == 0);
+    CHECK(s_on.coarse_skipped > 0 && s_off.coarse_skipped == 0);
+    CHECK(s_on.fine_steps < s_off.fine_steps);
+    p.visibility = ALVIS_VISIBILITY_EXACT;
+    CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_c, NULL) == ALVIS_OK);
+    for (i = 0; i < W * H * 3; i++) {
+        if (!isfinite(img_a[i])) nan++;
+        num += (img_a[i] - img_c[i]) * (img_a[i] - img_c[i]);
+        den += img_c[i] * img_c[i];
+    }
+    CHECK(nan == 0);
+    fprintf(stderr, "voxel vs exact shadows: rel RMSE %.4f; fine steps %llu (coarse on) %llu (off)\n",
+            sqrt(num / den), (unsigned long long)s_on.fine_steps, (unsigned long long)s_off.fine_steps);
+    CHECK(sqrt(num / den) < 0.08);
+}
+
 int main(void) {
+    RUN(test_voxel_coarse_identical);
     RUN(test_gather_far_field);
     RUN(test_gather_near_field);
     RUN(test_filter_weight);

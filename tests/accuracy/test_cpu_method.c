@@ -58,6 +58,9 @@ static int compare_scene(const char *path, int W, int H, int strata, int passes,
         fprintf(stderr, "  (unshadowed interleaved vs reference: %.4f)\n", rel_rmse(a, ref, W * H));
     }
     if (ilv_out) {
+        /* interleaved / reference where the reference is lit (for the tile-pattern check) */
+        int i;
+        for (i = 0; i < W * H * 3; i++) b[i] = ref[i] > 0.02f ? b[i] / ref[i] : -1.0f;
         *ilv_out = b;
         b = NULL;
     }
@@ -106,17 +109,22 @@ int main(void) {
         float *ilv = NULL;
         if (compare_scene("data/scenes/demo.gltf", 320, 180, 32, 2, 1, &eb, &ei, &ilv)) {
             /* tile pattern: per tile position mean over the image, relative to the overall */
-            double m[16] = {0}, all = 0, lo = 1e9, hi = -1e9;
+            double m[16] = {0}, c[16] = {0}, all = 0, lo = 1e9, hi = -1e9;
             int i, j, k;
             for (j = 0; j < 180; j++)
-                for (i = 0; i < 320; i++) m[(j % 4) * 4 + i % 4] += ilv[(j * 320 + i) * 3 + 1];
+                for (i = 0; i < 320; i++)
+                    if (ilv[(j * 320 + i) * 3 + 1] >= 0) {
+                        m[(j % 4) * 4 + i % 4] += ilv[(j * 320 + i) * 3 + 1];
+                        c[(j % 4) * 4 + i % 4] += 1;
+                    }
+            for (k = 0; k < 16; k++) m[k] /= c[k] > 0 ? c[k] : 1;
             for (k = 0; k < 16; k++) all += m[k] / 16;
             for (k = 0; k < 16; k++) {
                 if (m[k] / all < lo) lo = m[k] / all;
                 if (m[k] / all > hi) hi = m[k] / all;
             }
             printf("demo 320x180: rel RMSE vs reference: brute (256 VPLs) %.4f, interleaved 4x4 "
-                   "+ filter %.4f; per-tile-position mean %.4f..%.4f\n", eb, ei, lo, hi);
+                   "+ filter %.4f; per-tile-position mean of interleaved/reference %.4f..%.4f\n", eb, ei, lo, hi);
             free(ilv);
         }
     }

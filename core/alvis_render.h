@@ -123,7 +123,8 @@ typedef struct alvis_cpu_frame {
     alvis_interleave *ilv;  /* per light */
     int *subset_first;      /* per light: ALVIS_SUBSET_MAX + 1 starts into that light's VPLs */
     alvis_gbuffer_texel *gbuf;
-    float *irradiance;      /* width * height * 3 */
+    float *irradiance;      /* width * height * 3: shadowed subset sums S */
+    float *unshadowed;      /* width * height * 3: the same subsets unshadowed, U */
     int nonfinite_texels;
 } alvis_cpu_frame;
 

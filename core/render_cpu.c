@@ -14,27 +14,7 @@
 /* 1 once core/voxel.c (branch h/voxel) is merged; 0: voxel visibility is ALVIS_E_UNSUPPORTED */
 #define ALVIS__HAVE_VOXEL 1
 
-void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *d) {
-    memset(d, 0, sizeof *d);
-    d->width = width;
-    d->height = height;
-    d->vpl_position_mode = ALVIS_VPL_CENTROID;
-    d->tile_w = d->tile_h = 4;
-    d->visibility = ALVIS_VISIBILITY_VOXEL;
-    d->coarse_factor = 4;
-    d->coarse_visibility = 1;
-    d->filter = 1;
-    d->near_field = 1;
-    d->near_k = 2.0f;
-    d->filter_plane_tol = 0.02f;
-    d->filter_normal_min = 0.9f;
-    d->cluster_x = d->cluster_y = ALVIS_VPL_CLUSTER_DEFAULT;
-    switch (q) {
-    case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; break;
-    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 256; break;
-    default: d->vpl_budget = 256; d->voxel_res = 128; break;
-    }
-}
+/* alvis_quality_preset: core/presets.c */
 
 static float alvis__dot(const float a[3], const float b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -102,6 +82,7 @@ typedef struct alvis__layout {
     size_t bvh, bvh_mem, vpls, vpl_count, ilv, first, scratch, gbuf, irr;
     size_t vox, words, flags, mask, classes, total;
     size_t word_count, cell_count, class_words;
+    size_t unsh; /* per-pixel unshadowed subset sums (ratio estimator) */
 } alvis__layout;
 
 static size_t alvis__al(size_t x) { return (x + 15) & ~(size_t)15; }
@@ -134,6 +115,7 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
     L->scratch = off; off = alvis__al(off + 2 * (size_t)p->vpl_budget * sizeof(int));
     L->gbuf = off; off = alvis__al(off + px * sizeof(alvis_gbuffer_texel));
     L->irr = off; off = alvis__al(off + px * 3 * sizeof(float));
+    L->unsh = off; off = alvis__al(off + px * 3 * sizeof(float));
 #if ALVIS__HAVE_VOXEL
     if (p->visibility == ALVIS_VISIBILITY_VOXEL) {
         alvis_voxel_grid g;
@@ -189,6 +171,7 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     f->subset_first = (int *)(void *)(base + L.first);
     f->gbuf = (alvis_gbuffer_texel *)(void *)(base + L.gbuf);
     f->irradiance = (float *)(void *)(base + L.irr);
+    f->unshadowed = (float *)(void *)(base + L.unsh);
     st = alvis_bvh_build(sc, base + L.bvh_mem, L.vpls - L.bvh_mem, f->bvh);
     if (st != ALVIS_OK) return st;
     for (l = 0; l < sc->light_count; l++) {
@@ -384,11 +367,12 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
         for (i = 0; i < p->width; i++) {
             size_t px = (size_t)j * (size_t)p->width + (size_t)i;
             alvis_gbuffer_texel *g = &f->gbuf[px];
-            float *E = f->irradiance + px * 3, org[3], dir[3];
+            float *E = f->irradiance + px * 3, *U = f->unshadowed + px * 3, org[3], dir[3];
             alvis_hit h;
             uint32_t l;
             memset(g, 0, sizeof *g);
             E[0] = E[1] = E[2] = 0.0f;
+            U[0] = U[1] = U[2] = 0.0f;
             alvis_camera_ray(&sc->camera, p->width, p->height, (float)i + 0.5f, (float)j + 0.5f,
                              org, dir);
             if (!alvis_bvh_intersect(f->bvh, org, dir, 0.0f, INFINITY, &h)) continue;
@@ -400,7 +384,7 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                 const alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
                 const int *first = f->subset_first + (size_t)l * (ALVIS_SUBSET_MAX + 1);
                 int s = alvis_interleave_subset(ilv, i, j), q;
-                float off[2] = {0.5f, 0.5f}, acc[3] = {0, 0, 0}, scale;
+                float off[2] = {0.5f, 0.5f}, acc[3] = {0, 0, 0}, uacc[3] = {0, 0, 0}, scale;
                 int jitter = ilv->subset_count > 1;
                 if (jitter) alvis_interleave_offset(ilv, i, j, off);
                 for (q = first[s]; q < first[s + 1]; q++) {
@@ -414,6 +398,9 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                         continue;
                     }
                     if (kind == 2) st.near_field++;
+                    uacc[0] += c[0];
+                    uacc[1] += c[1];
+                    uacc[2] += c[2];
                     if (jitter)
                         alvis_light_point(L, v[q].rect[0] + off[0] * (v[q].rect[2] - v[q].rect[0]),
                                           v[q].rect[1] + off[1] * (v[q].rect[3] - v[q].rect[1]), yv);
@@ -430,6 +417,9 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                 E[0] += acc[0] * scale;
                 E[1] += acc[1] * scale;
                 E[2] += acc[2] * scale;
+                U[0] += uacc[0] * scale;
+                U[1] += uacc[1] * scale;
+                U[2] += uacc[2] * scale;
             }
         }
     if (stats) {
@@ -442,6 +432,26 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
 }
 
 /* ---- filter + composite ---- */
+
+/* F of the ratio estimator: every VPL of every light at x, unshadowed. */
+static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
+                                  float F[3]) {
+    const alvis_scene *sc = f->scene;
+    const alvis_render_params *p = &f->params;
+    uint32_t l;
+    int q, k;
+    F[0] = F[1] = F[2] = 0.0f;
+    for (l = 0; l < sc->light_count; l++) {
+        const alvis_light *L = &sc->lights[l];
+        const alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
+        for (q = 0; q < f->vpl_count[l]; q++) {
+            float c[3];
+            if (!alvis_gather_vpl(L, &v[q], x, n, L->two_sided, p->near_field, p->near_k, c))
+                continue;
+            for (k = 0; k < 3; k++) F[k] += c[k];
+        }
+    }
+}
 
 void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *rgb) {
     const alvis_render_params *p = &f->params;
@@ -467,7 +477,7 @@ void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *r
                 /* the tw x th window around the pixel, shifted inside the image so it still
                  * holds one pixel of each tile position (each subset once) */
                 int i0 = i - tw / 2, j0 = j - th / 2, a, b;
-                float sum[3] = {0, 0, 0}, ws = 0.0f;
+                float sum[3] = {0, 0, 0}, usum[3] = {0, 0, 0}, ws = 0.0f;
                 if (i0 > W - tw) i0 = W - tw;
                 if (j0 > H - th) j0 = H - th;
                 if (i0 < 0) i0 = 0;
@@ -484,10 +494,25 @@ void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *r
                                                           p->filter_plane_tol,
                                                           p->filter_normal_min);
                         if (!(w > 0.0f)) continue;
-                        for (k = 0; k < 3; k++) sum[k] += w * f->irradiance[q * 3 + k];
+                        for (k = 0; k < 3; k++) {
+                            sum[k] += w * f->irradiance[q * 3 + k];
+                            usum[k] += w * f->unshadowed[q * 3 + k];
+                        }
                         ws += w;
                     }
                 for (k = 0; k < 3; k++) E[k] = sum[k] / ws; /* ws >= 1: the pixel itself */
+                if (p->ratio) {
+                    /* ratio estimator: F (every VPL, unshadowed, exact per pixel) times the
+                     * filtered visible fraction; a channel no subset in the window lights
+                     * keeps the plain average (as gles/shaders/filter_fs.glsl) */
+                    float F[3];
+                    alvis__unshadowed_all(f, g->position, g->normal, F);
+                    for (k = 0; k < 3; k++)
+                        if (usum[k] > 0.0f) {
+                            float r = sum[k] / usum[k];
+                            E[k] = F[k] * (r < 1.0f ? r : 1.0f);
+                        }
+                }
             }
             for (k = 0; k < 3; k++) {
                 float v = g->albedo[k] / ALVIS__PI * E[k];

@@ -15,9 +15,7 @@
 #include "alvis.h"
 #include "alvis_cmd.h"
 #include "alvis_context.h"
-#ifdef ALVIS_HAVE_CPU_MT
 #include "alvis_cpu.h"
-#endif
 #include "alvis_io.h"
 #include "alvis_video.h"
 
@@ -504,12 +502,7 @@ int alvis_cmd_render(int argc, char **argv) {
             memset(&rs, 0, sizeof rs);
             params.width = o.width;
             params.height = o.height;
-#ifdef ALVIS_HAVE_CPU_MT
             st = alvis_cpu_render_mt(&scene, &params, o.threads, rgb, &rs, err, sizeof err);
-#else
-            st = ALVIS_E_UNSUPPORTED;
-            snprintf(err, sizeof err, "the cpu backend is not built yet");
-#endif
             if (st != ALVIS_OK) {
                 fprintf(stderr, "alvis render: %s: %s\n", o.scene, err[0] ? err : alvis_status_message(st));
                 goto done;

@@ -15,7 +15,8 @@ DEPFLAGS = -MMD -MP
 # Debian packages the build and the tests need (make deps installs the missing ones).
 DEB_PKGS := build-essential pkg-config libassimp-dev libembree-dev libcglm-dev \
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libegl-dev libgles-dev \
-  libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev
+  libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev \
+  libsdl2-dev xvfb xauth xdotool
 PKGS := osmesa assimp libavformat libavcodec libavutil libswscale egl glesv2 libpng cglm libcjson
 
 # core/ sees only its own headers and cglm: nothing else can be included from there.
@@ -26,7 +27,7 @@ LIBS = $(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm $(SAN)
 
 CORE_SRC := $(wildcard core/*.c)
 GLES_SRC := $(wildcard gles/*.c)
-PLAT_SRC := $(filter-out platform/main.c,$(wildcard platform/*.c))
+PLAT_SRC := $(filter-out platform/main.c platform/player.c,$(wildcard platform/*.c))
 SHADERS := $(wildcard gles/shaders/*.glsl)
 CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/%.o)
 GLES_OBJ := $(GLES_SRC:%.c=$(BUILD)/%.o)
@@ -34,6 +35,10 @@ PLAT_OBJ := $(PLAT_SRC:%.c=$(BUILD)/%.o)
 LIB := $(BUILD)/libalvis.a
 CORELIB := $(BUILD)/libalvis_core.a
 BIN := $(BUILD)/alvis
+# The kiosk player: an SDL2 app on the public API only (platform/player.c).
+PLAYER := $(BUILD)/alvis-play
+SDL_CFLAGS = $(shell pkg-config --cflags sdl2)
+SDL_LIBS = $(shell pkg-config --libs sdl2)
 
 # Test programs: one per tests/<suite>/test_*.c. unit tests link core only (no GPU, no I/O).
 UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
@@ -43,7 +48,7 @@ DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
 .PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench
 all: deps
 	@$(MAKE) --no-print-directory _all
-_all: $(LIB) $(CORELIB) $(BIN) $(DATA_TOOLS)
+_all: $(LIB) $(CORELIB) $(BIN) $(PLAYER) $(DATA_TOOLS)
 
 $(BUILD)/core/%.o: core/%.c
 	@mkdir -p $(@D)
@@ -66,6 +71,11 @@ $(LIB): $(CORE_OBJ) $(GLES_OBJ) $(PLAT_OBJ)
 	ar rcs $@ $^
 $(BIN): $(BUILD)/platform/main.o $(LIB)
 	$(CC) $^ -o $@ $(LIBS)
+$(BUILD)/player/player.o: platform/player.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(SDL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(PLAYER): $(BUILD)/player/player.o $(LIB)
+	$(CC) $^ -o $@ $(LIBS) $(SDL_LIBS)
 
 $(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
 	@mkdir -p $(@D)

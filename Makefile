@@ -42,7 +42,7 @@ SDL_LIBS = $(shell pkg-config --libs sdl2)
 
 # Test programs: one per tests/<suite>/test_*.c. unit tests link core only (no GPU, no I/O).
 UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
-OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c))
+OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c tests/player/test_*.c))
 DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
 
 .PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench

@@ -558,6 +558,7 @@ static int run(app *a) {
     int camera_dirty = 1, paused = 0, overlay_on = o->overlay, shots_done = 0, have_light = 0;
     double t0 = now_s(), video_clock = 0.0, last = t0, fps = 0.0, fps_t = t0;
     int64_t frames = 0, reused = 0, fps_frames = 0, shown_seq = -1;
+    double busy_s = 0.0; /* time in loop iterations that rendered (not reused) */
     alvis_frame_stats stats;
     memset(&stats, 0, sizeof stats);
     char line[OVERLAY_MAX + 1] = "";
@@ -688,11 +689,13 @@ static int run(app *a) {
             return 1;
         }
         SDL_GL_SwapWindow(a->win);
-        if (stats.frame_reused) SDL_Delay(5); /* nothing changed: don't spin */
+        if (!stats.frame_reused) busy_s += now_s() - t;
+        else SDL_Delay(5); /* nothing changed: don't spin */
     }
     double secs = now_s() - t0;
-    printf("alvis-play: %lld frames in %.2f s, %.2f fps, %lld reused\n", (long long)frames, secs,
-           secs > 0.0 ? (double)frames / secs : 0.0, (long long)reused);
+    printf("alvis-play: %lld frames in %.2f s, %.2f fps, %lld reused, %.2f fps while playing\n",
+           (long long)frames, secs, secs > 0.0 ? (double)frames / secs : 0.0, (long long)reused,
+           busy_s > 0.0 ? (double)(frames - reused) / busy_s : 0.0);
     return 0;
 }
 

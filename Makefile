@@ -45,7 +45,7 @@ UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
 OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c tests/player/test_*.c))
 DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
 
-.PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench
+.PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench _install
 all: deps
 	@$(MAKE) --no-print-directory _all
 _all: $(LIB) $(CORELIB) $(BIN) $(PLAYER) $(DATA_TOOLS)
@@ -91,7 +91,8 @@ $(BUILD)/data/%: data/%.c $(LIB)
 test: deps
 	@$(MAKE) --no-print-directory _test
 _test: _all $(UNIT_TESTS) $(OTHER_TESTS)
-	@sh tests/run.sh $(BUILD) $(CORE_OBJ) -- $(UNIT_TESTS) $(OTHER_TESTS)
+	@ALVIS_BUILD=$(BUILD) sh tests/run.sh $(BUILD) $(CORE_OBJ) -- $(UNIT_TESTS) $(OTHER_TESTS) \
+	  tests/install/test_install.sh
 
 demo: deps
 	@$(MAKE) --no-print-directory _demo
@@ -118,13 +119,22 @@ deps:
 	  else echo "make deps: missing packages; run: sudo apt-get install $$missing"; exit 1; fi; \
 	fi
 
+# Installs the static library, the public headers (core/*.h, gles/alvis.h, the platform
+# helpers an embedder uses), alvis.pc, both programs and their man pages. `_install` skips the
+# apt check (tests/install stages it into $(BUILD)/stage).
+PUBLIC_HEADERS := $(wildcard core/*.h) gles/alvis.h $(filter-out platform/alvis_cmd.h,$(wildcard platform/alvis_*.h))
 install: all
-	mkdir -p $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/alvis $(DESTDIR)$(PREFIX)/bin
+	@$(MAKE) --no-print-directory _install
+_install: _all
+	mkdir -p $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/alvis \
+	  $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1
 	cp $(LIB) $(DESTDIR)$(PREFIX)/lib/
-	cp core/*.h $(DESTDIR)$(PREFIX)/include/alvis/
-	for h in gles/*.h platform/*.h; do [ -f "$$h" ] && cp "$$h" $(DESTDIR)$(PREFIX)/include/alvis/; done; true
-	cp $(BIN) $(DESTDIR)$(PREFIX)/bin/
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@PKGS@|$(PKGS)|' alvis.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/alvis.pc
+	cp $(PUBLIC_HEADERS) $(DESTDIR)$(PREFIX)/include/alvis/
+	cp $(BIN) $(PLAYER) $(DESTDIR)$(PREFIX)/bin/
+	cp doc/alvis.1 doc/alvis-play.1 $(DESTDIR)$(PREFIX)/share/man/man1/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@PKGS@|$(PKGS)|' \
+	  -e 's|@LIBS@|$(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm|' \
+	  alvis.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/alvis.pc
 
 clean:
 	rm -rf $(BUILD) out

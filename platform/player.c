@@ -559,6 +559,8 @@ static int run(app *a) {
     double t0 = now_s(), video_clock = 0.0, last = t0, fps = 0.0, fps_t = t0;
     int64_t frames = 0, reused = 0, fps_frames = 0, shown_seq = -1;
     double busy_s = 0.0; /* time in loop iterations that rendered (not reused) */
+    double title_t = -1.0;
+    int title_reused = -1;
     alvis_frame_stats stats;
     memset(&stats, 0, sizeof stats);
     char line[OVERLAY_MAX + 1] = "";
@@ -666,10 +668,14 @@ static int run(app *a) {
             int scale = fh >= 720 ? 3 : 2;
             overlay_draw(&a->ov, line, fw, fh, scale);
         }
-        if (frames % 8 == 1 || overlay_on) {
+        /* the title carries the same line: at most 4 updates a second, and at once when the
+         * frame starts or stops being reused */
+        if (t - title_t >= 0.25 || stats.frame_reused != title_reused) {
             char title[OVERLAY_MAX + 16];
             snprintf(title, sizeof title, "alvis-play  %s", line);
             SDL_SetWindowTitle(a->win, title);
+            title_t = t;
+            title_reused = stats.frame_reused;
         }
         while (shots_done < o->shot_count && t - t0 >= o->shot_at[shots_done]) {
             char path[1024];

@@ -27,7 +27,7 @@
 
 static char player[1100], outdir[1024], logpath[1100], shot[2][1100];
 static pid_t xvfb_pid = -1, player_pid = -1;
-static int player_rc = -1, have_xdotool;
+static int player_rc = -1, have_xdotool, title_reused;
 static long long shot_frame[2] = {-1, -1};
 static double player_fps = -1.0;
 static long long player_reused = -1;
@@ -141,8 +141,12 @@ static int session(void) {
         sleep_ms(50);
     }
     if (have_xdotool) {
-        xdo("space"); /* pause: frames from now on are reused */
-        sleep_ms(1500);
+        xdo("space"); /* pause: frames from now on are reused, and the title says so */
+        for (int t = 0; t < 20000 && !title_reused; t += 200) {
+            title_reused = system("xdotool search --name 'alvis-play .* reused' >/dev/null 2>&1") == 0;
+            if (!title_reused) sleep_ms(200);
+        }
+        sleep_ms(300);
         xdo("Escape");
     } else {
         kill(player_pid, SIGTERM);
@@ -372,6 +376,7 @@ static void test_keys_pause_and_quit(void) {
     CHECK(player_rc == 0);
     CHECK(player_fps > 0.0);
     if (!have_xdotool) SKIP("xdotool not installed (quit by SIGTERM; pause untested)");
+    CHECK(title_reused);      /* the title line said "reused" after space */
     CHECK(player_reused > 0); /* space paused the video: nothing changed, frames reused */
 }
 

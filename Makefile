@@ -15,7 +15,8 @@ DEPFLAGS = -MMD -MP
 # Debian packages the build and the tests need (make deps installs the missing ones).
 DEB_PKGS := build-essential pkg-config libassimp-dev libembree-dev libcglm-dev \
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libegl-dev libgles-dev \
-  libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev
+  libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev \
+  libsdl2-dev xvfb xauth xdotool
 PKGS := osmesa assimp libavformat libavcodec libavutil libswscale egl glesv2 libpng cglm libcjson
 
 # core/ sees only its own headers and cglm: nothing else can be included from there.
@@ -26,7 +27,7 @@ LIBS = $(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm $(SAN)
 
 CORE_SRC := $(wildcard core/*.c)
 GLES_SRC := $(wildcard gles/*.c)
-PLAT_SRC := $(filter-out platform/main.c,$(wildcard platform/*.c))
+PLAT_SRC := $(filter-out platform/main.c platform/player.c,$(wildcard platform/*.c))
 SHADERS := $(wildcard gles/shaders/*.glsl)
 CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/%.o)
 GLES_OBJ := $(GLES_SRC:%.c=$(BUILD)/%.o)
@@ -34,16 +35,20 @@ PLAT_OBJ := $(PLAT_SRC:%.c=$(BUILD)/%.o)
 LIB := $(BUILD)/libalvis.a
 CORELIB := $(BUILD)/libalvis_core.a
 BIN := $(BUILD)/alvis
+# The kiosk player: an SDL2 app on the public API only (platform/player.c).
+PLAYER := $(BUILD)/alvis-play
+SDL_CFLAGS = $(shell pkg-config --cflags sdl2)
+SDL_LIBS = $(shell pkg-config --libs sdl2)
 
 # Test programs: one per tests/<suite>/test_*.c. unit tests link core only (no GPU, no I/O).
 UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
-OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c))
+OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c tests/player/test_*.c))
 DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
 
-.PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench
+.PHONY: all test bench demo deps install clean fuzz check-asan _all _test _demo _bench _install
 all: deps
 	@$(MAKE) --no-print-directory _all
-_all: $(LIB) $(CORELIB) $(BIN) $(DATA_TOOLS)
+_all: $(LIB) $(CORELIB) $(BIN) $(PLAYER) $(DATA_TOOLS)
 
 $(BUILD)/core/%.o: core/%.c
 	@mkdir -p $(@D)
@@ -66,6 +71,11 @@ $(LIB): $(CORE_OBJ) $(GLES_OBJ) $(PLAT_OBJ)
 	ar rcs $@ $^
 $(BIN): $(BUILD)/platform/main.o $(LIB)
 	$(CC) $^ -o $@ $(LIBS)
+$(BUILD)/player/player.o: platform/player.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(SDL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(PLAYER): $(BUILD)/player/player.o $(LIB)
+	$(CC) $^ -o $@ $(LIBS) $(SDL_LIBS)
 
 $(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
 	@mkdir -p $(@D)
@@ -81,7 +91,8 @@ $(BUILD)/data/%: data/%.c $(LIB)
 test: deps
 	@$(MAKE) --no-print-directory _test
 _test: _all $(UNIT_TESTS) $(OTHER_TESTS)
-	@sh tests/run.sh $(BUILD) $(CORE_OBJ) -- $(UNIT_TESTS) $(OTHER_TESTS)
+	@ALVIS_BUILD=$(BUILD) sh tests/run.sh $(BUILD) $(CORE_OBJ) -- $(UNIT_TESTS) $(OTHER_TESTS) \
+	  tests/install/test_install.sh
 
 demo: deps
 	@$(MAKE) --no-print-directory _demo
@@ -108,13 +119,22 @@ deps:
 	  else echo "make deps: missing packages; run: sudo apt-get install $$missing"; exit 1; fi; \
 	fi
 
+# Installs the static library, the public headers (core/*.h, gles/alvis.h, the platform
+# helpers an embedder uses), alvis.pc, both programs and their man pages. `_install` skips the
+# apt check (tests/install stages it into $(BUILD)/stage).
+PUBLIC_HEADERS := $(wildcard core/*.h) gles/alvis.h $(filter-out platform/alvis_cmd.h,$(wildcard platform/alvis_*.h))
 install: all
-	mkdir -p $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/alvis $(DESTDIR)$(PREFIX)/bin
+	@$(MAKE) --no-print-directory _install
+_install: _all
+	mkdir -p $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/alvis \
+	  $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1
 	cp $(LIB) $(DESTDIR)$(PREFIX)/lib/
-	cp core/*.h $(DESTDIR)$(PREFIX)/include/alvis/
-	for h in gles/*.h platform/*.h; do [ -f "$$h" ] && cp "$$h" $(DESTDIR)$(PREFIX)/include/alvis/; done; true
-	cp $(BIN) $(DESTDIR)$(PREFIX)/bin/
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@PKGS@|$(PKGS)|' alvis.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/alvis.pc
+	cp $(PUBLIC_HEADERS) $(DESTDIR)$(PREFIX)/include/alvis/
+	cp $(BIN) $(PLAYER) $(DESTDIR)$(PREFIX)/bin/
+	cp doc/alvis.1 doc/alvis-play.1 $(DESTDIR)$(PREFIX)/share/man/man1/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@PKGS@|$(PKGS)|' \
+	  -e 's|@LIBS@|$(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm|' \
+	  alvis.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/alvis.pc
 
 clean:
 	rm -rf $(BUILD) out

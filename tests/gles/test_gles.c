@@ -13,57 +13,11 @@
 #include "alvis_analytic.h"
 #include "alvis_context.h"
 #include "alvis_voxel.h"
+#include "gles_vs_cpu.h"
 #include "harness.h"
 #include "renderer_internal.h"
-#include "scene_builder.h"
 
 static alvis_context *ctx;
-
-/* floor 4x4 at y=0, 1x1 light 2 m above facing down, optional box, sphere and thin pole */
-static alvis_scene *build_scene(int occluders, float light_rgb) {
-    tsb_reset();
-    int fl = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
-    int li = tsb_material(1, 1, 1, light_rgb, light_rgb, light_rgb, 0);
-    int ob = tsb_material(0.6f, 0.5f, 0.4f, 0, 0, 0, 0);
-    const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
-    tsb_quad(fl, f0, f1, f3);
-    /* facing down: CCW seen from below */
-    const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
-    tsb_quad(li, l0, l1, l3);
-    if (occluders) {
-        const float lo[3] = {-0.3f, 0.6f, -0.3f}, hi[3] = {0.3f, 1.2f, 0.3f};
-        tsb_box(ob, lo, hi);
-        const float c[3] = {0.9f, 0.35f, 0.6f};
-        tsb_sphere(ob, c, 0.35f, 16, 10);
-        const float plo[3] = {-1.2f, 0.0f, 0.9f}, phi[3] = {-1.17f, 1.5f, 0.93f};
-        tsb_box(ob, plo, phi); /* a pole thinner than a voxel */
-    }
-    const float eye[3] = {0, 3.2f, 3.8f}, at[3] = {0, 0, 0};
-    tsb_look_at(eye, at, 0.9f);
-    return tsb_finish();
-}
-
-static alvis_renderer *make(const alvis_scene *s, alvis_renderer_desc *d) {
-    alvis_renderer *r = NULL;
-    if (alvis_renderer_create(d, &r) != ALVIS_OK) return NULL;
-    if (alvis_renderer_set_scene(r, s) != ALVIS_OK) {
-        fprintf(stderr, "set_scene: %s\n", alvis_renderer_last_error(r));
-        alvis_renderer_destroy(r);
-        return NULL;
-    }
-    return r;
-}
-
-static float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *st) {
-    float *rgb = malloc((size_t)w * (size_t)h * 12);
-    if (alvis_renderer_render(r, 0, 0, 0, w, h, st) != ALVIS_OK ||
-        alvis_renderer_read_linear(r, rgb) != ALVIS_OK) {
-        fprintf(stderr, "render: %s\n", alvis_renderer_last_error(r));
-        free(rgb);
-        return NULL;
-    }
-    return rgb;
-}
 
 static void voxels_equal(alvis_voxelizer which) {
     alvis_scene *s = build_scene(1, 4.0f);
@@ -282,6 +236,29 @@ static void test_errors(void) {
     alvis_renderer_destroy(r);
 }
 
+/* The GLES image equals the core CPU renderer's (same VPLs, subsets, offsets, grid, classes):
+ * tolerance justified in gles_vs_cpu.h. Both presets' paths: default (ratio estimator) and the
+ * paper's filter, plus brute (1x1). */
+static void test_matches_cpu(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    const unsigned flags[3] = {0, ALVIS_FLAG_NO_RATIO, ALVIS_FLAG_NO_FILTER};
+    for (int c = 0; c < 3; c++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.flags = flags[c];
+        d.vpls = 64;
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) return;
+        float *img = render(r, 64, 48, NULL);
+        CHECK(img != NULL);
+        if (img) CHECK(gles_vs_cpu(s, &d, img, 64, 48, "egl"));
+        free(img);
+        alvis_renderer_destroy(r);
+    }
+}
+
 int main(void) {
     char err[256];
     if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
@@ -294,6 +271,7 @@ int main(void) {
     RUN(test_app_texture);
     RUN(test_skip_identical);
     RUN(test_errors);
+    RUN(test_matches_cpu);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();
 }

@@ -1,0 +1,44 @@
+/* The same `#version 310 es` renderer through OSMesa (GL 4.5 core, ARB_ES3_1_compatibility):
+ * a separate program, because OSMesa and EGL share one GL dispatch table per process. Its
+ * image must equal the core CPU renderer's within the tolerance of gles_vs_cpu.h, which the
+ * EGL test (test_gles) checks too: so EGL and OSMesa render the same image. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alvis.h"
+#include "alvis_context.h"
+#include "gles_vs_cpu.h"
+#include "harness.h"
+
+static void test_osmesa_matches_cpu(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    for (int v = 0; v < 2; v++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.vpls = 64;
+        d.voxelizer = v ? ALVIS_VOXELIZER_COMPUTE : ALVIS_VOXELIZER_AUTO;
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) return;
+        float *img = render(r, 64, 48, NULL);
+        CHECK(img != NULL);
+        if (img) CHECK(gles_vs_cpu(s, &d, img, 64, 48, v ? "osmesa (compute voxelizer)" : "osmesa"));
+        free(img);
+        alvis_renderer_destroy(r);
+    }
+}
+
+int main(void) {
+    char err[256];
+    alvis_context *ctx;
+    if (alvis_context_create(ALVIS_CONTEXT_OSMESA, &ctx, err, sizeof err) != ALVIS_OK) {
+        printf("SKIP osmesa: %s\n", err);
+        TEST_MAIN_END();
+    }
+    RUN(test_osmesa_matches_cpu);
+    alvis_context_destroy(ctx);
+    TEST_MAIN_END();
+}

@@ -43,6 +43,10 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_NO_NEAR_FIELD 0x8u /* point-VPL term everywhere (unbounded near the light) */
 #define ALVIS_FLAG_LINEAR_OUTPUT 0x10u /* write linear radiance instead of sRGB to the target */
 #define ALVIS_FLAG_NO_SKIP 0x20u     /* recompute everything every frame (for tests) */
+#define ALVIS_FLAG_VIS_CACHE 0x80u   /* cache per-pixel visibility while geometry, camera and
+                                        VPL positions stay (VPLs at fixed stratum centres; only
+                                        their powers follow the video): frames then skip all
+                                        marching. Needs <= 32 VPLs per subset. */
 #define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone
                                         (default: ratio estimator, see alvis_render.h) */
 
@@ -76,6 +80,7 @@ typedef struct alvis_frame_stats {
     int classified;      /* 1 if the coarse classes were rebuilt this frame */
     int vpls_reselected; /* 1 if the VPLs were reselected (light content changed) */
     int frame_reused;    /* 1 if nothing changed and the previous frame was returned */
+    int vis_cached;      /* 1 if visibility came from the cache (no marching this frame) */
     double coarse_unoccluded_fraction; /* of classified (cell, cluster) pairs */
     int voxel_res[3];
 } alvis_frame_stats;

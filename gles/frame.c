@@ -48,6 +48,8 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
     glDeleteTextures(1, &r->tex_u);
+    glDeleteTextures(1, &r->tex_vis);
+    glDeleteFramebuffers(1, &r->fbo_e_read);
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
     glGenFramebuffers(1, &r->fbo_g);
@@ -65,8 +67,17 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
     r->tex_e = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
     r->tex_u = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT1);
-    glDrawBuffers(2, bufs);
+    r->tex_vis = attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
+    glDrawBuffers(3, bufs);
     GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    /* the same targets without the cache texture, for frames that read it */
+    glGenFramebuffers(1, &r->fbo_e_read);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e_read);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_e, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_u, 0);
+    glDrawBuffers(2, bufs);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
+    r->vis_valid = 0;
     glGenFramebuffers(1, &r->fbo_out);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
@@ -236,9 +247,18 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
                  rg, GL_DYNAMIC_DRAW);
     r->vpl_bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 +
                    (uint64_t)(r->light_count ? r->light_count : 1) * (uint64_t)subsets * 16;
+    r->vpl_total = total;
+    /* FNV-1a over positions, rectangles and subset ranges: what visibility depends on */
+    uint64_t hsh = 1469598103934665603ull;
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        const float key[8] = {q[0], q[1], q[2], q[3], q[12], q[13], q[14], q[15]};
+        const unsigned char *b = (const unsigned char *)key;
+        for (size_t k = 0; k < sizeof key; k++) hsh = (hsh ^ b[k]) * 1099511628211ull;
+    }
+    r->vpl_hash = hsh ^ (uint64_t)total;
     free(rec);
     free(rg);
-    r->vpl_total = total;
     return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
 }
 
@@ -493,9 +513,9 @@ static void bind_gtex(GLuint p, const alvis_renderer *r) {
     }
 }
 
-static void draw_gather(alvis_renderer *r, int w, int h) {
+static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     GLuint p = r->prog_gather;
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
+    glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
     glViewport(0, 0, w, h);
     glUseProgram(p);
     bind_gtex(p, r);
@@ -539,6 +559,10 @@ static void draw_gather(alvis_renderer *r, int w, int h) {
     glUniform1i(U(p, "u_coarse_factor"), r->coarse.factor > 0 ? r->coarse.factor : 1);
     glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
     glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
+    glUniform1i(U(p, "u_cache"), cache);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
+    glUniform1i(U(p, "u_vis"), 3);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
@@ -658,7 +682,20 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     s.ms_coarse = mark(timing, &t);
     draw_gbuffer(r, w, h);
     s.ms_gbuffer = mark(timing, &t);
-    draw_gather(r, w, h);
+    int cache = 0;
+    if (r->vis_cache) {
+        int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
+                   r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
+        cache = same ? 2 : 1;
+        s.vis_cached = same;
+    }
+    draw_gather(r, w, h, cache);
+    if (cache == 1) {
+        r->vis_valid = 1;
+        r->vis_camera_serial = r->camera_serial;
+        r->vis_geometry_serial = r->geometry_serial;
+        r->vis_vpl_hash = r->vpl_hash;
+    }
     s.ms_gather = mark(timing, &t);
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);

@@ -65,6 +65,14 @@ static void resolve_params(alvis_renderer *r) {
     if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
     if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
+    /* the visibility cache keeps VPL positions fixed (stratum centres), so visibility does
+     * not depend on the video */
+    if ((d->flags & ALVIS_FLAG_VIS_CACHE) && p.visibility == ALVIS_VISIBILITY_VOXEL &&
+        !(d->flags & ALVIS_FLAG_NO_SKIP) &&
+        (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32) {
+        p.vpl_position_mode = ALVIS_VPL_FIXED;
+        r->vis_cache = 1;
+    }
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;
 }
@@ -154,6 +162,9 @@ static void free_targets(alvis_renderer *r) {
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
     glDeleteTextures(1, &r->tex_u);
+    glDeleteTextures(1, &r->tex_vis);
+    glDeleteFramebuffers(1, &r->fbo_e_read);
+    r->tex_vis = r->fbo_e_read = 0;
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
     r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;

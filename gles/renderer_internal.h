@@ -96,6 +96,11 @@ struct alvis_renderer {
     int target_w, target_h;
     GLuint fbo_g, tex_g[3], rb_depth;
     GLuint fbo_e, tex_e, tex_u;
+    GLuint fbo_e_read, tex_vis; /* visibility cache: fbo_e writes tex_vis, fbo_e_read reads it */
+    int vis_cache;              /* enabled (flag, visibility on, <= 32 VPLs per subset) */
+    int vis_valid;
+    uint64_t vis_camera_serial, vis_geometry_serial, vis_vpl_hash;
+    uint64_t vpl_hash;          /* of the VPL positions and subsets, after selection */
     GLuint fbo_out, tex_out;
 };
 

@@ -26,6 +26,12 @@ uniform int u_cluster_count;      // all lights
 uniform int u_clusters_per_light; // kx * ky
 layout(location = 0) out vec4 o_e;
 layout(location = 1) out vec4 o_u;
+// Visibility cache (static geometry and camera, fixed VPL positions): bit j of component l is
+// the visibility of VPL j of this pixel's subset of light l. u_cache 1 = march and write the
+// bits, 2 = read them instead of marching (visibility does not depend on the video).
+layout(location = 2) out uvec4 o_vis;
+uniform int u_cache;
+uniform highp usampler2D u_vis;
 
 #define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
 
@@ -56,6 +62,7 @@ void main() {
     if (P.w != 1.0) { // background or emissive: no gather
         o_e = vec4(0.0);
         o_u = vec4(0.0);
+        o_vis = uvec4(0u);
         return;
     }
     vec3 x = P.xyz;
@@ -68,6 +75,8 @@ void main() {
                              : vec2(-1.0);
     vec3 E = vec3(0.0), EU = vec3(0.0);
     uint steps = 0u;
+    uvec4 bits_in = u_cache == 2 ? texelFetch(u_vis, px, 0) : uvec4(0u);
+    uvec4 bits_out = uvec4(0u);
     for (int l = 0; l < u_light_count; l++) {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
@@ -100,7 +109,10 @@ void main() {
                 c = (power / area) * rect_cosine_integral(rect, x, n);
             }
             usum += c;
-            if (u_visibility != 0 && (c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
+            uint bit = 1u << uint(i - rg.x);
+            if (u_cache == 2) {
+                if ((bits_in[l] & bit) == 0u) continue;
+            } else if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
                 vec3 yv = y;
                 if (off.x >= 0.0)
                     yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
@@ -111,6 +123,7 @@ void main() {
                 int cl = int(q4.x);
                 int cluster = cl >= 0 ? l * u_clusters_per_light + cl : -1;
                 if (!visible(a, b, cluster, steps)) continue;
+                bits_out[l] |= bit;
             }
             sum += c;
         }
@@ -119,4 +132,5 @@ void main() {
     }
     o_e = vec4(E, 1.0);
     o_u = vec4(EU, 1.0);
+    o_vis = bits_out;
 }

@@ -173,11 +173,21 @@ void alvis_coarse_mask_near_occupied(const alvis_coarse_grid *coarse, uint8_t *d
  * light l, pushed off by eps (both sides if two-sided). ALVIS_VIS_UNOCCLUDED when no set
  * fine voxel outside the 3x3x3 coarse block around c may touch the convex hull of box(c)
  * and the pushed rectangle (separating-axis test, voxels grown by 1e-3 cell), else
- * ALVIS_VIS_PARTIAL. *tests (if not NULL) is increased by the box-vs-hull tests done. */
+ * ALVIS_VIS_PARTIAL. *tests (if not NULL) is increased by the box-vs-hull tests done.
+ * Evaluates the reference's predicate lazily (same axes, intervals widened by 1e-7 fine
+ * units): UNOCCLUDED only where alvis_coarse_classify_pair_reference is UNOCCLUDED too. */
 unsigned alvis_coarse_classify_pair(const alvis_voxel_grid *fine,
                                     const alvis_coarse_grid *coarse, size_t c,
                                     const alvis_light *l, float s0, float t0, float s1,
                                     float t1, float eps, uint32_t *tests);
+
+/* The original pair test, kept as the executable definition the fast one is checked
+ * against: up to 178 separating axes built per pair, every occupied coarse cell of the hull's
+ * bounding box tested (about 10x slower). Same arguments and result meaning. */
+unsigned alvis_coarse_classify_pair_reference(const alvis_voxel_grid *fine,
+                                              const alvis_coarse_grid *coarse, size_t c,
+                                              const alvis_light *l, float s0, float t0,
+                                              float s1, float t1, float eps, uint32_t *tests);
 
 /* Words of a class array for cells x clusters pairs (2 bits each). */
 size_t alvis_vis_class_words(size_t cell_count, uint32_t cluster_count);
@@ -192,6 +202,19 @@ alvis_status alvis_coarse_classify(const alvis_voxel_grid *fine, const alvis_coa
                                    const alvis_light *lights, uint32_t light_count, int kx,
                                    int ky, float eps, const uint8_t *cell_mask,
                                    uint32_t *classes, size_t class_words, size_t *unoccluded);
+
+/* alvis_coarse_classify restricted to the cells [cell_begin, cell_end) (pairs of other
+ * cells are not written; *unoccluded counts the range's), so callers can split the cells over
+ * threads. Concurrent calls write disjoint 2-bit fields, but fields share 32-bit words: split
+ * at cells c where c * cluster_count is a multiple of 16. Uses an 8 KiB stack bitmap of
+ * occupied blocks of coarse cells, rebuilt per call (O(cells)). ALVIS_E_ARGUMENT also when
+ * cell_begin > cell_end or cell_end > cell_count; an empty range writes nothing. */
+alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
+                                         const alvis_coarse_grid *coarse,
+                                         const alvis_light *lights, uint32_t light_count,
+                                         int kx, int ky, float eps, const uint8_t *cell_mask,
+                                         size_t cell_begin, size_t cell_end, uint32_t *classes,
+                                         size_t class_words, size_t *unoccluded);
 
 /* 2-bit class of pair p. */
 unsigned alvis_vis_class_get(const uint32_t *classes, size_t pair);

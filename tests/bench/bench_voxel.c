@@ -1,5 +1,8 @@
 /* Timing of the voxel pipeline on the room scene (not a test; no pass/fail): voxelize, coarse
- * build, classification (fine 128, coarse f=4, 4x4 clusters) and fine steps saved.
+ * build, classification (fine 128, coarse f=4, 4x4 clusters) and fine steps saved. The
+ * classification is timed twice in the same run: alvis_coarse_classify (the fast pair test)
+ * and every masked pair through alvis_coarse_classify_pair_reference (the original), with the
+ * pairs where the two differ.
  * Build and run (not in the Makefile's suites):
  *   cc -std=c99 -O2 -D_POSIX_C_SOURCE=199309L -Icore -Itests tests/bench/bench_voxel.c \
  *      build/libalvis_core.a -lm -o build/bench_voxel && build/bench_voxel [res] [factor] */
@@ -38,8 +41,8 @@ int main(int argc, char **argv) {
     alvis_scene *sc;
     alvis_voxel_grid g;
     alvis_coarse_grid c;
-    size_t masked = 0, unocc = 0, k;
-    double t0, t1, t2, t3, sf = 0, scl = 0;
+    size_t masked = 0, unocc = 0, k, ref_unocc = 0, ref_looser = 0, ref_tighter = 0;
+    double t0, t1, t2, t3, t4, t5, sf = 0, scl = 0;
     float eps;
     tsb_reset();
     m = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
@@ -71,6 +74,22 @@ int main(int argc, char **argv) {
         return 1;
     t3 = now();
     for (k = 0; k < c.cell_count; k++) masked += cmask[k];
+    t4 = now();
+    for (k = 0; k < c.cell_count; k++) {
+        int cx, cy;
+        if (!cmask[k]) continue;
+        for (cy = 0; cy < 4; cy++)
+            for (cx = 0; cx < 4; cx++) {
+                unsigned r = alvis_coarse_classify_pair_reference(
+                    &g, &c, k, &sc->lights[0], (float)cx / 4.0f, (float)cy / 4.0f,
+                    (float)(cx + 1) / 4.0f, (float)(cy + 1) / 4.0f, eps, NULL);
+                unsigned fcls = alvis_vis_class_get(classes, k * 16 + (size_t)(cy * 4 + cx));
+                ref_unocc += r == ALVIS_VIS_UNOCCLUDED;
+                if (r == ALVIS_VIS_UNOCCLUDED && fcls != r) ref_tighter++;
+                if (r != ALVIS_VIS_UNOCCLUDED && fcls == ALVIS_VIS_UNOCCLUDED) ref_looser++;
+            }
+    }
+    t5 = now();
     /* steps: receivers on the floor and the boxes' tops toward random VPLs */
     for (i = 0; i < 200000; i++) {
         const alvis_light *l = &sc->lights[0];
@@ -92,6 +111,11 @@ int main(int argc, char **argv) {
     printf("classify: %zu masked cells x 16 = %zu pairs in %.1f ms = %.2f us/pair; %.1f%% unoccluded\n",
            masked, masked * 16, 1e3 * (t3 - t2), 1e6 * (t3 - t2) / (double)(masked * 16),
            100.0 * (double)unocc / (double)(masked * 16));
+    printf("reference: %.1f ms = %.2f us/pair; %.1f%% unoccluded; speed-up %.1fx; fast PARTIAL "
+           "where reference UNOCCLUDED %zu, fast UNOCCLUDED where reference PARTIAL %zu\n",
+           1e3 * (t5 - t4), 1e6 * (t5 - t4) / (double)(masked * 16),
+           100.0 * (double)ref_unocc / (double)(masked * 16), (t5 - t4) / (t3 - t2), ref_tighter,
+           ref_looser);
     printf("floor receivers: fine steps saved %.1f%%\n", 100.0 * (1.0 - scl / sf));
     return 0;
 }

@@ -1,7 +1,9 @@
 /* Unit tests: coarse grid reduction, light clusters, near-occupied mask, and the coarse
  * classification's identity: the classified query returns exactly the full fine march on
  * many random segments in a room, a thin-wall and a sphere scene; UNOCCLUDED is common in
- * the open room and saves fine steps. */
+ * the open room and saves fine steps. The fast pair test is never UNOCCLUDED where the
+ * original (alvis_coarse_classify_pair_reference) is PARTIAL, on the test scenes and on
+ * random scenes, and the cell-range entry point assembles the same classes. */
 #include "alvis_voxel.h"
 #include "harness.h"
 #include "scene_builder.h"
@@ -200,6 +202,152 @@ static int identity_in_cells(const world *w, int n, int *tested) {
     return bad;
 }
 
+
+/* every masked pair of the world: fast class vs the reference; returns pairs where the fast
+ * test is UNOCCLUDED and the reference PARTIAL (must be 0); *looser = the other way round */
+static size_t compare_reference(const world *w, int kx, int ky, size_t *pairs, size_t *looser) {
+    float eps = (float)ALVIS_VOXEL_OFFSET_CELLS * w->g.cell;
+    size_t c, bad = 0;
+    uint32_t li;
+    *pairs = *looser = 0;
+    for (c = 0; c < w->c.cell_count; c++) {
+        if (!cmask[c]) continue;
+        for (li = 0; li < w->sc->light_count; li++) {
+            int cx, cy;
+            for (cy = 0; cy < ky; cy++)
+                for (cx = 0; cx < kx; cx++) {
+                    float s0 = (float)cx / (float)kx, t0 = (float)cy / (float)ky,
+                          s1 = (float)(cx + 1) / (float)kx, t1 = (float)(cy + 1) / (float)ky;
+                    const alvis_light *l = &w->sc->lights[li];
+                    unsigned r = alvis_coarse_classify_pair_reference(&w->g, &w->c, c, l, s0, t0,
+                                                                      s1, t1, eps, NULL);
+                    unsigned f = alvis_coarse_classify_pair(&w->g, &w->c, c, l, s0, t0, s1, t1,
+                                                            eps, NULL);
+                    uint32_t k = li * (uint32_t)(kx * ky) + (uint32_t)(cy * kx + cx);
+                    /* the whole-grid entry point (block bitmap path) agrees with the pair one */
+                    if (kx == 4 && ky == 4 &&
+                        alvis_vis_class_get(classes, c * w->clusters + k) != f)
+                        bad++;
+                    if (f == ALVIS_VIS_UNOCCLUDED && r != ALVIS_VIS_UNOCCLUDED) bad++;
+                    if (f != ALVIS_VIS_UNOCCLUDED && r == ALVIS_VIS_UNOCCLUDED) (*looser)++;
+                    (*pairs)++;
+                }
+        }
+    }
+    return bad;
+}
+
+static void test_fast_vs_reference_scenes(void) {
+    world w;
+    size_t pairs, looser;
+    CHECK(build_world(room_scene(), 4, &w));
+    CHECK(compare_reference(&w, 4, 4, &pairs, &looser) == 0);
+    CHECK(pairs == w.masked * 16);
+    CHECK(looser == 0); /* the margins never change a class here */
+    CHECK(build_world(wall_scene(), 2, &w));
+    CHECK(compare_reference(&w, 4, 4, &pairs, &looser) == 0);
+    CHECK(looser == 0);
+    CHECK(build_world(sphere_scene(), 8, &w));
+    CHECK(compare_reference(&w, 4, 4, &pairs, &looser) == 0);
+    CHECK(looser == 0);
+}
+
+/* random boxes, thin quads and one light of random orientation, size and sidedness */
+static alvis_scene *random_scene(void) {
+    float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    int m, e, i, k, n = 2 + (int)(rnd() * 5);
+    tsb_reset();
+    m = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
+    e = tsb_material(0, 0, 0, 4, 4, 4, rnd() < 0.5);
+    tsb_quad(m, f0, f1, f3);
+    for (i = 0; i < n; i++) {
+        float a[3], b[3], c[3];
+        for (k = 0; k < 3; k++) {
+            a[k] = (float)(k == 1 ? rnd() * 1.5 : rnd() * 3.6 - 1.8);
+            b[k] = a[k] + (float)(0.05 + rnd() * 0.7);
+            c[k] = a[k] + (float)(rnd() * 1.2 - 0.6);
+        }
+        if (rnd() < 0.5) {
+            tsb_box(m, a, b);
+        } else {
+            b[1] = a[1];
+            tsb_quad(m, a, b, c);
+        }
+    }
+    {
+        float p0[3], p1[3], p3[3];
+        for (k = 0; k < 3; k++) {
+            p0[k] = (float)(k == 1 ? 0.3 + rnd() * 1.7 : rnd() * 3.0 - 1.5);
+            p1[k] = p0[k] + (float)(rnd() * 1.2 - 0.6);
+            p3[k] = p0[k] + (float)(rnd() * 1.2 - 0.6);
+        }
+        tsb_quad(e, p0, p1, p3);
+    }
+    return tsb_finish();
+}
+
+static void test_fast_vs_reference_random(void) {
+    int sc, bad = 0, built = 0, two = 0;
+    size_t pairs_all = 0, looser_all = 0;
+    for (sc = 0; sc < 12; sc++) {
+        world w;
+        size_t pairs, looser;
+        int f = 2 << (sc % 3);
+        alvis_scene *s = random_scene();
+        if (!s || s->light_count != 1 || !build_world(s, f, &w)) continue;
+        built++;
+        two += w.sc->lights[0].two_sided;
+        bad += (int)compare_reference(&w, 3 + sc % 2, 2 + sc % 3, &pairs, &looser);
+        pairs_all += pairs;
+        looser_all += looser;
+    }
+    printf("random scenes: %d, %zu pairs, fast PARTIAL where the reference is UNOCCLUDED: %zu\n",
+           built, pairs_all, looser_all);
+    CHECK(built >= 10);
+    CHECK(two >= 2 && two <= built - 2);
+    CHECK(bad == 0);
+    CHECK(pairs_all > 20000);
+    CHECK((double)looser_all <= 1e-3 * (double)pairs_all);
+}
+
+static void test_classify_range(void) {
+    static uint32_t whole[sizeof classes / 4];
+    world w;
+    size_t n, u, total = 0, c, cells, cuts[4], i, bad = 0;
+    float eps;
+    CHECK(build_world(sphere_scene(), 4, &w));
+    memcpy(whole, classes, sizeof whole);
+    eps = (float)ALVIS_VOXEL_OFFSET_CELLS * w.g.cell;
+    cells = w.c.cell_count;
+    /* ragged split points (words shared between ranges are fine sequentially) */
+    cuts[0] = 0; cuts[1] = cells / 3 + 1; cuts[2] = 2 * cells / 3 + 5; cuts[3] = cells;
+    memset(classes, 0xff, sizeof classes); /* 3 = a value classify never writes */
+    for (i = 0; i < 3; i++) {
+        CHECK(alvis_coarse_classify_range(&w.g, &w.c, w.sc->lights, 1, 4, 4, eps, cmask, cuts[i],
+                                          cuts[i + 1], classes, sizeof classes / 4, &u) ==
+              ALVIS_OK);
+        total += u;
+    }
+    for (c = 0; c < cells * 16; c++)
+        if (alvis_vis_class_get(classes, c) != alvis_vis_class_get(whole, c)) bad++;
+    CHECK(bad == 0);
+    CHECK(total == w.unoccluded);
+    /* errors and the empty range */
+    CHECK(alvis_coarse_classify_range(&w.g, &w.c, w.sc->lights, 1, 4, 4, eps, cmask, 5, 4,
+                                      classes, sizeof classes / 4, &u) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_coarse_classify_range(&w.g, &w.c, w.sc->lights, 1, 4, 4, eps, cmask, 0,
+                                      cells + 1, classes, sizeof classes / 4, &u) ==
+          ALVIS_E_ARGUMENT);
+    CHECK(alvis_coarse_classify_range(&w.g, &w.c, w.sc->lights, 1, 4, 4, eps, cmask, 0, cells,
+                                      classes, 3, &u) == ALVIS_E_CAPACITY);
+    memset(classes, 0xff, sizeof classes);
+    n = 7;
+    CHECK(alvis_coarse_classify_range(&w.g, &w.c, w.sc->lights, 1, 4, 4, eps, cmask, n, n,
+                                      classes, sizeof classes / 4, &u) == ALVIS_OK);
+    CHECK(u == 0 && classes[0] == 0xffffffffu);
+    memcpy(classes, whole, sizeof whole);
+}
+
 /* ---------------------------------------------------------------- tests */
 
 static void test_coarse_build(void) {
@@ -350,5 +498,8 @@ int main(void) {
     RUN(test_identity_room);
     RUN(test_identity_walls);
     RUN(test_identity_spheres);
+    RUN(test_fast_vs_reference_scenes);
+    RUN(test_fast_vs_reference_random);
+    RUN(test_classify_range);
     TEST_MAIN_END();
 }

@@ -280,6 +280,7 @@ unsigned alvis_coarse_classify_pair_reference(const alvis_voxel_grid *fine,
 
 #define ALVIS__FAST_MARGIN 1e-7
 #define ALVIS__BLOCK_BYTES 8192 /* stack bitmap of classify_range: 65536 blocks */
+#define ALVIS__BLOCK_CELL_WORDS 2048 /* stack per-block cell masks (4^3 cells: 2^17 cells) */
 
 typedef struct alvis__fast {
     double ax[ALVIS__HULL_MAX_AXES][3];
@@ -294,6 +295,7 @@ typedef struct alvis__fast {
 
 typedef struct alvis__blocks {
     const uint8_t *bits; /* bit (bz * res[1] + by) * res[0] + bx: block has an ANY cell */
+    const uint64_t *cells; /* NULL, or (b == 4) per block bit (z * 4 + y) * 4 + x: ANY cell */
     int b, res[3];       /* coarse cells per block per axis, blocks per axis */
 } alvis__blocks;
 
@@ -417,56 +419,70 @@ static int alvis__fast_inside(const alvis__fast *h, const double v[3]) {
     return 0;
 }
 
-/* 1 (PARTIAL) if a set fine voxel of a cell in [lo, hi] outside C's near block touches.
- * quick: only find voxels (or ALL cells) whose centre is inside the hull, without B axes. */
+/* 1 (PARTIAL) if a set fine voxel of coarse cell (X, Y, Z), flags fl, touches the hull. The
+ * caller skips empty cells and C's near block. */
+static int alvis__fast_cell(alvis__fast *h, const alvis_voxel_grid *fine, int f, int X, int Y,
+                            int Z, unsigned fl) {
+    double cc[3];
+    int x, y, z, x1, y1, z0 = Z * f;
+    size_t wz = (size_t)(z0 >> 5);
+    cc[0] = ((double)X + 0.5) * f;
+    cc[1] = ((double)Y + 0.5) * f;
+    cc[2] = ((double)Z + 0.5) * f;
+    h->tests++;
+    if (alvis__fast_sep(h, cc, 0.5 * f)) return 0;
+    if ((fl & ALVIS_COARSE_ALL) && alvis__fast_inside(h, cc)) return 1;
+    if (!alvis__fast_touches(h, cc, 0.5 * f)) return 0;
+    if (fl & ALVIS_COARSE_ALL) return 1;
+    x1 = X * f + f < fine->res[0] ? X * f + f : fine->res[0];
+    y1 = Y * f + f < fine->res[1] ? Y * f + f : fine->res[1];
+    for (y = Y * f; y < y1; y++)
+        for (x = X * f; x < x1; x++) {
+            uint32_t w = fine->words[(wz * (size_t)fine->res[1] + (size_t)y) *
+                                         (size_t)fine->res[0] + (size_t)x] >>
+                         (unsigned)(z0 & 31);
+            for (z = z0; w && z < z0 + f; z++, w >>= 1) {
+                double vc[3];
+                if (!(w & 1u)) continue;
+                vc[0] = x + 0.5;
+                vc[1] = y + 0.5;
+                vc[2] = z + 0.5;
+                h->tests++;
+                if (alvis__fast_sep(h, vc, 0.5)) continue;
+                if (alvis__fast_inside(h, vc) || alvis__fast_touches(h, vc, 0.5)) return 1;
+            }
+        }
+    return 0;
+}
+
+static int alvis__near(const int C[3], int X, int Y, int Z) {
+    return X >= C[0] - 1 && X <= C[0] + 1 && Y >= C[1] - 1 && Y <= C[1] + 1 && Z >= C[2] - 1 &&
+           Z <= C[2] + 1;
+}
+
+/* 1 (PARTIAL) if a set fine voxel of a cell in [lo, hi] outside C's near block touches */
 static int alvis__fast_cells(alvis__fast *h, const alvis_voxel_grid *fine,
                              const alvis_coarse_grid *coarse, const int C[3], const int lo[3],
-                             const int hi[3], int quick) {
-    int f = coarse->factor, X, Y, Z;
+                             const int hi[3]) {
+    int X, Y, Z;
     for (Z = lo[2]; Z <= hi[2]; Z++)
         for (Y = lo[1]; Y <= hi[1]; Y++)
             for (X = lo[0]; X <= hi[0]; X++) {
                 uint8_t fl = coarse->flags[((size_t)Z * (size_t)coarse->res[1] + (size_t)Y) *
                                                (size_t)coarse->res[0] + (size_t)X];
-                double cc[3];
-                int x, y, z, x1, y1, z0 = Z * f;
-                size_t wz = (size_t)(z0 >> 5);
-                if (!(fl & ALVIS_COARSE_ANY)) continue;
-                if (X >= C[0] - 1 && X <= C[0] + 1 && Y >= C[1] - 1 && Y <= C[1] + 1 &&
-                    Z >= C[2] - 1 && Z <= C[2] + 1)
-                    continue;
-                cc[0] = ((double)X + 0.5) * f;
-                cc[1] = ((double)Y + 0.5) * f;
-                cc[2] = ((double)Z + 0.5) * f;
-                h->tests++;
-                if (alvis__fast_sep(h, cc, 0.5 * f)) continue;
-                if ((fl & ALVIS_COARSE_ALL) && alvis__fast_inside(h, cc)) return 1;
-                if (!quick && !alvis__fast_touches(h, cc, 0.5 * f)) continue;
-                if (fl & ALVIS_COARSE_ALL) {
-                    if (quick) continue;
-                    return 1;
-                }
-                x1 = X * f + f < fine->res[0] ? X * f + f : fine->res[0];
-                y1 = Y * f + f < fine->res[1] ? Y * f + f : fine->res[1];
-                for (y = Y * f; y < y1; y++)
-                    for (x = X * f; x < x1; x++) {
-                        uint32_t w = fine->words[(wz * (size_t)fine->res[1] + (size_t)y) *
-                                                     (size_t)fine->res[0] + (size_t)x];
-                        for (z = z0; z < z0 + f; z++) {
-                            double vc[3];
-                            if (!((w >> (unsigned)(z & 31)) & 1u)) continue;
-                            vc[0] = x + 0.5;
-                            vc[1] = y + 0.5;
-                            vc[2] = z + 0.5;
-                            h->tests++;
-                            if (alvis__fast_sep(h, vc, 0.5)) continue;
-                            if (alvis__fast_inside(h, vc) ||
-                                (!quick && alvis__fast_touches(h, vc, 0.5)))
-                                return 1;
-                        }
-                    }
+                if (!(fl & ALVIS_COARSE_ANY) || alvis__near(C, X, Y, Z)) continue;
+                if (alvis__fast_cell(h, fine, coarse->factor, X, Y, Z, fl)) return 1;
             }
     return 0;
+}
+
+/* index of the lowest set bit of m != 0 (de Bruijn multiply) */
+static int alvis__low_bit(uint64_t m) {
+    static const unsigned char T[64] = {
+        0,  1,  48, 2,  57, 49, 28, 3,  61, 58, 50, 42, 38, 29, 17, 4,  62, 55, 59, 36, 53, 51,
+        43, 22, 45, 39, 33, 30, 24, 18, 12, 5,  63, 47, 56, 27, 60, 41, 37, 16, 54, 35, 52, 21,
+        44, 32, 23, 11, 46, 26, 40, 15, 34, 20, 31, 10, 25, 14, 19, 9,  13, 8,  7,  6};
+    return T[((m & (~m + 1u)) * UINT64_C(0x03f79d71b4cb0a89)) >> 58];
 }
 
 static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
@@ -475,7 +491,7 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
                                  uint32_t *tests) {
     alvis__fast h;
     double ss[2], tt[2], bmin[3], bmax[3], d[3], ax[3];
-    int f = coarse->factor, C[3], lo[3], hi[3], k, i, partial = 0, pass;
+    int f = coarse->factor, C[3], lo[3], hi[3], k, i, partial = 0;
     C[0] = (int)(c % (size_t)coarse->res[0]);
     C[1] = (int)(c / (size_t)coarse->res[0] % (size_t)coarse->res[1]);
     C[2] = (int)(c / ((size_t)coarse->res[0] * (size_t)coarse->res[1]));
@@ -541,11 +557,9 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
         if (lo[k] < 0) lo[k] = 0;
         if (hi[k] > coarse->res[k] - 1) hi[k] = coarse->res[k] - 1;
     }
-    /* pass 0: a voxel inside the hull settles PARTIAL cheaply (the usual PARTIAL); pass 1:
-     * the reference's predicate on whatever survives stage A */
-    for (pass = 1; pass < 2 && !partial; pass++) {
+    {
         if (!blocks) {
-            partial = alvis__fast_cells(&h, fine, coarse, C, lo, hi, pass == 0);
+            partial = alvis__fast_cells(&h, fine, coarse, C, lo, hi);
         } else {
             int B = blocks->b, bl[3], bh[3], bx, by, bz;
             for (k = 0; k < 3; k++) {
@@ -568,7 +582,26 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
                         }
                         h.tests++;
                         if (alvis__fast_sep(&h, bcen, 0.5 * B * f)) continue;
-                        partial = alvis__fast_cells(&h, fine, coarse, C, cl, ch, pass == 0);
+                        if (!blocks->cells) {
+                            partial = alvis__fast_cells(&h, fine, coarse, C, cl, ch);
+                            continue;
+                        }
+                        {
+                            uint64_t m = blocks->cells[bi];
+                            while (m && !partial) {
+                                int q = alvis__low_bit(m), X = bx * 4 + (q & 3),
+                                    Y = by * 4 + ((q >> 2) & 3), Z = bz * 4 + (q >> 4);
+                                m &= m - 1u;
+                                if (X < cl[0] || X > ch[0] || Y < cl[1] || Y > ch[1] ||
+                                    Z < cl[2] || Z > ch[2] || alvis__near(C, X, Y, Z))
+                                    continue;
+                                partial = alvis__fast_cell(
+                                    &h, fine, f, X, Y, Z,
+                                    coarse->flags[((size_t)Z * (size_t)coarse->res[1] +
+                                                   (size_t)Y) * (size_t)coarse->res[0] +
+                                                  (size_t)X]);
+                            }
+                        }
                     }
         }
     }
@@ -586,7 +619,7 @@ unsigned alvis_coarse_classify_pair(const alvis_voxel_grid *fine,
 /* Occupancy bitmap of blocks of b^3 coarse cells, b the smallest power of two >= 4 whose
  * bitmap fits `bytes`. */
 static void alvis__blocks_build(const alvis_coarse_grid *c, uint8_t *bits, size_t bytes,
-                                alvis__blocks *dest) {
+                                uint64_t *cells, size_t cell_words, alvis__blocks *dest) {
     int b = 4, k, x, y, z;
     size_t n;
     for (;;) {
@@ -598,7 +631,9 @@ static void alvis__blocks_build(const alvis_coarse_grid *c, uint8_t *bits, size_
     for (k = 0; k < 3; k++) dest->res[k] = (c->res[k] + b - 1) / b;
     dest->b = b;
     dest->bits = bits;
+    dest->cells = b == 4 && n <= cell_words ? cells : NULL;
     memset(bits, 0, (n + 7) / 8);
+    if (dest->cells) memset(cells, 0, n * sizeof *cells);
     for (z = 0; z < c->res[2]; z++)
         for (y = 0; y < c->res[1]; y++)
             for (x = 0; x < c->res[0]; x++)
@@ -607,6 +642,8 @@ static void alvis__blocks_build(const alvis_coarse_grid *c, uint8_t *bits, size_
                     size_t bi = ((size_t)(z / b) * (size_t)dest->res[1] + (size_t)(y / b)) *
                                     (size_t)dest->res[0] + (size_t)(x / b);
                     bits[bi >> 3] = (uint8_t)(bits[bi >> 3] | (1u << (bi & 7)));
+                    if (dest->cells)
+                        cells[bi] |= UINT64_C(1) << (((z & 3) * 4 + (y & 3)) * 4 + (x & 3));
                 }
 }
 
@@ -630,6 +667,7 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
                                          size_t cell_begin, size_t cell_end, uint32_t *classes,
                                          size_t class_words, size_t *unoccluded) {
     uint8_t bits[ALVIS__BLOCK_BYTES];
+    uint64_t cells[ALVIS__BLOCK_CELL_WORDS];
     alvis__blocks blocks;
     uint32_t clusters, li;
     size_t c, nu = 0;
@@ -641,7 +679,7 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
     if (!classes || class_words < alvis_vis_class_words(coarse->cell_count, clusters))
         return ALVIS_E_CAPACITY;
     if (cell_begin == cell_end) return ALVIS_OK;
-    alvis__blocks_build(coarse, bits, sizeof bits, &blocks);
+    alvis__blocks_build(coarse, bits, sizeof bits, cells, ALVIS__BLOCK_CELL_WORDS, &blocks);
     for (c = cell_begin; c < cell_end; c++) {
         int masked = !cell_mask || cell_mask[c];
         for (li = 0; li < light_count; li++) {

@@ -303,7 +303,10 @@ static double alvis__dot(const double a[3], const double b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static void alvis__fast_push(alvis__fast *h, const double a[3]) {
+/* skip: rect corners i with (i & skip) != 0 are not projected (1 for axes normal to es, 2
+ * for axes normal to et: those corners project within rounding onto a projected one, far
+ * inside the margin) */
+static void alvis__fast_push(alvis__fast *h, const double a[3], int skip) {
     double len = fabs(a[0]) + fabs(a[1]) + fabs(a[2]), *u, pc, r, lo, hi;
     int k, i;
     if (!(len > 1e-12) || h->n >= ALVIS__HULL_MAX_AXES) return; /* the reference's skip */
@@ -314,7 +317,9 @@ static void alvis__fast_push(alvis__fast *h, const double a[3]) {
     lo = pc - r;
     hi = pc + r;
     for (i = 0; i < h->nr; i++) {
-        double p = alvis__dot(u, h->rp[i]);
+        double p;
+        if (i & skip) continue;
+        p = alvis__dot(u, h->rp[i]);
         if (p < lo) lo = p;
         if (p > hi) hi = p;
     }
@@ -343,9 +348,11 @@ static void alvis__fast_next(alvis__fast *h) {
         int g = h->gen++, k;
         double d[3], ax[3];
         if (g < n1) {
-            int e = g / 9, j = g % 9, dir_t = e & 1, i = alvis__edge_corner(dir_t, e >> 1);
+            int e = g / 9, j = (g % 9 + 8) % 9, dir_t = e & 1, i = alvis__edge_corner(dir_t, e >> 1);
             for (k = 0; k < 3; k++) d[k] = h->rp[i][k] - (j < 8 ? h->bcorner[j][k] : h->bc[k]);
             alvis__cross(dir_t ? h->et : h->es, d, ax);
+            alvis__fast_push(h, ax, dir_t ? 2 : 1);
+            continue;
         } else if (g < n2) {
             int i = (g - n1) / 3, j = (g - n1) % 3;
             for (k = 0; k < 3; k++) d[k] = h->rp[i][k] - h->bc[k];
@@ -353,7 +360,7 @@ static void alvis__fast_next(alvis__fast *h) {
         } else {
             alvis__cross(alvis__W[(g - n2) / 2], ((g - n2) & 1) ? h->et : h->es, ax);
         }
-        alvis__fast_push(h, ax);
+        alvis__fast_push(h, ax, 0);
     }
 }
 
@@ -520,8 +527,8 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
     h.det = h.g11 * h.g22 - h.g12 * h.g12;
     h.n = 0;
     h.tests = 0;
-    for (k = 0; k < 3; k++) alvis__fast_push(&h, alvis__W[k]);
-    alvis__fast_push(&h, h.nl);
+    for (k = 0; k < 3; k++) alvis__fast_push(&h, alvis__W[k], 0);
+    alvis__fast_push(&h, h.nl, 0);
     /* stage A: per rect edge the plane through it and the box corner farthest out along
      * the edge x (corner - box centre) axis, oriented away from the rectangle: a face of the
      * hull when the box is small against its distance (any choice is one of the reference's
@@ -538,7 +545,7 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
             if ((sgn > 0 ? -out[k] : out[k]) > 0) j |= 1 << k;
         for (k = 0; k < 3; k++) d[k] = h.rp[r][k] - h.bcorner[j][k];
         alvis__cross(dir, d, ax);
-        alvis__fast_push(&h, ax);
+        alvis__fast_push(&h, ax, dir_t ? 2 : 1);
     }
     h.na = h.n;
     h.last = 0;

@@ -52,7 +52,8 @@ typedef struct alvis_render_params {
                                  subset's shadowed / unshadowed sums; 0: E = sum w S / sum w */
 } alvis_render_params;
 
-/* Presets (shared with gles/), all with visibility voxel, coarse visibility, filter and near
+/* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
+ * the ratio estimator, visibility voxel, coarse visibility, filter and near
  * field on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
  *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4
  *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4

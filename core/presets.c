@@ -7,7 +7,9 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     memset(d, 0, sizeof *d);
     d->width = width;
     d->height = height;
-    d->vpl_position_mode = ALVIS_VPL_CENTROID;
+    /* fixed stratum centres: visibility then does not depend on the video, so the GLES
+     * renderer caches it while geometry and camera stay (see ALVIS_FLAG_VPL_CENTROID) */
+    d->vpl_position_mode = ALVIS_VPL_FIXED;
     d->tile_w = d->tile_h = 4;
     d->visibility = ALVIS_VISIBILITY_VOXEL;
     d->coarse_factor = 4;

@@ -43,10 +43,12 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_NO_NEAR_FIELD 0x8u /* point-VPL term everywhere (unbounded near the light) */
 #define ALVIS_FLAG_LINEAR_OUTPUT 0x10u /* write linear radiance instead of sRGB to the target */
 #define ALVIS_FLAG_NO_SKIP 0x20u     /* recompute everything every frame (for tests) */
-#define ALVIS_FLAG_VIS_CACHE 0x80u   /* cache per-pixel visibility while geometry, camera and
-                                        VPL positions stay (VPLs at fixed stratum centres; only
-                                        their powers follow the video): frames then skip all
-                                        marching. Needs <= 32 VPLs per subset. */
+#define ALVIS_FLAG_VPL_CENTROID 0x80u /* VPLs at the power centroid of adaptively split strata
+                                        instead of fixed stratum centres. By default (fixed)
+                                        visibility does not depend on the video, and is cached
+                                        per pixel while geometry, camera and VPL positions stay
+                                        (needs <= 32 VPLs per subset): frames then skip all
+                                        marching. */
 #define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone
                                         (default: ratio estimator, see alvis_render.h) */
 

@@ -7,6 +7,8 @@
 
 #include <GLES3/gl31.h>
 #include <cglm/cglm.h>
+#include <pthread.h>
+#include <unistd.h>
 
 #include "gl_util.h"
 #include "renderer_internal.h"
@@ -257,6 +259,12 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         for (size_t k = 0; k < sizeof key; k++) hsh = (hsh ^ b[k]) * 1099511628211ull;
     }
     r->vpl_hash = hsh ^ (uint64_t)total;
+    double pw = 0.0;
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        pw += (double)q[8] + (double)q[9] + (double)q[10];
+    }
+    r->vpl_power = pw;
     free(rec);
     free(rg);
     return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
@@ -355,6 +363,23 @@ static alvis_status voxelize(alvis_renderer *r) {
     return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
 }
 
+typedef struct classify_job {
+    const alvis_renderer *r;
+    const alvis_light *lights;
+    size_t begin, end, words, unocc;
+    float eps;
+    alvis_status st;
+} classify_job;
+
+static void *classify_run(void *arg) {
+    classify_job *j = arg;
+    const alvis_renderer *r = j->r;
+    j->st = alvis_coarse_classify_range(&r->grid, &r->coarse, j->lights, r->light_count,
+                                        r->p.cluster_x, r->p.cluster_y, j->eps, r->cell_mask,
+                                        j->begin, j->end, r->classes, j->words, &j->unocc);
+    return NULL;
+}
+
 static alvis_status classify(alvis_renderer *r) {
     /* the grid back from the GPU (a few hundred KB, only when geometry changed), then core's
      * conservative classification, whose classes the gather reads */
@@ -385,8 +410,38 @@ static alvis_status classify(alvis_renderer *r) {
     for (uint32_t l = 0; l < r->light_count; l++) lights[l] = r->lights[l].light;
     size_t unocc = 0;
     float eps = ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell;
-    st = alvis_coarse_classify(&r->grid, &r->coarse, lights, r->light_count, kx, ky, eps,
-                               r->cell_mask, r->classes, words, &unocc);
+    /* cell ranges over the cores; a split point c must make c * cluster_count a multiple of 16
+     * (neighbouring pairs share 32-bit class words) */
+    enum { MAX_JOBS = 16 };
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    int jobs = ncpu < 1 ? 1 : (ncpu > MAX_JOBS ? MAX_JOBS : (int)ncpu);
+    classify_job job[MAX_JOBS];
+    pthread_t th[MAX_JOBS];
+    int started[MAX_JOBS];
+    size_t prev = 0;
+    for (int i = 0; i < jobs; i++) {
+        size_t end = i == jobs - 1 ? cells : cells * (size_t)(i + 1) / (size_t)jobs;
+        while (end < cells && (end * r->cluster_count) % 16) end++;
+        if (end < prev) end = prev;
+        job[i].r = r;
+        job[i].lights = lights;
+        job[i].begin = prev;
+        job[i].end = end;
+        job[i].words = words;
+        job[i].unocc = 0;
+        job[i].eps = eps;
+        job[i].st = ALVIS_OK;
+        prev = end;
+        started[i] = i > 0 && pthread_create(&th[i], NULL, classify_run, &job[i]) == 0;
+    }
+    for (int i = 0; i < jobs; i++)
+        if (!started[i]) classify_run(&job[i]);
+    st = ALVIS_OK;
+    for (int i = 0; i < jobs; i++) {
+        if (started[i]) pthread_join(th[i], NULL);
+        unocc += job[i].unocc;
+        if (job[i].st != ALVIS_OK) st = job[i].st;
+    }
     if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse classes: %s", alvis_status_message(st));
     size_t masked = 0;
     for (size_t c = 0; c < cells; c++) masked += r->cell_mask[c] != 0;
@@ -528,7 +583,8 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
     glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
     glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
-    glUniform1i(U(p, "u_light_count"), (int)r->light_count);
+    /* an all-black light (no power at all) needs no gather: no VPL loop, no marching */
+    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
     for (uint32_t l = 0; l < r->light_count; l++) {
         char name[32];
         const alvis_light *li = &r->lights[l].light;
@@ -581,7 +637,7 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     glUniform1i(U(p, "u_u"), 4);
     glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
-    glUniform1i(U(p, "u_light_count"), (int)r->light_count);
+    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
     glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
     glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo_compact);
     int first = 0;

@@ -67,12 +67,10 @@ static void resolve_params(alvis_renderer *r) {
     if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
     /* the visibility cache keeps VPL positions fixed (stratum centres), so visibility does
      * not depend on the video */
-    if ((d->flags & ALVIS_FLAG_VIS_CACHE) && p.visibility == ALVIS_VISIBILITY_VOXEL &&
-        !(d->flags & ALVIS_FLAG_NO_SKIP) &&
-        (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32) {
-        p.vpl_position_mode = ALVIS_VPL_FIXED;
-        r->vis_cache = 1;
-    }
+    if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
+    r->vis_cache = p.vpl_position_mode == ALVIS_VPL_FIXED &&
+                   p.visibility == ALVIS_VISIBILITY_VOXEL && !(d->flags & ALVIS_FLAG_NO_SKIP) &&
+                   (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32;
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;
 }

@@ -101,6 +101,7 @@ struct alvis_renderer {
     int vis_valid;
     uint64_t vis_camera_serial, vis_geometry_serial, vis_vpl_hash;
     uint64_t vpl_hash;          /* of the VPL positions and subsets, after selection */
+    double vpl_power;           /* sum of all VPL powers (0: an all-black light) */
     GLuint fbo_out, tex_out;
 };
 

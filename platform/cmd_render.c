@@ -36,7 +36,7 @@ typedef struct options {
     const char *backend;
     int vpls, tile_w, tile_h, voxels, coarse, threads;
     alvis_quality quality;
-    int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip;
+    int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, vis_cache /* --vpl-centroid */, no_ratio;
     alvis_voxelizer voxelizer;
     light_arg lights[MAX_LIGHT_ARGS];
     int light_args;
@@ -64,6 +64,11 @@ static int usage(FILE *f) {
             "  --no-coarse        no coarse visibility classes (fine march everywhere)\n"
             "  --no-filter        no geometry-aware filter\n"
             "  --no-near-field    point-VPL term everywhere\n"
+            "  --no-ratio         the paper's filter (average of shadowed sums) instead of the\n"
+            "                     ratio estimator\n"
+            "  --vpl-centroid     VPLs at the power centroid of adaptively split strata (default:\n"
+            "                     fixed stratum centres, whose visibility is cached while\n"
+            "                     geometry and camera stay)\n"
             "  --voxelizer V      auto | fragment | compute (gles; default auto)\n"
             "  --light FILE       video or image on the (first) light; NAME=FILE by light name;\n"
             "                     repeatable\n"
@@ -208,6 +213,8 @@ static int parse_args(int argc, char **argv, options *o) {
         else if (!strcmp(a, "--no-filter")) o->no_filter = 1;
         else if (!strcmp(a, "--no-near-field")) o->no_near = 1;
         else if (!strcmp(a, "--no-skip")) o->no_skip = 1;
+        else if (!strcmp(a, "--no-ratio")) o->no_ratio = 1;
+        else if (!strcmp(a, "--vpl-centroid")) o->vis_cache = 1;
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
         else if (a[0] == '-' && a[1]) return bad(a, "unknown option (alvis render --help)");
         else if (!o->scene) o->scene = a;
@@ -239,7 +246,7 @@ static int folder_exists(const char *path) {
 
 typedef struct frame_times {
     double light, voxelize, coarse, gbuffer, gather, filter, total, wall;
-    int reused, voxelized, reselected;
+    int reused, voxelized, reselected, vis_cached, classified;
 } frame_times;
 
 static int cmp_double(const void *a, const void *b) {
@@ -422,7 +429,8 @@ int alvis_cmd_render(int argc, char **argv) {
     desc.voxelizer = o.voxelizer;
     desc.flags = (o.no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o.no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o.no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o.no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
-                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0);
+                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.no_ratio ? ALVIS_FLAG_NO_RATIO : 0) |
+                 (o.vis_cache ? ALVIS_FLAG_VPL_CENTROID : 0);
     desc.log = log_cb;
     alvis_render_params params;
     if (cpu) {
@@ -435,6 +443,8 @@ int alvis_cmd_render(int argc, char **argv) {
         if (o.no_coarse) params.coarse_visibility = 0;
         if (o.no_filter) params.filter = 0;
         if (o.no_near) params.near_field = 0;
+        if (o.no_ratio) params.ratio = 0;
+        if (o.vis_cache) params.vpl_position_mode = ALVIS_VPL_CENTROID;
     } else {
         st = alvis_context_create((alvis_context_kind)kind, &ctx, err, sizeof err);
         if (st != ALVIS_OK) {
@@ -527,6 +537,8 @@ int alvis_cmd_render(int argc, char **argv) {
                 ft->reused = fs.frame_reused;
                 ft->voxelized = fs.voxelized;
                 ft->reselected = fs.vpls_reselected;
+                ft->vis_cached = fs.vis_cached;
+                ft->classified = fs.classified;
                 unocc = fs.coarse_unoccluded_fraction;
             }
         }
@@ -596,11 +608,11 @@ int alvis_cmd_render(int argc, char **argv) {
                         "  {\"frame\": %lld, \"wall_ms\": %.3f, \"light_ms\": %.3f, \"voxelize_ms\": %.3f, "
                         "\"coarse_ms\": %.3f, \"gbuffer_ms\": %.3f, \"gather_ms\": %.3f, "
                         "\"filter_ms\": %.3f, \"total_ms\": %.3f, \"reused\": %d, \"voxelized\": %d, "
-                        "\"vpls_reselected\": %d}%s\n",
+                        "\"classified\": %d, \"vpls_reselected\": %d, \"vis_cached\": %d}%s\n",
                         (long long)(a + i), times[i].wall, times[i].light, times[i].voxelize,
                         times[i].coarse, times[i].gbuffer, times[i].gather, times[i].filter,
-                        times[i].total, times[i].reused, times[i].voxelized, times[i].reselected,
-                        i + 1 < n ? "," : "");
+                        times[i].total, times[i].reused, times[i].voxelized, times[i].classified,
+                        times[i].reselected, times[i].vis_cached, i + 1 < n ? "," : "");
             fprintf(f, "]}\n");
             if (fclose(f) != 0 || rename(tmp, o.stats_json) != 0) {
                 remove(tmp);

@@ -259,6 +259,48 @@ static void test_matches_cpu(void) {
     }
 }
 
+/* The visibility cache is exact: a frame whose light content changed (same VPL positions)
+ * reads the cached bits instead of marching, and equals a renderer that marches everything
+ * (NO_SKIP) bit for bit. An all-black frame is black (no gather at all). */
+static void test_vis_cache_exact(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = make(s, &d);
+    d.flags = ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *q = make(s, &d);
+    CHECK(r && q);
+    if (!r || !q) return;
+    float px[8 * 8 * 3], dark[8 * 8 * 3];
+    for (int i = 0; i < 64; i++)
+        for (int c = 0; c < 3; c++) {
+            px[i * 3 + c] = 0.2f + 0.8f * (float)((i * 7 + c * 3) % 11) / 10.0f;
+            dark[i * 3 + c] = 0.0f;
+        }
+    alvis_frame_stats st;
+    float *a0 = render(r, 40, 30, &st);
+    CHECK(st.vis_cached == 0);
+    CHECK(alvis_renderer_set_light_pixels(r, 0, px, 8, 8) == ALVIS_OK);
+    float *a1 = render(r, 40, 30, &st);
+    CHECK(st.vis_cached == 1 && st.vpls_reselected == 1);
+    CHECK(alvis_renderer_set_light_pixels(q, 0, px, 8, 8) == ALVIS_OK);
+    float *b1 = render(q, 40, 30, &st);
+    CHECK(st.vis_cached == 0);
+    CHECK(a1 && b1 && !memcmp(a1, b1, 40 * 30 * 12));
+    CHECK(a0 && a1 && memcmp(a0, a1, 40 * 30 * 12)); /* the content did change the image */
+    CHECK(alvis_renderer_set_light_pixels(r, 0, dark, 8, 8) == ALVIS_OK);
+    float *z = render(r, 40, 30, &st);
+    int nonzero = 0;
+    for (int i = 0; z && i < 40 * 30 * 3; i++) nonzero += z[i] != 0.0f;
+    CHECK(z && nonzero == 0);
+    free(a0);
+    free(a1);
+    free(b1);
+    free(z);
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+}
+
 int main(void) {
     char err[256];
     if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
@@ -272,6 +314,7 @@ int main(void) {
     RUN(test_skip_identical);
     RUN(test_errors);
     RUN(test_matches_cpu);
+    RUN(test_vis_cache_exact);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();
 }

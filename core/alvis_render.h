@@ -20,8 +20,8 @@ extern "C" {
 #endif
 
 typedef enum alvis_quality {
-    ALVIS_QUALITY_FAST = 0,
-    ALVIS_QUALITY_DEFAULT = 1,
+    ALVIS_QUALITY_DEFAULT = 0, /* 0 so that a zeroed desc means the default preset */
+    ALVIS_QUALITY_FAST = 1,
     ALVIS_QUALITY_HIGH = 2
 } alvis_quality;
 
@@ -46,9 +46,14 @@ typedef struct alvis_render_params {
     float filter_plane_tol;   /* filter: weight 0 when |n_p . (x_q - x_p)| >= tol * depth_p */
     float filter_normal_min;  /* filter: weight 0 when n_p . n_q <= this */
     int cluster_x, cluster_y; /* light clusters for coarse visibility */
+    int ratio;                /* 1: ratio estimator in the filter (beyond the paper): the
+                                 filter averages only the visible fraction, E = F * sum w S /
+                                 sum w U, F = every VPL unshadowed at the pixel, S / U = the
+                                 subset's shadowed / unshadowed sums; 0: E = sum w S / sum w */
 } alvis_render_params;
 
-/* Presets (shared with gles/), all with visibility voxel, coarse visibility, filter and near
+/* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
+ * the ratio estimator, visibility voxel, coarse visibility, filter and near
  * field on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
  *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4
  *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4
@@ -117,8 +122,10 @@ typedef struct alvis_cpu_frame {
     alvis_vpl *vpls;        /* per light: vpls + l * vpl_budget, vpl_count[l] records */
     int *vpl_count;
     alvis_interleave *ilv;  /* per light */
+    int *subset_first;      /* per light: ALVIS_SUBSET_MAX + 1 starts into that light's VPLs */
     alvis_gbuffer_texel *gbuf;
-    float *irradiance;      /* width * height * 3 */
+    float *irradiance;      /* width * height * 3: shadowed subset sums S */
+    float *unshadowed;      /* width * height * 3: the same subsets unshadowed, U */
     int nonfinite_texels;
 } alvis_cpu_frame;
 

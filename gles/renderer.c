@@ -64,6 +64,13 @@ static void resolve_params(alvis_renderer *r) {
     if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
     if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
+    if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
+    /* the visibility cache keeps VPL positions fixed (stratum centres), so visibility does
+     * not depend on the video */
+    if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
+    r->vis_cache = p.vpl_position_mode == ALVIS_VPL_FIXED &&
+                   p.visibility == ALVIS_VISIBILITY_VOXEL && !(d->flags & ALVIS_FLAG_NO_SKIP) &&
+                   (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32;
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;
 }
@@ -71,8 +78,9 @@ static void resolve_params(alvis_renderer *r) {
 static alvis_status build_programs(alvis_renderer *r) {
     alvis_status st;
     char defs[256];
-    snprintf(defs, sizeof defs, "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n",
-             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS);
+    snprintf(defs, sizeof defs,
+             "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n#define ALVIS_GLES_COMPACT_VEC4 %d\n",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4);
     size_t lib_len = strlen(defs) + strlen(alvis_shader_common) + 1;
     char *lib = malloc(lib_len);
     if (!lib) return ALVIS_E_NO_MEMORY;
@@ -151,9 +159,13 @@ static void free_targets(alvis_renderer *r) {
     glDeleteFramebuffers(1, &r->fbo_out);
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
+    glDeleteTextures(1, &r->tex_u);
+    glDeleteTextures(1, &r->tex_vis);
+    glDeleteFramebuffers(1, &r->fbo_e_read);
+    r->tex_vis = r->fbo_e_read = 0;
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
-    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_out = r->rb_depth = 0;
+    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
     memset(r->tex_g, 0, sizeof r->tex_g);
     r->target_w = r->target_h = 0;
 }
@@ -168,6 +180,8 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     glDeleteBuffers(1, &r->ssbo_vpl);
     glDeleteBuffers(1, &r->ssbo_ranges);
     glDeleteBuffers(1, &r->ssbo_mesh_xf);
+    glDeleteBuffers(1, &r->ubo_compact);
+    r->ubo_compact = 0;
     r->vbo = r->ibo = r->vao = r->ssbo_tris = r->ssbo_vox = r->ssbo_classes = 0;
     r->ssbo_vpl = r->ssbo_ranges = r->ssbo_mesh_xf = 0;
     for (uint32_t i = 0; i < r->image_count; i++) glDeleteTextures(1, &r->image_tex[i]);

@@ -309,7 +309,7 @@ static void test_options(void) {
 }
 
 static void test_render(void) {
-    char scene[600], out[600], video[600];
+    char scene[600], out[600], video[600], badpng[600];
     char *argv[12];
     static const unsigned char mp4_head[32] = {0, 0, 0, 0x20, 'f', 't', 'y', 'p', 'i', 's', 'o', 'm',
                                                0, 0, 2, 0, 'i', 's', 'o', 'm', 'i', 's', 'o', '2',
@@ -318,6 +318,7 @@ static void test_render(void) {
     snprintf(scene, sizeof scene, "%s/good.gltf", tmp);
     snprintf(out, sizeof out, "%s/out.png", outdir);
     snprintf(video, sizeof video, "%s/trunc.mp4", tmp);
+    snprintf(badpng, sizeof badpng, "%s/bad.png", tmp);
     write_file("trunc.mp4", mp4_head, sizeof mp4_head);
     argv[0] = bin; argv[1] = "render"; argv[2] = scene; argv[3] = "--size"; argv[4] = "8x8";
     argv[5] = "--out"; argv[6] = out; argv[7] = "--light"; argv[8] = video; argv[9] = NULL;
@@ -329,6 +330,18 @@ static void test_render(void) {
     argv[4] = "8x8"; argv[2] = video;
     argv[7] = "--backend"; argv[8] = "cpu";
     expect_bad("render a video as the scene", argv, "trunc.mp4");
+    argv[2] = scene;
+    argv[8] = "vulkan";
+    expect_bad("unknown backend", argv, "vulkan");
+    argv[8] = "cpu";
+    argv[9] = "--voxels"; argv[10] = "1000000"; argv[11] = NULL;
+    expect_bad("absurd --voxels", argv, "1000000");
+    argv[9] = "--interleave"; argv[10] = "0x0";
+    expect_bad("--interleave 0x0", argv, "0x0");
+    argv[9] = "--light"; argv[10] = badpng;
+    expect_bad("truncated PNG as --light", argv, "bad.png");
+    argv[9] = "--frames"; argv[10] = "5:2";
+    expect_bad("--frames 5:2", argv, "5:2");
 }
 
 static int read_into(const char *path, void *dest, size_t cap, size_t *n) {

@@ -24,7 +24,6 @@
 #include "alvis_context.h"
 #include "alvis_io.h"
 #include "alvis_video.h"
-#include "preset_fallback.h"
 
 #define WARMUP 100
 #define FRAME_N 10

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "alvis.h"
+#include "alvis_cpu.h"
 #include "alvis_metrics.h"
 #include "alvis_reference.h"
 #include "alvis_vpl.h"
@@ -20,9 +21,9 @@
 #define SH 32
 #define SN (SW * SH * 3)
 
-#include "preset_fallback.h"
 
-static float st_ref[SN], st_gl[SN];
+static float st_ref[SN], st_gl[SN], st_cpu[SN];
+static double st_cpu_err; /* CPU method rel_rmse of the last st_check */
 static double st_S = 1.0, st_O[3] = {0, 0, 0};
 
 /* world point of room coordinates (x, y, z) */
@@ -123,6 +124,23 @@ static inline int st_gles(const alvis_scene *sc, int vpls, int voxel_res, float 
     return st_gles_desc(sc, &d, dest);
 }
 
+/* The CPU method (core/render_cpu.c through platform/cpu_mt.c), same parameters as st_gles. */
+static inline int st_cpu_render(const alvis_scene *sc, int vpls, int voxel_res, float *dest) {
+    alvis_render_params p;
+    char err[256] = "";
+    alvis_quality_preset(ALVIS_QUALITY_FAST, SW, SH, &p);
+    if (vpls > 0) p.vpl_budget = vpls;
+    p.tile_w = p.tile_h = 1;
+    p.filter = 0;
+    if (voxel_res) p.voxel_res = voxel_res < 0 ? -voxel_res : voxel_res;
+    if (voxel_res < 0) p.coarse_visibility = 0;
+    if (alvis_cpu_render_mt(sc, &p, 2, dest, NULL, err, sizeof err) != ALVIS_OK) {
+        fprintf(stderr, "cpu: %s\n", err);
+        return 0;
+    }
+    return 1;
+}
+
 static inline long st_nonfinite(const float *img) {
     long n = 0;
     int i;
@@ -162,9 +180,14 @@ static inline double st_check(const char *name, const alvis_scene *sc, int vpls,
     CHECK(st_gles(sc, vpls, voxel_res, st_gl));
     CHECK(st_nonfinite(st_ref) == 0);
     CHECK(st_nonfinite(st_gl) == 0);
+    CHECK(st_cpu_render(sc, vpls, voxel_res, st_cpu));
+    CHECK(st_nonfinite(st_cpu) == 0);
     e = st_rel(st_gl, st_ref);
-    printf("  %-28s gles rel_rmse %.4f (bound %.2f), ref mean %.4g\n", name, e, bound, st_mean(st_ref));
+    st_cpu_err = st_rel(st_cpu, st_ref);
+    printf("  %-28s gles rel_rmse %.4f cpu %.4f (bound %.2f), ref mean %.4g\n", name, e,
+           st_cpu_err, bound, st_mean(st_ref));
     CHECK(e <= bound);
+    CHECK(st_cpu_err <= bound);
     return e;
 }
 

@@ -1,21 +1,22 @@
 /* Numerical stress suite: generated scenes at extreme scales, offsets and shapes, rendered by
- * the Embree reference and the GLES renderer (EGL surfaceless, llvmpipe), 48 x 32, fast
+ * the Embree reference, the GLES renderer (EGL surfaceless, llvmpipe) and the CPU method
+ * (alvis_cpu_render_mt), 48 x 32, fast
  * preset (128 VPLs, 4 x 4 tiles, voxel_res 64) unless a case says otherwise. Every image must
- * be free of non-finite pixels, and GLES's rel_rmse against the reference within the case's
- * bound. Bounds: 2x the rel_rmse measured on the development machine (Mesa 22.3.6 llvmpipe),
- * rounded up to 0.05; the measured values are in the comment of each case (BOUND(measured)).
- * The CPU method (core/render_cpu.c) is not on main yet: when it lands, add it to st_check.
+ * be free of non-finite pixels, and each method's rel_rmse against the reference within the
+ * case's bound. Bounds: 2x the larger rel_rmse measured on the development machine (Mesa
+ * 22.3.6 llvmpipe), rounded up to 0.05; measured values below.
  *
  * Exact-status cases (zero-area light, NaN vertices) check the documented error codes.
  *
- * Measured GLES rel_rmse vs the reference (tile 1 x 1 unless noted; rerun: make
- * build/tests/stress/test_stress && build/tests/stress/test_stress prints them):
- *   room 0.341 (4x4+filter 0.545) | scale 1e-3 / 1e4 0.344, images equal to 1e-6 |
- *   offset 1e5 0.626 | touching/crossing 0.882 | grazing 0.139 | edge-on 0.0013 |
- *   LED strip 0.255 | light < 1 voxel 0.715 | thin occluder 0.371 | occluder on receiver 0.265 |
- *   offscreen occluder 1.944 (ref mean 0.0012: umbra) | degenerate/duplicate 0.349 (0 vs clean) |
- *   NaN/Inf 0.0012 | HDR 1e4 0.299 | 1 VPL 0.559 | 4096 VPLs 0.803 | voxel 32 0.923 |
- *   voxel 512 (no coarse) 0.029.
+ * Measured rel_rmse vs the reference, GLES and the CPU method (core/render_cpu.c) alike unless
+ * noted (tile 1 x 1 unless noted; rerun: make build/tests/stress/test_stress &&
+ * build/tests/stress/test_stress prints them):
+ *   room 0.341 (GLES 4x4 + filter 0.263) | scale 1e-3 / 1e4 0.347, images equal to 1e-6 |
+ *   offset 1e5 GLES 0.633, CPU 0.342 (GLES loses float precision there) | touching/crossing
+ *   0.882 | grazing 0.139 | edge-on 0.0013 | LED strip 0.255 | light < 1 voxel 0.715 | thin
+ *   occluder 0.371 | occluder on receiver 0.265 | offscreen occluder 1.944 (ref mean 0.0012:
+ *   umbra) | degenerate/duplicate 0.349 (0 vs clean) | NaN/Inf 0.0012 | HDR 1e4 0.299 |
+ *   GLES 1 VPL 0.559 | GLES 4096 VPLs 0.745 | voxel 32 0.923 | voxel 512 (no coarse) 0.029.
  * Error is dominated by voxel visibility at res 64 (512: 0.029); cases without occluders sit
  * at ~1e-3. */
 #include <math.h>
@@ -56,14 +57,14 @@ static void test_room(void) {
     CHECK(st_nonfinite(st_gl) == 0);
     e = st_rel(st_gl, st_ref);
     printf("  room (tile 4x4, filter)      gles rel_rmse %.4f\n", e);
-    CHECK(e <= 1.10);
+    CHECK(e <= 0.55);
 }
 
 /* The same room at 1e-3 m and 1e4 m: radiance is scale-invariant, so each renderer's two images
  * must match each other to float tolerance (rel 1e-3: voxel/primary-ray rounding at the edge
  * pixels; measured ref 0, gles ~1e-6), and each matches its reference (measured 0.051). */
 static void test_scale(void) {
-    static float ref_small[SN], gl_small[SN];
+    static float ref_small[SN], gl_small[SN], cpu_small[SN];
     NEED_GL();
     st_begin(1e-3, 0, 0, 0);
     st_room(3);
@@ -71,6 +72,7 @@ static void test_scale(void) {
     st_check("scale 1e-3", tsb_finish(), 0, 0, 0.70);
     memcpy(ref_small, st_ref, sizeof st_ref);
     memcpy(gl_small, st_gl, sizeof st_gl);
+    memcpy(cpu_small, st_cpu, sizeof st_cpu);
     st_begin(1e4, 0, 0, 0);
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.15f, 0.3f, -0.6f, 0.15f, 0.35f, -0.4f);
@@ -78,6 +80,8 @@ static void test_scale(void) {
     printf("  scale 1e-3 vs 1e4: ref %.2e gles %.2e\n", st_rel(ref_small, st_ref), st_rel(gl_small, st_gl));
     CHECK(st_rel(ref_small, st_ref) <= 1e-3);
     CHECK(st_rel(gl_small, st_gl) <= 1e-3);
+    printf("  scale 1e-3 vs 1e4: cpu %.2e\n", st_rel(cpu_small, st_cpu));
+    CHECK(st_rel(cpu_small, st_cpu) <= 1e-3);
 }
 
 /* Room 1e5 m from the origin (float spacing there: 7.8e-3 m). Regression: the reference's

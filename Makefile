@@ -111,14 +111,18 @@ _bench: _all
 
 # LeakSanitizer: tests/lsan.supp lists third-party leaks only (never alvis code).
 LSAN_ENV = LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+# Mesa's EGL unloads its DRI driver at eglTerminate, and the driver's still-reachable state then
+# shows as leaks from an "<unknown module>" no suppression can name: preloading the driver keeps
+# it mapped to the end (ASan's link-order check is off for that preload only).
+MESA_DRI ?= $(firstword $(wildcard /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so))
+ASAN_ENV = $(LSAN_ENV) $(if $(MESA_DRI),LD_PRELOAD=$(MESA_DRI) ASAN_OPTIONS=verify_asan_link_order=0)
 check-asan: deps
-	@$(LSAN_ENV) $(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
+	@$(ASAN_ENV) $(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" _test
 
 # libFuzzer harnesses tests/fuzz/fuzz_*.c (clang): the library is rebuilt with coverage and
 # ASan+UBSan under build/fuzz/obj; each harness runs FUZZ_SECONDS on its corpus
 # (build/fuzz/corpus/<name>, seeded from tests/fuzz/corpus/<name>). Crashes land in build/fuzz/.
-# Slow unwinding on malloc: assimp has no frame pointers, and its suppression needs the stack.
 FUZZ_SECONDS ?= 60
 FUZZ_MAX_LEN ?= 16384
 FUZZ_CC ?= clang
@@ -129,7 +133,7 @@ fuzz: deps
 _fuzz: fuzz-build
 	@cd $(BUILD)/fuzz && for h in $(notdir $(FUZZ_HARNESSES)); do \
 	  mkdir -p corpus/$$h; echo "fuzz: $$h for $(FUZZ_SECONDS) s"; \
-	  $(LSAN_ENV) ASAN_OPTIONS=fast_unwind_on_malloc=0 ./$$h -max_total_time=$(FUZZ_SECONDS) \
+	  $(LSAN_ENV) ./$$h -max_total_time=$(FUZZ_SECONDS) \
 	    -max_len=$(FUZZ_MAX_LEN) -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
 	    corpus/$$h $(CURDIR)/tests/fuzz/corpus/$$h > $$h.log 2>&1; \
 	  grep -E 'stat::number_of_executed_units|ERROR|SUMMARY' $$h.log; done; \

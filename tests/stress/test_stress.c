@@ -417,9 +417,17 @@ static void test_vpl_extremes(void) {
     CHECK(st_gles_desc(sc, &d, st_gl));
     CHECK(st_nonfinite(st_gl) == 0);
     e = st_rel(st_gl, st_ref);
-    /* more error than 128 VPLs (0.34): to investigate (gather or voxel offsets per VPL) */
+    /* Known GLES bug: with visibility on, GLES departs from the CPU method above ~1100 VPLs a
+     * subset, even in a room without occluders (GLES vs CPU rel 0.061 at 2048, 0.478 at 4096;
+     * 0 with shadows off; worse with no coarse classes, so in gather_fs's fine-march path).
+     * The GLES bound is 2x today's 0.745 until it is fixed; the CPU method measures 0.304. */
     printf("  4096 VPLs                    gles rel_rmse %.4f\n", e);
-    CHECK(e <= 1.65);
+    CHECK(e <= 1.50);
+    CHECK(st_cpu_render(sc, 4096, 0, st_cpu));
+    CHECK(st_nonfinite(st_cpu) == 0);
+    e = st_rel(st_cpu, st_ref);
+    printf("  4096 VPLs                    cpu rel_rmse %.4f, gles vs cpu %.4f\n", e, st_rel(st_gl, st_cpu));
+    CHECK(e <= 0.65);
 }
 
 /* Voxel grids at the limits 32 and 512. measured */

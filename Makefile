@@ -172,7 +172,7 @@ _install: _all
 	cp $(BIN) $(PLAYER) $(DESTDIR)$(PREFIX)/bin/
 	cp doc/alvis.1 doc/alvis-play.1 $(DESTDIR)$(PREFIX)/share/man/man1/
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@PKGS@|$(PKGS)|' \
-	  -e 's|@LIBS@|$(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm|' \
+	  -e 's|@LIBS@|$(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm $(SAN)|' \
 	  alvis.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/alvis.pc
 
 clean:

@@ -126,6 +126,7 @@ typedef struct alvis_cpu_frame {
     alvis_gbuffer_texel *gbuf;
     float *irradiance;      /* width * height * 3: shadowed subset sums S */
     float *unshadowed;      /* width * height * 3: the same subsets unshadowed, U */
+    float *f_samples;       /* ceil(w/2) * ceil(h/2) * 4: F at even pixels, rgb + valid */
     int nonfinite_texels;
 } alvis_cpu_frame;
 

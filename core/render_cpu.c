@@ -4,6 +4,7 @@
 #include "alvis_render.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "alvis_analytic.h"
@@ -83,6 +84,7 @@ typedef struct alvis__layout {
     size_t vox, words, flags, mask, classes, total;
     size_t word_count, cell_count, class_words;
     size_t unsh; /* per-pixel unshadowed subset sums (ratio estimator) */
+    size_t fsamp; /* F of the ratio estimator at even (i, j) pixels, rgb + valid */
 } alvis__layout;
 
 static size_t alvis__al(size_t x) { return (x + 15) & ~(size_t)15; }
@@ -116,6 +118,9 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
     L->gbuf = off; off = alvis__al(off + px * sizeof(alvis_gbuffer_texel));
     L->irr = off; off = alvis__al(off + px * 3 * sizeof(float));
     L->unsh = off; off = alvis__al(off + px * 3 * sizeof(float));
+    L->fsamp = off;
+    off = alvis__al(off + (size_t)((p->width + 1) / 2) * (size_t)((p->height + 1) / 2) * 4 *
+                              sizeof(float));
 #if ALVIS__HAVE_VOXEL
     if (p->visibility == ALVIS_VISIBILITY_VOXEL) {
         alvis_voxel_grid g;
@@ -172,6 +177,7 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     f->gbuf = (alvis_gbuffer_texel *)(void *)(base + L.gbuf);
     f->irradiance = (float *)(void *)(base + L.irr);
     f->unshadowed = (float *)(void *)(base + L.unsh);
+    f->f_samples = (float *)(void *)(base + L.fsamp);
     st = alvis_bvh_build(sc, base + L.bvh_mem, L.vpls - L.bvh_mem, f->bvh);
     if (st != ALVIS_OK) return st;
     for (l = 0; l < sc->light_count; l++) {
@@ -355,6 +361,9 @@ static int alvis__visible(const alvis_cpu_frame *f, const alvis_light *L, const 
     return 1;
 }
 
+static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
+                                  float F[3]);
+
 void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_render_stats *stats) {
     const alvis_scene *sc = f->scene;
     const alvis_render_params *p = &f->params;
@@ -375,9 +384,17 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
             U[0] = U[1] = U[2] = 0.0f;
             alvis_camera_ray(&sc->camera, p->width, p->height, (float)i + 0.5f, (float)j + 0.5f,
                              org, dir);
+            if (!(i & 1) && !(j & 1)) /* F sample slot of this even pixel: invalid until set */
+                f->f_samples[((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4 + 3] = 0.0f;
             if (!alvis_bvh_intersect(f->bvh, org, dir, 0.0f, INFINITY, &h)) continue;
             alvis__shade_hit(f, org, dir, &h, g);
             if (g->kind != ALVIS_PIXEL_SURFACE) continue;
+            if (!(i & 1) && !(j & 1) && p->ratio && p->filter && p->tile_w * p->tile_h > 1) {
+                float *fs = f->f_samples +
+                            ((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4;
+                alvis__unshadowed_all(f, g->position, g->normal, fs);
+                fs[3] = 1.0f;
+            }
             for (l = 0; l < sc->light_count; l++) {
                 const alvis_light *L = &sc->lights[l];
                 const alvis_interleave *ilv = &f->ilv[l];
@@ -453,6 +470,54 @@ static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], co
     }
 }
 
+/* F at pixel (i, j): computed once at the even pixels (the gather stores those samples), and
+ * between them interpolated bilinearly from the samples around (2 or 4). Only where that is
+ * safe: every one of those samples exists, lies on the pixel's surface (filter weight > 0.99)
+ * and they agree within 2%; otherwise (edges, near the light, grazing) evaluated directly. F is smooth along a surface, so this costs a quarter of the
+ * per-pixel loop for an interpolation error far below the method's (gles: unshadowed_fs). */
+static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
+    const alvis_render_params *p = &f->params;
+    const alvis_gbuffer_texel *g = &f->gbuf[(size_t)j * (size_t)p->width + (size_t)i];
+    int sw = (p->width + 1) / 2, di, dj, k;
+    float acc[3] = {0, 0, 0}, ws = 0.0f, lo = INFINITY, hi = 0.0f;
+    int smooth, complete = 1;
+    for (dj = 0; dj < 2; dj++)
+        for (di = 0; di < 2; di++) {
+            int qx = 2 * (i / 2) + 2 * di, qy = 2 * (j / 2) + 2 * dj;
+            float bx = 1.0f - (float)abs(i - qx) * 0.5f, by = 1.0f - (float)abs(j - qy) * 0.5f;
+            const float *fs;
+            const alvis_gbuffer_texel *gq;
+            float w;
+            if (bx <= 0.0f || by <= 0.0f) continue;
+            if (qx >= p->width || qy >= p->height) { complete = 0; continue; }
+            fs = f->f_samples + ((size_t)(qy / 2) * (size_t)sw + (size_t)(qx / 2)) * 4;
+            if (fs[3] != 1.0f) { complete = 0; continue; }
+            gq = &f->gbuf[(size_t)qy * (size_t)p->width + (size_t)qx];
+            w = (qx == i && qy == j) ? 1.0f
+                                     : alvis_filter_weight(g->position, g->normal, g->depth,
+                                                           gq->position, gq->normal,
+                                                           p->filter_plane_tol,
+                                                           p->filter_normal_min);
+            if (!(w > 0.99f)) { complete = 0; continue; }
+            w *= bx * by;
+            for (k = 0; k < 3; k++) acc[k] += w * fs[k];
+            ws += w;
+            {
+                float y = fs[0] + fs[1] + fs[2];
+                lo = y < lo ? y : lo;
+                hi = y > hi ? y : hi;
+            }
+        }
+    /* interpolate only where F is smooth: the samples used agree within 2% (near the light,
+     * or at a grazing receiver, F bends within two pixels: evaluate it there) */
+    smooth = hi <= lo * 1.2f;
+    if (complete && ws > 0.0f && smooth) {
+        for (k = 0; k < 3; k++) F[k] = acc[k] / ws;
+        return;
+    }
+    alvis__unshadowed_all(f, g->position, g->normal, F);
+}
+
 void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *rgb) {
     const alvis_render_params *p = &f->params;
     int W = p->width, H = p->height, tw = p->tile_w, th = p->tile_h, i, j, k;
@@ -506,7 +571,7 @@ void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *r
                      * filtered visible fraction; a channel no subset in the window lights
                      * keeps the plain average (as gles/shaders/filter_fs.glsl) */
                     float F[3];
-                    alvis__unshadowed_all(f, g->position, g->normal, F);
+                    alvis__ratio_f(f, i, j, F);
                     for (k = 0; k < 3; k++)
                         if (usum[k] > 0.0f) {
                             float r = sum[k] / usum[k];

@@ -52,6 +52,8 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDeleteTextures(1, &r->tex_u);
     glDeleteTextures(1, &r->tex_vis);
     glDeleteFramebuffers(1, &r->fbo_e_read);
+    glDeleteTextures(1, &r->tex_f);
+    glDeleteFramebuffers(1, &r->fbo_f);
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
     glGenFramebuffers(1, &r->fbo_g);
@@ -80,6 +82,10 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDrawBuffers(2, bufs);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
     r->vis_valid = 0;
+    glGenFramebuffers(1, &r->fbo_f);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
+    r->tex_f = attach_tex(GL_RGBA32F, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
     glGenFramebuffers(1, &r->fbo_out);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
@@ -623,19 +629,7 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
 
-static void draw_filter(alvis_renderer *r, int w, int h) {
-    GLuint p = r->prog_filter;
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
-    glViewport(0, 0, w, h);
-    glUseProgram(p);
-    bind_gtex(p, r);
-    glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, r->tex_e);
-    glUniform1i(U(p, "u_e"), 3);
-    glActiveTexture(GL_TEXTURE4);
-    glBindTexture(GL_TEXTURE_2D, r->tex_u);
-    glUniform1i(U(p, "u_u"), 4);
-    glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
+static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
     glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
@@ -662,6 +656,37 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     }
     glUniform1i(U(p, "u_near"), r->p.near_field);
     glUniform1f(U(p, "u_near_k"), r->p.near_k);
+}
+
+/* F samples at the even pixels, for the filter's ratio estimator */
+static void draw_unshadowed(alvis_renderer *r, int w, int h) {
+    GLuint p = r->prog_unsh;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
+    glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    set_unshadowed_uniforms(r, p);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+static void draw_filter(alvis_renderer *r, int w, int h) {
+    GLuint p = r->prog_filter;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
+    glViewport(0, 0, w, h);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, r->tex_e);
+    glUniform1i(U(p, "u_e"), 3);
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_2D, r->tex_u);
+    glUniform1i(U(p, "u_u"), 4);
+    glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_2D, r->tex_f);
+    glUniform1i(U(p, "u_f"), 5);
+    set_unshadowed_uniforms(r, p);
     glUniform1i(U(p, "u_filter"), r->p.filter);
     glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
     glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
@@ -753,6 +778,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->vis_vpl_hash = r->vpl_hash;
     }
     s.ms_gather = mark(timing, &t);
+    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h);
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);
     s.ms_filter = mark(timing, &t);

@@ -98,8 +98,16 @@ static alvis_status build_programs(alvis_renderer *r) {
     PROG(prog_gather, "gather", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
          alvis_shader_gather_fs)
     snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
+    free(lib);
+    lib_len = strlen(defs) + strlen(alvis_shader_common) + strlen(alvis_shader_unshadowed_lib) + 1;
+    lib = malloc(lib_len);
+    if (!lib) return ALVIS_E_NO_MEMORY;
+    snprintf(lib, lib_len, "%s%s%s", defs, alvis_shader_common, alvis_shader_unshadowed_lib);
     PROG(prog_filter, "filter", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
          alvis_shader_filter_fs)
+    PROG(prog_unsh, "unshadowed", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
+         GL_FRAGMENT_SHADER, alvis_shader_unshadowed_fs)
+    snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
     PROG(prog_present, "present", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
          GL_FRAGMENT_SHADER, alvis_shader_present_fs)
     PROG(prog_down, "downsample", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
@@ -164,6 +172,9 @@ static void free_targets(alvis_renderer *r) {
     glDeleteFramebuffers(1, &r->fbo_e_read);
     r->tex_vis = r->fbo_e_read = 0;
     glDeleteTextures(1, &r->tex_out);
+    glDeleteTextures(1, &r->tex_f);
+    glDeleteFramebuffers(1, &r->fbo_f);
+    r->tex_f = r->fbo_f = 0;
     glDeleteRenderbuffers(1, &r->rb_depth);
     r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
     memset(r->tex_g, 0, sizeof r->tex_g);
@@ -224,7 +235,7 @@ void alvis_renderer_destroy(alvis_renderer *r) {
     alvis_gles__free_scene(r);
     free_targets(r);
     GLuint progs[] = {r->prog_gbuffer, r->prog_gather, r->prog_filter, r->prog_present,
-                      r->prog_down, r->prog_vox_cs, r->prog_vox_fs};
+                      r->prog_down, r->prog_vox_cs, r->prog_vox_fs, r->prog_unsh};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
         if (progs[i]) glDeleteProgram(progs[i]);
     glDeleteVertexArrays(1, &r->empty_vao);

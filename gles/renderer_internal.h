@@ -51,7 +51,7 @@ struct alvis_renderer {
     int fragment_ssbo, use_fragment_voxelizer;
 
     GLuint prog_gbuffer, prog_gather, prog_filter, prog_present, prog_down;
-    GLuint prog_vox_cs, prog_vox_fs;
+    GLuint prog_vox_cs, prog_vox_fs, prog_unsh;
     GLuint empty_vao;
 
     /* scene */
@@ -103,6 +103,7 @@ struct alvis_renderer {
     uint64_t vpl_hash;          /* of the VPL positions and subsets, after selection */
     double vpl_power;           /* sum of all VPL powers (0: an all-black light) */
     GLuint fbo_out, tex_out;
+    GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);

@@ -11,22 +11,9 @@ uniform sampler2D g_nrm;
 uniform sampler2D g_col;
 uniform sampler2D u_e;
 uniform sampler2D u_u;
+uniform sampler2D u_f; // F at the even pixels (unshadowed_fs)
 uniform int u_ratio;
-#define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
-layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; };
-// compact copy for the unshadowed loop: [2i] = position, area; [2i+1] = power (uniform reads
-// are much cheaper than storage-buffer reads on llvmpipe)
-layout(std140) uniform VplCompact { vec4 vplc[ALVIS_GLES_COMPACT_VEC4]; };
-uniform vec3 u_l_normal[ALVIS_GLES_MAX_LIGHTS];
-uniform int u_light_count;
-uniform int u_l_first[ALVIS_GLES_MAX_LIGHTS];
-uniform int u_l_count[ALVIS_GLES_MAX_LIGHTS];
-uniform int u_l_two[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_origin[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_es[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_et[ALVIS_GLES_MAX_LIGHTS];
-uniform int u_near;
-uniform float u_near_k;
+
 uniform int u_filter;
 uniform int u_tile_w, u_tile_h;
 uniform float u_plane_tol, u_normal_min;
@@ -40,36 +27,35 @@ float filter_weight(vec3 xp, vec3 np, float depth_p, vec3 xq, vec3 nq) {
     return wp * wn;
 }
 
-// F: every VPL of every light, unshadowed (alvis_gather_vpl without visibility)
-vec3 unshadowed_all(vec3 x, vec3 n) {
-    vec3 F = vec3(0.0);
-    for (int l = 0; l < u_light_count; l++)
-        for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
-            vec4 q0 = vplc[2 * i], q2 = vplc[2 * i + 1];
-            vec3 y = q0.xyz, ln = u_l_normal[l], power = q2.xyz;
-            float area = q0.w;
-            vec3 d = y - x;
-            float r2 = dot(d, d);
-            if (r2 <= 1e-12) continue;
-            float h = dot(ln, x - y);
-            if (u_l_two[l] != 0) h = abs(h);
-            else if (h <= 0.0) continue;
-            float r = sqrt(r2);
-            float cos_x = dot(n, d) / r;
-            if (cos_x <= 0.0) continue;
-            if (u_near == 0 || r2 >= u_near_k * u_near_k * area) {
-                F += power * (cos_x * (h / r) / r2);
-            } else {
-                vec4 q3 = vpl[i * VPL_VEC4 + 3];
-                vec3 rect[4];
-                rect[0] = u_l_origin[l] + q3.x * u_l_es[l] + q3.y * u_l_et[l];
-                rect[1] = u_l_origin[l] + q3.z * u_l_es[l] + q3.y * u_l_et[l];
-                rect[2] = u_l_origin[l] + q3.z * u_l_es[l] + q3.w * u_l_et[l];
-                rect[3] = u_l_origin[l] + q3.x * u_l_es[l] + q3.w * u_l_et[l];
-                F += (power / area) * rect_cosine_integral(rect, x, n);
-            }
+// F at pixel p: interpolated from the even-pixel samples where that is safe (every sample the
+// bilinear weights use exists, lies on p's surface with filter weight > 0.99, and they agree
+// within 2%), else evaluated here (core/render_cpu.c alvis__ratio_f).
+vec3 ratio_f(ivec2 p, vec3 xp, vec3 np, float depth) {
+    ivec2 sz = textureSize(g_pos, 0);
+    vec3 acc = vec3(0.0);
+    float ws = 0.0, lo = 1e30, hi = 0.0;
+    bool complete = true;
+    for (int dj = 0; dj < 2; dj++)
+        for (int di = 0; di < 2; di++) {
+            ivec2 q = 2 * (p / 2) + 2 * ivec2(di, dj);
+            float bx = 1.0 - float(abs(p.x - q.x)) * 0.5, by = 1.0 - float(abs(p.y - q.y)) * 0.5;
+            if (bx <= 0.0 || by <= 0.0) continue;
+            if (q.x >= sz.x || q.y >= sz.y) { complete = false; continue; }
+            vec4 fs = texelFetch(u_f, q / 2, 0);
+            if (fs.w != 1.0) { complete = false; continue; }
+            float w = q == p ? 1.0
+                             : filter_weight(xp, np, depth, texelFetch(g_pos, q, 0).xyz,
+                                             texelFetch(g_nrm, q, 0).xyz);
+            if (!(w > 0.99)) { complete = false; continue; }
+            w *= bx * by;
+            acc += w * fs.rgb;
+            ws += w;
+            float y = fs.r + fs.g + fs.b;
+            lo = min(lo, y);
+            hi = max(hi, y);
         }
-    return F;
+    if (complete && ws > 0.0 && hi <= lo * 1.2) return acc / ws;
+    return unshadowed_all(xp, np);
 }
 
 void main() {
@@ -108,7 +94,7 @@ void main() {
             }
         E = acc / wsum;
         if (u_ratio != 0) {
-            vec3 F = unshadowed_all(P.xyz, N.xyz);
+            vec3 F = ratio_f(px, P.xyz, N.xyz, N.w);
             // per channel; a channel no subset in the window lights keeps the plain average
             for (int c = 0; c < 3; c++)
                 if (uacc[c] > 0.0) E[c] = F[c] * min(acc[c] / uacc[c], 1.0);

@@ -583,7 +583,8 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count;
+    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count &&
+                 !r->classes_dirty;
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
     glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
@@ -751,9 +752,17 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->geometry_dirty = 0;
         r->classes_dirty = 1;
         s.voxelized = 1;
+        r->moving_frames++;
+    } else {
+        r->moving_frames = 0;
     }
     s.ms_voxelize = mark(timing, &t);
-    if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
+    /* Geometry that moves frame after frame: classifying costs more than the fine marches it
+     * saves, so the gather marches everything (the same answers: the classes are only ever
+     * conservative) until the geometry rests for a frame. */
+    if (vis && r->p.coarse_visibility && r->classes_dirty && skip && r->moving_frames >= 2)
+        s.classify_deferred = 1;
+    else if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
         st = classify(r);
         if (st != ALVIS_OK) return st;
         r->classes_dirty = 0;

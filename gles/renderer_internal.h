@@ -84,6 +84,7 @@ struct alvis_renderer {
     uint32_t cluster_count;
     double unoccluded_fraction;
     int geometry_dirty, classes_dirty;
+    int moving_frames; /* consecutive frames that re-voxelized */
 
     alvis_camera camera;
     int has_camera;

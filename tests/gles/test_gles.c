@@ -301,6 +301,48 @@ static void test_vis_cache_exact(void) {
     alvis_renderer_destroy(q);
 }
 
+/* Moving geometry: every frame re-voxelizes, classification is deferred while it keeps
+ * moving, and each frame equals a renderer that recomputes everything (with classes) bit for
+ * bit; the shadow moves with the box. */
+static void test_dynamic_mesh(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = make(s, &d);
+    d.flags = ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *q = make(s, &d);
+    CHECK(r && q);
+    if (!r || !q) return;
+    float *prev = NULL;
+    for (int k = 0; k < 4; k++) {
+        float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.15f * (float)k, 0, 0, 1};
+        alvis_frame_stats st, st2;
+        CHECK(alvis_renderer_set_mesh_transform(r, 2, m) == ALVIS_OK); /* the box */
+        CHECK(alvis_renderer_set_mesh_transform(q, 2, m) == ALVIS_OK);
+        float *a = render(r, 40, 30, &st), *b = render(q, 40, 30, &st2);
+        CHECK(a && b);
+        CHECK(st.voxelized == (k == 0 ? 1 : 1));
+        if (k >= 2) CHECK(st.classify_deferred == 1 && st.classified == 0);
+        CHECK(st2.classified == 1);
+        if (a && b) CHECK(!memcmp(a, b, 40 * 30 * 12));
+        if (prev && a) CHECK(memcmp(prev, a, 40 * 30 * 12) != 0);
+        free(prev);
+        free(b);
+        prev = a;
+    }
+    /* at rest again: the next frame classifies */
+    alvis_frame_stats st;
+    alvis_camera cam = s->camera;
+    cam.world[13] += 0.01f;
+    CHECK(alvis_renderer_set_camera(r, &cam) == ALVIS_OK);
+    float *c = render(r, 40, 30, &st);
+    CHECK(st.voxelized == 0 && st.classified == 1);
+    free(c);
+    free(prev);
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+}
+
 int main(void) {
     char err[256];
     if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
@@ -315,6 +357,7 @@ int main(void) {
     RUN(test_errors);
     RUN(test_matches_cpu);
     RUN(test_vis_cache_exact);
+    RUN(test_dynamic_mesh);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();
 }

@@ -199,6 +199,7 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     for (uint32_t i = 0; i < r->light_count; i++) {
         alvis_gles_light *l = &r->lights[i];
         glDeleteTextures(1, &l->tex);
+        glDeleteTextures(1, &l->tex_back);
         glDeleteTextures(1, &l->small_tex);
         glDeleteFramebuffers(1, &l->small_fbo);
         free(l->pixels);
@@ -250,7 +251,7 @@ uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     b += 3 * tex_bytes(r->target_w, r->target_h, 16) + tex_bytes(r->target_w, r->target_h, 4);
     b += 2 * tex_bytes(r->target_w, r->target_h, 16);
     for (uint32_t i = 0; i < r->light_count; i++)
-        b += tex_bytes(r->lights[i].tex_w, r->lights[i].tex_h, 16) +
+        b += (r->lights[i].tex_back ? 2 : 1) * tex_bytes(r->lights[i].tex_w, r->lights[i].tex_h, 16) +
              tex_bytes(r->lights[i].small_w, r->lights[i].small_h, 16);
     for (uint32_t i = 0; i < r->image_count; i++) b += r->image_bytes[i];
     return b;

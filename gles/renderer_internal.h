@@ -29,7 +29,7 @@ typedef struct alvis_gles_light {
     alvis_light light;          /* geometry and factors; light.image points at `image` */
     alvis_image image;          /* CPU content (pixels owned here), or the small readback */
     float *pixels;
-    GLuint tex;                 /* own texture of the CPU content */
+    GLuint tex, tex_back;       /* own textures of the CPU content (double-buffered) */
     int tex_w, tex_h;
     GLuint app_tex;             /* app's texture (0: none) */
     int app_w, app_h, app_srgb;

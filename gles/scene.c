@@ -51,7 +51,8 @@ static alvis_status set_light_image(alvis_renderer *r, alvis_gles_light *gl, con
     size_t n = (size_t)w * (size_t)h * 3;
     if (gl->tex && (gl->tex_w != w || gl->tex_h != h)) {
         glDeleteTextures(1, &gl->tex);
-        gl->tex = 0;
+        glDeleteTextures(1, &gl->tex_back);
+        gl->tex = gl->tex_back = 0;
     }
     float *px = gl->pixels;
     if (!px || gl->image.width != w || gl->image.height != h) {
@@ -78,8 +79,17 @@ static alvis_status set_light_image(alvis_renderer *r, alvis_gles_light *gl, con
             }
             rgba[i * 4 + 3] = 1.0f;
         }
-        glBindTexture(GL_TEXTURE_2D, gl->tex);
-        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, rgba);
+        /* double-buffered: write the texture the previous frame did not read, so the
+         * upload never waits for draws still in flight that sample the other one */
+        if (!gl->tex_back) {
+            gl->tex_back = upload_rgba(px, w, h);
+        } else {
+            glBindTexture(GL_TEXTURE_2D, gl->tex_back);
+            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, rgba);
+        }
+        GLuint t = gl->tex;
+        gl->tex = gl->tex_back;
+        gl->tex_back = t;
         free(rgba);
     }
     gl->app_tex = 0;

@@ -22,7 +22,10 @@ typedef enum alvis_context_kind {
     ALVIS_CONTEXT_AUTO = 0,          /* device if it has a GPU-backed one, else surfaceless */
     ALVIS_CONTEXT_EGL_SURFACELESS,
     ALVIS_CONTEXT_EGL_DEVICE,
-    ALVIS_CONTEXT_OSMESA
+    ALVIS_CONTEXT_OSMESA,
+    ALVIS_CONTEXT_EGL_PBUFFER,       /* surfaceless display with a pbuffer: a default framebuffer
+                                        of pbuffer_w x pbuffer_h (alvis_context_create_pbuffer) */
+    ALVIS_CONTEXT_EGL_WINDOW         /* an app's native window (alvis_context_create_window) */
 } alvis_context_kind;
 
 typedef struct alvis_context alvis_context;
@@ -30,6 +33,17 @@ typedef struct alvis_context alvis_context;
 /* Creates the context and makes it current on the calling thread. */
 alvis_status alvis_context_create(alvis_context_kind kind, alvis_context **dest, char *err,
                                   size_t errlen);
+/* EGL with a pbuffer surface of w x h as the default framebuffer (headless, but
+ * alvis_renderer_render(r, 0, ...) then has a framebuffer 0 to present into). */
+alvis_status alvis_context_create_pbuffer(int w, int h, alvis_context **dest, char *err,
+                                          size_t errlen);
+/* EGL on an app's native display and window (X11 Display* / Window, a Wayland wl_display /
+ * wl_egl_window, a GBM device / surface: whatever the EGL implementation's default platform
+ * takes), for apps that have a display; swap with alvis_context_swap. */
+alvis_status alvis_context_create_window(void *native_display, void *native_window,
+                                         alvis_context **dest, char *err, size_t errlen);
+/* eglSwapBuffers for window contexts; no-op otherwise. */
+void alvis_context_swap(alvis_context *c);
 /* "EGL surfaceless: OpenGL ES 3.2 Mesa 22.3.6 (llvmpipe ...)" */
 const char *alvis_context_describe(const alvis_context *c);
 alvis_context_kind alvis_context_get_kind(const alvis_context *c);

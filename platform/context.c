@@ -1,6 +1,7 @@
 /* alvis platform: EGL (surfaceless, device) and OSMesa contexts. See alvis_context.h. */
 #include <stdio.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 
 #include <EGL/egl.h>
@@ -14,6 +15,7 @@ struct alvis_context {
     alvis_context_kind kind;
     EGLDisplay display;
     EGLContext egl;
+    EGLSurface surface;
     OSMesaContext osmesa;
     unsigned char osmesa_buffer[4 * 4 * 4];
     char describe[256];
@@ -29,7 +31,16 @@ static int has_extension(const char *list, const char *name) {
     return 0;
 }
 
+/* surface: 0 none (surfaceless), 1 pbuffer of pw x ph, 2 window `win` */
+static alvis_status egl_context_surface(alvis_context *c, EGLDisplay d, int surface, int pw,
+                                        int ph, void *win, char *err, size_t errlen);
+
 static alvis_status egl_context(alvis_context *c, EGLDisplay d, char *err, size_t errlen) {
+    return egl_context_surface(c, d, 0, 0, 0, NULL, err, errlen);
+}
+
+static alvis_status egl_context_surface(alvis_context *c, EGLDisplay d, int surface, int pw,
+                                        int ph, void *win, char *err, size_t errlen) {
     EGLint major, minor;
     if (!eglInitialize(d, &major, &minor)) {
         snprintf(err, errlen, "EGL: eglInitialize failed (0x%x)", (unsigned)eglGetError());
@@ -41,13 +52,14 @@ static alvis_status egl_context(alvis_context *c, EGLDisplay d, char *err, size_
         return ALVIS_E_UNSUPPORTED;
     }
     const EGLint cfg_attr[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE,
-                               EGL_PBUFFER_BIT, EGL_NONE};
+                               surface == 2 ? EGL_WINDOW_BIT : EGL_PBUFFER_BIT,
+                               EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_NONE};
     EGLConfig cfg = NULL;
     EGLint n = 0;
     const char *exts = eglQueryString(d, EGL_EXTENSIONS);
     if (!eglChooseConfig(d, cfg_attr, &cfg, 1, &n) || n < 1) {
         /* surfaceless displays may have no pbuffer configs: no-config contexts then */
-        if (!has_extension(exts, "EGL_KHR_no_config_context")) {
+        if (surface || !has_extension(exts, "EGL_KHR_no_config_context")) {
             snprintf(err, errlen, "EGL: no GLES 3 config");
             return ALVIS_E_UNSUPPORTED;
         }
@@ -61,7 +73,19 @@ static alvis_status egl_context(alvis_context *c, EGLDisplay d, char *err, size_
                  (unsigned)eglGetError());
         return ALVIS_E_UNSUPPORTED;
     }
-    if (!eglMakeCurrent(d, EGL_NO_SURFACE, EGL_NO_SURFACE, c->egl)) {
+    c->surface = EGL_NO_SURFACE;
+    if (surface == 1) {
+        const EGLint pa[] = {EGL_WIDTH, pw, EGL_HEIGHT, ph, EGL_NONE};
+        c->surface = eglCreatePbufferSurface(d, cfg, pa);
+    } else if (surface == 2) {
+        c->surface = eglCreateWindowSurface(d, cfg, (EGLNativeWindowType)(uintptr_t)win, NULL);
+    }
+    if (surface && c->surface == EGL_NO_SURFACE) {
+        snprintf(err, errlen, "EGL: cannot create the %s surface (0x%x)",
+                 surface == 1 ? "pbuffer" : "window", (unsigned)eglGetError());
+        return ALVIS_E_UNSUPPORTED;
+    }
+    if (!eglMakeCurrent(d, c->surface, c->surface, c->egl)) {
         snprintf(err, errlen, "EGL: eglMakeCurrent without a surface failed (0x%x)",
                  (unsigned)eglGetError());
         return ALVIS_E_UNSUPPORTED;
@@ -141,6 +165,8 @@ static const char *kind_name(alvis_context_kind k) {
     case ALVIS_CONTEXT_EGL_SURFACELESS: return "EGL surfaceless";
     case ALVIS_CONTEXT_EGL_DEVICE: return "EGL device";
     case ALVIS_CONTEXT_OSMESA: return "OSMesa";
+    case ALVIS_CONTEXT_EGL_PBUFFER: return "EGL pbuffer";
+    case ALVIS_CONTEXT_EGL_WINDOW: return "EGL window";
     default: return "auto";
     }
 }
@@ -208,10 +234,71 @@ void alvis_context_destroy(alvis_context *c) {
     }
     if (c->display) {
         eglMakeCurrent(c->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        if (c->surface) eglDestroySurface(c->display, c->surface);
         if (c->egl) eglDestroyContext(c->display, c->egl);
         eglTerminate(c->display);
     }
     free(c);
+}
+
+static alvis_status finish_create(alvis_context *c, alvis_context_kind kind, alvis_status st,
+                                  alvis_context **dest, char *err, size_t errlen) {
+    c->kind = kind;
+    if (st != ALVIS_OK) {
+        alvis_context_destroy(c);
+        return st;
+    }
+    process_kind = kind;
+    snprintf(c->describe, sizeof c->describe, "%s: %s (%s)", kind_name(kind),
+             (const char *)glGetString(GL_VERSION), (const char *)glGetString(GL_RENDERER));
+    if (errlen) err[0] = '\0';
+    *dest = c;
+    return ALVIS_OK;
+}
+
+alvis_status alvis_context_create_pbuffer(int w, int h, alvis_context **dest, char *err,
+                                          size_t errlen) {
+    static char sink[8];
+    if (!dest || w < 1 || h < 1) return ALVIS_E_ARGUMENT;
+    *dest = NULL;
+    if (!err || !errlen) { err = sink; errlen = sizeof sink; }
+    if (process_kind == ALVIS_CONTEXT_OSMESA) {
+        snprintf(err, errlen, "EGL pbuffer: this process already uses OSMesa");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    alvis_context *c = calloc(1, sizeof *c);
+    if (!c) return ALVIS_E_NO_MEMORY;
+    PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
+        (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
+    EGLDisplay d = get_display ? get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL)
+                               : EGL_NO_DISPLAY;
+    alvis_status st = ALVIS_E_UNSUPPORTED;
+    if (d == EGL_NO_DISPLAY) snprintf(err, errlen, "EGL: no surfaceless display for a pbuffer");
+    else st = egl_context_surface(c, d, 1, w, h, NULL, err, errlen);
+    return finish_create(c, ALVIS_CONTEXT_EGL_PBUFFER, st, dest, err, errlen);
+}
+
+alvis_status alvis_context_create_window(void *native_display, void *native_window,
+                                         alvis_context **dest, char *err, size_t errlen) {
+    static char sink[8];
+    if (!dest || !native_window) return ALVIS_E_ARGUMENT;
+    *dest = NULL;
+    if (!err || !errlen) { err = sink; errlen = sizeof sink; }
+    if (process_kind == ALVIS_CONTEXT_OSMESA) {
+        snprintf(err, errlen, "EGL window: this process already uses OSMesa");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    alvis_context *c = calloc(1, sizeof *c);
+    if (!c) return ALVIS_E_NO_MEMORY;
+    EGLDisplay d = eglGetDisplay((EGLNativeDisplayType)native_display);
+    alvis_status st = ALVIS_E_UNSUPPORTED;
+    if (d == EGL_NO_DISPLAY) snprintf(err, errlen, "EGL: no display for the native display");
+    else st = egl_context_surface(c, d, 2, 0, 0, native_window, err, errlen);
+    return finish_create(c, ALVIS_CONTEXT_EGL_WINDOW, st, dest, err, errlen);
+}
+
+void alvis_context_swap(alvis_context *c) {
+    if (c && c->display && c->surface) eglSwapBuffers(c->display, c->surface);
 }
 
 int alvis_context_kind_parse(const char *name) {

@@ -22,7 +22,7 @@
 #include "scene_builder.h"
 
 /* floor 4x4 at y=0, 1x1 light 2 m above facing down, optional box, sphere and thin pole */
-static alvis_scene *build_scene(int occluders, float light_rgb) {
+static inline alvis_scene *build_scene(int occluders, float light_rgb) {
     tsb_reset();
     int fl = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
     int li = tsb_material(1, 1, 1, light_rgb, light_rgb, light_rgb, 0);
@@ -45,7 +45,7 @@ static alvis_scene *build_scene(int occluders, float light_rgb) {
     return tsb_finish();
 }
 
-static alvis_renderer *make(const alvis_scene *s, alvis_renderer_desc *d) {
+static inline alvis_renderer *make(const alvis_scene *s, alvis_renderer_desc *d) {
     alvis_renderer *r = NULL;
     if (alvis_renderer_create(d, &r) != ALVIS_OK) return NULL;
     if (alvis_renderer_set_scene(r, s) != ALVIS_OK) {
@@ -56,7 +56,7 @@ static alvis_renderer *make(const alvis_scene *s, alvis_renderer_desc *d) {
     return r;
 }
 
-static float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *st) {
+static inline float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *st) {
     float *rgb = malloc((size_t)w * (size_t)h * 12);
     if (alvis_renderer_render(r, 0, 0, 0, w, h, st) != ALVIS_OK ||
         alvis_renderer_read_linear(r, rgb) != ALVIS_OK) {
@@ -68,7 +68,7 @@ static float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *st) {
 }
 
 
-static int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d, const float *img,
+static inline int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d, const float *img,
                        int w, int h, const char *what) {
     alvis_render_params p;
     alvis_quality_preset(d->quality, w, h, &p);

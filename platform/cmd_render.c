@@ -267,6 +267,12 @@ static double median_of(const frame_times *t, int n, size_t off) {
     return m;
 }
 
+static int count_of(const frame_times *t, int n, size_t off) {
+    int c = 0;
+    for (int i = 0; i < n; i++) c += *(const int *)((const char *)&t[i] + off) != 0;
+    return c;
+}
+
 static double now_s(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -583,7 +589,8 @@ int alvis_cmd_render(int argc, char **argv) {
             fprintf(stderr,
                     "stats: backend=%s median_ms light=%.2f voxelize=%.2f coarse=%.2f gbuffer=%.2f "
                     "gather=%.2f filter=%.2f total=%.2f wall=%.2f coarse_unoccluded=%.3f "
-                    "gpu_bytes=%llu\n",
+                    "gpu_bytes=%llu\nstats: frames=%d reused=%d voxelized=%d classified=%d "
+                    "vpls_reselected=%d vis_cached=%d\n",
                     o.backend, median_of(times, n, offsetof(frame_times, light)),
                     median_of(times, n, offsetof(frame_times, voxelize)),
                     median_of(times, n, offsetof(frame_times, coarse)),
@@ -592,7 +599,12 @@ int alvis_cmd_render(int argc, char **argv) {
                     median_of(times, n, offsetof(frame_times, filter)),
                     median_of(times, n, offsetof(frame_times, total)),
                     median_of(times, n, offsetof(frame_times, wall)), unocc,
-                    (unsigned long long)alvis_renderer_gpu_bytes(ren));
+                    (unsigned long long)alvis_renderer_gpu_bytes(ren), n,
+                    count_of(times, n, offsetof(frame_times, reused)),
+                    count_of(times, n, offsetof(frame_times, voxelized)),
+                    count_of(times, n, offsetof(frame_times, classified)),
+                    count_of(times, n, offsetof(frame_times, reselected)),
+                    count_of(times, n, offsetof(frame_times, vis_cached)));
         if (o.stats_json) {
             char tmp[PATH_MAX];
             snprintf(tmp, sizeof tmp, "%s.part", o.stats_json);

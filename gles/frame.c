@@ -574,62 +574,6 @@ static void bind_gtex(GLuint p, const alvis_renderer *r) {
     }
 }
 
-static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
-    GLuint p = r->prog_gather;
-    glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
-    glViewport(0, 0, w, h);
-    glUseProgram(p);
-    bind_gtex(p, r);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
-    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count &&
-                 !r->classes_dirty;
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
-    glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
-    glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
-    glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
-    /* an all-black light (no power at all) needs no gather: no VPL loop, no marching */
-    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        char name[32];
-        const alvis_light *li = &r->lights[l].light;
-        snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->origin);
-        snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_s);
-        snprintf(name, sizeof name, "u_l_et[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_t);
-        snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
-        glUniform1i(U(p, name), li->two_sided);
-    }
-    const alvis_interleave *ilv = r->light_count ? &r->lights[0].ilv : NULL;
-    int subsets = r->p.tile_w * r->p.tile_h;
-    glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
-    glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
-    glUniform1i(U(p, "u_subsets"), subsets);
-    if (ilv) {
-        glUniform1iv(U(p, "u_subset_of"), subsets, ilv->subset_of);
-        glUniform1iv(U(p, "u_offset_of"), subsets, ilv->offset_of);
-    }
-    glUniform1i(U(p, "u_visibility"), vis);
-    glUniform1i(U(p, "u_coarse"), coarse);
-    glUniform1f(U(p, "u_eps"), ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell);
-    glUniform1i(U(p, "u_near"), r->p.near_field);
-    glUniform1f(U(p, "u_near_k"), r->p.near_k);
-    glUniform3i(U(p, "u_coarse_res"), r->coarse.res[0], r->coarse.res[1], r->coarse.res[2]);
-    glUniform1i(U(p, "u_coarse_factor"), r->coarse.factor > 0 ? r->coarse.factor : 1);
-    glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
-    glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
-    glUniform1i(U(p, "u_cache"), cache);
-    glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
-    glUniform1i(U(p, "u_vis"), 3);
-    glBindVertexArray(r->empty_vao);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-}
-
 static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
@@ -658,6 +602,50 @@ static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
     glUniform1i(U(p, "u_near"), r->p.near_field);
     glUniform1f(U(p, "u_near_k"), r->p.near_k);
 }
+
+static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
+    GLuint p = r->prog_gather;
+    glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
+    glViewport(0, 0, w, h);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
+    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count &&
+                 !r->classes_dirty;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
+    glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
+    glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
+    glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
+    /* the lights, the VPL records and their compact copy (an all-black light: no lights, so
+     * no VPL loop and no marching) */
+    set_unshadowed_uniforms(r, p);
+    const alvis_interleave *ilv = r->light_count ? &r->lights[0].ilv : NULL;
+    int subsets = r->p.tile_w * r->p.tile_h;
+    glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
+    glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
+    glUniform1i(U(p, "u_subsets"), subsets);
+    if (ilv) {
+        glUniform1iv(U(p, "u_subset_of"), subsets, ilv->subset_of);
+        glUniform1iv(U(p, "u_offset_of"), subsets, ilv->offset_of);
+    }
+    glUniform1i(U(p, "u_visibility"), vis);
+    glUniform1i(U(p, "u_coarse"), coarse);
+    glUniform1f(U(p, "u_eps"), ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell);
+    glUniform3i(U(p, "u_coarse_res"), r->coarse.res[0], r->coarse.res[1], r->coarse.res[2]);
+    glUniform1i(U(p, "u_coarse_factor"), r->coarse.factor > 0 ? r->coarse.factor : 1);
+    glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
+    glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
+    glUniform1i(U(p, "u_cache"), cache);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
+    glUniform1i(U(p, "u_vis"), 3);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
 
 /* F samples at the even pixels, for the filter's ratio estimator */
 static void draw_unshadowed(alvis_renderer *r, int w, int h) {

@@ -10,6 +10,7 @@
  * All internal images keep row 0 at the top (the projection flips y), like core's. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stddef.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -75,53 +76,64 @@ static void resolve_params(alvis_renderer *r) {
     r->p = p;
 }
 
-static alvis_status build_programs(alvis_renderer *r) {
-    alvis_status st;
+/* The text every shader of a program starts with: constants, core's ported routines
+ * (common.glsl), optionally the voxel read path and the VPL/light library. */
+static char *shader_lib(int voxel_read, int vpl_lib) {
     char defs[256];
     snprintf(defs, sizeof defs,
-             "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n#define ALVIS_GLES_COMPACT_VEC4 %d\n",
-             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4);
-    size_t lib_len = strlen(defs) + strlen(alvis_shader_common) + 1;
-    char *lib = malloc(lib_len);
-    if (!lib) return ALVIS_E_NO_MEMORY;
-    snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
-#define PROG(field, name, ka, a, kb, b)                                                       \
-    st = alvis_gles__program(name, lib, ka, a, kb, b, &r->field, r->err, sizeof r->err);      \
-    if (st != ALVIS_OK) goto done;
-    PROG(prog_gbuffer, "gbuffer", GL_VERTEX_SHADER, alvis_shader_gbuffer_vs, GL_FRAGMENT_SHADER,
-         alvis_shader_gbuffer_fs)
-    free(lib);
-    lib_len += 32;
-    lib = malloc(lib_len);
-    if (!lib) return ALVIS_E_NO_MEMORY;
-    snprintf(lib, lib_len, "%s#define ALVIS_VOXEL_READ\n%s", defs, alvis_shader_common);
-    PROG(prog_gather, "gather", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
-         alvis_shader_gather_fs)
-    snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
-    free(lib);
-    lib_len = strlen(defs) + strlen(alvis_shader_common) + strlen(alvis_shader_unshadowed_lib) + 1;
-    lib = malloc(lib_len);
-    if (!lib) return ALVIS_E_NO_MEMORY;
-    snprintf(lib, lib_len, "%s%s%s", defs, alvis_shader_common, alvis_shader_unshadowed_lib);
-    PROG(prog_filter, "filter", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
-         alvis_shader_filter_fs)
-    PROG(prog_unsh, "unshadowed", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
-         GL_FRAGMENT_SHADER, alvis_shader_unshadowed_fs)
-    snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
-    PROG(prog_present, "present", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
-         GL_FRAGMENT_SHADER, alvis_shader_present_fs)
-    PROG(prog_down, "downsample", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
-         GL_FRAGMENT_SHADER, alvis_shader_downsample_fs)
-    PROG(prog_vox_cs, "voxelize_cs", GL_COMPUTE_SHADER, alvis_shader_voxelize_cs, 0, NULL)
-    if (r->fragment_ssbo) {
-        PROG(prog_vox_fs, "voxelize_fs", GL_VERTEX_SHADER, alvis_shader_voxelize_vs,
-             GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs)
+             "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n"
+             "#define ALVIS_GLES_COMPACT_VEC4 %d\n%s",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4,
+             voxel_read ? "#define ALVIS_VOXEL_READ\n" : "");
+    const char *vl = vpl_lib ? alvis_shader_unshadowed_lib : "";
+    size_t n = strlen(defs) + strlen(alvis_shader_common) + strlen(vl) + 1;
+    char *lib = malloc(n);
+    if (lib) snprintf(lib, n, "%s%s%s", defs, alvis_shader_common, vl);
+    return lib;
+}
+
+static alvis_status build_programs(alvis_renderer *r) {
+    static const struct {
+        size_t field;
+        const char *name;
+        int voxel_read, vpl_lib, fragment_only;
+        GLenum ka;
+        const char *a;
+        GLenum kb;
+        const char *b;
+    } progs[] = {
+        {offsetof(alvis_renderer, prog_gbuffer), "gbuffer", 0, 0, 0, GL_VERTEX_SHADER,
+         alvis_shader_gbuffer_vs, GL_FRAGMENT_SHADER, alvis_shader_gbuffer_fs},
+        {offsetof(alvis_renderer, prog_gather), "gather", 1, 1, 0, GL_VERTEX_SHADER,
+         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        {offsetof(alvis_renderer, prog_filter), "filter", 0, 1, 0, GL_VERTEX_SHADER,
+         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_filter_fs},
+        {offsetof(alvis_renderer, prog_unsh), "unshadowed", 0, 1, 0, GL_VERTEX_SHADER,
+         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_unshadowed_fs},
+        {offsetof(alvis_renderer, prog_present), "present", 0, 0, 0, GL_VERTEX_SHADER,
+         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_present_fs},
+        {offsetof(alvis_renderer, prog_down), "downsample", 0, 0, 0, GL_VERTEX_SHADER,
+         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_downsample_fs},
+        {offsetof(alvis_renderer, prog_vox_cs), "voxelize_cs", 0, 0, 0, GL_COMPUTE_SHADER,
+         alvis_shader_voxelize_cs, 0, NULL},
+        {offsetof(alvis_renderer, prog_vox_fs), "voxelize_fs", 0, 0, 1, GL_VERTEX_SHADER,
+         alvis_shader_voxelize_vs, GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs},
+    };
+    for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++) {
+        if (progs[i].fragment_only && !r->fragment_ssbo) continue;
+        char *lib = shader_lib(progs[i].voxel_read, progs[i].vpl_lib);
+        if (!lib) return ALVIS_E_NO_MEMORY;
+        GLuint *dest = (GLuint *)(void *)((char *)r + progs[i].field);
+        alvis_status st = alvis_gles__program(progs[i].name, lib, progs[i].ka, progs[i].a,
+                                              progs[i].kb, progs[i].b, dest, r->err,
+                                              sizeof r->err);
+        free(lib);
+        if (st != ALVIS_OK) {
+            if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
+            return st;
+        }
     }
-#undef PROG
-done:
-    free(lib);
-    if (st != ALVIS_OK && r->desc.log) r->desc.log(r->desc.log_user, r->err);
-    return st;
+    return ALVIS_OK;
 }
 
 alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_renderer **dest) {

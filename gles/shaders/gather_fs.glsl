@@ -2,24 +2,16 @@
 // voxel visibility (coarse classes first, fine march where needed). Outputs, each scaled to
 // the whole light: 0 = shadowed sum S, 1 = the same subset unshadowed U (for the filter's
 // ratio estimator). Mirrors core/render_cpu.c.
-layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; }; // ALVIS_VPL_FLOATS / 4 each
 layout(std430, binding = 1) readonly buffer Ranges { ivec4 ranges[]; }; // first, count, scale bits
 layout(std430, binding = 3) readonly buffer Classes { uint classes[]; };
 uniform sampler2D g_pos;
 uniform sampler2D g_nrm;
-uniform int u_light_count;
-uniform vec3 u_l_origin[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_es[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_et[ALVIS_GLES_MAX_LIGHTS];
-uniform int u_l_two[ALVIS_GLES_MAX_LIGHTS];
 uniform int u_tile_w, u_tile_h, u_subsets;
 uniform int u_subset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
 uniform int u_offset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
 uniform int u_visibility; // 0 none, 1 voxel march
 uniform int u_coarse;     // 1: use the coarse classes
 uniform float u_eps;
-uniform int u_near;
-uniform float u_near_k;
 uniform ivec3 u_coarse_res;
 uniform int u_coarse_factor;
 uniform int u_cluster_count;      // all lights
@@ -33,7 +25,6 @@ layout(location = 2) out uvec4 o_vis;
 uniform int u_cache;
 uniform highp usampler2D u_vis;
 
-#define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
 
 uint class_of(ivec3 cell, int cluster) {
     int ci = (cell.z * u_coarse_res.y + cell.y) * u_coarse_res.x + cell.x;
@@ -84,30 +75,9 @@ void main() {
         for (int i = rg.x; i < rg.x + rg.y; i++) {
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
             vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
-            vec3 y = q0.xyz, ln = q1.xyz, power = q2.xyz;
-            float area = q2.w;
-            vec3 d = y - x;
-            float r2 = dot(d, d);
-            if (r2 <= 1e-12) continue;
-            float h = dot(ln, x - y);
-            if (u_l_two[l] != 0) h = abs(h);
-            else if (h <= 0.0) continue;
-            float r = sqrt(r2);
-            float cos_x = dot(n, d) / r;
-            if (cos_x <= 0.0) continue;
-            float cos_y = h / r;
+            vec3 y = q0.xyz, ln = q1.xyz;
             vec3 c;
-            if (u_near == 0 || r2 >= u_near_k * u_near_k * area) {
-                c = power * (cos_x * cos_y / r2);
-            } else {
-                vec3 o0 = u_l_origin[l], es = u_l_es[l], et = u_l_et[l];
-                vec3 rect[4];
-                rect[0] = o0 + q3.x * es + q3.y * et;
-                rect[1] = o0 + q3.z * es + q3.y * et;
-                rect[2] = o0 + q3.z * es + q3.w * et;
-                rect[3] = o0 + q3.x * es + q3.w * et;
-                c = (power / area) * rect_cosine_integral(rect, x, n);
-            }
+            if (!gather_vpl(l, x, n, y, q2.xyz, q2.w, i, c)) continue;
             usum += c;
             uint bit = 1u << uint(i - rg.x);
             if (u_cache == 2) {

@@ -1,5 +1,6 @@
-// The F of the ratio estimator (included by filter_fs and unshadowed_fs): every VPL of
-// every light at x, unshadowed (alvis_gather_vpl without visibility).
+// The VPL records, the lights, the gather term (alvis_gather_vpl) and the F of the ratio
+// estimator (every VPL of every light at x, unshadowed); included by gather_fs, filter_fs and
+// unshadowed_fs.
 #define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
 layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; };
 // compact copy for the unshadowed loop: [2i] = position, area; [2i+1] = power (uniform reads
@@ -16,35 +17,42 @@ uniform vec3 u_l_et[ALVIS_GLES_MAX_LIGHTS];
 uniform int u_near;
 uniform float u_near_k;
 
-// F: every VPL of every light, unshadowed (alvis_gather_vpl without visibility)
+// alvis_gather_vpl: the contribution c of one VPL (y, power, area, rect = s0 t0 s1 t1 on light
+// l) at receiver (x, n), without visibility; false when it contributes nothing.
+bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, int i, out vec3 c) {
+    vec3 ln = u_l_normal[l];
+    c = vec3(0.0);
+    vec3 d = y - x;
+    float r2 = dot(d, d);
+    if (r2 <= 1e-12) return false;
+    float h = dot(ln, x - y);
+    if (u_l_two[l] != 0) h = abs(h);
+    else if (h <= 0.0) return false;
+    float r = sqrt(r2);
+    float cos_x = dot(n, d) / r;
+    if (cos_x <= 0.0) return false;
+    if (u_near == 0 || r2 >= u_near_k * u_near_k * area) {
+        c = power * (cos_x * (h / r) / r2);
+    } else {
+        vec4 q3 = vpl[i * VPL_VEC4 + 3];
+        vec3 rect[4];
+        rect[0] = u_l_origin[l] + q3.x * u_l_es[l] + q3.y * u_l_et[l];
+        rect[1] = u_l_origin[l] + q3.z * u_l_es[l] + q3.y * u_l_et[l];
+        rect[2] = u_l_origin[l] + q3.z * u_l_es[l] + q3.w * u_l_et[l];
+        rect[3] = u_l_origin[l] + q3.x * u_l_es[l] + q3.w * u_l_et[l];
+        c = (power / area) * rect_cosine_integral(rect, x, n);
+    }
+    return true;
+}
+
+// F: every VPL of every light, unshadowed
 vec3 unshadowed_all(vec3 x, vec3 n) {
     vec3 F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
         for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
             vec4 q0 = vplc[2 * i], q2 = vplc[2 * i + 1];
-            vec3 y = q0.xyz, ln = u_l_normal[l], power = q2.xyz;
-            float area = q0.w;
-            vec3 d = y - x;
-            float r2 = dot(d, d);
-            if (r2 <= 1e-12) continue;
-            float h = dot(ln, x - y);
-            if (u_l_two[l] != 0) h = abs(h);
-            else if (h <= 0.0) continue;
-            float r = sqrt(r2);
-            float cos_x = dot(n, d) / r;
-            if (cos_x <= 0.0) continue;
-            if (u_near == 0 || r2 >= u_near_k * u_near_k * area) {
-                F += power * (cos_x * (h / r) / r2);
-            } else {
-                vec4 q3 = vpl[i * VPL_VEC4 + 3];
-                vec3 rect[4];
-                rect[0] = u_l_origin[l] + q3.x * u_l_es[l] + q3.y * u_l_et[l];
-                rect[1] = u_l_origin[l] + q3.z * u_l_es[l] + q3.y * u_l_et[l];
-                rect[2] = u_l_origin[l] + q3.z * u_l_es[l] + q3.w * u_l_et[l];
-                rect[3] = u_l_origin[l] + q3.x * u_l_es[l] + q3.w * u_l_et[l];
-                F += (power / area) * rect_cosine_integral(rect, x, n);
-            }
+            vec3 c;
+            if (gather_vpl(l, x, n, q0.xyz, q2.xyz, q0.w, i, c)) F += c;
         }
     return F;
 }
-

@@ -90,7 +90,7 @@ _demo: _all
 
 bench: deps
 	@$(MAKE) --no-print-directory _bench
-_bench: _all
+_bench: _all $(BUILD)/tests/bench/bench
 	@sh tests/bench/run.sh $(BUILD)
 
 check-asan: deps

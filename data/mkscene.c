@@ -609,18 +609,73 @@ static int small_scene(doc *d, mesh *m, const char *dir, const char *name, int w
     return doc_write(d, dir, name, 50.0 * PI / 180.0, 1.0);
 }
 
+/* --highpoly mode: the box_shadow set-up (4 x 4 m floor, 1 x 1 m light 2 m up facing down)
+ * with a 4 x 4 grid of UV spheres of `slices` x slices/2 segments floating under the light:
+ * 16 * slices * (slices - 2) sphere triangles (slices 116: 211,584), for the benchmark's
+ * triangle-count scaling. Written as DIR/highpoly_SLICES.gltf + .bin. */
+static int highpoly(doc *d, mesh *m, const char *dir, int slices) {
+    static const float grey[3] = {0.8f, 0.8f, 0.8f}, blue[3] = {0.3f, 0.45f, 0.75f},
+                       black[3] = {0, 0, 0}, one[3] = {1, 1, 1};
+    int mf, ml, mb, me, i, j;
+    char name[64];
+    doc_reset(d);
+    mf = doc_material(d, "floor", grey, -1, NULL, -1, 1.0);
+    ml = doc_material(d, "light", black, -1, one, -1, 4.0);
+    mb = doc_material(d, "spheres", blue, -1, NULL, -1, 1.0);
+    {
+        const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+        mesh_reset(m);
+        mesh_quad(m, f0, f1, f3, 1.0f);
+        me = doc_mesh(d, "floor", m, mf);
+        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    {
+        const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
+        mesh_reset(m);
+        mesh_quad(m, l0, l1, l3, 1.0f);
+        me = doc_mesh(d, "light", m, ml);
+        doc_node(d, "light", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    mesh_reset(m);
+    for (j = 0; j < 4; j++)
+        for (i = 0; i < 4; i++) {
+            const float c[3] = {-0.75f + 0.5f * (float)i, 0.5f + 0.1f * (float)((i + j) % 2),
+                                -0.75f + 0.5f * (float)j};
+            mesh_sphere(m, c, 0.18f, slices, slices / 2);
+        }
+    me = doc_mesh(d, "spheres", m, mb);
+    doc_node(d, "spheres", me, -1, NULL, 0, 0, NULL, 0, 1);
+    {
+        const float eye[3] = {0, 3.0f, 4.5f};
+        double pitch = atan2(-3.0, 4.5) * 180.0 / PI;
+        doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
+    }
+    snprintf(name, sizeof name, "highpoly_%d", slices);
+    return doc_write(d, dir, name, 50.0 * PI / 180.0, 16.0 / 9.0);
+}
+
 int main(int argc, char **argv) {
     doc d;
     mesh m;
     int ok;
-    if (argc != 2) {
-        fprintf(stderr, "usage: mkscene DIR   (writes demo.gltf, quad_light.gltf, box_shadow.gltf)\n");
+    if (argc != 2 && !(argc == 4 && !strcmp(argv[1], "--highpoly"))) {
+        fprintf(stderr, "usage: mkscene DIR   (writes demo.gltf, quad_light.gltf, box_shadow.gltf)\n"
+                        "       mkscene --highpoly DIR SLICES   (writes DIR/highpoly_SLICES.gltf)\n");
         return 2;
     }
     memset(&d, 0, sizeof d);
     memset(&m, 0, sizeof m);
+    if (argc == 4 && !strcmp(argv[1], "--highpoly")) {
+        int slices = atoi(argv[3]);
+        if (slices < 4 || slices > 1024) {
+            fprintf(stderr, "mkscene: --highpoly: SLICES must be in 4..1024\n");
+            return 2;
+        }
+        ok = highpoly(&d, &m, argv[2], slices);
+    } else {
     ok = demo(&d, &m, argv[1]) && small_scene(&d, &m, argv[1], "quad_light", 0) &&
          small_scene(&d, &m, argv[1], "box_shadow", 1);
+    }
     free(m.pos); free(m.nrm); free(m.uv); free(m.idx);
     free(d.bin.p); free(d.accessors.p); free(d.views.p); free(d.meshes.p); free(d.nodes.p);
     free(d.materials.p); free(d.images.p); free(d.textures.p);

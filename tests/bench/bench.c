@@ -102,7 +102,7 @@ static void move_xf(int which, int f, float dest[16]) {
 }
 
 /* Per-frame state: light content (video), object positions (dynamic), camera jiggle (static:
- * a 1e-7 m shift on alternate frames so the renderer sees a change and renders in full). */
+ * the camera's y moved by one float ulp on alternate frames so the renderer sees a change and renders in full). */
 static alvis_status apply_state(bscene *s, alvis_renderer *r, int f, char *err, size_t n) {
     alvis_status st = ALVIS_OK;
     if (s->kind == KIND_VIDEO || s->kind == KIND_DYNAMIC) {
@@ -120,7 +120,7 @@ static alvis_status apply_state(bscene *s, alvis_renderer *r, int f, char *err, 
     }
     if (s->kind == KIND_STATIC && r) {
         alvis_camera c = s->cam;
-        if (f % 2) c.world[13] += 1e-7f;
+        if (f % 2) c.world[13] = nextafterf(c.world[13], INFINITY);
         st = alvis_renderer_set_camera(r, &c);
     }
     if (st != ALVIS_OK && r) snprintf(err, n, "renderer: %s", alvis_renderer_last_error(r));
@@ -177,6 +177,7 @@ static int load_scene(bscene *s, char *err, size_t n) {
 /* ---- reference (cached) ---- */
 static int g_ref_strata = 16, g_ref_passes = 4;
 static const char *g_cache = "build/bench";
+static const char *g_dump = NULL; /* --dump DIR: PNGs of the last frames and references */
 
 typedef struct refinfo {
     double seconds, rel_stderr;
@@ -255,9 +256,9 @@ static double median(double *v, int n) {
 }
 
 /* Renders warmup + frames frames of scene s with desc d at w x h; image of the last into img
- * (may be NULL). mode 1: after one full frame, `frames` frames with nothing changed. */
-static int measure(bscene *s, const alvis_renderer_desc *d, int w, int h, int warmup, int frames,
-                   int mode, float *img, run *dest, char *err, size_t n) {
+ * (may be NULL); frame states first .. first + warmup + frames - 1. mode 1: after one full frame, `frames` frames with nothing changed. */
+static int measure(bscene *s, const alvis_renderer_desc *d, int w, int h, int first, int warmup,
+                   int frames, int mode, float *img, run *dest, char *err, size_t n) {
     alvis_renderer *r = NULL;
     double v[7][MAXF];
     alvis_frame_stats fs;
@@ -272,7 +273,7 @@ static int measure(bscene *s, const alvis_renderer_desc *d, int w, int h, int wa
     if (st == ALVIS_OK) st = alvis_renderer_set_camera(r, &s->cam);
     for (int f = 0; st == ALVIS_OK && f < warmup + frames; f++) {
         if (mode == 0 || f == 0) {
-            st = apply_state(s, r, f, err, n);
+            st = apply_state(s, r, first + f, err, n);
             if (st != ALVIS_OK) break;
         }
         st = alvis_renderer_render(r, 0, 0, 0, w, h, &fs);
@@ -415,7 +416,7 @@ static int split(char *s, char **out, int max) {
 static void usage(void) {
     fprintf(stderr, "usage: bench [--context KIND] [--sizes WxH,...] [--configs A,B,...] "
                     "[--scenes A,B,...] [--warmup N] [--frames N] [--ref-strata N] "
-                    "[--ref-passes N] [--no-scaling] [--no-skiprows] [--cache DIR] "
+                    "[--ref-passes N] [--no-scaling] [--no-skiprows] [--cache DIR] [--dump DIR] "
                     "[--highpoly-dir DIR] [--title TEXT] --out FILE\n");
 }
 
@@ -442,6 +443,7 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--ref-strata")) g_ref_strata = atoi(v);
         else if (!strcmp(a, "--ref-passes")) g_ref_passes = atoi(v);
         else if (!strcmp(a, "--cache")) g_cache = v;
+        else if (!strcmp(a, "--dump")) g_dump = v;
         else if (!strcmp(a, "--highpoly-dir")) hp_dir = v;
         else if (!strcmp(a, "--title")) title = v;
         else { usage(); return 2; }
@@ -590,12 +592,23 @@ int main(int argc, char **argv) {
                 err[0] = 0;
                 rows[c].cfg = cfgs[c].name;
                 fprintf(stderr, "bench: %s %dx%d %s ...", s->name, w, h, cfgs[c].name);
-                if (!measure(s, &cfgs[c].d, w, h, g_warmup, g_frames, 0, imgs[c], &rows[c].r, err,
-                             sizeof err)) {
+                /* brute is slow: fewer measured frames (the same last state) */
+                int nf = !strcmp(cfgs[c].name, "brute") && g_frames > 2 ? 2 : g_frames;
+                int nw = nf < g_frames && g_warmup > 1 ? 1 : g_warmup;
+                if (!measure(s, &cfgs[c].d, w, h, g_warmup + g_frames - nf - nw, nw, nf, 0, imgs[c],
+                             &rows[c].r, err, sizeof err)) {
                     fprintf(stderr, "\nbench: %s %s: %s\n", s->name, cfgs[c].name, err);
                     return 1;
                 }
                 fprintf(stderr, " %.1f ms\n", rows[c].r.ms);
+                if (g_dump) {
+                    char p[1200];
+                    snprintf(p, sizeof p, "%s/%s_%dx%d_%s.png", g_dump, s->name, w, h,
+                             cfgs[c].name);
+                    alvis_png_write(p, imgs[c], w, h, err, sizeof err);
+                    snprintf(p, sizeof p, "%s/%s_%dx%d_ref.png", g_dump, s->name, w, h);
+                    alvis_png_write(p, ref, w, h, err, sizeof err);
+                }
                 alvis_image_compare(imgs[c], ref, NULL, w, h, &rows[c].r.all);
                 if (!strcmp(cfgs[c].name, "unshadowed")) unsh = c;
             }
@@ -621,14 +634,14 @@ int main(int argc, char **argv) {
         run rs[5];
         make_cfg("default", &d);
         fprintf(stderr, "bench: skip rows at %dx%d ...\n", w, h);
-        int ok = measure(demo, &d, w, h, g_warmup, g_frames, 0, NULL, &rs[0], err, sizeof err);
+        int ok = measure(demo, &d, w, h, 0, g_warmup, g_frames, 0, NULL, &rs[0], err, sizeof err);
         d.flags |= ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(demo, &d, w, h, g_warmup, g_frames, 0, NULL, &rs[1], err, sizeof err);
+        ok = ok && measure(demo, &d, w, h, 0, g_warmup, g_frames, 0, NULL, &rs[1], err, sizeof err);
         d.flags &= ~ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(dyn, &d, w, h, g_warmup, g_frames, 0, NULL, &rs[2], err, sizeof err);
-        ok = ok && measure(demo, &d, w, h, 0, g_frames, 1, NULL, &rs[3], err, sizeof err);
+        ok = ok && measure(dyn, &d, w, h, 0, g_warmup, g_frames, 0, NULL, &rs[2], err, sizeof err);
+        ok = ok && measure(demo, &d, w, h, 0, 1, g_frames, 1, NULL, &rs[3], err, sizeof err);
         d.flags |= ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(demo, &d, w, h, 0, g_frames, 1, NULL, &rs[4], err, sizeof err);
+        ok = ok && measure(demo, &d, w, h, 0, 1, g_frames, 1, NULL, &rs[4], err, sizeof err);
         if (!ok) {
             fprintf(stderr, "bench: skip rows: %s\n", err);
             return 1;
@@ -662,7 +675,7 @@ int main(int argc, char **argv) {
     if (scaling && dyn) {
         /* exponents: frame time ~ x^k, least-squares on log-log; default config, dynamic scene
          * (voxelization and classification every frame), fewer frames per point */
-        int fr = g_frames < 3 ? g_frames : 3;
+        int fr = g_frames < 2 ? g_frames : 2;
         double x[8], y[8];
         run r;
         alvis_renderer_desc d;
@@ -672,7 +685,7 @@ int main(int argc, char **argv) {
         struct { const char *name; int n; int v[6]; } ser[3] = {
             {"pixels (dynamic scene; 160x90 .. 640x360)", 3, {160, 320, 640}},
             {"VPLs per light (dynamic, 320x180)", 4, {64, 128, 256, 512}},
-            {"voxel_res (dynamic, 320x180; voxels ~ res^3)", 4, {32, 64, 128, 256}},
+            {"voxel_res (dynamic, 320x180; voxels ~ res^3)", 3, {32, 64, 128}},
         };
         for (int k = 0; k < 3; k++) {
             char pts[512] = "";
@@ -691,7 +704,7 @@ int main(int argc, char **argv) {
                     x[i] = d.voxel_res;
                 }
                 fprintf(stderr, "bench: scaling %s %d ...\n", ser[k].name, ser[k].v[i]);
-                if (!measure(dyn, &d, w, h, 1, fr, 0, NULL, &r, err, sizeof err)) {
+                if (!measure(dyn, &d, w, h, 0, 1, fr, 0, NULL, &r, err, sizeof err)) {
                     fprintf(stderr, "bench: scaling: %s\n", err);
                     return 1;
                 }
@@ -723,7 +736,7 @@ int main(int argc, char **argv) {
                 make_cfg("default", &d);
                 d.flags |= ALVIS_FLAG_NO_SKIP;
                 fprintf(stderr, "bench: scaling triangles %u ...\n", hp.sc.triangle_count);
-                if (!measure(&hp, &d, 320, 180, 1, fr, 0, NULL, &r, err, sizeof err)) {
+                if (!measure(&hp, &d, 320, 180, 0, 1, fr, 0, NULL, &r, err, sizeof err)) {
                     fprintf(stderr, "bench: scaling: %s\n", err);
                     return 1;
                 }

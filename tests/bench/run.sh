@@ -1,0 +1,22 @@
+#!/bin/sh
+# make bench: run time against error of the GLES renderer's configurations (this machine's
+# driver, EGL surfaceless on llvmpipe here), against the Embree reference, in one process.
+# Writes tests/bench/results.md and tests/bench/pareto.png; references are cached in
+# BUILD/bench/ref_*.pfm (delete them to re-render). Usage: run.sh BUILD [extra bench options]
+# BENCH_OUT overrides the report path, BENCH_PNG the plot's.
+set -e
+build=${1:-build}
+[ $# -gt 0 ] && shift
+out=${BENCH_OUT:-tests/bench/results.md}
+png=${BENCH_PNG:-tests/bench/pareto.png}
+mkdir -p "$build/bench/scenes"
+# the high-polygon scenes (over 5 MB at 116 slices: generated here, not committed)
+for s in 28 58 116; do
+  [ -f "$build/bench/scenes/highpoly_$s.gltf" ] ||
+    "$build/data/mkscene" --highpoly "$build/bench/scenes" "$s" >/dev/null
+done
+echo "make bench: this takes about 20 minutes on 2 cores; progress on stderr"
+"$build/tests/bench/bench" --cache "$build/bench" --highpoly-dir "$build/bench/scenes" \
+  --ref-strata 16 --ref-passes 8 --warmup 1 --frames 3 --out "$out" "$@"
+sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
+echo "make bench: wrote $out and $png"

@@ -52,7 +52,8 @@ typedef struct alvis_render_params {
                                  subset's shadowed / unshadowed sums; 0: E = sum w S / sum w */
 } alvis_render_params;
 
-/* Presets (shared with gles/), all with visibility voxel, coarse visibility, filter and near
+/* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
+ * the ratio estimator, visibility voxel, coarse visibility, filter and near
  * field on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
  *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4
  *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4
@@ -123,7 +124,9 @@ typedef struct alvis_cpu_frame {
     alvis_interleave *ilv;  /* per light */
     int *subset_first;      /* per light: ALVIS_SUBSET_MAX + 1 starts into that light's VPLs */
     alvis_gbuffer_texel *gbuf;
-    float *irradiance;      /* width * height * 3 */
+    float *irradiance;      /* width * height * 3: shadowed subset sums S */
+    float *unshadowed;      /* width * height * 3: the same subsets unshadowed, U */
+    float *f_samples;       /* ceil(w/2) * ceil(h/2) * 4: F at even pixels, rgb + valid */
     int nonfinite_texels;
 } alvis_cpu_frame;
 

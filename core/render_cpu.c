@@ -4,6 +4,7 @@
 #include "alvis_render.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "alvis_analytic.h"
@@ -14,27 +15,7 @@
 /* 1 once core/voxel.c (branch h/voxel) is merged; 0: voxel visibility is ALVIS_E_UNSUPPORTED */
 #define ALVIS__HAVE_VOXEL 1
 
-void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *d) {
-    memset(d, 0, sizeof *d);
-    d->width = width;
-    d->height = height;
-    d->vpl_position_mode = ALVIS_VPL_CENTROID;
-    d->tile_w = d->tile_h = 4;
-    d->visibility = ALVIS_VISIBILITY_VOXEL;
-    d->coarse_factor = 4;
-    d->coarse_visibility = 1;
-    d->filter = 1;
-    d->near_field = 1;
-    d->near_k = 2.0f;
-    d->filter_plane_tol = 0.02f;
-    d->filter_normal_min = 0.9f;
-    d->cluster_x = d->cluster_y = ALVIS_VPL_CLUSTER_DEFAULT;
-    switch (q) {
-    case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; break;
-    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 256; break;
-    default: d->vpl_budget = 256; d->voxel_res = 128; break;
-    }
-}
+/* alvis_quality_preset: core/presets.c */
 
 static float alvis__dot(const float a[3], const float b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -102,6 +83,8 @@ typedef struct alvis__layout {
     size_t bvh, bvh_mem, vpls, vpl_count, ilv, first, scratch, gbuf, irr;
     size_t vox, words, flags, mask, classes, total;
     size_t word_count, cell_count, class_words;
+    size_t unsh; /* per-pixel unshadowed subset sums (ratio estimator) */
+    size_t fsamp; /* F of the ratio estimator at even (i, j) pixels, rgb + valid */
 } alvis__layout;
 
 static size_t alvis__al(size_t x) { return (x + 15) & ~(size_t)15; }
@@ -134,6 +117,10 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
     L->scratch = off; off = alvis__al(off + 2 * (size_t)p->vpl_budget * sizeof(int));
     L->gbuf = off; off = alvis__al(off + px * sizeof(alvis_gbuffer_texel));
     L->irr = off; off = alvis__al(off + px * 3 * sizeof(float));
+    L->unsh = off; off = alvis__al(off + px * 3 * sizeof(float));
+    L->fsamp = off;
+    off = alvis__al(off + (size_t)((p->width + 1) / 2) * (size_t)((p->height + 1) / 2) * 4 *
+                              sizeof(float));
 #if ALVIS__HAVE_VOXEL
     if (p->visibility == ALVIS_VISIBILITY_VOXEL) {
         alvis_voxel_grid g;
@@ -189,6 +176,8 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     f->subset_first = (int *)(void *)(base + L.first);
     f->gbuf = (alvis_gbuffer_texel *)(void *)(base + L.gbuf);
     f->irradiance = (float *)(void *)(base + L.irr);
+    f->unshadowed = (float *)(void *)(base + L.unsh);
+    f->f_samples = (float *)(void *)(base + L.fsamp);
     st = alvis_bvh_build(sc, base + L.bvh_mem, L.vpls - L.bvh_mem, f->bvh);
     if (st != ALVIS_OK) return st;
     for (l = 0; l < sc->light_count; l++) {
@@ -372,6 +361,9 @@ static int alvis__visible(const alvis_cpu_frame *f, const alvis_light *L, const 
     return 1;
 }
 
+static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
+                                  float F[3]);
+
 void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_render_stats *stats) {
     const alvis_scene *sc = f->scene;
     const alvis_render_params *p = &f->params;
@@ -384,23 +376,32 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
         for (i = 0; i < p->width; i++) {
             size_t px = (size_t)j * (size_t)p->width + (size_t)i;
             alvis_gbuffer_texel *g = &f->gbuf[px];
-            float *E = f->irradiance + px * 3, org[3], dir[3];
+            float *E = f->irradiance + px * 3, *U = f->unshadowed + px * 3, org[3], dir[3];
             alvis_hit h;
             uint32_t l;
             memset(g, 0, sizeof *g);
             E[0] = E[1] = E[2] = 0.0f;
+            U[0] = U[1] = U[2] = 0.0f;
             alvis_camera_ray(&sc->camera, p->width, p->height, (float)i + 0.5f, (float)j + 0.5f,
                              org, dir);
+            if (!(i & 1) && !(j & 1)) /* F sample slot of this even pixel: invalid until set */
+                f->f_samples[((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4 + 3] = 0.0f;
             if (!alvis_bvh_intersect(f->bvh, org, dir, 0.0f, INFINITY, &h)) continue;
             alvis__shade_hit(f, org, dir, &h, g);
             if (g->kind != ALVIS_PIXEL_SURFACE) continue;
+            if (!(i & 1) && !(j & 1) && p->ratio && p->filter && p->tile_w * p->tile_h > 1) {
+                float *fs = f->f_samples +
+                            ((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4;
+                alvis__unshadowed_all(f, g->position, g->normal, fs);
+                fs[3] = 1.0f;
+            }
             for (l = 0; l < sc->light_count; l++) {
                 const alvis_light *L = &sc->lights[l];
                 const alvis_interleave *ilv = &f->ilv[l];
                 const alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
                 const int *first = f->subset_first + (size_t)l * (ALVIS_SUBSET_MAX + 1);
                 int s = alvis_interleave_subset(ilv, i, j), q;
-                float off[2] = {0.5f, 0.5f}, acc[3] = {0, 0, 0}, scale;
+                float off[2] = {0.5f, 0.5f}, acc[3] = {0, 0, 0}, uacc[3] = {0, 0, 0}, scale;
                 int jitter = ilv->subset_count > 1;
                 if (jitter) alvis_interleave_offset(ilv, i, j, off);
                 for (q = first[s]; q < first[s + 1]; q++) {
@@ -414,6 +415,9 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                         continue;
                     }
                     if (kind == 2) st.near_field++;
+                    uacc[0] += c[0];
+                    uacc[1] += c[1];
+                    uacc[2] += c[2];
                     if (jitter)
                         alvis_light_point(L, v[q].rect[0] + off[0] * (v[q].rect[2] - v[q].rect[0]),
                                           v[q].rect[1] + off[1] * (v[q].rect[3] - v[q].rect[1]), yv);
@@ -430,6 +434,9 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                 E[0] += acc[0] * scale;
                 E[1] += acc[1] * scale;
                 E[2] += acc[2] * scale;
+                U[0] += uacc[0] * scale;
+                U[1] += uacc[1] * scale;
+                U[2] += uacc[2] * scale;
             }
         }
     if (stats) {
@@ -442,6 +449,74 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
 }
 
 /* ---- filter + composite ---- */
+
+/* F of the ratio estimator: every VPL of every light at x, unshadowed. */
+static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
+                                  float F[3]) {
+    const alvis_scene *sc = f->scene;
+    const alvis_render_params *p = &f->params;
+    uint32_t l;
+    int q, k;
+    F[0] = F[1] = F[2] = 0.0f;
+    for (l = 0; l < sc->light_count; l++) {
+        const alvis_light *L = &sc->lights[l];
+        const alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
+        for (q = 0; q < f->vpl_count[l]; q++) {
+            float c[3];
+            if (!alvis_gather_vpl(L, &v[q], x, n, L->two_sided, p->near_field, p->near_k, c))
+                continue;
+            for (k = 0; k < 3; k++) F[k] += c[k];
+        }
+    }
+}
+
+/* F at pixel (i, j): computed once at the even pixels (the gather stores those samples), and
+ * between them interpolated bilinearly from the samples around (2 or 4). Only where that is
+ * safe: every one of those samples exists, lies on the pixel's surface (filter weight > 0.99)
+ * and they agree within 2%; otherwise (edges, near the light, grazing) evaluated directly. F is smooth along a surface, so this costs a quarter of the
+ * per-pixel loop for an interpolation error far below the method's (gles: unshadowed_fs). */
+static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
+    const alvis_render_params *p = &f->params;
+    const alvis_gbuffer_texel *g = &f->gbuf[(size_t)j * (size_t)p->width + (size_t)i];
+    int sw = (p->width + 1) / 2, di, dj, k;
+    float acc[3] = {0, 0, 0}, ws = 0.0f, lo = INFINITY, hi = 0.0f;
+    int smooth, complete = 1;
+    for (dj = 0; dj < 2; dj++)
+        for (di = 0; di < 2; di++) {
+            int qx = 2 * (i / 2) + 2 * di, qy = 2 * (j / 2) + 2 * dj;
+            float bx = 1.0f - (float)abs(i - qx) * 0.5f, by = 1.0f - (float)abs(j - qy) * 0.5f;
+            const float *fs;
+            const alvis_gbuffer_texel *gq;
+            float w;
+            if (bx <= 0.0f || by <= 0.0f) continue;
+            if (qx >= p->width || qy >= p->height) { complete = 0; continue; }
+            fs = f->f_samples + ((size_t)(qy / 2) * (size_t)sw + (size_t)(qx / 2)) * 4;
+            if (fs[3] != 1.0f) { complete = 0; continue; }
+            gq = &f->gbuf[(size_t)qy * (size_t)p->width + (size_t)qx];
+            w = (qx == i && qy == j) ? 1.0f
+                                     : alvis_filter_weight(g->position, g->normal, g->depth,
+                                                           gq->position, gq->normal,
+                                                           p->filter_plane_tol,
+                                                           p->filter_normal_min);
+            if (!(w > 0.99f)) { complete = 0; continue; }
+            w *= bx * by;
+            for (k = 0; k < 3; k++) acc[k] += w * fs[k];
+            ws += w;
+            {
+                float y = fs[0] + fs[1] + fs[2];
+                lo = y < lo ? y : lo;
+                hi = y > hi ? y : hi;
+            }
+        }
+    /* interpolate only where F is smooth: the samples used agree within 2% (near the light,
+     * or at a grazing receiver, F bends within two pixels: evaluate it there) */
+    smooth = hi <= lo * 1.2f;
+    if (complete && ws > 0.0f && smooth) {
+        for (k = 0; k < 3; k++) F[k] = acc[k] / ws;
+        return;
+    }
+    alvis__unshadowed_all(f, g->position, g->normal, F);
+}
 
 void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *rgb) {
     const alvis_render_params *p = &f->params;
@@ -467,7 +542,7 @@ void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *r
                 /* the tw x th window around the pixel, shifted inside the image so it still
                  * holds one pixel of each tile position (each subset once) */
                 int i0 = i - tw / 2, j0 = j - th / 2, a, b;
-                float sum[3] = {0, 0, 0}, ws = 0.0f;
+                float sum[3] = {0, 0, 0}, usum[3] = {0, 0, 0}, ws = 0.0f;
                 if (i0 > W - tw) i0 = W - tw;
                 if (j0 > H - th) j0 = H - th;
                 if (i0 < 0) i0 = 0;
@@ -484,10 +559,25 @@ void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *r
                                                           p->filter_plane_tol,
                                                           p->filter_normal_min);
                         if (!(w > 0.0f)) continue;
-                        for (k = 0; k < 3; k++) sum[k] += w * f->irradiance[q * 3 + k];
+                        for (k = 0; k < 3; k++) {
+                            sum[k] += w * f->irradiance[q * 3 + k];
+                            usum[k] += w * f->unshadowed[q * 3 + k];
+                        }
                         ws += w;
                     }
                 for (k = 0; k < 3; k++) E[k] = sum[k] / ws; /* ws >= 1: the pixel itself */
+                if (p->ratio) {
+                    /* ratio estimator: F (every VPL, unshadowed, exact per pixel) times the
+                     * filtered visible fraction; a channel no subset in the window lights
+                     * keeps the plain average (as gles/shaders/filter_fs.glsl) */
+                    float F[3];
+                    alvis__ratio_f(f, i, j, F);
+                    for (k = 0; k < 3; k++)
+                        if (usum[k] > 0.0f) {
+                            float r = sum[k] / usum[k];
+                            E[k] = F[k] * (r < 1.0f ? r : 1.0f);
+                        }
+                }
             }
             for (k = 0; k < 3; k++) {
                 float v = g->albedo[k] / ALVIS__PI * E[k];

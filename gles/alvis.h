@@ -43,6 +43,12 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_NO_NEAR_FIELD 0x8u /* point-VPL term everywhere (unbounded near the light) */
 #define ALVIS_FLAG_LINEAR_OUTPUT 0x10u /* write linear radiance instead of sRGB to the target */
 #define ALVIS_FLAG_NO_SKIP 0x20u     /* recompute everything every frame (for tests) */
+#define ALVIS_FLAG_VPL_CENTROID 0x80u /* VPLs at the power centroid of adaptively split strata
+                                        instead of fixed stratum centres. By default (fixed)
+                                        visibility does not depend on the video, and is cached
+                                        per pixel while geometry, camera and VPL positions stay
+                                        (needs <= 32 VPLs per subset): frames then skip all
+                                        marching. */
 #define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone
                                         (default: ratio estimator, see alvis_render.h) */
 
@@ -74,8 +80,10 @@ typedef struct alvis_frame_stats {
     uint32_t strata_skipped; /* dark strata that emitted no VPL */
     int voxelized;       /* 1 if the voxel grid was rebuilt this frame */
     int classified;      /* 1 if the coarse classes were rebuilt this frame */
+    int classify_deferred; /* 1 if geometry keeps moving, so the gather marched without classes */
     int vpls_reselected; /* 1 if the VPLs were reselected (light content changed) */
     int frame_reused;    /* 1 if nothing changed and the previous frame was returned */
+    int vis_cached;      /* 1 if visibility came from the cache (no marching this frame) */
     double coarse_unoccluded_fraction; /* of classified (cell, cluster) pairs */
     int voxel_res[3];
 } alvis_frame_stats;

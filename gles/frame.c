@@ -7,6 +7,8 @@
 
 #include <GLES3/gl31.h>
 #include <cglm/cglm.h>
+#include <pthread.h>
+#include <unistd.h>
 
 #include "gl_util.h"
 #include "renderer_internal.h"
@@ -48,6 +50,10 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
     glDeleteTextures(1, &r->tex_u);
+    glDeleteTextures(1, &r->tex_vis);
+    glDeleteFramebuffers(1, &r->fbo_e_read);
+    glDeleteTextures(1, &r->tex_f);
+    glDeleteFramebuffers(1, &r->fbo_f);
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
     glGenFramebuffers(1, &r->fbo_g);
@@ -65,8 +71,21 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
     r->tex_e = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
     r->tex_u = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT1);
-    glDrawBuffers(2, bufs);
+    r->tex_vis = attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
+    glDrawBuffers(3, bufs);
     GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    /* the same targets without the cache texture, for frames that read it */
+    glGenFramebuffers(1, &r->fbo_e_read);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e_read);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_e, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_u, 0);
+    glDrawBuffers(2, bufs);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
+    r->vis_valid = 0;
+    glGenFramebuffers(1, &r->fbo_f);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
+    r->tex_f = attach_tex(GL_RGBA32F, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
     glGenFramebuffers(1, &r->fbo_out);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
@@ -236,9 +255,24 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
                  rg, GL_DYNAMIC_DRAW);
     r->vpl_bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 +
                    (uint64_t)(r->light_count ? r->light_count : 1) * (uint64_t)subsets * 16;
+    r->vpl_total = total;
+    /* FNV-1a over positions, rectangles and subset ranges: what visibility depends on */
+    uint64_t hsh = 1469598103934665603ull;
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        const float key[8] = {q[0], q[1], q[2], q[3], q[12], q[13], q[14], q[15]};
+        const unsigned char *b = (const unsigned char *)key;
+        for (size_t k = 0; k < sizeof key; k++) hsh = (hsh ^ b[k]) * 1099511628211ull;
+    }
+    r->vpl_hash = hsh ^ (uint64_t)total;
+    double pw = 0.0;
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        pw += (double)q[8] + (double)q[9] + (double)q[10];
+    }
+    r->vpl_power = pw;
     free(rec);
     free(rg);
-    r->vpl_total = total;
     return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
 }
 
@@ -335,6 +369,23 @@ static alvis_status voxelize(alvis_renderer *r) {
     return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
 }
 
+typedef struct classify_job {
+    const alvis_renderer *r;
+    const alvis_light *lights;
+    size_t begin, end, words, unocc;
+    float eps;
+    alvis_status st;
+} classify_job;
+
+static void *classify_run(void *arg) {
+    classify_job *j = arg;
+    const alvis_renderer *r = j->r;
+    j->st = alvis_coarse_classify_range(&r->grid, &r->coarse, j->lights, r->light_count,
+                                        r->p.cluster_x, r->p.cluster_y, j->eps, r->cell_mask,
+                                        j->begin, j->end, r->classes, j->words, &j->unocc);
+    return NULL;
+}
+
 static alvis_status classify(alvis_renderer *r) {
     /* the grid back from the GPU (a few hundred KB, only when geometry changed), then core's
      * conservative classification, whose classes the gather reads */
@@ -365,8 +416,38 @@ static alvis_status classify(alvis_renderer *r) {
     for (uint32_t l = 0; l < r->light_count; l++) lights[l] = r->lights[l].light;
     size_t unocc = 0;
     float eps = ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell;
-    st = alvis_coarse_classify(&r->grid, &r->coarse, lights, r->light_count, kx, ky, eps,
-                               r->cell_mask, r->classes, words, &unocc);
+    /* cell ranges over the cores; a split point c must make c * cluster_count a multiple of 16
+     * (neighbouring pairs share 32-bit class words) */
+    enum { MAX_JOBS = 16 };
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    int jobs = ncpu < 1 ? 1 : (ncpu > MAX_JOBS ? MAX_JOBS : (int)ncpu);
+    classify_job job[MAX_JOBS];
+    pthread_t th[MAX_JOBS];
+    int started[MAX_JOBS];
+    size_t prev = 0;
+    for (int i = 0; i < jobs; i++) {
+        size_t end = i == jobs - 1 ? cells : cells * (size_t)(i + 1) / (size_t)jobs;
+        while (end < cells && (end * r->cluster_count) % 16) end++;
+        if (end < prev) end = prev;
+        job[i].r = r;
+        job[i].lights = lights;
+        job[i].begin = prev;
+        job[i].end = end;
+        job[i].words = words;
+        job[i].unocc = 0;
+        job[i].eps = eps;
+        job[i].st = ALVIS_OK;
+        prev = end;
+        started[i] = i > 0 && pthread_create(&th[i], NULL, classify_run, &job[i]) == 0;
+    }
+    for (int i = 0; i < jobs; i++)
+        if (!started[i]) classify_run(&job[i]);
+    st = ALVIS_OK;
+    for (int i = 0; i < jobs; i++) {
+        if (started[i]) pthread_join(th[i], NULL);
+        unocc += job[i].unocc;
+        if (job[i].st != ALVIS_OK) st = job[i].st;
+    }
     if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse classes: %s", alvis_status_message(st));
     size_t masked = 0;
     for (size_t c = 0; c < cells; c++) masked += r->cell_mask[c] != 0;
@@ -493,22 +574,24 @@ static void bind_gtex(GLuint p, const alvis_renderer *r) {
     }
 }
 
-static void draw_gather(alvis_renderer *r, int w, int h) {
+static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     GLuint p = r->prog_gather;
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
+    glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
     glViewport(0, 0, w, h);
     glUseProgram(p);
     bind_gtex(p, r);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count;
+    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count &&
+                 !r->classes_dirty;
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
     glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
     glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
     glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
-    glUniform1i(U(p, "u_light_count"), (int)r->light_count);
+    /* an all-black light (no power at all) needs no gather: no VPL loop, no marching */
+    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
     for (uint32_t l = 0; l < r->light_count; l++) {
         char name[32];
         const alvis_light *li = &r->lights[l].light;
@@ -539,25 +622,17 @@ static void draw_gather(alvis_renderer *r, int w, int h) {
     glUniform1i(U(p, "u_coarse_factor"), r->coarse.factor > 0 ? r->coarse.factor : 1);
     glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
     glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
+    glUniform1i(U(p, "u_cache"), cache);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
+    glUniform1i(U(p, "u_vis"), 3);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
 
-static void draw_filter(alvis_renderer *r, int w, int h) {
-    GLuint p = r->prog_filter;
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
-    glViewport(0, 0, w, h);
-    glUseProgram(p);
-    bind_gtex(p, r);
-    glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, r->tex_e);
-    glUniform1i(U(p, "u_e"), 3);
-    glActiveTexture(GL_TEXTURE4);
-    glBindTexture(GL_TEXTURE_2D, r->tex_u);
-    glUniform1i(U(p, "u_u"), 4);
-    glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
+static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
-    glUniform1i(U(p, "u_light_count"), (int)r->light_count);
+    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
     glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
     glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo_compact);
     int first = 0;
@@ -582,6 +657,37 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     }
     glUniform1i(U(p, "u_near"), r->p.near_field);
     glUniform1f(U(p, "u_near_k"), r->p.near_k);
+}
+
+/* F samples at the even pixels, for the filter's ratio estimator */
+static void draw_unshadowed(alvis_renderer *r, int w, int h) {
+    GLuint p = r->prog_unsh;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
+    glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    set_unshadowed_uniforms(r, p);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+static void draw_filter(alvis_renderer *r, int w, int h) {
+    GLuint p = r->prog_filter;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
+    glViewport(0, 0, w, h);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, r->tex_e);
+    glUniform1i(U(p, "u_e"), 3);
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_2D, r->tex_u);
+    glUniform1i(U(p, "u_u"), 4);
+    glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_2D, r->tex_f);
+    glUniform1i(U(p, "u_f"), 5);
+    set_unshadowed_uniforms(r, p);
     glUniform1i(U(p, "u_filter"), r->p.filter);
     glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
     glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
@@ -646,9 +752,17 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->geometry_dirty = 0;
         r->classes_dirty = 1;
         s.voxelized = 1;
+        r->moving_frames++;
+    } else {
+        r->moving_frames = 0;
     }
     s.ms_voxelize = mark(timing, &t);
-    if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
+    /* Geometry that moves frame after frame: classifying costs more than the fine marches it
+     * saves, so the gather marches everything (the same answers: the classes are only ever
+     * conservative) until the geometry rests for a frame. */
+    if (vis && r->p.coarse_visibility && r->classes_dirty && skip && r->moving_frames >= 2)
+        s.classify_deferred = 1;
+    else if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
         st = classify(r);
         if (st != ALVIS_OK) return st;
         r->classes_dirty = 0;
@@ -658,8 +772,22 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     s.ms_coarse = mark(timing, &t);
     draw_gbuffer(r, w, h);
     s.ms_gbuffer = mark(timing, &t);
-    draw_gather(r, w, h);
+    int cache = 0;
+    if (r->vis_cache) {
+        int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
+                   r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
+        cache = same ? 2 : 1;
+        s.vis_cached = same;
+    }
+    draw_gather(r, w, h, cache);
+    if (cache == 1) {
+        r->vis_valid = 1;
+        r->vis_camera_serial = r->camera_serial;
+        r->vis_geometry_serial = r->geometry_serial;
+        r->vis_vpl_hash = r->vpl_hash;
+    }
     s.ms_gather = mark(timing, &t);
+    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h);
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);
     s.ms_filter = mark(timing, &t);

@@ -65,6 +65,12 @@ static void resolve_params(alvis_renderer *r) {
     if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
     if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
+    /* the visibility cache keeps VPL positions fixed (stratum centres), so visibility does
+     * not depend on the video */
+    if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
+    r->vis_cache = p.vpl_position_mode == ALVIS_VPL_FIXED &&
+                   p.visibility == ALVIS_VISIBILITY_VOXEL && !(d->flags & ALVIS_FLAG_NO_SKIP) &&
+                   (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32;
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;
 }
@@ -92,8 +98,16 @@ static alvis_status build_programs(alvis_renderer *r) {
     PROG(prog_gather, "gather", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
          alvis_shader_gather_fs)
     snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
+    free(lib);
+    lib_len = strlen(defs) + strlen(alvis_shader_common) + strlen(alvis_shader_unshadowed_lib) + 1;
+    lib = malloc(lib_len);
+    if (!lib) return ALVIS_E_NO_MEMORY;
+    snprintf(lib, lib_len, "%s%s%s", defs, alvis_shader_common, alvis_shader_unshadowed_lib);
     PROG(prog_filter, "filter", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
          alvis_shader_filter_fs)
+    PROG(prog_unsh, "unshadowed", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
+         GL_FRAGMENT_SHADER, alvis_shader_unshadowed_fs)
+    snprintf(lib, lib_len, "%s%s", defs, alvis_shader_common);
     PROG(prog_present, "present", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
          GL_FRAGMENT_SHADER, alvis_shader_present_fs)
     PROG(prog_down, "downsample", GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
@@ -154,7 +168,13 @@ static void free_targets(alvis_renderer *r) {
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
     glDeleteTextures(1, &r->tex_u);
+    glDeleteTextures(1, &r->tex_vis);
+    glDeleteFramebuffers(1, &r->fbo_e_read);
+    r->tex_vis = r->fbo_e_read = 0;
     glDeleteTextures(1, &r->tex_out);
+    glDeleteTextures(1, &r->tex_f);
+    glDeleteFramebuffers(1, &r->fbo_f);
+    r->tex_f = r->fbo_f = 0;
     glDeleteRenderbuffers(1, &r->rb_depth);
     r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
     memset(r->tex_g, 0, sizeof r->tex_g);
@@ -179,6 +199,7 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     for (uint32_t i = 0; i < r->light_count; i++) {
         alvis_gles_light *l = &r->lights[i];
         glDeleteTextures(1, &l->tex);
+        glDeleteTextures(1, &l->tex_back);
         glDeleteTextures(1, &l->small_tex);
         glDeleteFramebuffers(1, &l->small_fbo);
         free(l->pixels);
@@ -215,7 +236,7 @@ void alvis_renderer_destroy(alvis_renderer *r) {
     alvis_gles__free_scene(r);
     free_targets(r);
     GLuint progs[] = {r->prog_gbuffer, r->prog_gather, r->prog_filter, r->prog_present,
-                      r->prog_down, r->prog_vox_cs, r->prog_vox_fs};
+                      r->prog_down, r->prog_vox_cs, r->prog_vox_fs, r->prog_unsh};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
         if (progs[i]) glDeleteProgram(progs[i]);
     glDeleteVertexArrays(1, &r->empty_vao);
@@ -230,7 +251,7 @@ uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     b += 3 * tex_bytes(r->target_w, r->target_h, 16) + tex_bytes(r->target_w, r->target_h, 4);
     b += 2 * tex_bytes(r->target_w, r->target_h, 16);
     for (uint32_t i = 0; i < r->light_count; i++)
-        b += tex_bytes(r->lights[i].tex_w, r->lights[i].tex_h, 16) +
+        b += (r->lights[i].tex_back ? 2 : 1) * tex_bytes(r->lights[i].tex_w, r->lights[i].tex_h, 16) +
              tex_bytes(r->lights[i].small_w, r->lights[i].small_h, 16);
     for (uint32_t i = 0; i < r->image_count; i++) b += r->image_bytes[i];
     return b;

@@ -29,7 +29,7 @@ typedef struct alvis_gles_light {
     alvis_light light;          /* geometry and factors; light.image points at `image` */
     alvis_image image;          /* CPU content (pixels owned here), or the small readback */
     float *pixels;
-    GLuint tex;                 /* own texture of the CPU content */
+    GLuint tex, tex_back;       /* own textures of the CPU content (double-buffered) */
     int tex_w, tex_h;
     GLuint app_tex;             /* app's texture (0: none) */
     int app_w, app_h, app_srgb;
@@ -51,7 +51,7 @@ struct alvis_renderer {
     int fragment_ssbo, use_fragment_voxelizer;
 
     GLuint prog_gbuffer, prog_gather, prog_filter, prog_present, prog_down;
-    GLuint prog_vox_cs, prog_vox_fs;
+    GLuint prog_vox_cs, prog_vox_fs, prog_unsh;
     GLuint empty_vao;
 
     /* scene */
@@ -84,6 +84,7 @@ struct alvis_renderer {
     uint32_t cluster_count;
     double unoccluded_fraction;
     int geometry_dirty, classes_dirty;
+    int moving_frames; /* consecutive frames that re-voxelized */
 
     alvis_camera camera;
     int has_camera;
@@ -96,7 +97,14 @@ struct alvis_renderer {
     int target_w, target_h;
     GLuint fbo_g, tex_g[3], rb_depth;
     GLuint fbo_e, tex_e, tex_u;
+    GLuint fbo_e_read, tex_vis; /* visibility cache: fbo_e writes tex_vis, fbo_e_read reads it */
+    int vis_cache;              /* enabled (flag, visibility on, <= 32 VPLs per subset) */
+    int vis_valid;
+    uint64_t vis_camera_serial, vis_geometry_serial, vis_vpl_hash;
+    uint64_t vpl_hash;          /* of the VPL positions and subsets, after selection */
+    double vpl_power;           /* sum of all VPL powers (0: an all-black light) */
     GLuint fbo_out, tex_out;
+    GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);

@@ -53,11 +53,12 @@ typedef struct alvis_render_params {
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
- * the ratio estimator, visibility voxel, coarse visibility, filter and near
- * field on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
+ * visibility voxel, coarse visibility, filter and near field on, near_k 2,
+ * filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
  *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4
  *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4
- *   high:    512 VPLs, tile 4 x 4 (32 VPLs per pixel), voxel_res 256, coarse 4
+ *   high:    512 VPLs, tile 4 x 4 (32 VPLs per pixel), voxel_res 256, coarse 4, and the ratio
+ *            estimator (chosen by tests/bench/results.md: it costs every VPL at every pixel)
  * width and height are copied into dest. Unknown quality: default. */
 void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *dest);
 

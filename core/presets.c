@@ -20,10 +20,12 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     d->filter_plane_tol = 0.02f;
     d->filter_normal_min = 0.9f;
     d->cluster_x = d->cluster_y = ALVIS_VPL_CLUSTER_DEFAULT;
-    d->ratio = 1;
+    /* the ratio estimator costs every VPL at every pixel (unshadowed): on llvmpipe it triples
+     * a default frame for ~10% less error (tests/bench/results.md), so only high uses it */
+    d->ratio = 0;
     switch (q) {
     case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; break;
-    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 256; break;
+    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 256; d->ratio = 1; break;
     default: d->vpl_budget = 256; d->voxel_res = 128; break;
     }
 }

@@ -473,8 +473,10 @@ static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], co
 /* F at pixel (i, j): computed once at the even pixels (the gather stores those samples), and
  * between them interpolated bilinearly from the samples around (2 or 4). Only where that is
  * safe: every one of those samples exists, lies on the pixel's surface (filter weight > 0.99)
- * and they agree within 2%; otherwise (edges, near the light, grazing) evaluated directly. F is smooth along a surface, so this costs a quarter of the
- * per-pixel loop for an interpolation error far below the method's (gles: unshadowed_fs). */
+ * and they agree within 10%; otherwise (edges, near the light, grazing) evaluated directly.
+ * F is smooth along a surface, so this costs about a quarter of the per-pixel loop for an
+ * interpolation error (< 0.15%: a 10% spread bends by at most ~1/8 of it) far below the
+ * method's (gles: unshadowed_fs). */
 static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
     const alvis_render_params *p = &f->params;
     const alvis_gbuffer_texel *g = &f->gbuf[(size_t)j * (size_t)p->width + (size_t)i];
@@ -508,9 +510,9 @@ static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
                 hi = y > hi ? y : hi;
             }
         }
-    /* interpolate only where F is smooth: the samples used agree within 2% (near the light,
+    /* interpolate only where F is smooth: the samples used agree within 10% (near the light,
      * or at a grazing receiver, F bends within two pixels: evaluate it there) */
-    smooth = hi <= lo * 1.2f;
+    smooth = hi <= lo * 1.1f;
     if (complete && ws > 0.0f && smooth) {
         for (k = 0; k < 3; k++) F[k] = acc[k] / ws;
         return;

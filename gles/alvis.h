@@ -49,8 +49,9 @@ typedef enum alvis_voxelizer {
                                         per pixel while geometry, camera and VPL positions stay
                                         (needs <= 32 VPLs per subset): frames then skip all
                                         marching. */
-#define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone
-                                        (default: ratio estimator, see alvis_render.h) */
+#define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone */
+#define ALVIS_FLAG_RATIO 0x100u      /* the ratio estimator (see alvis_render.h; the high preset
+                                        uses it by default) */
 
 /* Zero-initialise, set what you need; 0 means the quality preset's value. */
 typedef struct alvis_renderer_desc {

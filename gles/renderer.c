@@ -65,6 +65,7 @@ static void resolve_params(alvis_renderer *r) {
     if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
     if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
+    if (d->flags & ALVIS_FLAG_RATIO) p.ratio = 1;
     if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
     /* the visibility cache keeps VPL positions fixed (stratum centres), so visibility does
      * not depend on the video */

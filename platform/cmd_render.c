@@ -65,7 +65,8 @@ static int usage(FILE *f) {
             "  --no-filter        no geometry-aware filter\n"
             "  --no-near-field    point-VPL term everywhere\n"
             "  --no-ratio         the paper's filter (average of shadowed sums) instead of the\n"
-            "                     ratio estimator\n"
+            "                     ratio estimator (high's default)\n"
+            "  --ratio            the ratio estimator with any preset\n"
             "  --vpl-centroid     VPLs at the power centroid of adaptively split strata (default:\n"
             "                     fixed stratum centres, whose visibility is cached while\n"
             "                     geometry and camera stay)\n"
@@ -214,6 +215,7 @@ static int parse_args(int argc, char **argv, options *o) {
         else if (!strcmp(a, "--no-near-field")) o->no_near = 1;
         else if (!strcmp(a, "--no-skip")) o->no_skip = 1;
         else if (!strcmp(a, "--no-ratio")) o->no_ratio = 1;
+        else if (!strcmp(a, "--ratio")) o->no_ratio = -1;
         else if (!strcmp(a, "--vpl-centroid")) o->vis_cache = 1;
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
         else if (a[0] == '-' && a[1]) return bad(a, "unknown option (alvis render --help)");
@@ -435,7 +437,7 @@ int alvis_cmd_render(int argc, char **argv) {
     desc.voxelizer = o.voxelizer;
     desc.flags = (o.no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o.no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o.no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o.no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
-                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.no_ratio ? ALVIS_FLAG_NO_RATIO : 0) |
+                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.no_ratio > 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.no_ratio < 0 ? ALVIS_FLAG_RATIO : 0) |
                  (o.vis_cache ? ALVIS_FLAG_VPL_CENTROID : 0);
     desc.log = log_cb;
     alvis_render_params params;
@@ -449,7 +451,7 @@ int alvis_cmd_render(int argc, char **argv) {
         if (o.no_coarse) params.coarse_visibility = 0;
         if (o.no_filter) params.filter = 0;
         if (o.no_near) params.near_field = 0;
-        if (o.no_ratio) params.ratio = 0;
+        if (o.no_ratio) params.ratio = o.no_ratio < 0;
         if (o.vis_cache) params.vpl_position_mode = ALVIS_VPL_CENTROID;
     } else {
         st = alvis_context_create((alvis_context_kind)kind, &ctx, err, sizeof err);

@@ -29,7 +29,7 @@ float filter_weight(vec3 xp, vec3 np, float depth_p, vec3 xq, vec3 nq) {
 
 // F at pixel p: interpolated from the even-pixel samples where that is safe (every sample the
 // bilinear weights use exists, lies on p's surface with filter weight > 0.99, and they agree
-// within 2%), else evaluated here (core/render_cpu.c alvis__ratio_f).
+// within 10%), else evaluated here (core/render_cpu.c alvis__ratio_f).
 vec3 ratio_f(ivec2 p, vec3 xp, vec3 np, float depth) {
     ivec2 sz = textureSize(g_pos, 0);
     vec3 acc = vec3(0.0);
@@ -54,7 +54,7 @@ vec3 ratio_f(ivec2 p, vec3 xp, vec3 np, float depth) {
             lo = min(lo, y);
             hi = max(hi, y);
         }
-    if (complete && ws > 0.0 && hi <= lo * 1.2) return acc / ws;
+    if (complete && ws > 0.0 && hi <= lo * 1.1) return acc / ws;
     return unshadowed_all(xp, np);
 }
 

@@ -78,6 +78,7 @@ static inline int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d
     if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VISIBILITY_NONE;
     if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
     if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
+    if (d->flags & ALVIS_FLAG_RATIO) p.ratio = 1;
     if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
     if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
     float *cpu = malloc((size_t)w * (size_t)h * 12);

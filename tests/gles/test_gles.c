@@ -62,20 +62,20 @@ static void test_voxels_fragment(void) { voxels_equal(ALVIS_VOXELIZER_FRAGMENT);
 static void test_voxels_compute(void) { voxels_equal(ALVIS_VOXELIZER_COMPUTE); }
 
 /* Unoccluded floor: each floor pixel vs albedo/pi * L * G(light, x, n) (Lambert). The VPL
- * point term with 256 VPLs over a 1 m light 2 m away is accurate to well under 1%; the bound
- * 2% leaves room for the G-buffer's float positions and the filter's plane weighting. */
-static void test_floor_analytic(void) {
+ * point term with 256 VPLs over a 1 m light 2 m away is accurate to well under 0.1%. With the
+ * ratio estimator the unshadowed part is exact per pixel: bound 0.5% (float G-buffer
+ * positions). The paper's filter averages the lighting over the 4x4 tile window, a blur of its
+ * gradient that shrinks with resolution (measured 5% at 64x48, 2% at 160x120): bound 3% at
+ * 160x120. */
+static void floor_analytic(unsigned flags, int w, int h, double bound) {
     alvis_scene *s = build_scene(0, 4.0f);
     CHECK(s != NULL);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    if (getenv("T_TILE")) d.tile_w = d.tile_h = atoi(getenv("T_TILE"));
-    if (getenv("T_FLAGS")) d.flags = (unsigned)atoi(getenv("T_FLAGS"));
-    if (getenv("T_VPLS")) d.vpls = atoi(getenv("T_VPLS"));
+    d.flags = flags;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
-    int w = 64, h = 48;
     float *img = render(r, w, h, NULL);
     CHECK(img != NULL);
     if (!img) return;
@@ -101,18 +101,22 @@ static void test_floor_analytic(void) {
             double expect = 0.8 / 3.14159265358979 * 4.0 *
                             alvis_polygon_cosine_integral((const float(*)[3])poly, 4, x, nx);
             double got = img[((size_t)j * w + i) * 3 + 1];
-            if (getenv("ALVIS_TEST_VERBOSE") && (i % 8 == 0) && (j % 8 == 0))
-                printf("       px %d %d x %.2f %.2f got %.4f expect %.4f\n", i, j, x[0], x[2], got, expect);
             se += (got - expect) * (got - expect);
             sr += expect;
             n++;
         }
     double rel = n ? sqrt(se / n) / (sr / n) : 1.0;
-    printf("     unoccluded floor: %d pixels, relative RMSE %.4f\n", n, rel);
+    printf("     unoccluded floor, %s, %dx%d: %d pixels, relative RMSE %.4f\n",
+           flags & ALVIS_FLAG_RATIO ? "ratio estimator" : "paper filter", w, h, n, rel);
     CHECK(n > 500);
-    CHECK(rel < 0.02);
+    CHECK(rel < bound);
     free(img);
     alvis_renderer_destroy(r);
+}
+
+static void test_floor_analytic(void) {
+    floor_analytic(ALVIS_FLAG_RATIO, 64, 48, 0.005);
+    floor_analytic(0, 160, 120, 0.03);
 }
 
 /* The app's own texture (RGBA8, sRGB-encoded) gives the same image as the same content handed
@@ -242,7 +246,7 @@ static void test_errors(void) {
 static void test_matches_cpu(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     CHECK(s != NULL);
-    const unsigned flags[3] = {0, ALVIS_FLAG_NO_RATIO, ALVIS_FLAG_NO_FILTER};
+    const unsigned flags[3] = {ALVIS_FLAG_RATIO, 0, ALVIS_FLAG_NO_FILTER};
     for (int c = 0; c < 3; c++) {
         alvis_renderer_desc d;
         memset(&d, 0, sizeof d);

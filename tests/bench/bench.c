@@ -54,7 +54,10 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
     } else if (!strcmp(name, "default")) {
     } else if (!strcmp(name, "high")) {
         d->quality = ALVIS_QUALITY_HIGH;
-    } else if (!strcmp(name, "default-noratio")) {
+    } else if (!strcmp(name, "default-ratio")) {
+        d->flags = ALVIS_FLAG_RATIO;
+    } else if (!strcmp(name, "high-noratio")) {
+        d->quality = ALVIS_QUALITY_HIGH;
         d->flags = ALVIS_FLAG_NO_RATIO;
     } else if (!strcmp(name, "unshadowed")) {
         d->flags = ALVIS_FLAG_NO_SHADOWS;
@@ -422,7 +425,7 @@ static void usage(void) {
 
 int main(int argc, char **argv) {
     char err[512] = "", sizes_s[256] = "320x180,640x360",
-         cfgs_s[256] = "brute,paper,fast,default,high,default-noratio,unshadowed",
+         cfgs_s[256] = "brute,paper,fast,default,high,default-ratio,high-noratio,unshadowed",
          scenes_s[256] = "demo,dynamic,highpoly,quad_light,box_shadow";
     const char *out_path = NULL, *ctx_name = "surfaceless", *hp_dir = "build/bench/scenes",
                *title = "alvis benchmark";
@@ -560,7 +563,8 @@ int main(int argc, char **argv) {
                 LIGHT_W, LIGHT_H);
         fprintf(g_out, "- Configurations: brute = tile 1x1, NO_COARSE, NO_FILTER; paper = tile "
                        "4x4, voxel_res 64, coarse, NO_RATIO; fast/default/high = the presets "
-                       "(core/alvis_render.h); default-noratio = default + NO_RATIO; unshadowed = "
+                       "(core/alvis_render.h: the ratio estimator only in high); default-ratio = default + "
+                       "RATIO; high-noratio = high + NO_RATIO; unshadowed = "
                        "NO_SHADOWS.\n");
         fflush(g_out);
     }

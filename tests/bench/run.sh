@@ -17,6 +17,6 @@ for s in 28 58 116; do
 done
 echo "make bench: this takes about 20 minutes on 2 cores; progress on stderr"
 "$build/tests/bench/bench" --cache "$build/bench" --highpoly-dir "$build/bench/scenes" \
-  --ref-strata 16 --ref-passes 8 --warmup 1 --frames 3 --out "$out" "$@"
+  --ref-strata 32 --ref-passes 8 --warmup 1 --frames 3 --out "$out" "$@"
 sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

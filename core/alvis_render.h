@@ -55,10 +55,10 @@ typedef struct alvis_render_params {
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
  * visibility voxel, coarse visibility, filter and near field on, near_k 2,
  * filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
- *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4
- *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4
- *   high:    512 VPLs, tile 4 x 4 (32 VPLs per pixel), voxel_res 256, coarse 4, and the ratio
- *            estimator (chosen by tests/bench/results.md: it costs every VPL at every pixel)
+ *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4, paper filter
+ *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4, ratio estimator
+ *   high:    512 VPLs, tile 4 x 4 (32 VPLs per pixel), voxel_res 384, coarse 4, ratio estimator
+ * (chosen with tests/bench/results.md)
  * width and height are copied into dest. Unknown quality: default. */
 void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *dest);
 
@@ -122,6 +122,8 @@ typedef struct alvis_cpu_frame {
     void *voxel; /* the voxel grid (alvis_voxel.h), NULL without voxel visibility */
     alvis_vpl *vpls;        /* per light: vpls + l * vpl_budget, vpl_count[l] records */
     int *vpl_count;
+    alvis_vpl *fvpls;       /* per light: the VPLs merged 2 x 2 for F (ratio estimator) */
+    int *fvpl_count;
     alvis_interleave *ilv;  /* per light */
     int *subset_first;      /* per light: ALVIS_SUBSET_MAX + 1 starts into that light's VPLs */
     alvis_gbuffer_texel *gbuf;

@@ -100,6 +100,17 @@ void alvis_light_point(const alvis_light *light, float s, float t, float dest[3]
  * stratum. Returns 0 when either set is empty. */
 float alvis_vpl_stability(const alvis_vpl *a, int na, const alvis_vpl *b, int nb);
 
+/* Coarser VPLs for the ratio estimator's unshadowed term F (alvis_render.h): the VPLs are
+ * grouped by the cell of a gx x gy grid over the light's (s,t) square that holds their
+ * rectangle's centre (with the base stratification halved, 2 x 2 strata per group), and each
+ * group becomes one VPL: power and area summed, rectangle the group's bounding rectangle,
+ * position the luminance-power-weighted mean of the members' (the rectangle centre when the
+ * group emits nothing), normal, light and cluster of the first member, subset 0. Writes at
+ * most cap records (groups beyond are dropped: cap >= gx * gy avoids that) and returns the
+ * count; the total power is preserved exactly (to float rounding). gx, gy < 1: 1. */
+int alvis_vpl_merge(const alvis_light *light, const alvis_vpl *v, int n, int gx, int gy,
+                    alvis_vpl *dest, int cap);
+
 /* GPU record (ALVIS_VPL_FLOATS floats, layout in core/alvis_layout.h). */
 void alvis_vpl_pack(const alvis_vpl *v, float dest[ALVIS_VPL_FLOATS]);
 

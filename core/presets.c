@@ -20,12 +20,14 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     d->filter_plane_tol = 0.02f;
     d->filter_normal_min = 0.9f;
     d->cluster_x = d->cluster_y = ALVIS_VPL_CLUSTER_DEFAULT;
-    /* the ratio estimator costs every VPL at every pixel (unshadowed): on llvmpipe it triples
-     * a default frame for ~10% less error (tests/bench/results.md), so only high uses it */
-    d->ratio = 0;
+    /* the ratio estimator (its F over 2 x 2 merged VPLs) costs ~1.4x a plain filtered frame on
+     * llvmpipe for ~30% less error (tests/bench/results.md): default and high use it */
+    d->ratio = 1;
     switch (q) {
-    case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; break;
-    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 256; d->ratio = 1; break;
+    case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; d->ratio = 0; break;
+    /* high: the voxel grid is what limits accuracy (demo at 320x180: 256 -> 1.2%, 384 -> 1.0%,
+     * 512 -> 0.8% relative RMSE); 384 keeps the first frame's classification in seconds */
+    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 384; break;
     default: d->vpl_budget = 256; d->voxel_res = 128; break;
     }
 }

@@ -85,6 +85,7 @@ typedef struct alvis__layout {
     size_t word_count, cell_count, class_words;
     size_t unsh; /* per-pixel unshadowed subset sums (ratio estimator) */
     size_t fsamp; /* F of the ratio estimator at even (i, j) pixels, rgb + valid */
+    size_t fvpls, fcount; /* merged VPLs for the ratio estimator's F */
 } alvis__layout;
 
 static size_t alvis__al(size_t x) { return (x + 15) & ~(size_t)15; }
@@ -112,6 +113,8 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
     L->bvh_mem = off; off = alvis__al(off + alvis_bvh_size(sc->triangle_count));
     L->vpls = off; off = alvis__al(off + (size_t)nl * (size_t)p->vpl_budget * sizeof(alvis_vpl));
     L->vpl_count = off; off = alvis__al(off + (size_t)nl * sizeof(int));
+    L->fvpls = off; off = alvis__al(off + (size_t)nl * (size_t)p->vpl_budget * sizeof(alvis_vpl));
+    L->fcount = off; off = alvis__al(off + (size_t)nl * sizeof(int));
     L->ilv = off; off = alvis__al(off + (size_t)nl * sizeof(alvis_interleave));
     L->first = off; off = alvis__al(off + (size_t)nl * (ALVIS_SUBSET_MAX + 1) * sizeof(int));
     L->scratch = off; off = alvis__al(off + 2 * (size_t)p->vpl_budget * sizeof(int));
@@ -172,6 +175,8 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     f->bvh = (alvis_bvh *)(void *)(base + L.bvh);
     f->vpls = (alvis_vpl *)(void *)(base + L.vpls);
     f->vpl_count = (int *)(void *)(base + L.vpl_count);
+    f->fvpls = (alvis_vpl *)(void *)(base + L.fvpls);
+    f->fvpl_count = (int *)(void *)(base + L.fcount);
     f->ilv = (alvis_interleave *)(void *)(base + L.ilv);
     f->subset_first = (int *)(void *)(base + L.first);
     f->gbuf = (alvis_gbuffer_texel *)(void *)(base + L.gbuf);
@@ -197,6 +202,11 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
         alvis_interleave_init(p->tile_w, p->tile_h, &f->ilv[l]);
         alvis_interleave_assign(v, n, (int *)(void *)(base + L.scratch), &f->ilv[l]);
         f->vpl_count[l] = n;
+        /* F of the ratio estimator reads 2 x 2 merged strata (alvis_vpl_merge) */
+        f->fvpl_count[l] = alvis_vpl_merge(&sc->lights[l], v, n, (vs.base_x + 1) / 2,
+                                           (vs.base_y + 1) / 2,
+                                           f->fvpls + (size_t)l * (size_t)p->vpl_budget,
+                                           p->vpl_budget);
         for (s = 0, i = 0; s <= ALVIS_SUBSET_MAX; s++) {
             while (i < n && v[i].subset < s) i++;
             first[s] = i;
@@ -450,7 +460,7 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
 
 /* ---- filter + composite ---- */
 
-/* F of the ratio estimator: every VPL of every light at x, unshadowed. */
+/* F of the ratio estimator: every (2 x 2 merged) VPL of every light at x, unshadowed. */
 static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
                                   float F[3]) {
     const alvis_scene *sc = f->scene;
@@ -460,10 +470,13 @@ static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], co
     F[0] = F[1] = F[2] = 0.0f;
     for (l = 0; l < sc->light_count; l++) {
         const alvis_light *L = &sc->lights[l];
-        const alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
-        for (q = 0; q < f->vpl_count[l]; q++) {
+        const alvis_vpl *v = f->fvpls + (size_t)l * (size_t)p->vpl_budget;
+        for (q = 0; q < f->fvpl_count[l]; q++) {
             float c[3];
-            if (!alvis_gather_vpl(L, &v[q], x, n, L->two_sided, p->near_field, p->near_k, c))
+            /* a merged VPL is twice the size: twice the near-field radius keeps its point term
+             * as accurate as an unmerged one's (size / distance <= 1 / (2 near_k)) */
+            if (!alvis_gather_vpl(L, &v[q], x, n, L->two_sided, p->near_field, 2.0f * p->near_k,
+                                  c))
                 continue;
             for (k = 0; k < 3; k++) F[k] += c[k];
         }

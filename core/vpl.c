@@ -370,3 +370,57 @@ void alvis_vpl_pack(const alvis_vpl *v, float d[ALVIS_VPL_FLOATS]) {
     d[17] = (float)v->stratum;
     d[18] = d[19] = 0.0f;
 }
+
+int alvis_vpl_merge(const alvis_light *light, const alvis_vpl *v, int n, int gx, int gy,
+                    alvis_vpl *dest, int cap) {
+    int i, k, m = 0;
+    if (!v || !dest || n <= 0 || cap <= 0) return 0;
+    if (gx < 1) gx = 1;
+    if (gy < 1) gy = 1;
+    /* pass over the cells in order; each cell's members accumulate into one record. The
+     * O(cells * n) scan keeps core heap-free and is only run when the light content changed. */
+    for (k = 0; k < gx * gy && m < cap; k++) {
+        alvis_vpl *d = &dest[m];
+        float wsum = 0.0f, pos[3] = {0, 0, 0};
+        int members = 0;
+        for (i = 0; i < n; i++) {
+            float cs = 0.5f * (v[i].rect[0] + v[i].rect[2]), ct = 0.5f * (v[i].rect[1] + v[i].rect[3]);
+            int cx = (int)(cs * (float)gx), cy = (int)(ct * (float)gy), c;
+            float w;
+            if (cx < 0) cx = 0;
+            if (cx >= gx) cx = gx - 1;
+            if (cy < 0) cy = 0;
+            if (cy >= gy) cy = gy - 1;
+            if (!(cs == cs) || !(ct == ct)) cx = cy = 0;
+            if (cy * gx + cx != k) continue;
+            if (!members) {
+                *d = v[i];
+                d->subset = 0;
+                d->power[0] = d->power[1] = d->power[2] = 0.0f;
+                d->area = 0.0f;
+            } else {
+                if (v[i].rect[0] < d->rect[0]) d->rect[0] = v[i].rect[0];
+                if (v[i].rect[1] < d->rect[1]) d->rect[1] = v[i].rect[1];
+                if (v[i].rect[2] > d->rect[2]) d->rect[2] = v[i].rect[2];
+                if (v[i].rect[3] > d->rect[3]) d->rect[3] = v[i].rect[3];
+                if (v[i].cluster != d->cluster) d->cluster = -1;
+            }
+            members++;
+            for (c = 0; c < 3; c++) d->power[c] += v[i].power[c];
+            d->area += v[i].area;
+            w = 0.2126f * v[i].power[0] + 0.7152f * v[i].power[1] + 0.0722f * v[i].power[2];
+            if (w > 0.0f) {
+                wsum += w;
+                for (c = 0; c < 3; c++) pos[c] += w * v[i].position[c];
+            }
+        }
+        if (!members) continue;
+        if (wsum > 0.0f)
+            for (i = 0; i < 3; i++) d->position[i] = pos[i] / wsum;
+        else
+            alvis_light_point(light, 0.5f * (d->rect[0] + d->rect[2]),
+                              0.5f * (d->rect[1] + d->rect[3]), d->position);
+        m++;
+    }
+    return m;
+}

@@ -222,24 +222,35 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         }
         base += gl->vpl_count;
     }
-    /* compact copy (position, area, power) for the filter's unshadowed loop, as a UBO */
+    /* the VPLs merged 2 x 2 (as core's ratio estimator) for the unshadowed loop F, as a UBO:
+     * position + area, power, rectangle */
     float *cmp = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
-    if (!cmp) {
+    alvis_vpl *merged = malloc((size_t)(r->p.vpl_budget + 1) * sizeof *merged);
+    if (!cmp || !merged) {
+        free(cmp);
+        free(merged);
         free(rec);
         free(rg);
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     }
-    for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4 / 2; i++) {
-        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
-        float *c = cmp + (size_t)i * 8;
-        c[0] = q[0];
-        c[1] = q[1];
-        c[2] = q[2];
-        c[3] = q[11];
-        c[4] = q[8];
-        c[5] = q[9];
-        c[6] = q[10];
+    int mbase = 0;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        alvis_gles_light *gl = &r->lights[l];
+        int m = alvis_vpl_merge(&gl->light, gl->vpls, gl->vpl_count, (gl->vstats.base_x + 1) / 2,
+                                (gl->vstats.base_y + 1) / 2, merged, r->p.vpl_budget);
+        if (mbase + m > ALVIS_GLES_COMPACT_VEC4 / 3) m = ALVIS_GLES_COMPACT_VEC4 / 3 - mbase;
+        gl->fvpl_first = mbase;
+        gl->fvpl_count = m;
+        for (int i = 0; i < m; i++) {
+            float *c = cmp + (size_t)(mbase + i) * 12;
+            memcpy(c, merged[i].position, 12);
+            c[3] = merged[i].area;
+            memcpy(c + 4, merged[i].power, 12);
+            memcpy(c + 8, merged[i].rect, 16);
+        }
+        mbase += m;
     }
+    free(merged);
     if (!r->ubo_compact) glGenBuffers(1, &r->ubo_compact);
     glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_compact);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, cmp, GL_DYNAMIC_DRAW);
@@ -579,15 +590,13 @@ static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
     glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
     glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
     glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo_compact);
-    int first = 0;
     for (uint32_t l = 0; l < r->light_count; l++) {
         char name[32];
         const alvis_light *li = &r->lights[l].light;
         snprintf(name, sizeof name, "u_l_first[%u]", (unsigned)l);
-        glUniform1i(U(p, name), first);
+        glUniform1i(U(p, name), r->lights[l].fvpl_first);
         snprintf(name, sizeof name, "u_l_count[%u]", (unsigned)l);
-        glUniform1i(U(p, name), r->lights[l].vpl_count);
-        first += r->lights[l].vpl_count;
+        glUniform1i(U(p, name), r->lights[l].fvpl_count);
         snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
         glUniform3fv(U(p, name), 1, li->origin);
         snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);

@@ -12,7 +12,7 @@
 
 #define ALVIS_GLES_MAX_LIGHTS 4
 #define ALVIS_GLES_SMALL_MAX 128
-/* vec4s of the compact VPL uniform block: 2 per VPL, 64 KB (the GLES minimum is 16 KB: a
+/* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
 #define ALVIS_GLES_COMPACT_VEC4 4096 /* longest side of the light image VPL selection reads */
 
@@ -39,6 +39,7 @@ typedef struct alvis_gles_light {
     uint64_t content_serial, selected_serial;
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
+    int fvpl_first, fvpl_count; /* its merged VPLs in the compact uniform block */
     alvis_interleave ilv;
     alvis_vpl_stats vstats;
     float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */

@@ -77,7 +77,7 @@ void main() {
             vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
             vec3 y = q0.xyz, ln = q1.xyz;
             vec3 c;
-            if (!gather_vpl(l, x, n, y, q2.xyz, q2.w, i, c)) continue;
+            if (!gather_vpl(l, x, n, y, q2.xyz, q2.w, q3, u_near_k, c)) continue;
             usum += c;
             uint bit = 1u << uint(i - rg.x);
             if (u_cache == 2) {

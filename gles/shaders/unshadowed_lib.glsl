@@ -3,8 +3,8 @@
 // unshadowed_fs.
 #define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
 layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; };
-// compact copy for the unshadowed loop: [2i] = position, area; [2i+1] = power (uniform reads
-// are much cheaper than storage-buffer reads on llvmpipe)
+// the VPLs merged 2 x 2 (alvis_vpl_merge) for the unshadowed loop F, in a uniform block:
+// [3i] = position, area; [3i+1] = power; [3i+2] = rectangle s0 t0 s1 t1
 layout(std140) uniform VplCompact { vec4 vplc[ALVIS_GLES_COMPACT_VEC4]; };
 uniform vec3 u_l_normal[ALVIS_GLES_MAX_LIGHTS];
 uniform int u_light_count;
@@ -19,7 +19,8 @@ uniform float u_near_k;
 
 // alvis_gather_vpl: the contribution c of one VPL (y, power, area, rect = s0 t0 s1 t1 on light
 // l) at receiver (x, n), without visibility; false when it contributes nothing.
-bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, int i, out vec3 c) {
+bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, vec4 q3, float near_k,
+                out vec3 c) {
     vec3 ln = u_l_normal[l];
     c = vec3(0.0);
     vec3 d = y - x;
@@ -31,10 +32,9 @@ bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, int i, ou
     float r = sqrt(r2);
     float cos_x = dot(n, d) / r;
     if (cos_x <= 0.0) return false;
-    if (u_near == 0 || r2 >= u_near_k * u_near_k * area) {
+    if (u_near == 0 || r2 >= near_k * near_k * area) {
         c = power * (cos_x * (h / r) / r2);
     } else {
-        vec4 q3 = vpl[i * VPL_VEC4 + 3];
         vec3 rect[4];
         rect[0] = u_l_origin[l] + q3.x * u_l_es[l] + q3.y * u_l_et[l];
         rect[1] = u_l_origin[l] + q3.z * u_l_es[l] + q3.y * u_l_et[l];
@@ -45,14 +45,15 @@ bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, int i, ou
     return true;
 }
 
-// F: every VPL of every light, unshadowed
+// F: every (merged) VPL of every light, unshadowed
 vec3 unshadowed_all(vec3 x, vec3 n) {
     vec3 F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
         for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
-            vec4 q0 = vplc[2 * i], q2 = vplc[2 * i + 1];
+            vec4 q0 = vplc[3 * i], q2 = vplc[3 * i + 1];
             vec3 c;
-            if (gather_vpl(l, x, n, q0.xyz, q2.xyz, q0.w, i, c)) F += c;
+            // merged VPLs are twice the size: twice the near-field radius (as core)
+            if (gather_vpl(l, x, n, q0.xyz, q2.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, c)) F += c;
         }
     return F;
 }

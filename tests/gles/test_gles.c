@@ -107,7 +107,7 @@ static void floor_analytic(unsigned flags, int w, int h, double bound) {
         }
     double rel = n ? sqrt(se / n) / (sr / n) : 1.0;
     printf("     unoccluded floor, %s, %dx%d: %d pixels, relative RMSE %.4f\n",
-           flags & ALVIS_FLAG_RATIO ? "ratio estimator" : "paper filter", w, h, n, rel);
+           flags & ALVIS_FLAG_NO_RATIO ? "paper filter" : "ratio estimator", w, h, n, rel);
     CHECK(n > 500);
     CHECK(rel < bound);
     free(img);
@@ -116,7 +116,7 @@ static void floor_analytic(unsigned flags, int w, int h, double bound) {
 
 static void test_floor_analytic(void) {
     floor_analytic(ALVIS_FLAG_RATIO, 64, 48, 0.005);
-    floor_analytic(0, 160, 120, 0.03);
+    floor_analytic(ALVIS_FLAG_NO_RATIO, 160, 120, 0.03);
 }
 
 /* The app's own texture (RGBA8, sRGB-encoded) gives the same image as the same content handed
@@ -246,7 +246,7 @@ static void test_errors(void) {
 static void test_matches_cpu(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     CHECK(s != NULL);
-    const unsigned flags[3] = {ALVIS_FLAG_RATIO, 0, ALVIS_FLAG_NO_FILTER};
+    const unsigned flags[3] = {0, ALVIS_FLAG_NO_RATIO, ALVIS_FLAG_NO_FILTER};
     for (int c = 0; c < 3; c++) {
         alvis_renderer_desc d;
         memset(&d, 0, sizeof d);

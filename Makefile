@@ -106,7 +106,7 @@ soak: deps
 
 bench: deps
 	@$(MAKE) --no-print-directory _bench
-_bench: _all
+_bench: _all $(BUILD)/tests/bench/bench
 	@sh tests/bench/run.sh $(BUILD)
 
 # LeakSanitizer: tests/lsan.supp lists third-party leaks only (never alvis code).

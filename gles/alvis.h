@@ -49,8 +49,9 @@ typedef enum alvis_voxelizer {
                                         per pixel while geometry, camera and VPL positions stay
                                         (needs <= 32 VPLs per subset): frames then skip all
                                         marching. */
-#define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone
-                                        (default: ratio estimator, see alvis_render.h) */
+#define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone */
+#define ALVIS_FLAG_RATIO 0x100u      /* the ratio estimator (see alvis_render.h; the high preset
+                                        uses it by default) */
 
 /* Zero-initialise, set what you need; 0 means the quality preset's value. */
 typedef struct alvis_renderer_desc {
@@ -80,6 +81,7 @@ typedef struct alvis_frame_stats {
     uint32_t strata_skipped; /* dark strata that emitted no VPL */
     int voxelized;       /* 1 if the voxel grid was rebuilt this frame */
     int classified;      /* 1 if the coarse classes were rebuilt this frame */
+    int classify_deferred; /* 1 if geometry keeps moving, so the gather marched without classes */
     int vpls_reselected; /* 1 if the VPLs were reselected (light content changed) */
     int frame_reused;    /* 1 if nothing changed and the previous frame was returned */
     int vis_cached;      /* 1 if visibility came from the cache (no marching this frame) */

@@ -52,6 +52,8 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDeleteTextures(1, &r->tex_u);
     glDeleteTextures(1, &r->tex_vis);
     glDeleteFramebuffers(1, &r->fbo_e_read);
+    glDeleteTextures(1, &r->tex_f);
+    glDeleteFramebuffers(1, &r->fbo_f);
     glDeleteTextures(1, &r->tex_out);
     glDeleteRenderbuffers(1, &r->rb_depth);
     glGenFramebuffers(1, &r->fbo_g);
@@ -80,6 +82,10 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDrawBuffers(2, bufs);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
     r->vis_valid = 0;
+    glGenFramebuffers(1, &r->fbo_f);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
+    r->tex_f = attach_tex(GL_RGBA32F, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
     glGenFramebuffers(1, &r->fbo_out);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
@@ -216,24 +222,35 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         }
         base += gl->vpl_count;
     }
-    /* compact copy (position, area, power) for the filter's unshadowed loop, as a UBO */
+    /* the VPLs merged 2 x 2 (as core's ratio estimator) for the unshadowed loop F, as a UBO:
+     * position + area, power, rectangle */
     float *cmp = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
-    if (!cmp) {
+    alvis_vpl *merged = malloc((size_t)(r->p.vpl_budget + 1) * sizeof *merged);
+    if (!cmp || !merged) {
+        free(cmp);
+        free(merged);
         free(rec);
         free(rg);
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     }
-    for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4 / 2; i++) {
-        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
-        float *c = cmp + (size_t)i * 8;
-        c[0] = q[0];
-        c[1] = q[1];
-        c[2] = q[2];
-        c[3] = q[11];
-        c[4] = q[8];
-        c[5] = q[9];
-        c[6] = q[10];
+    int mbase = 0;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        alvis_gles_light *gl = &r->lights[l];
+        int m = alvis_vpl_merge(&gl->light, gl->vpls, gl->vpl_count, (gl->vstats.base_x + 1) / 2,
+                                (gl->vstats.base_y + 1) / 2, merged, r->p.vpl_budget);
+        if (mbase + m > ALVIS_GLES_COMPACT_VEC4 / 3) m = ALVIS_GLES_COMPACT_VEC4 / 3 - mbase;
+        gl->fvpl_first = mbase;
+        gl->fvpl_count = m;
+        for (int i = 0; i < m; i++) {
+            float *c = cmp + (size_t)(mbase + i) * 12;
+            memcpy(c, merged[i].position, 12);
+            c[3] = merged[i].area;
+            memcpy(c + 4, merged[i].power, 12);
+            memcpy(c + 8, merged[i].rect, 16);
+        }
+        mbase += m;
     }
+    free(merged);
     if (!r->ubo_compact) glGenBuffers(1, &r->ubo_compact);
     glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_compact);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, cmp, GL_DYNAMIC_DRAW);
@@ -568,6 +585,33 @@ static void bind_gtex(GLuint p, const alvis_renderer *r) {
     }
 }
 
+static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
+    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
+    glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
+    glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo_compact);
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        char name[32];
+        const alvis_light *li = &r->lights[l].light;
+        snprintf(name, sizeof name, "u_l_first[%u]", (unsigned)l);
+        glUniform1i(U(p, name), r->lights[l].fvpl_first);
+        snprintf(name, sizeof name, "u_l_count[%u]", (unsigned)l);
+        glUniform1i(U(p, name), r->lights[l].fvpl_count);
+        snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->origin);
+        snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->edge_s);
+        snprintf(name, sizeof name, "u_l_et[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->edge_t);
+        snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
+        glUniform1i(U(p, name), li->two_sided);
+        snprintf(name, sizeof name, "u_l_normal[%u]", (unsigned)l);
+        glUniform3fv(U(p, name), 1, li->normal);
+    }
+    glUniform1i(U(p, "u_near"), r->p.near_field);
+    glUniform1f(U(p, "u_near_k"), r->p.near_k);
+}
+
 static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     GLuint p = r->prog_gather;
     glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
@@ -577,26 +621,16 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count;
+    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count &&
+                 !r->classes_dirty;
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
     glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
     glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
     glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
-    /* an all-black light (no power at all) needs no gather: no VPL loop, no marching */
-    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        char name[32];
-        const alvis_light *li = &r->lights[l].light;
-        snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->origin);
-        snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_s);
-        snprintf(name, sizeof name, "u_l_et[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_t);
-        snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
-        glUniform1i(U(p, name), li->two_sided);
-    }
+    /* the lights, the VPL records and their compact copy (an all-black light: no lights, so
+     * no VPL loop and no marching) */
+    set_unshadowed_uniforms(r, p);
     const alvis_interleave *ilv = r->light_count ? &r->lights[0].ilv : NULL;
     int subsets = r->p.tile_w * r->p.tile_h;
     glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
@@ -609,8 +643,6 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glUniform1i(U(p, "u_visibility"), vis);
     glUniform1i(U(p, "u_coarse"), coarse);
     glUniform1f(U(p, "u_eps"), ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell);
-    glUniform1i(U(p, "u_near"), r->p.near_field);
-    glUniform1f(U(p, "u_near_k"), r->p.near_k);
     glUniform3i(U(p, "u_coarse_res"), r->coarse.res[0], r->coarse.res[1], r->coarse.res[2]);
     glUniform1i(U(p, "u_coarse_factor"), r->coarse.factor > 0 ? r->coarse.factor : 1);
     glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
@@ -619,6 +651,19 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
     glUniform1i(U(p, "u_vis"), 3);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+
+/* F samples at the even pixels, for the filter's ratio estimator */
+static void draw_unshadowed(alvis_renderer *r, int w, int h) {
+    GLuint p = r->prog_unsh;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
+    glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
+    glUseProgram(p);
+    bind_gtex(p, r);
+    set_unshadowed_uniforms(r, p);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
@@ -636,32 +681,10 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     glBindTexture(GL_TEXTURE_2D, r->tex_u);
     glUniform1i(U(p, "u_u"), 4);
     glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
-    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
-    glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
-    glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo_compact);
-    int first = 0;
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        char name[32];
-        const alvis_light *li = &r->lights[l].light;
-        snprintf(name, sizeof name, "u_l_first[%u]", (unsigned)l);
-        glUniform1i(U(p, name), first);
-        snprintf(name, sizeof name, "u_l_count[%u]", (unsigned)l);
-        glUniform1i(U(p, name), r->lights[l].vpl_count);
-        first += r->lights[l].vpl_count;
-        snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->origin);
-        snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_s);
-        snprintf(name, sizeof name, "u_l_et[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_t);
-        snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
-        glUniform1i(U(p, name), li->two_sided);
-        snprintf(name, sizeof name, "u_l_normal[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->normal);
-    }
-    glUniform1i(U(p, "u_near"), r->p.near_field);
-    glUniform1f(U(p, "u_near_k"), r->p.near_k);
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_2D, r->tex_f);
+    glUniform1i(U(p, "u_f"), 5);
+    set_unshadowed_uniforms(r, p);
     glUniform1i(U(p, "u_filter"), r->p.filter);
     glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
     glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
@@ -726,9 +749,17 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->geometry_dirty = 0;
         r->classes_dirty = 1;
         s.voxelized = 1;
+        r->moving_frames++;
+    } else {
+        r->moving_frames = 0;
     }
     s.ms_voxelize = mark(timing, &t);
-    if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
+    /* Geometry that moves frame after frame: classifying costs more than the fine marches it
+     * saves, so the gather marches everything (the same answers: the classes are only ever
+     * conservative) until the geometry rests for a frame. */
+    if (vis && r->p.coarse_visibility && r->classes_dirty && skip && r->moving_frames >= 2)
+        s.classify_deferred = 1;
+    else if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
         st = classify(r);
         if (st != ALVIS_OK) return st;
         r->classes_dirty = 0;
@@ -753,6 +784,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->vis_vpl_hash = r->vpl_hash;
     }
     s.ms_gather = mark(timing, &t);
+    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h);
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);
     s.ms_filter = mark(timing, &t);

@@ -12,7 +12,7 @@
 
 #define ALVIS_GLES_MAX_LIGHTS 4
 #define ALVIS_GLES_SMALL_MAX 128
-/* vec4s of the compact VPL uniform block: 2 per VPL, 64 KB (the GLES minimum is 16 KB: a
+/* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
 #define ALVIS_GLES_COMPACT_VEC4 4096 /* longest side of the light image VPL selection reads */
 
@@ -29,7 +29,7 @@ typedef struct alvis_gles_light {
     alvis_light light;          /* geometry and factors; light.image points at `image` */
     alvis_image image;          /* CPU content (pixels owned here), or the small readback */
     float *pixels;
-    GLuint tex;                 /* own texture of the CPU content */
+    GLuint tex, tex_back;       /* own textures of the CPU content (double-buffered) */
     int tex_w, tex_h;
     GLuint app_tex;             /* app's texture (0: none) */
     int app_w, app_h, app_srgb;
@@ -39,6 +39,7 @@ typedef struct alvis_gles_light {
     uint64_t content_serial, selected_serial;
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
+    int fvpl_first, fvpl_count; /* its merged VPLs in the compact uniform block */
     alvis_interleave ilv;
     alvis_vpl_stats vstats;
     float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */
@@ -51,7 +52,7 @@ struct alvis_renderer {
     int fragment_ssbo, use_fragment_voxelizer;
 
     GLuint prog_gbuffer, prog_gather, prog_filter, prog_present, prog_down;
-    GLuint prog_vox_cs, prog_vox_fs;
+    GLuint prog_vox_cs, prog_vox_fs, prog_unsh;
     GLuint empty_vao;
 
     /* scene */
@@ -84,6 +85,7 @@ struct alvis_renderer {
     uint32_t cluster_count;
     double unoccluded_fraction;
     int geometry_dirty, classes_dirty;
+    int moving_frames; /* consecutive frames that re-voxelized */
 
     alvis_camera camera;
     int has_camera;
@@ -103,6 +105,7 @@ struct alvis_renderer {
     uint64_t vpl_hash;          /* of the VPL positions and subsets, after selection */
     double vpl_power;           /* sum of all VPL powers (0: an all-black light) */
     GLuint fbo_out, tex_out;
+    GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);

@@ -58,14 +58,15 @@ static int usage(FILE *f) {
             "  --quality Q        fast | default | high (default: default)\n"
             "  --vpls N           VPL budget per light (preset: 128/256/512)\n"
             "  --interleave NxM   interleave tile; 1x1 = no interleave (preset: 4x4)\n"
-            "  --voxels N         voxel grid resolution along the longest axis (preset 64/128/256)\n"
+            "  --voxels N         voxel grid resolution along the longest axis (preset 64/128/384)\n"
             "  --coarse N         fine voxels per coarse cell: 2, 4, 8 (preset: 4)\n"
             "  --no-shadows       visibility off (unshadowed)\n"
             "  --no-coarse        no coarse visibility classes (fine march everywhere)\n"
             "  --no-filter        no geometry-aware filter\n"
             "  --no-near-field    point-VPL term everywhere\n"
             "  --no-ratio         the paper's filter (average of shadowed sums) instead of the\n"
-            "                     ratio estimator\n"
+            "                     ratio estimator (default and high use it)\n"
+            "  --ratio            the ratio estimator with any preset\n"
             "  --vpl-centroid     VPLs at the power centroid of adaptively split strata (default:\n"
             "                     fixed stratum centres, whose visibility is cached while\n"
             "                     geometry and camera stay)\n"
@@ -214,6 +215,7 @@ static int parse_args(int argc, char **argv, options *o) {
         else if (!strcmp(a, "--no-near-field")) o->no_near = 1;
         else if (!strcmp(a, "--no-skip")) o->no_skip = 1;
         else if (!strcmp(a, "--no-ratio")) o->no_ratio = 1;
+        else if (!strcmp(a, "--ratio")) o->no_ratio = -1;
         else if (!strcmp(a, "--vpl-centroid")) o->vis_cache = 1;
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
         else if (a[0] == '-' && a[1]) return bad(a, "unknown option (alvis render --help)");
@@ -265,6 +267,12 @@ static double median_of(const frame_times *t, int n, size_t off) {
     double m = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
     free(v);
     return m;
+}
+
+static int count_of(const frame_times *t, int n, size_t off) {
+    int c = 0;
+    for (int i = 0; i < n; i++) c += *(const int *)((const char *)&t[i] + off) != 0;
+    return c;
 }
 
 static double now_s(void) {
@@ -429,7 +437,7 @@ int alvis_cmd_render(int argc, char **argv) {
     desc.voxelizer = o.voxelizer;
     desc.flags = (o.no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o.no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o.no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o.no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
-                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.no_ratio ? ALVIS_FLAG_NO_RATIO : 0) |
+                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.no_ratio > 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.no_ratio < 0 ? ALVIS_FLAG_RATIO : 0) |
                  (o.vis_cache ? ALVIS_FLAG_VPL_CENTROID : 0);
     desc.log = log_cb;
     alvis_render_params params;
@@ -443,7 +451,7 @@ int alvis_cmd_render(int argc, char **argv) {
         if (o.no_coarse) params.coarse_visibility = 0;
         if (o.no_filter) params.filter = 0;
         if (o.no_near) params.near_field = 0;
-        if (o.no_ratio) params.ratio = 0;
+        if (o.no_ratio) params.ratio = o.no_ratio < 0;
         if (o.vis_cache) params.vpl_position_mode = ALVIS_VPL_CENTROID;
     } else {
         st = alvis_context_create((alvis_context_kind)kind, &ctx, err, sizeof err);
@@ -583,7 +591,8 @@ int alvis_cmd_render(int argc, char **argv) {
             fprintf(stderr,
                     "stats: backend=%s median_ms light=%.2f voxelize=%.2f coarse=%.2f gbuffer=%.2f "
                     "gather=%.2f filter=%.2f total=%.2f wall=%.2f coarse_unoccluded=%.3f "
-                    "gpu_bytes=%llu\n",
+                    "gpu_bytes=%llu\nstats: frames=%d reused=%d voxelized=%d classified=%d "
+                    "vpls_reselected=%d vis_cached=%d\n",
                     o.backend, median_of(times, n, offsetof(frame_times, light)),
                     median_of(times, n, offsetof(frame_times, voxelize)),
                     median_of(times, n, offsetof(frame_times, coarse)),
@@ -592,7 +601,12 @@ int alvis_cmd_render(int argc, char **argv) {
                     median_of(times, n, offsetof(frame_times, filter)),
                     median_of(times, n, offsetof(frame_times, total)),
                     median_of(times, n, offsetof(frame_times, wall)), unocc,
-                    (unsigned long long)alvis_renderer_gpu_bytes(ren));
+                    (unsigned long long)alvis_renderer_gpu_bytes(ren), n,
+                    count_of(times, n, offsetof(frame_times, reused)),
+                    count_of(times, n, offsetof(frame_times, voxelized)),
+                    count_of(times, n, offsetof(frame_times, classified)),
+                    count_of(times, n, offsetof(frame_times, reselected)),
+                    count_of(times, n, offsetof(frame_times, vis_cached)));
         if (o.stats_json) {
             char tmp[PATH_MAX];
             snprintf(tmp, sizeof tmp, "%s.part", o.stats_json);

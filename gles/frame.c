@@ -652,7 +652,32 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
     glUniform1i(U(p, "u_vis"), 3);
     glBindVertexArray(r->empty_vao);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    /* llvmpipe stops every loop of an invocation after 65535 iterations in all (gallivm's
+     * loop limiter is one counter per shader invocation), which silently cuts marches short
+     * when a pixel marches many VPLs: split the subset into passes that each stay well under
+     * it (a march is at most res_x + res_y + res_z + 3 steps), added by float blending. */
+    int most = 0;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        int per = (r->lights[l].vpl_count + subsets - 1) / subsets;
+        if (per > most) most = per;
+    }
+    int steps = vis ? r->grid.res[0] + r->grid.res[1] + r->grid.res[2] + 3 : 1;
+    int per_pass = 48000 / (steps + 32);
+    if (per_pass < 1) per_pass = 1;
+    if (most < 1) most = 1;
+    for (int begin = 0; begin < most; begin += per_pass) {
+        glUniform1i(U(p, "u_chunk_begin"), begin);
+        glUniform1i(U(p, "u_chunk_len"), per_pass);
+        if (begin > 0) {
+            /* later passes add into S and U; the cache bits come from single-pass frames only */
+            glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e_read);
+            glEnable(GL_BLEND);
+            glBlendFunc(GL_ONE, GL_ONE);
+        }
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
+    glDisable(GL_BLEND);
+    r->gather_passes = (most + per_pass - 1) / per_pass;
 }
 
 
@@ -770,7 +795,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     draw_gbuffer(r, w, h);
     s.ms_gbuffer = mark(timing, &t);
     int cache = 0;
-    if (r->vis_cache) {
+    if (r->vis_cache && r->gather_passes <= 1) {
         int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
                    r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
         cache = same ? 2 : 1;

@@ -86,6 +86,7 @@ struct alvis_renderer {
     double unoccluded_fraction;
     int geometry_dirty, classes_dirty;
     int moving_frames; /* consecutive frames that re-voxelized */
+    int gather_passes; /* of the last gather (llvmpipe's loop limit) */
 
     alvis_camera camera;
     int has_camera;

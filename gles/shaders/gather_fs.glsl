@@ -23,6 +23,9 @@ layout(location = 1) out vec4 o_u;
 // bits, 2 = read them instead of marching (visibility does not depend on the video).
 layout(location = 2) out uvec4 o_vis;
 uniform int u_cache;
+// VPLs [u_chunk_begin, u_chunk_begin + u_chunk_len) of each subset: the gather is split into
+// passes (added by blending) so no invocation runs more loop iterations than llvmpipe allows
+uniform int u_chunk_begin, u_chunk_len;
 uniform highp usampler2D u_vis;
 
 
@@ -72,14 +75,15 @@ void main() {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
         vec3 sum = vec3(0.0), usum = vec3(0.0);
-        for (int i = rg.x; i < rg.x + rg.y; i++) {
+        int i_end = min(rg.x + rg.y, rg.x + u_chunk_begin + u_chunk_len);
+        for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
             vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
             vec3 y = q0.xyz, ln = q1.xyz;
             vec3 c;
             if (!gather_vpl(l, x, n, y, q2.xyz, q2.w, q3, u_near_k, c)) continue;
             usum += c;
-            uint bit = 1u << uint(i - rg.x);
+            uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
             if (u_cache == 2) {
                 if ((bits_in[l] & bit) == 0u) continue;
             } else if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {

@@ -261,6 +261,20 @@ static void test_matches_cpu(void) {
         free(img);
         alvis_renderer_destroy(r);
     }
+    /* every VPL at every pixel with 1536 VPLs: more loop iterations than llvmpipe runs in one
+     * invocation, so the gather must split into passes to stay equal to the CPU */
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.vpls = 1536;
+    d.tile_w = d.tile_h = 1;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *img = render(r, 32, 24, NULL);
+    CHECK(img && gles_vs_cpu(s, &d, img, 32, 24, "egl, 1536 VPLs a pixel"));
+    CHECK(r->gather_passes > 1);
+    free(img);
+    alvis_renderer_destroy(r);
 }
 
 /* The visibility cache is exact: a frame whose light content changed (same VPL positions)

@@ -16,7 +16,7 @@
  *   0.882 | grazing 0.139 | edge-on 0.0013 | LED strip 0.255 | light < 1 voxel 0.715 | thin
  *   occluder 0.371 | occluder on receiver 0.265 | offscreen occluder 1.944 (ref mean 0.0012:
  *   umbra) | degenerate/duplicate 0.349 (0 vs clean) | NaN/Inf 0.0012 | HDR 1e4 0.299 |
- *   GLES 1 VPL 0.559 | GLES 4096 VPLs 0.745 | voxel 32 0.923 | voxel 512 (no coarse) 0.029.
+ *   GLES 1 VPL 0.559 | GLES 4096 VPLs 0.304 | voxel 32 0.923 | voxel 512 (no coarse) 0.029.
  * Error is dominated by voxel visibility at res 64 (512: 0.029); cases without occluders sit
  * at ~1e-3. */
 #include <math.h>
@@ -417,17 +417,18 @@ static void test_vpl_extremes(void) {
     CHECK(st_gles_desc(sc, &d, st_gl));
     CHECK(st_nonfinite(st_gl) == 0);
     e = st_rel(st_gl, st_ref);
-    /* Known GLES bug: with visibility on, GLES departs from the CPU method above ~1100 VPLs a
-     * subset, even in a room without occluders (GLES vs CPU rel 0.061 at 2048, 0.478 at 4096;
-     * 0 with shadows off; worse with no coarse classes, so in gather_fs's fine-march path).
-     * The GLES bound is 2x today's 0.745 until it is fixed; the CPU method measures 0.304. */
+    /* GLES used to depart from the CPU method above ~1100 VPLs a subset (0.478 at 4096):
+     * llvmpipe ends every loop of an invocation after 65535 iterations in all, which cut
+     * marches short. The gather now runs in passes under that budget (gles/frame.c); GLES
+     * and CPU agree again (measured 0.304 both, gles vs cpu 0.0000). Bound: 2x measured. */
     printf("  4096 VPLs                    gles rel_rmse %.4f\n", e);
-    CHECK(e <= 1.50);
+    CHECK(e <= 0.65);
     CHECK(st_cpu_render(sc, 4096, 0, st_cpu));
     CHECK(st_nonfinite(st_cpu) == 0);
     e = st_rel(st_cpu, st_ref);
     printf("  4096 VPLs                    cpu rel_rmse %.4f, gles vs cpu %.4f\n", e, st_rel(st_gl, st_cpu));
     CHECK(e <= 0.65);
+    CHECK(st_rel(st_gl, st_cpu) < 0.01);
 }
 
 /* Voxel grids at the limits 32 and 512. measured */

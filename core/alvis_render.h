@@ -81,7 +81,7 @@ typedef struct alvis_render_stats {
  *   cos_y = h / r
  *   far field (r2 >= near_k^2 * area, or near field off):
  *       dest = power * (cos_x * cos_y / r2)      [scalar first, then times each channel]
- *   near field: dest = (power / area) * G, G = alvis_polygon_cosine_integral of the rectangle
+ *   near field: dest = power * (G / area), G = alvis_polygon_cosine_integral of the rectangle
  *       P(s0,t0), P(s1,t0), P(s1,t1), P(s0,t1) at (x, n)  (finite for x on the light)
  * No visibility here: the caller multiplies by V. Returns 0 when the contribution is 0 (the
  * renderer counts those as skipped), 1 for the far field, 2 for the near field. NaN input gives

@@ -104,8 +104,8 @@ float alvis_vpl_stability(const alvis_vpl *a, int na, const alvis_vpl *b, int nb
  * grouped by the cell of a gx x gy grid over the light's (s,t) square that holds their
  * rectangle's centre (with the base stratification halved, 2 x 2 strata per group), and each
  * group becomes one VPL: power and area summed, rectangle the group's bounding rectangle,
- * position the luminance-power-weighted mean of the members' (the rectangle centre when the
- * group emits nothing), normal, light and cluster of the first member, subset 0. Writes at
+ * position the area-weighted mean of the members' (independent of the light content, so
+ * geometric factors of merged VPLs can be cached while a video plays), normal, light and cluster of the first member, subset 0. Writes at
  * most cap records (groups beyond are dropped: cap >= gx * gy avoids that) and returns the
  * count; the total power is preserved exactly (to float rounding). gx, gy < 1: 1. */
 int alvis_vpl_merge(const alvis_light *light, const alvis_vpl *v, int n, int gx, int gy,

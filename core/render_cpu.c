@@ -45,7 +45,8 @@ int alvis_gather_vpl(const alvis_light *light, const alvis_vpl *v, const float x
         alvis_light_point(light, rc[2], rc[3], poly[2]);
         alvis_light_point(light, rc[0], rc[3], poly[3]);
         g = alvis_polygon_cosine_integral((const float(*)[3])poly, 4, x, n);
-        for (k = 0; k < 3; k++) dest[k] = (v->power[k] / v->area) * g;
+        g = g / v->area; /* power * (G / area): a factor of geometry alone (gles caches it) */
+        for (k = 0; k < 3; k++) dest[k] = v->power[k] * g;
         return 2;
     }
     s = cos_x * cos_y / r2;

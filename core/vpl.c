@@ -408,7 +408,9 @@ int alvis_vpl_merge(const alvis_light *light, const alvis_vpl *v, int n, int gx,
             members++;
             for (c = 0; c < 3; c++) d->power[c] += v[i].power[c];
             d->area += v[i].area;
-            w = 0.2126f * v[i].power[0] + 0.7152f * v[i].power[1] + 0.0722f * v[i].power[2];
+            /* by area, not power: the merged position then depends on geometry alone, so a
+             * renderer may cache its geometric factors while the video plays */
+            w = v[i].area;
             if (w > 0.0f) {
                 wsum += w;
                 for (c = 0; c < 3; c++) pos[c] += w * v[i].position[c];

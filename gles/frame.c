@@ -251,6 +251,18 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         mbase += m;
     }
     free(merged);
+    /* the powers alone for the cached gather (a uniform block: 1 vec4 per VPL) */
+    float *pw4 = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
+    if (pw4) {
+        for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4; i++)
+            memcpy(pw4 + (size_t)i * 4, rec + (size_t)i * ALVIS_VPL_FLOATS + 8, 12);
+        if (!r->ubo_power) glGenBuffers(1, &r->ubo_power);
+        glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_power);
+        glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, pw4,
+                     GL_DYNAMIC_DRAW);
+        free(pw4);
+    }
+    r->power_ubo_ok = pw4 != NULL && total <= ALVIS_GLES_COMPACT_VEC4;
     if (!r->ubo_compact) glGenBuffers(1, &r->ubo_compact);
     glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_compact);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, cmp, GL_DYNAMIC_DRAW);
@@ -285,6 +297,18 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
     free(rec);
     free(rg);
     return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
+}
+
+/* A storage buffer of at least n floats for a geometric-factor cache; a new allocation
+ * invalidates the caches. */
+static void ensure_cache_buffer(alvis_renderer *r, GLuint *buf, size_t *cap, size_t n) {
+    if (n < 1) n = 1;
+    if (*buf && *cap >= n) return;
+    if (!*buf) glGenBuffers(1, buf);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(n * sizeof(float)), NULL, GL_DYNAMIC_COPY);
+    *cap = n;
+    r->vis_valid = 0;
 }
 
 /* ---- voxel grid and coarse classes ---- */
@@ -648,6 +672,11 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
     glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
     glUniform1i(U(p, "u_cache"), cache);
+    glUniform1i(U(p, "u_kper"), r->kper);
+    glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplPower"), 1);
+    glBindBufferBase(GL_UNIFORM_BUFFER, 1, r->ubo_power);
+    glUniform1i(U(p, "u_width"), w);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ssbo_kcache ? r->ssbo_kcache : r->ssbo_vpl);
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
     glUniform1i(U(p, "u_vis"), 3);
@@ -682,13 +711,16 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
 
 
 /* F samples at the even pixels, for the filter's ratio estimator */
-static void draw_unshadowed(alvis_renderer *r, int w, int h) {
+static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
     GLuint p = r->prog_unsh;
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
     glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
     glUseProgram(p);
     bind_gtex(p, r);
     set_unshadowed_uniforms(r, p);
+    glUniform1i(U(p, "u_fcache"), cache);
+    glUniform1i(U(p, "u_fper"), r->fper);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ssbo_fcache ? r->ssbo_fcache : r->ssbo_vpl);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
@@ -795,7 +827,24 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     draw_gbuffer(r, w, h);
     s.ms_gbuffer = mark(timing, &t);
     int cache = 0;
-    if (r->vis_cache && r->gather_passes <= 1) {
+    if (r->vis_cache) {
+        /* the geometric-factor caches: every subset VPL per pixel, every merged VPL per F
+         * sample (sizes follow the VPL counts and the image) */
+        int subsets = r->p.tile_w * r->p.tile_h, most = 1, merged = 0;
+        for (uint32_t l = 0; l < r->light_count; l++) {
+            int per = (r->lights[l].vpl_count + subsets - 1) / subsets;
+            if (per > most) most = per;
+            merged += r->lights[l].fvpl_count;
+        }
+        if (r->kper != most || r->fper != merged) r->vis_valid = 0;
+        r->kper = most;
+        r->fper = merged > 0 ? merged : 1;
+        ensure_cache_buffer(r, &r->ssbo_kcache, &r->kcache_cap,
+                            (size_t)w * (size_t)h * r->light_count * (size_t)most);
+        ensure_cache_buffer(r, &r->ssbo_fcache, &r->fcache_cap,
+                            (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->fper);
+    }
+    if (r->vis_cache && r->gather_passes <= 1 && r->power_ubo_ok) {
         int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
                    r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
         cache = same ? 2 : 1;
@@ -809,7 +858,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->vis_vpl_hash = r->vpl_hash;
     }
     s.ms_gather = mark(timing, &t);
-    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h);
+    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h, cache);
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);
     s.ms_filter = mark(timing, &t);

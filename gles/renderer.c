@@ -205,6 +205,12 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     glDeleteBuffers(1, &r->ssbo_ranges);
     glDeleteBuffers(1, &r->ssbo_mesh_xf);
     glDeleteBuffers(1, &r->ubo_compact);
+    glDeleteBuffers(1, &r->ssbo_kcache);
+    glDeleteBuffers(1, &r->ubo_power);
+    r->ubo_power = 0;
+    glDeleteBuffers(1, &r->ssbo_fcache);
+    r->ssbo_kcache = r->ssbo_fcache = 0;
+    r->kcache_cap = r->fcache_cap = 0;
     r->ubo_compact = 0;
     r->vbo = r->ibo = r->vao = r->ssbo_tris = r->ssbo_vox = r->ssbo_classes = 0;
     r->ssbo_vpl = r->ssbo_ranges = r->ssbo_mesh_xf = 0;
@@ -263,7 +269,8 @@ const char *alvis_renderer_last_error(const alvis_renderer *r) { return r ? r->e
 
 uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     if (!r) return 0;
-    uint64_t b = r->geometry_bytes + r->vox_bytes + r->class_bytes + r->vpl_bytes;
+    uint64_t b = r->geometry_bytes + r->vox_bytes + r->class_bytes + r->vpl_bytes +
+                 4 * (uint64_t)(r->kcache_cap + r->fcache_cap);
     b += 3 * tex_bytes(r->target_w, r->target_h, 16) + tex_bytes(r->target_w, r->target_h, 4);
     b += 2 * tex_bytes(r->target_w, r->target_h, 16);
     for (uint32_t i = 0; i < r->light_count; i++)

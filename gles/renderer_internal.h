@@ -87,6 +87,11 @@ struct alvis_renderer {
     int geometry_dirty, classes_dirty;
     int moving_frames; /* consecutive frames that re-voxelized */
     int gather_passes; /* of the last gather (llvmpipe's loop limit) */
+    GLuint ssbo_kcache, ssbo_fcache; /* geometric factors: subset VPLs per pixel, merged per F sample */
+    size_t kcache_cap, fcache_cap;   /* floats */
+    int kper, fper;                  /* floats per pixel per light / per F sample */
+    GLuint ubo_power;                /* VPL powers for the cached gather */
+    int power_ubo_ok;
 
     alvis_camera camera;
     int has_camera;

@@ -26,6 +26,12 @@ uniform int u_cache;
 // VPLs [u_chunk_begin, u_chunk_begin + u_chunk_len) of each subset: the gather is split into
 // passes (added by blending) so no invocation runs more loop iterations than llvmpipe allows
 uniform int u_chunk_begin, u_chunk_len;
+// with the cache also the geometric factor k of each subset VPL (floats per pixel per light:
+// u_kper): written with the bits, then read instead of computing geometry
+layout(std430, binding = 4) buffer GeomCache { float kcache[]; };
+uniform int u_kper, u_width;
+// the VPL powers alone, as uniforms (cheaper reads than the records' storage buffer)
+layout(std140) uniform VplPower { vec4 vpow[ALVIS_GLES_COMPACT_VEC4]; };
 uniform highp usampler2D u_vis;
 
 
@@ -76,17 +82,26 @@ void main() {
         float scale = intBitsToFloat(rg.z);
         vec3 sum = vec3(0.0), usum = vec3(0.0);
         int i_end = min(rg.x + rg.y, rg.x + u_chunk_begin + u_chunk_len);
+        int kbase = ((px.y * u_width + px.x) * u_light_count + l) * u_kper - rg.x;
         for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
+            uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
+            if (u_cache == 2) {
+                /* new light content, same geometry: power * cached k, the cached visibility */
+                vec3 cc = vpow[i].xyz * kcache[kbase + i];
+                usum += cc;
+                if ((bits_in[l] & bit) != 0u) sum += cc;
+                continue;
+            }
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
             vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
             vec3 y = q0.xyz, ln = q1.xyz;
-            vec3 c;
-            if (!gather_vpl(l, x, n, y, q2.xyz, q2.w, q3, u_near_k, c)) continue;
+            float kf;
+            bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
+            if (u_cache == 1) kcache[kbase + i] = kf;
+            if (!contributes) continue;
+            vec3 c = q2.xyz * kf;
             usum += c;
-            uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
-            if (u_cache == 2) {
-                if ((bits_in[l] & bit) == 0u) continue;
-            } else if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
+            if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
                 vec3 yv = y;
                 if (off.x >= 0.0)
                     yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +

@@ -4,11 +4,35 @@
 uniform sampler2D g_pos;
 uniform sampler2D g_nrm;
 layout(location = 0) out vec4 o_f;
+// the geometric factors of the merged VPLs at this sample (u_fcache 1 write, 2 read; u_fper
+// floats per sample), cached like the gather's while geometry and camera stay
+layout(std430, binding = 4) buffer FCache { float fcache[]; };
+uniform int u_fcache, u_fper;
 void main() {
     ivec2 q = 2 * ivec2(gl_FragCoord.xy);
     ivec2 sz = textureSize(g_pos, 0);
     if (any(greaterThanEqual(q, sz))) { o_f = vec4(0.0); return; }
     vec4 P = texelFetch(g_pos, q, 0);
     if (P.w != 1.0) { o_f = vec4(0.0); return; }
-    o_f = vec4(unshadowed_all(P.xyz, texelFetch(g_nrm, q, 0).xyz), 1.0);
+    if (u_fcache == 0) {
+        o_f = vec4(unshadowed_all(P.xyz, texelFetch(g_nrm, q, 0).xyz), 1.0);
+        return;
+    }
+    int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * u_fper;
+    vec3 x = P.xyz, n = texelFetch(g_nrm, q, 0).xyz, F = vec3(0.0);
+    for (int l = 0; l < u_light_count; l++)
+        for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
+            vec4 q2 = vplc[3 * i + 1];
+            float k;
+            if (u_fcache == 2) {
+                k = fcache[base + i];
+            } else {
+                vec4 q0 = vplc[3 * i];
+                /* as unshadowed_all: merged VPLs get twice the near-field radius */
+                if (!gather_k(l, x, n, q0.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, k)) k = 0.0;
+                fcache[base + i] = k;
+            }
+            F += q2.xyz * k;
+        }
+    o_f = vec4(F, 1.0);
 }

@@ -17,12 +17,13 @@ uniform vec3 u_l_et[ALVIS_GLES_MAX_LIGHTS];
 uniform int u_near;
 uniform float u_near_k;
 
-// alvis_gather_vpl: the contribution c of one VPL (y, power, area, rect = s0 t0 s1 t1 on light
-// l) at receiver (x, n), without visibility; false when it contributes nothing.
-bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, vec4 q3, float near_k,
-                out vec3 c) {
+// alvis_gather_vpl, split: the contribution of a VPL is power * k, with k a factor of geometry
+// alone (cos_x cos_y / r^2, or near the VPL its rectangle's exact integral / area); false when
+// it contributes nothing. The visibility cache stores k, so a frame of new light content is
+// power * cached k, bit for bit what computing k again gives.
+bool gather_k(int l, vec3 x, vec3 n, vec3 y, float area, vec4 q3, float near_k, out float k) {
     vec3 ln = u_l_normal[l];
-    c = vec3(0.0);
+    k = 0.0;
     vec3 d = y - x;
     float r2 = dot(d, d);
     if (r2 <= 1e-12) return false;
@@ -33,16 +34,24 @@ bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, vec4 q3, 
     float cos_x = dot(n, d) / r;
     if (cos_x <= 0.0) return false;
     if (u_near == 0 || r2 >= near_k * near_k * area) {
-        c = power * (cos_x * (h / r) / r2);
+        k = cos_x * (h / r) / r2;
     } else {
         vec3 rect[4];
         rect[0] = u_l_origin[l] + q3.x * u_l_es[l] + q3.y * u_l_et[l];
         rect[1] = u_l_origin[l] + q3.z * u_l_es[l] + q3.y * u_l_et[l];
         rect[2] = u_l_origin[l] + q3.z * u_l_es[l] + q3.w * u_l_et[l];
         rect[3] = u_l_origin[l] + q3.x * u_l_es[l] + q3.w * u_l_et[l];
-        c = (power / area) * rect_cosine_integral(rect, x, n);
+        k = rect_cosine_integral(rect, x, n) / area;
     }
     return true;
+}
+
+bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, vec4 q3, float near_k,
+                out vec3 c) {
+    float k;
+    bool ok = gather_k(l, x, n, y, area, q3, near_k, k);
+    c = power * k;
+    return ok;
 }
 
 // F: every (merged) VPL of every light, unshadowed

@@ -16,7 +16,7 @@ DEPFLAGS = -MMD -MP
 DEB_PKGS := build-essential pkg-config libassimp-dev libembree-dev libcglm-dev \
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libegl-dev libgles-dev \
   libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev \
-  libsdl2-dev xvfb xauth xdotool
+  libsdl2-dev xvfb xauth xdotool groff-base
 PKGS := osmesa assimp libavformat libavcodec libavutil libswscale egl glesv2 libpng cglm libcjson
 
 # core/ sees only its own headers and cglm: nothing else can be included from there.

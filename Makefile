@@ -161,7 +161,8 @@ deps:
 # Installs the static library, the public headers (core/*.h, gles/alvis.h, the platform
 # helpers an embedder uses), alvis.pc, both programs and their man pages. `_install` skips the
 # apt check (tests/install stages it into $(BUILD)/stage).
-PUBLIC_HEADERS := $(wildcard core/*.h) gles/alvis.h $(filter-out platform/alvis_cmd.h,$(wildcard platform/alvis_*.h))
+PUBLIC_HEADERS := $(wildcard core/*.h) gles/alvis.h \
+  $(filter-out platform/alvis_cmd.h platform/alvis_av.h,$(wildcard platform/alvis_*.h))
 install: all
 	@$(MAKE) --no-print-directory _install
 _install: _all

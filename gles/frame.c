@@ -42,8 +42,8 @@ static GLuint attach_tex(GLenum internal, int w, int h, GLenum attachment) {
     return t;
 }
 
-static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
-    if (r->target_w == w && r->target_h == h && r->fbo_g) return ALVIS_OK;
+/* The render targets of the passes (freed by alvis_gles__free_targets). */
+void alvis_gles__free_targets(alvis_renderer *r) {
     glDeleteFramebuffers(1, &r->fbo_g);
     glDeleteFramebuffers(1, &r->fbo_e);
     glDeleteFramebuffers(1, &r->fbo_out);
@@ -52,10 +52,20 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glDeleteTextures(1, &r->tex_u);
     glDeleteTextures(1, &r->tex_vis);
     glDeleteFramebuffers(1, &r->fbo_e_read);
+    r->tex_vis = r->fbo_e_read = 0;
+    glDeleteTextures(1, &r->tex_out);
     glDeleteTextures(1, &r->tex_f);
     glDeleteFramebuffers(1, &r->fbo_f);
-    glDeleteTextures(1, &r->tex_out);
+    r->tex_f = r->fbo_f = 0;
     glDeleteRenderbuffers(1, &r->rb_depth);
+    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
+    memset(r->tex_g, 0, sizeof r->tex_g);
+    r->target_w = r->target_h = 0;
+}
+
+static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
+    if (r->target_w == w && r->target_h == h && r->fbo_g) return ALVIS_OK;
+    alvis_gles__free_targets(r);
     glGenFramebuffers(1, &r->fbo_g);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_g);
     for (int i = 0; i < 3; i++)

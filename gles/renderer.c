@@ -174,25 +174,6 @@ alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_render
     return alvis_gles__check("gles: create", r->err, sizeof r->err);
 }
 
-static void free_targets(alvis_renderer *r) {
-    glDeleteFramebuffers(1, &r->fbo_g);
-    glDeleteFramebuffers(1, &r->fbo_e);
-    glDeleteFramebuffers(1, &r->fbo_out);
-    glDeleteTextures(3, r->tex_g);
-    glDeleteTextures(1, &r->tex_e);
-    glDeleteTextures(1, &r->tex_u);
-    glDeleteTextures(1, &r->tex_vis);
-    glDeleteFramebuffers(1, &r->fbo_e_read);
-    r->tex_vis = r->fbo_e_read = 0;
-    glDeleteTextures(1, &r->tex_out);
-    glDeleteTextures(1, &r->tex_f);
-    glDeleteFramebuffers(1, &r->fbo_f);
-    r->tex_f = r->fbo_f = 0;
-    glDeleteRenderbuffers(1, &r->rb_depth);
-    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
-    memset(r->tex_g, 0, sizeof r->tex_g);
-    r->target_w = r->target_h = 0;
-}
 
 void alvis_gles__free_scene(alvis_renderer *r) {
     glDeleteBuffers(1, &r->vbo);
@@ -253,7 +234,7 @@ void alvis_gles__free_scene(alvis_renderer *r) {
 void alvis_renderer_destroy(alvis_renderer *r) {
     if (!r) return;
     alvis_gles__free_scene(r);
-    free_targets(r);
+    alvis_gles__free_targets(r);
     /* a program still current is only flagged for deletion (it and its shaders live on in the
      * app's context): the soak found the filter program and its two shaders left after destroy */
     glUseProgram(0);

@@ -116,6 +116,7 @@ struct alvis_renderer {
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);
 void alvis_gles__free_scene(alvis_renderer *r);
+void alvis_gles__free_targets(alvis_renderer *r);
 /* Testing aid: the current GPU voxel grid words (and its geometry in *grid, words = dest). */
 alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,
                                      alvis_voxel_grid *grid);

@@ -21,6 +21,7 @@
 #include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
 
+#include "alvis_av.h"
 #include "alvis_video.h"
 
 #define ALVIS__COUNT_SECONDS 2.0
@@ -58,24 +59,13 @@ struct alvis_video {
 };
 
 static void alvis__err(char *err, size_t errlen, const char *path, const char *fmt, ...) {
-    if (!err || errlen == 0) return;
-    int n = snprintf(err, errlen, "%s: ", path ? path : "(null)");
-    if (n < 0) n = 0;
-    if ((size_t)n < errlen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
-        va_end(ap);
-    }
-    /* one line: no newline from libav messages */
-    for (char *p = err; *p; p++)
-        if (*p == '\n' || *p == '\r') *p = ' ';
+    va_list ap;
+    va_start(ap, fmt);
+    alvis__av_errf(err, errlen, path, fmt, ap);
+    va_end(ap);
 }
 
-static const char *alvis__averr(int e, char *buf, size_t n) {
-    if (av_strerror(e, buf, n) < 0) snprintf(buf, n, "libav error %d", e);
-    return buf;
-}
+static const char *alvis__averr(int e, char *buf, size_t n) { return alvis__av_strerror(e, buf, n); }
 
 static double alvis__now(void) {
     struct timespec ts;

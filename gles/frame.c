@@ -647,7 +647,7 @@ static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
 }
 
 static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
-    GLuint p = r->prog_gather;
+    GLuint p = cache == 2 ? r->prog_gather_cached : r->prog_gather;
     glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
     glViewport(0, 0, w, h);
     glUseProgram(p);
@@ -722,7 +722,7 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
 
 /* F samples at the even pixels, for the filter's ratio estimator */
 static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
-    GLuint p = r->prog_unsh;
+    GLuint p = cache == 2 ? r->prog_unsh_cached : r->prog_unsh;
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
     glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
     glUseProgram(p);

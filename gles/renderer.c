@@ -80,12 +80,13 @@ static void resolve_params(alvis_renderer *r) {
 /* The text every shader of a program starts with: constants, core's ported routines
  * (common.glsl), optionally the voxel read path and the VPL/light library. */
 static char *shader_lib(int voxel_read, int vpl_lib) {
-    char defs[256];
+    char defs[320];
     snprintf(defs, sizeof defs,
              "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n"
-             "#define ALVIS_GLES_COMPACT_VEC4 %d\n%s",
+             "#define ALVIS_GLES_COMPACT_VEC4 %d\n%s%s",
              ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4,
-             voxel_read ? "#define ALVIS_VOXEL_READ\n" : "");
+             voxel_read & 1 ? "#define ALVIS_VOXEL_READ\n" : "",
+             voxel_read & 2 ? "#define ALVIS_GATHER_CACHED\n" : "");
     const char *vl = vpl_lib ? alvis_shader_unshadowed_lib : "";
     size_t n = strlen(defs) + strlen(alvis_shader_common) + strlen(vl) + 1;
     char *lib = malloc(n);
@@ -97,7 +98,7 @@ static alvis_status build_programs(alvis_renderer *r) {
     static const struct {
         size_t field;
         const char *name;
-        int voxel_read, vpl_lib, fragment_only;
+        int voxel_read /* 1: voxel reads, 2: cached-frame variant */, vpl_lib, fragment_only;
         GLenum ka;
         const char *a;
         GLenum kb;
@@ -107,6 +108,11 @@ static alvis_status build_programs(alvis_renderer *r) {
          alvis_shader_gbuffer_vs, GL_FRAGMENT_SHADER, alvis_shader_gbuffer_fs},
         {offsetof(alvis_renderer, prog_gather), "gather", 1, 1, 0, GL_VERTEX_SHADER,
          alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        {offsetof(alvis_renderer, prog_gather_cached), "gather_cached", 3, 1, 0,
+         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        {offsetof(alvis_renderer, prog_unsh_cached), "unshadowed_cached", 2, 1, 0,
+         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
+         alvis_shader_unshadowed_fs},
         {offsetof(alvis_renderer, prog_filter), "filter", 0, 1, 0, GL_VERTEX_SHADER,
          alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_filter_fs},
         {offsetof(alvis_renderer, prog_unsh), "unshadowed", 0, 1, 0, GL_VERTEX_SHADER,
@@ -239,7 +245,8 @@ void alvis_renderer_destroy(alvis_renderer *r) {
      * app's context): the soak found the filter program and its two shaders left after destroy */
     glUseProgram(0);
     GLuint progs[] = {r->prog_gbuffer, r->prog_gather, r->prog_filter, r->prog_present,
-                      r->prog_down, r->prog_vox_cs, r->prog_vox_fs, r->prog_unsh};
+                      r->prog_down, r->prog_vox_cs, r->prog_vox_fs, r->prog_unsh,
+                      r->prog_gather_cached, r->prog_unsh_cached};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
         if (progs[i]) glDeleteProgram(progs[i]);
     glDeleteVertexArrays(1, &r->empty_vao);

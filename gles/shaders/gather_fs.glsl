@@ -92,6 +92,9 @@ void main() {
                 if ((bits_in[l] & bit) != 0u) sum += cc;
                 continue;
             }
+#ifndef ALVIS_GATHER_CACHED
+            /* (the cached-frame variant of this program is built without what follows: a
+             * small shader runs markedly faster on llvmpipe) */
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
             vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
             vec3 y = q0.xyz, ln = q1.xyz;
@@ -115,6 +118,7 @@ void main() {
                 bits_out[l] |= bit;
             }
             sum += c;
+#endif
         }
         E += sum * scale;
         EU += usum * scale;

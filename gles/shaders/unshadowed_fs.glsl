@@ -14,10 +14,12 @@ void main() {
     if (any(greaterThanEqual(q, sz))) { o_f = vec4(0.0); return; }
     vec4 P = texelFetch(g_pos, q, 0);
     if (P.w != 1.0) { o_f = vec4(0.0); return; }
+#ifndef ALVIS_GATHER_CACHED
     if (u_fcache == 0) {
         o_f = vec4(unshadowed_all(P.xyz, texelFetch(g_nrm, q, 0).xyz), 1.0);
         return;
     }
+#endif
     int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * u_fper;
     vec3 x = P.xyz, n = texelFetch(g_nrm, q, 0).xyz, F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
@@ -27,10 +29,14 @@ void main() {
             if (u_fcache == 2) {
                 k = fcache[base + i];
             } else {
+#ifndef ALVIS_GATHER_CACHED
                 vec4 q0 = vplc[3 * i];
                 /* as unshadowed_all: merged VPLs get twice the near-field radius */
                 if (!gather_k(l, x, n, q0.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, k)) k = 0.0;
                 fcache[base + i] = k;
+#else
+                k = 0.0;
+#endif
             }
             F += q2.xyz * k;
         }

@@ -647,7 +647,10 @@ static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
 }
 
 static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
-    GLuint p = cache == 2 ? r->prog_gather_cached : r->prog_gather;
+    int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
+    GLuint p = cache == 2 ? r->prog_gather_cached
+               : cache == 1 ? r->prog_gather_write
+               : vis_on ? r->prog_gather : r->prog_gather_unshadowed;
     glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
     glViewport(0, 0, w, h);
     glUseProgram(p);
@@ -736,7 +739,7 @@ static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
 }
 
 static void draw_filter(alvis_renderer *r, int w, int h) {
-    GLuint p = r->prog_filter;
+    GLuint p = r->p.ratio && r->p.tile_w * r->p.tile_h > 1 ? r->prog_filter : r->prog_filter_plain;
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     glViewport(0, 0, w, h);
     glUseProgram(p);

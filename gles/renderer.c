@@ -77,58 +77,72 @@ static void resolve_params(alvis_renderer *r) {
     r->p = p;
 }
 
-/* The text every shader of a program starts with: constants, core's ported routines
- * (common.glsl), optionally the voxel read path and the VPL/light library. */
-static char *shader_lib(int voxel_read, int vpl_lib) {
-    char defs[320];
+/* The text every shader of a program starts with: constants, the variant's defines, core's
+ * ported routines (common.glsl) and optionally the VPL/light library. */
+static char *shader_lib(const char *variant, int vpl_lib) {
+    char defs[256];
     snprintf(defs, sizeof defs,
              "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n"
-             "#define ALVIS_GLES_COMPACT_VEC4 %d\n%s%s",
-             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4,
-             voxel_read & 1 ? "#define ALVIS_VOXEL_READ\n" : "",
-             voxel_read & 2 ? "#define ALVIS_GATHER_CACHED\n" : "");
+             "#define ALVIS_GLES_COMPACT_VEC4 %d\n",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4);
     const char *vl = vpl_lib ? alvis_shader_unshadowed_lib : "";
-    size_t n = strlen(defs) + strlen(alvis_shader_common) + strlen(vl) + 1;
+    size_t n = strlen(defs) + strlen(variant) + strlen(alvis_shader_common) + strlen(vl) + 1;
     char *lib = malloc(n);
-    if (lib) snprintf(lib, n, "%s%s%s", defs, alvis_shader_common, vl);
+    if (lib) snprintf(lib, n, "%s%s%s%s", defs, variant, alvis_shader_common, vl);
     return lib;
 }
 
+#define VOX_READ "#define ALVIS_VOXEL_READ\n"
+
 static alvis_status build_programs(alvis_renderer *r) {
+    /* Program variants: llvmpipe runs a big shader much slower even where uniform branches
+     * skip its code, so each pass has one program per combination of features it meets. */
     static const struct {
         size_t field;
-        const char *name;
-        int voxel_read /* 1: voxel reads, 2: cached-frame variant */, vpl_lib, fragment_only;
+        const char *name, *variant;
+        int vpl_lib, fragment_only;
         GLenum ka;
         const char *a;
         GLenum kb;
         const char *b;
     } progs[] = {
-        {offsetof(alvis_renderer, prog_gbuffer), "gbuffer", 0, 0, 0, GL_VERTEX_SHADER,
+        {offsetof(alvis_renderer, prog_gbuffer), "gbuffer", "", 0, 0, GL_VERTEX_SHADER,
          alvis_shader_gbuffer_vs, GL_FRAGMENT_SHADER, alvis_shader_gbuffer_fs},
-        {offsetof(alvis_renderer, prog_gather), "gather", 1, 1, 0, GL_VERTEX_SHADER,
-         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
-        {offsetof(alvis_renderer, prog_gather_cached), "gather_cached", 3, 1, 0,
+        {offsetof(alvis_renderer, prog_gather), "gather",
+         VOX_READ "#define ALVIS_VARIANT_VIS 1\n#define ALVIS_VARIANT_CACHE 0\n", 1, 0,
          GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
-        {offsetof(alvis_renderer, prog_unsh_cached), "unshadowed_cached", 2, 1, 0,
-         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
-         alvis_shader_unshadowed_fs},
-        {offsetof(alvis_renderer, prog_filter), "filter", 0, 1, 0, GL_VERTEX_SHADER,
-         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_filter_fs},
-        {offsetof(alvis_renderer, prog_unsh), "unshadowed", 0, 1, 0, GL_VERTEX_SHADER,
+        {offsetof(alvis_renderer, prog_gather_write), "gather_write",
+         VOX_READ "#define ALVIS_VARIANT_VIS 1\n#define ALVIS_VARIANT_CACHE 1\n", 1, 0,
+         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        {offsetof(alvis_renderer, prog_gather_cached), "gather_cached",
+         VOX_READ "#define ALVIS_VARIANT_VIS 1\n#define ALVIS_VARIANT_CACHE 2\n", 1, 0,
+         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        {offsetof(alvis_renderer, prog_gather_unshadowed), "gather_unshadowed",
+         VOX_READ "#define ALVIS_VARIANT_VIS 0\n#define ALVIS_VARIANT_CACHE 0\n", 1, 0,
+         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        {offsetof(alvis_renderer, prog_filter), "filter", "#define ALVIS_VARIANT_RATIO 1\n", 1,
+         0, GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
+         alvis_shader_filter_fs},
+        {offsetof(alvis_renderer, prog_filter_plain), "filter_plain",
+         "#define ALVIS_VARIANT_RATIO 0\n", 1, 0, GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
+         GL_FRAGMENT_SHADER, alvis_shader_filter_fs},
+        {offsetof(alvis_renderer, prog_unsh), "unshadowed", "", 1, 0, GL_VERTEX_SHADER,
          alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_unshadowed_fs},
-        {offsetof(alvis_renderer, prog_present), "present", 0, 0, 0, GL_VERTEX_SHADER,
+        {offsetof(alvis_renderer, prog_unsh_cached), "unshadowed_cached",
+         "#define ALVIS_VARIANT_CACHE 2\n", 1, 0, GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
+         GL_FRAGMENT_SHADER, alvis_shader_unshadowed_fs},
+        {offsetof(alvis_renderer, prog_present), "present", "", 0, 0, GL_VERTEX_SHADER,
          alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_present_fs},
-        {offsetof(alvis_renderer, prog_down), "downsample", 0, 0, 0, GL_VERTEX_SHADER,
+        {offsetof(alvis_renderer, prog_down), "downsample", "", 0, 0, GL_VERTEX_SHADER,
          alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_downsample_fs},
-        {offsetof(alvis_renderer, prog_vox_cs), "voxelize_cs", 0, 0, 0, GL_COMPUTE_SHADER,
+        {offsetof(alvis_renderer, prog_vox_cs), "voxelize_cs", "", 0, 0, GL_COMPUTE_SHADER,
          alvis_shader_voxelize_cs, 0, NULL},
-        {offsetof(alvis_renderer, prog_vox_fs), "voxelize_fs", 0, 0, 1, GL_VERTEX_SHADER,
+        {offsetof(alvis_renderer, prog_vox_fs), "voxelize_fs", "", 0, 1, GL_VERTEX_SHADER,
          alvis_shader_voxelize_vs, GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs},
     };
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++) {
         if (progs[i].fragment_only && !r->fragment_ssbo) continue;
-        char *lib = shader_lib(progs[i].voxel_read, progs[i].vpl_lib);
+        char *lib = shader_lib(progs[i].variant, progs[i].vpl_lib);
         if (!lib) return ALVIS_E_NO_MEMORY;
         GLuint *dest = (GLuint *)(void *)((char *)r + progs[i].field);
         alvis_status st = alvis_gles__program(progs[i].name, lib, progs[i].ka, progs[i].a,
@@ -246,7 +260,8 @@ void alvis_renderer_destroy(alvis_renderer *r) {
     glUseProgram(0);
     GLuint progs[] = {r->prog_gbuffer, r->prog_gather, r->prog_filter, r->prog_present,
                       r->prog_down, r->prog_vox_cs, r->prog_vox_fs, r->prog_unsh,
-                      r->prog_gather_cached, r->prog_unsh_cached};
+                      r->prog_gather_cached, r->prog_unsh_cached, r->prog_gather_write,
+                      r->prog_gather_unshadowed, r->prog_filter_plain};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
         if (progs[i]) glDeleteProgram(progs[i]);
     glDeleteVertexArrays(1, &r->empty_vao);

@@ -54,6 +54,7 @@ struct alvis_renderer {
     GLuint prog_gbuffer, prog_gather, prog_filter, prog_present, prog_down;
     GLuint prog_vox_cs, prog_vox_fs, prog_unsh;
     GLuint prog_gather_cached, prog_unsh_cached; /* variants for frames read from the cache */
+    GLuint prog_gather_write, prog_gather_unshadowed, prog_filter_plain;
     GLuint empty_vao;
 
     /* scene */

@@ -12,7 +12,11 @@ uniform sampler2D g_col;
 uniform sampler2D u_e;
 uniform sampler2D u_u;
 uniform sampler2D u_f; // F at the even pixels (unshadowed_fs)
+#ifdef ALVIS_VARIANT_RATIO
+#define u_ratio ALVIS_VARIANT_RATIO
+#else
 uniform int u_ratio;
+#endif
 
 uniform int u_filter;
 uniform int u_tile_w, u_tile_h;
@@ -27,6 +31,7 @@ float filter_weight(vec3 xp, vec3 np, float depth_p, vec3 xq, vec3 nq) {
     return wp * wn;
 }
 
+#if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
 // F at pixel p: interpolated from the even-pixel samples where that is safe (every sample the
 // bilinear weights use exists, lies on p's surface with filter weight > 0.99, and they agree
 // within 10%), else evaluated here (core/render_cpu.c alvis__ratio_f).
@@ -57,6 +62,8 @@ vec3 ratio_f(ivec2 p, vec3 xp, vec3 np, float depth) {
     if (complete && ws > 0.0 && hi <= lo * 1.1) return acc / ws;
     return unshadowed_all(xp, np);
 }
+
+#endif
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
@@ -93,12 +100,14 @@ void main() {
                 }
             }
         E = acc / wsum;
+#if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
         if (u_ratio != 0) {
             vec3 F = ratio_f(px, P.xyz, N.xyz, N.w);
             // per channel; a channel no subset in the window lights keeps the plain average
             for (int c = 0; c < 3; c++)
                 if (uacc[c] > 0.0) E[c] = F[c] * min(acc[c] / uacc[c], 1.0);
         }
+#endif
     }
     vec3 o = col / 3.14159265358979 * E;
     // never NaN or Inf on screen (as core): a non-finite value becomes 0

@@ -9,7 +9,14 @@ uniform sampler2D g_nrm;
 uniform int u_tile_w, u_tile_h, u_subsets;
 uniform int u_subset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
 uniform int u_offset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
+// Program variants fix these at compile time (ALVIS_VARIANT_VIS, ALVIS_VARIANT_CACHE): llvmpipe
+// runs a big shader much slower even where uniform branches skip its code, so each frame runs
+// only the code its features need.
+#ifdef ALVIS_VARIANT_VIS
+#define u_visibility ALVIS_VARIANT_VIS
+#else
 uniform int u_visibility; // 0 none, 1 voxel march
+#endif
 uniform int u_coarse;     // 1: use the coarse classes
 uniform float u_eps;
 uniform ivec3 u_coarse_res;
@@ -22,7 +29,11 @@ layout(location = 1) out vec4 o_u;
 // the visibility of VPL j of this pixel's subset of light l. u_cache 1 = march and write the
 // bits, 2 = read them instead of marching (visibility does not depend on the video).
 layout(location = 2) out uvec4 o_vis;
+#ifdef ALVIS_VARIANT_CACHE
+#define u_cache ALVIS_VARIANT_CACHE
+#else
 uniform int u_cache;
+#endif
 // VPLs [u_chunk_begin, u_chunk_begin + u_chunk_len) of each subset: the gather is split into
 // passes (added by blending) so no invocation runs more loop iterations than llvmpipe allows
 uniform int u_chunk_begin, u_chunk_len;
@@ -92,7 +103,7 @@ void main() {
                 if ((bits_in[l] & bit) != 0u) sum += cc;
                 continue;
             }
-#ifndef ALVIS_GATHER_CACHED
+#if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 2
             /* (the cached-frame variant of this program is built without what follows: a
              * small shader runs markedly faster on llvmpipe) */
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];

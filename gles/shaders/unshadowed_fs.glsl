@@ -14,7 +14,7 @@ void main() {
     if (any(greaterThanEqual(q, sz))) { o_f = vec4(0.0); return; }
     vec4 P = texelFetch(g_pos, q, 0);
     if (P.w != 1.0) { o_f = vec4(0.0); return; }
-#ifndef ALVIS_GATHER_CACHED
+#if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 2
     if (u_fcache == 0) {
         o_f = vec4(unshadowed_all(P.xyz, texelFetch(g_nrm, q, 0).xyz), 1.0);
         return;
@@ -29,7 +29,7 @@ void main() {
             if (u_fcache == 2) {
                 k = fcache[base + i];
             } else {
-#ifndef ALVIS_GATHER_CACHED
+#if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 2
                 vec4 q0 = vplc[3 * i];
                 /* as unshadowed_all: merged VPLs get twice the near-field radius */
                 if (!gather_k(l, x, n, q0.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, k)) k = 0.0;

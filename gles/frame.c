@@ -860,9 +860,19 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     if (r->vis_cache && r->gather_passes <= 1 && r->power_ubo_ok) {
         int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
                    r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
-        cache = same ? 2 : 1;
+        /* write the cache only when what it depends on did not change since the last frame
+         * (or on the first frame): a moving camera or moving geometry would rewrite it every
+         * frame for nothing */
+        int steady = !r->frames_done || (r->last_camera_serial == r->camera_serial &&
+                                         r->last_geometry_serial == r->geometry_serial &&
+                                         r->last_vpl_hash == r->vpl_hash);
+        cache = same ? 2 : (steady ? 1 : 0);
         s.vis_cached = same;
     }
+    r->last_camera_serial = r->camera_serial;
+    r->last_geometry_serial = r->geometry_serial;
+    r->last_vpl_hash = r->vpl_hash;
+    r->frames_done++;
     draw_gather(r, w, h, cache);
     if (cache == 1) {
         r->vis_valid = 1;

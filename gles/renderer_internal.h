@@ -94,6 +94,8 @@ struct alvis_renderer {
     int kper, fper;                  /* floats per pixel per light / per F sample */
     GLuint ubo_power;                /* VPL powers for the cached gather */
     int power_ubo_ok;
+    uint64_t last_camera_serial, last_geometry_serial, last_vpl_hash; /* of the last frame */
+    uint64_t frames_done;
 
     alvis_camera camera;
     int has_camera;

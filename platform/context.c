@@ -171,6 +171,23 @@ static const char *kind_name(alvis_context_kind k) {
     }
 }
 
+void alvis_context_destroy(alvis_context *c);
+
+static alvis_status finish_create(alvis_context *c, alvis_context_kind kind, alvis_status st,
+                                  alvis_context **dest, char *err, size_t errlen) {
+    c->kind = kind;
+    if (st != ALVIS_OK) {
+        alvis_context_destroy(c);
+        return st;
+    }
+    process_kind = kind;
+    snprintf(c->describe, sizeof c->describe, "%s: %s (%s)", kind_name(kind),
+             (const char *)glGetString(GL_VERSION), (const char *)glGetString(GL_RENDERER));
+    if (errlen) err[0] = '\0';
+    *dest = c;
+    return ALVIS_OK;
+}
+
 alvis_status alvis_context_create(alvis_context_kind kind, alvis_context **dest, char *err,
                                   size_t errlen) {
     if (!dest) return ALVIS_E_ARGUMENT;
@@ -208,17 +225,7 @@ alvis_status alvis_context_create(alvis_context_kind kind, alvis_context **dest,
         }
         break;
     }
-    c->kind = kind;
-    if (st != ALVIS_OK) {
-        alvis_context_destroy(c);
-        return st;
-    }
-    process_kind = kind;
-    snprintf(c->describe, sizeof c->describe, "%s: %s (%s)", kind_name(kind),
-             (const char *)glGetString(GL_VERSION), (const char *)glGetString(GL_RENDERER));
-    err[0] = '\0';
-    *dest = c;
-    return ALVIS_OK;
+    return finish_create(c, kind, st, dest, err, errlen);
 }
 
 const char *alvis_context_describe(const alvis_context *c) { return c ? c->describe : ""; }
@@ -241,38 +248,32 @@ void alvis_context_destroy(alvis_context *c) {
     free(c);
 }
 
-static alvis_status finish_create(alvis_context *c, alvis_context_kind kind, alvis_status st,
-                                  alvis_context **dest, char *err, size_t errlen) {
-    c->kind = kind;
-    if (st != ALVIS_OK) {
-        alvis_context_destroy(c);
-        return st;
+
+/* The shared start of the EGL surface variants: one backend per process, a fresh context. */
+static alvis_status egl_surface_begin(const char *what, alvis_context **c, char *err,
+                                      size_t errlen) {
+    if (process_kind == ALVIS_CONTEXT_OSMESA) {
+        snprintf(err, errlen, "EGL %s: this process already uses OSMesa", what);
+        return ALVIS_E_UNSUPPORTED;
     }
-    process_kind = kind;
-    snprintf(c->describe, sizeof c->describe, "%s: %s (%s)", kind_name(kind),
-             (const char *)glGetString(GL_VERSION), (const char *)glGetString(GL_RENDERER));
-    if (errlen) err[0] = '\0';
-    *dest = c;
-    return ALVIS_OK;
+    *c = calloc(1, sizeof **c);
+    return *c ? ALVIS_OK : ALVIS_E_NO_MEMORY;
 }
 
 alvis_status alvis_context_create_pbuffer(int w, int h, alvis_context **dest, char *err,
                                           size_t errlen) {
     static char sink[8];
+    alvis_context *c;
     if (!dest || w < 1 || h < 1) return ALVIS_E_ARGUMENT;
     *dest = NULL;
     if (!err || !errlen) { err = sink; errlen = sizeof sink; }
-    if (process_kind == ALVIS_CONTEXT_OSMESA) {
-        snprintf(err, errlen, "EGL pbuffer: this process already uses OSMesa");
-        return ALVIS_E_UNSUPPORTED;
-    }
-    alvis_context *c = calloc(1, sizeof *c);
-    if (!c) return ALVIS_E_NO_MEMORY;
+    alvis_status st = egl_surface_begin("pbuffer", &c, err, errlen);
+    if (st != ALVIS_OK) return st;
     PFNEGLGETPLATFORMDISPLAYEXTPROC get_display =
         (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
     EGLDisplay d = get_display ? get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL)
                                : EGL_NO_DISPLAY;
-    alvis_status st = ALVIS_E_UNSUPPORTED;
+    st = ALVIS_E_UNSUPPORTED;
     if (d == EGL_NO_DISPLAY) snprintf(err, errlen, "EGL: no surfaceless display for a pbuffer");
     else st = egl_context_surface(c, d, 1, w, h, NULL, err, errlen);
     return finish_create(c, ALVIS_CONTEXT_EGL_PBUFFER, st, dest, err, errlen);
@@ -281,17 +282,14 @@ alvis_status alvis_context_create_pbuffer(int w, int h, alvis_context **dest, ch
 alvis_status alvis_context_create_window(void *native_display, void *native_window,
                                          alvis_context **dest, char *err, size_t errlen) {
     static char sink[8];
+    alvis_context *c;
     if (!dest || !native_window) return ALVIS_E_ARGUMENT;
     *dest = NULL;
     if (!err || !errlen) { err = sink; errlen = sizeof sink; }
-    if (process_kind == ALVIS_CONTEXT_OSMESA) {
-        snprintf(err, errlen, "EGL window: this process already uses OSMesa");
-        return ALVIS_E_UNSUPPORTED;
-    }
-    alvis_context *c = calloc(1, sizeof *c);
-    if (!c) return ALVIS_E_NO_MEMORY;
+    alvis_status st = egl_surface_begin("window", &c, err, errlen);
+    if (st != ALVIS_OK) return st;
     EGLDisplay d = eglGetDisplay((EGLNativeDisplayType)native_display);
-    alvis_status st = ALVIS_E_UNSUPPORTED;
+    st = ALVIS_E_UNSUPPORTED;
     if (d == EGL_NO_DISPLAY) snprintf(err, errlen, "EGL: no display for the native display");
     else st = egl_context_surface(c, d, 2, 0, 0, native_window, err, errlen);
     return finish_create(c, ALVIS_CONTEXT_EGL_WINDOW, st, dest, err, errlen);

@@ -95,6 +95,11 @@ typedef enum alvis_texture_encoding {
 } alvis_texture_encoding;
 
 alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_renderer **dest);
+/* The method parameters a desc stands for (its preset with the desc's fields and flags on
+ * top), width x height: what the core CPU renderer needs to render the same image
+ * (alvis_cpu_render_mt). No GL; desc NULL = all defaults. */
+void alvis_desc_params(const alvis_renderer_desc *desc, int width, int height,
+                       alvis_render_params *dest);
 void alvis_renderer_destroy(alvis_renderer *r);
 /* Message of the last failure (one line; empty if none). */
 const char *alvis_renderer_last_error(const alvis_renderer *r);

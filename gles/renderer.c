@@ -52,10 +52,15 @@ static uint64_t tex_bytes(int w, int h, int bpp) { return (uint64_t)w * (uint64_
 
 /* ------------------------------------------------------------------ create / destroy */
 
-static void resolve_params(alvis_renderer *r) {
-    const alvis_renderer_desc *d = &r->desc;
+void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
+                       alvis_render_params *dest) {
     alvis_render_params p;
-    alvis_quality_preset(d->quality, 1, 1, &p);
+    alvis_renderer_desc zero;
+    if (!d) {
+        memset(&zero, 0, sizeof zero);
+        d = &zero;
+    }
+    alvis_quality_preset(d->quality, width, height, &p);
     if (d->vpls > 0) p.vpl_budget = d->vpls;
     if (d->tile_w > 0) p.tile_w = d->tile_w;
     if (d->tile_h > 0) p.tile_h = d->tile_h;
@@ -67,11 +72,17 @@ static void resolve_params(alvis_renderer *r) {
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
     if (d->flags & ALVIS_FLAG_RATIO) p.ratio = 1;
     if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
-    /* the visibility cache keeps VPL positions fixed (stratum centres), so visibility does
-     * not depend on the video */
     if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
+    *dest = p;
+}
+
+static void resolve_params(alvis_renderer *r) {
+    alvis_render_params p;
+    alvis_desc_params(&r->desc, 1, 1, &p);
+    /* fixed VPL positions (stratum centres): visibility does not depend on the video, so it
+     * is cached per pixel */
     r->vis_cache = p.vpl_position_mode == ALVIS_VPL_FIXED &&
-                   p.visibility == ALVIS_VISIBILITY_VOXEL && !(d->flags & ALVIS_FLAG_NO_SKIP) &&
+                   p.visibility == ALVIS_VISIBILITY_VOXEL && !(r->desc.flags & ALVIS_FLAG_NO_SKIP) &&
                    (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32;
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;

@@ -36,7 +36,7 @@ typedef struct options {
     const char *backend;
     int vpls, tile_w, tile_h, voxels, coarse, threads;
     alvis_quality quality;
-    int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, vis_cache /* --vpl-centroid */, no_ratio;
+    int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, vpl_centroid, ratio /* 1 --ratio, -1 --no-ratio */;
     alvis_voxelizer voxelizer;
     light_arg lights[MAX_LIGHT_ARGS];
     int light_args;
@@ -214,9 +214,9 @@ static int parse_args(int argc, char **argv, options *o) {
         else if (!strcmp(a, "--no-filter")) o->no_filter = 1;
         else if (!strcmp(a, "--no-near-field")) o->no_near = 1;
         else if (!strcmp(a, "--no-skip")) o->no_skip = 1;
-        else if (!strcmp(a, "--no-ratio")) o->no_ratio = 1;
-        else if (!strcmp(a, "--ratio")) o->no_ratio = -1;
-        else if (!strcmp(a, "--vpl-centroid")) o->vis_cache = 1;
+        else if (!strcmp(a, "--no-ratio")) o->ratio = -1;
+        else if (!strcmp(a, "--ratio")) o->ratio = 1;
+        else if (!strcmp(a, "--vpl-centroid")) o->vpl_centroid = 1;
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
         else if (a[0] == '-' && a[1]) return bad(a, "unknown option (alvis render --help)");
         else if (!o->scene) o->scene = a;
@@ -437,22 +437,12 @@ int alvis_cmd_render(int argc, char **argv) {
     desc.voxelizer = o.voxelizer;
     desc.flags = (o.no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o.no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o.no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o.no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
-                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.no_ratio > 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.no_ratio < 0 ? ALVIS_FLAG_RATIO : 0) |
-                 (o.vis_cache ? ALVIS_FLAG_VPL_CENTROID : 0);
+                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.ratio > 0 ? ALVIS_FLAG_RATIO : 0) |
+                 (o.vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0);
     desc.log = log_cb;
     alvis_render_params params;
     if (cpu) {
-        alvis_quality_preset(o.quality, o.width, o.height, &params);
-        if (o.vpls) params.vpl_budget = o.vpls;
-        if (o.tile_w) { params.tile_w = o.tile_w; params.tile_h = o.tile_h; }
-        if (o.voxels) params.voxel_res = o.voxels;
-        if (o.coarse) params.coarse_factor = o.coarse;
-        if (o.no_shadows) params.visibility = ALVIS_VISIBILITY_NONE;
-        if (o.no_coarse) params.coarse_visibility = 0;
-        if (o.no_filter) params.filter = 0;
-        if (o.no_near) params.near_field = 0;
-        if (o.no_ratio) params.ratio = o.no_ratio < 0;
-        if (o.vis_cache) params.vpl_position_mode = ALVIS_VPL_CENTROID;
+        alvis_desc_params(&desc, o.width, o.height, &params);
     } else {
         st = alvis_context_create((alvis_context_kind)kind, &ctx, err, sizeof err);
         if (st != ALVIS_OK) {

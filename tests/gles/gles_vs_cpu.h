@@ -71,16 +71,7 @@ static inline float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *
 static inline int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d, const float *img,
                        int w, int h, const char *what) {
     alvis_render_params p;
-    alvis_quality_preset(d->quality, w, h, &p);
-    if (d->vpls) p.vpl_budget = d->vpls;
-    if (d->tile_w) { p.tile_w = d->tile_w; p.tile_h = d->tile_h; }
-    if (d->voxel_res) p.voxel_res = d->voxel_res;
-    if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VISIBILITY_NONE;
-    if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
-    if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
-    if (d->flags & ALVIS_FLAG_RATIO) p.ratio = 1;
-    if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
-    if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
+    alvis_desc_params(d, w, h, &p);
     float *cpu = malloc((size_t)w * (size_t)h * 12);
     char err[256];
     alvis_render_stats st;

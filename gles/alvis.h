@@ -85,6 +85,7 @@ typedef struct alvis_frame_stats {
     int vpls_reselected; /* 1 if the VPLs were reselected (light content changed) */
     int frame_reused;    /* 1 if nothing changed and the previous frame was returned */
     int vis_cached;      /* 1 if visibility came from the cache (no marching this frame) */
+    int gbuffer_reused;  /* 1 if camera and geometry held: only the lights' pixels redrawn */
     double coarse_unoccluded_fraction; /* of classified (cell, cluster) pairs */
     int voxel_res[3];
 } alvis_frame_stats;

@@ -57,6 +57,9 @@ void alvis_gles__free_targets(alvis_renderer *r) {
     glDeleteTextures(1, &r->tex_f);
     glDeleteFramebuffers(1, &r->fbo_f);
     r->tex_f = r->fbo_f = 0;
+    glDeleteBuffers(1, &r->ssbo_flist);
+    r->ssbo_flist = 0;
+    r->flist_bytes = 0;
     glDeleteRenderbuffers(1, &r->rb_depth);
     r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
     memset(r->tex_g, 0, sizeof r->tex_g);
@@ -72,8 +75,10 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
         r->tex_g[i] = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0 + (GLenum)i);
     glGenRenderbuffers(1, &r->rb_depth);
     glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth);
+    /* stencil: which emissive mesh won each pixel, so a new light frame redraws only those */
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth);
+    r->gbuf_valid = 0;
     const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, bufs);
     GLenum s1 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
@@ -100,6 +105,13 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
     GLenum s3 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (r->prog_filter_list) {
+        /* 16 bytes for the count and the dispatch size, then 16 a pixel (room for all) */
+        r->flist_bytes = 16 + 16 * (uint64_t)w * (uint64_t)h;
+        glGenBuffers(1, &r->ssbo_flist);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_flist);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->flist_bytes, NULL, GL_DYNAMIC_COPY);
+    }
     r->target_w = w;
     r->target_h = h;
     if (s1 != GL_FRAMEBUFFER_COMPLETE || s2 != GL_FRAMEBUFFER_COMPLETE ||
@@ -532,19 +544,30 @@ static void camera_matrices(const alvis_renderer *r, int w, int h, mat4 viewproj
     glm_vec3_copy(cam, eye);
 }
 
-static void draw_gbuffer(alvis_renderer *r, int w, int h) {
+/* The G-buffer. lights_only (camera and geometry as when it was drawn, light content new):
+ * only the emissive meshes are drawn again, each with the stencil test confining it to the
+ * pixels it won (stencil = its emitter number, written by the full pass) and depth EQUAL, so
+ * every other pixel keeps its texels: the same G-buffer as drawing it all again. */
+static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
     mat4 vp;
     vec3 eye;
     camera_matrices(r, w, h, vp, eye);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_g);
     glViewport(0, 0, w, h);
-    const float zero[4] = {0, 0, 0, 0};
-    for (int i = 0; i < 3; i++) glClearBufferfv(GL_COLOR, i, zero);
-    glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
-    glClear(GL_DEPTH_BUFFER_BIT);
+    glDepthMask(GL_TRUE);
+    glStencilMask(0xFFu);
+    if (!lights_only) {
+        const float zero[4] = {0, 0, 0, 0};
+        for (int i = 0; i < 3; i++) glClearBufferfv(GL_COLOR, i, zero);
+        glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
+    }
     glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
+    glDepthFunc(lights_only ? GL_EQUAL : GL_LESS);
+    glDepthMask(lights_only ? GL_FALSE : GL_TRUE);
+    glEnable(GL_STENCIL_TEST);
+    glStencilOp(GL_KEEP, GL_KEEP, lights_only ? GL_KEEP : GL_REPLACE);
     glDisable(GL_CULL_FACE);
+    int emitter = 0;
     GLuint p = r->prog_gbuffer;
     glUseProgram(p);
     glUniformMatrix4fv(U(p, "u_viewproj"), 1, GL_FALSE, (const float *)vp);
@@ -555,6 +578,14 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h) {
     for (uint32_t m = 0; m < r->mesh_count; m++) {
         const alvis_gles_mesh *gm = &r->meshes[m];
         if (!gm->triangle_count) continue;
+        const alvis_material *mat0 = gm->material >= 0 && (uint32_t)gm->material < r->material_count
+                                         ? &r->materials[gm->material]
+                                         : NULL;
+        int stencil = 0;
+        if (gm->light >= 0 || (mat0 && alvis_material_is_emissive(mat0)))
+            stencil = ++emitter; /* <= ALVIS_GLES_MAX_EMITTERS (lights_only needs that) */
+        if (lights_only && !stencil) continue;
+        glStencilFunc(lights_only ? GL_EQUAL : GL_ALWAYS, stencil, 0xFFu);
         mat4 model, inv;
         mat3 nm;
         memcpy(model, gm->transform, 64);
@@ -607,7 +638,11 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h) {
                        (const void *)(uintptr_t)((size_t)gm->first_triangle * 12));
     }
     glBindVertexArray(0);
+    glDisable(GL_STENCIL_TEST);
+    glDepthMask(GL_TRUE);
+    glDepthFunc(GL_LESS);
     glDisable(GL_DEPTH_TEST);
+    r->gbuf_emitters = emitter;
 }
 
 static void bind_gtex(GLuint p, const alvis_renderer *r) {
@@ -738,8 +773,13 @@ static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
 
+/* The filter and composite. With the ratio estimator and fragment storage buffers, the pixels
+ * whose F cannot be interpolated are listed by the filter, and a compute pass evaluates F and
+ * writes their output; without, the filter evaluates F there itself. */
 static void draw_filter(alvis_renderer *r, int w, int h) {
-    GLuint p = r->p.ratio && r->p.tile_w * r->p.tile_h > 1 ? r->prog_filter : r->prog_filter_plain;
+    int ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
+    int list = ratio && r->ssbo_flist && !r->inline_f;
+    GLuint p = !ratio ? r->prog_filter_plain : list ? r->prog_filter_list : r->prog_filter;
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     glViewport(0, 0, w, h);
     glUseProgram(p);
@@ -750,18 +790,38 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     glActiveTexture(GL_TEXTURE4);
     glBindTexture(GL_TEXTURE_2D, r->tex_u);
     glUniform1i(U(p, "u_u"), 4);
-    glUniform1i(U(p, "u_ratio"), r->p.ratio && r->p.tile_w * r->p.tile_h > 1);
+    glUniform1i(U(p, "u_ratio"), ratio);
     glActiveTexture(GL_TEXTURE5);
     glBindTexture(GL_TEXTURE_2D, r->tex_f);
     glUniform1i(U(p, "u_f"), 5);
-    set_unshadowed_uniforms(r, p);
+    if (ratio && !list) set_unshadowed_uniforms(r, p); /* the filter evaluates F itself */
     glUniform1i(U(p, "u_filter"), r->p.filter);
     glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
     glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
     glUniform1f(U(p, "u_plane_tol"), r->p.filter_plane_tol);
     glUniform1f(U(p, "u_normal_min"), r->p.filter_normal_min);
     glBindVertexArray(r->empty_vao);
+    if (list) {
+        static const GLuint zero = 0;
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->ssbo_flist);
+        glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof zero, &zero);
+    }
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    if (!list) return;
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glUseProgram(r->prog_fallback_args);
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    p = r->prog_fallback;
+    glUseProgram(p);
+    bind_gtex(p, r);
+    set_unshadowed_uniforms(r, p);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->ssbo_flist);
+    glBindImageTexture(0, r->tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, r->ssbo_flist);
+    glDispatchComputeIndirect(4);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
 }
 
 static void present(alvis_renderer *r, unsigned fb, int x, int y, int w, int h) {
@@ -837,7 +897,15 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     }
     s.coarse_unoccluded_fraction = r->unoccluded_fraction;
     s.ms_coarse = mark(timing, &t);
-    draw_gbuffer(r, w, h);
+    /* the G-buffer depends on camera and geometry, and at the lights' pixels on light content */
+    int gbuf_keep = skip && r->gbuf_valid && r->gbuf_camera_serial == r->camera_serial &&
+                    r->gbuf_geometry_serial == r->geometry_serial &&
+                    r->gbuf_emitters <= ALVIS_GLES_MAX_EMITTERS;
+    draw_gbuffer(r, w, h, gbuf_keep);
+    s.gbuffer_reused = gbuf_keep;
+    r->gbuf_valid = 1;
+    r->gbuf_camera_serial = r->camera_serial;
+    r->gbuf_geometry_serial = r->geometry_serial;
     s.ms_gbuffer = mark(timing, &t);
     int cache = 0;
     if (r->vis_cache) {

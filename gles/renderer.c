@@ -131,9 +131,17 @@ static alvis_status build_programs(alvis_renderer *r) {
         {offsetof(alvis_renderer, prog_gather_unshadowed), "gather_unshadowed",
          VOX_READ "#define ALVIS_VARIANT_VIS 0\n#define ALVIS_VARIANT_CACHE 0\n", 1, 0,
          GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
-        {offsetof(alvis_renderer, prog_filter), "filter", "#define ALVIS_VARIANT_RATIO 1\n", 1,
-         0, GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER,
-         alvis_shader_filter_fs},
+        {offsetof(alvis_renderer, prog_filter), "filter",
+         "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 0\n", 1, 0, GL_VERTEX_SHADER,
+         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_filter_fs},
+        {offsetof(alvis_renderer, prog_filter_list), "filter_list",
+         "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 1\n", 0, 1, GL_VERTEX_SHADER,
+         alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_filter_fs},
+        {offsetof(alvis_renderer, prog_fallback), "ratio_fallback", "#define ALVIS_VARIANT_ARGS 0\n",
+         1, 1, GL_COMPUTE_SHADER, alvis_shader_ratio_fallback_cs, 0, NULL},
+        {offsetof(alvis_renderer, prog_fallback_args), "ratio_fallback_args",
+         "#define ALVIS_VARIANT_ARGS 1\n", 0, 1, GL_COMPUTE_SHADER, alvis_shader_ratio_fallback_cs,
+         0, NULL},
         {offsetof(alvis_renderer, prog_filter_plain), "filter_plain",
          "#define ALVIS_VARIANT_RATIO 0\n", 1, 0, GL_VERTEX_SHADER, alvis_shader_fullscreen_vs,
          GL_FRAGMENT_SHADER, alvis_shader_filter_fs},
@@ -272,7 +280,8 @@ void alvis_renderer_destroy(alvis_renderer *r) {
     GLuint progs[] = {r->prog_gbuffer, r->prog_gather, r->prog_filter, r->prog_present,
                       r->prog_down, r->prog_vox_cs, r->prog_vox_fs, r->prog_unsh,
                       r->prog_gather_cached, r->prog_unsh_cached, r->prog_gather_write,
-                      r->prog_gather_unshadowed, r->prog_filter_plain};
+                      r->prog_gather_unshadowed, r->prog_filter_plain, r->prog_filter_list,
+                      r->prog_fallback, r->prog_fallback_args};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
         if (progs[i]) glDeleteProgram(progs[i]);
     glDeleteVertexArrays(1, &r->empty_vao);
@@ -285,8 +294,11 @@ uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     if (!r) return 0;
     uint64_t b = r->geometry_bytes + r->vox_bytes + r->class_bytes + r->vpl_bytes +
                  4 * (uint64_t)(r->kcache_cap + r->fcache_cap);
-    b += 3 * tex_bytes(r->target_w, r->target_h, 16) + tex_bytes(r->target_w, r->target_h, 4);
-    b += 2 * tex_bytes(r->target_w, r->target_h, 16);
+    /* G-buffer (3 + depth), S, U, visibility bits, output, F samples (a quarter), the list of
+     * pixels whose F is evaluated (room for every pixel) */
+    int w = r->target_w, h = r->target_h;
+    b += 7 * tex_bytes(w, h, 16) + tex_bytes(w, h, 4) + tex_bytes((w + 1) / 2, (h + 1) / 2, 16);
+    b += r->flist_bytes;
     for (uint32_t i = 0; i < r->light_count; i++)
         b += (r->lights[i].tex_back ? 2 : 1) * tex_bytes(r->lights[i].tex_w, r->lights[i].tex_h, 16) +
              tex_bytes(r->lights[i].small_w, r->lights[i].small_h, 16);

@@ -11,6 +11,8 @@
 #include "alvis_vpl.h"
 
 #define ALVIS_GLES_MAX_LIGHTS 4
+/* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
+#define ALVIS_GLES_MAX_EMITTERS 255
 #define ALVIS_GLES_SMALL_MAX 128
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
@@ -55,6 +57,7 @@ struct alvis_renderer {
     GLuint prog_vox_cs, prog_vox_fs, prog_unsh;
     GLuint prog_gather_cached, prog_unsh_cached; /* variants for frames read from the cache */
     GLuint prog_gather_write, prog_gather_unshadowed, prog_filter_plain;
+    GLuint prog_filter_list, prog_fallback, prog_fallback_args; /* F evaluated over a list */
     GLuint empty_vao;
 
     /* scene */
@@ -106,7 +109,9 @@ struct alvis_renderer {
 
     /* targets */
     int target_w, target_h;
-    GLuint fbo_g, tex_g[3], rb_depth;
+    GLuint fbo_g, tex_g[3], rb_depth; /* rb_depth: depth + the emitter number of each pixel */
+    int gbuf_valid, gbuf_emitters;
+    uint64_t gbuf_camera_serial, gbuf_geometry_serial;
     GLuint fbo_e, tex_e, tex_u;
     GLuint fbo_e_read, tex_vis; /* visibility cache: fbo_e writes tex_vis, fbo_e_read reads it */
     int vis_cache;              /* enabled (flag, visibility on, <= 32 VPLs per subset) */
@@ -116,6 +121,9 @@ struct alvis_renderer {
     double vpl_power;           /* sum of all VPL powers (0: an all-black light) */
     GLuint fbo_out, tex_out;
     GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
+    GLuint ssbo_flist;   /* count, dispatch size, the pixels whose F is evaluated */
+    int inline_f;        /* testing aid: evaluate F in the filter (as without fragment SSBOs) */
+    uint64_t flist_bytes;
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);

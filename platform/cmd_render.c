@@ -248,7 +248,8 @@ static int folder_exists(const char *path) {
 
 typedef struct frame_times {
     double light, voxelize, coarse, gbuffer, gather, filter, total, wall;
-    int reused, voxelized, reselected, vis_cached, classified;
+    int reused, voxelized, reselected, vis_cached, classified, gbuffer_reused, deferred;
+    unsigned strata_skipped;
 } frame_times;
 
 static int cmp_double(const void *a, const void *b) {
@@ -537,6 +538,9 @@ int alvis_cmd_render(int argc, char **argv) {
                 ft->reselected = fs.vpls_reselected;
                 ft->vis_cached = fs.vis_cached;
                 ft->classified = fs.classified;
+                ft->gbuffer_reused = fs.gbuffer_reused;
+                ft->deferred = fs.classify_deferred;
+                ft->strata_skipped = fs.strata_skipped;
                 unocc = fs.coarse_unoccluded_fraction;
             }
         }
@@ -582,7 +586,7 @@ int alvis_cmd_render(int argc, char **argv) {
                     "stats: backend=%s median_ms light=%.2f voxelize=%.2f coarse=%.2f gbuffer=%.2f "
                     "gather=%.2f filter=%.2f total=%.2f wall=%.2f coarse_unoccluded=%.3f "
                     "gpu_bytes=%llu\nstats: frames=%d reused=%d voxelized=%d classified=%d "
-                    "vpls_reselected=%d vis_cached=%d\n",
+                    "vpls_reselected=%d vis_cached=%d gbuffer_reused=%d classify_deferred=%d\n",
                     o.backend, median_of(times, n, offsetof(frame_times, light)),
                     median_of(times, n, offsetof(frame_times, voxelize)),
                     median_of(times, n, offsetof(frame_times, coarse)),
@@ -596,7 +600,9 @@ int alvis_cmd_render(int argc, char **argv) {
                     count_of(times, n, offsetof(frame_times, voxelized)),
                     count_of(times, n, offsetof(frame_times, classified)),
                     count_of(times, n, offsetof(frame_times, reselected)),
-                    count_of(times, n, offsetof(frame_times, vis_cached)));
+                    count_of(times, n, offsetof(frame_times, vis_cached)),
+                    count_of(times, n, offsetof(frame_times, gbuffer_reused)),
+                    count_of(times, n, offsetof(frame_times, deferred)));
         if (o.stats_json) {
             char tmp[PATH_MAX];
             snprintf(tmp, sizeof tmp, "%s.part", o.stats_json);
@@ -612,11 +618,13 @@ int alvis_cmd_render(int argc, char **argv) {
                         "  {\"frame\": %lld, \"wall_ms\": %.3f, \"light_ms\": %.3f, \"voxelize_ms\": %.3f, "
                         "\"coarse_ms\": %.3f, \"gbuffer_ms\": %.3f, \"gather_ms\": %.3f, "
                         "\"filter_ms\": %.3f, \"total_ms\": %.3f, \"reused\": %d, \"voxelized\": %d, "
-                        "\"classified\": %d, \"vpls_reselected\": %d, \"vis_cached\": %d}%s\n",
+                        "\"classified\": %d, \"classify_deferred\": %d, \"vpls_reselected\": %d, "
+                        "\"strata_skipped\": %u, \"vis_cached\": %d, \"gbuffer_reused\": %d}%s\n",
                         (long long)(a + i), times[i].wall, times[i].light, times[i].voxelize,
                         times[i].coarse, times[i].gbuffer, times[i].gather, times[i].filter,
                         times[i].total, times[i].reused, times[i].voxelized, times[i].classified,
-                        times[i].reselected, times[i].vis_cached, i + 1 < n ? "," : "");
+                        times[i].deferred, times[i].reselected, times[i].strata_skipped,
+                        times[i].vis_cached, times[i].gbuffer_reused, i + 1 < n ? "," : "");
             fprintf(f, "]}\n");
             if (fclose(f) != 0 || rename(tmp, o.stats_json) != 0) {
                 remove(tmp);

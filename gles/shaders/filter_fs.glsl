@@ -12,6 +12,14 @@ uniform sampler2D g_col;
 uniform sampler2D u_e;
 uniform sampler2D u_u;
 uniform sampler2D u_f; // F at the even pixels (unshadowed_fs)
+#if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
+// The pixels whose F is evaluated, not interpolated (ratio_fallback_cs.glsl): x | y << 14 |
+// the plain-channel mask << 28, and the filtered fractions (their bits). Which pixels these are
+// depends on the G-buffer alone; a compute pass over the list then runs the loop over every
+// merged VPL with all its SIMD lanes busy, and this shader stays small (llvmpipe runs a big
+// shader slowly even where it branches around its code).
+layout(std430, binding = 5) buffer FallbackList { uint f_count; uint f_args[3]; uvec4 f_item[]; };
+#endif
 #ifdef ALVIS_VARIANT_RATIO
 #define u_ratio ALVIS_VARIANT_RATIO
 #else
@@ -32,26 +40,26 @@ float filter_weight(vec3 xp, vec3 np, float depth_p, vec3 xq, vec3 nq) {
 }
 
 #if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
-// F at pixel p: interpolated from the even-pixel samples where that is safe (every sample the
-// bilinear weights use exists, lies on p's surface with filter weight > 0.99, and they agree
-// within 10%), else evaluated here (core/render_cpu.c alvis__ratio_f).
-vec3 ratio_f(ivec2 p, vec3 xp, vec3 np, float depth) {
+// F at pixel p, as core/render_cpu.c alvis__ratio_f: interpolated from the even-pixel samples
+// where that is safe (every sample the bilinear weights use exists, lies on p's surface with
+// filter weight > 0.99, and they agree within 10%); false where F must be evaluated.
+bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
     ivec2 sz = textureSize(g_pos, 0);
     vec3 acc = vec3(0.0);
     float ws = 0.0, lo = 1e30, hi = 0.0;
-    bool complete = true;
+    F = vec3(0.0);
     for (int dj = 0; dj < 2; dj++)
         for (int di = 0; di < 2; di++) {
             ivec2 q = 2 * (p / 2) + 2 * ivec2(di, dj);
             float bx = 1.0 - float(abs(p.x - q.x)) * 0.5, by = 1.0 - float(abs(p.y - q.y)) * 0.5;
             if (bx <= 0.0 || by <= 0.0) continue;
-            if (q.x >= sz.x || q.y >= sz.y) { complete = false; continue; }
+            if (q.x >= sz.x || q.y >= sz.y) return false;
             vec4 fs = texelFetch(u_f, q / 2, 0);
-            if (fs.w != 1.0) { complete = false; continue; }
+            if (fs.w != 1.0) return false;
             float w = q == p ? 1.0
                              : filter_weight(xp, np, depth, texelFetch(g_pos, q, 0).xyz,
                                              texelFetch(g_nrm, q, 0).xyz);
-            if (!(w > 0.99)) { complete = false; continue; }
+            if (!(w > 0.99)) return false;
             w *= bx * by;
             acc += w * fs.rgb;
             ws += w;
@@ -59,8 +67,9 @@ vec3 ratio_f(ivec2 p, vec3 xp, vec3 np, float depth) {
             lo = min(lo, y);
             hi = max(hi, y);
         }
-    if (complete && ws > 0.0 && hi <= lo * 1.1) return acc / ws;
-    return unshadowed_all(xp, np);
+    if (!(ws > 0.0 && hi <= lo * 1.1)) return false;
+    F = acc / ws;
+    return true;
 }
 
 #endif
@@ -102,10 +111,25 @@ void main() {
         E = acc / wsum;
 #if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
         if (u_ratio != 0) {
-            vec3 F = ratio_f(px, P.xyz, N.xyz, N.w);
             // per channel; a channel no subset in the window lights keeps the plain average
+            vec3 frac = E, F;
+            uint plain = 0u;
+            for (int c = 0; c < 3; c++) {
+                if (uacc[c] > 0.0) frac[c] = min(acc[c] / uacc[c], 1.0);
+                else plain |= 1u << uint(c);
+            }
+            if (!ratio_f(px, P.xyz, N.xyz, N.w, F)) {
+#if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
+                uint k = atomicAdd(f_count, 1u);
+                f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
+                o_col = vec4(0.0, 0.0, 0.0, 1.0);
+                return;
+#else
+                F = unshadowed_all(P.xyz, N.xyz);
+#endif
+            }
             for (int c = 0; c < 3; c++)
-                if (uacc[c] > 0.0) E[c] = F[c] * min(acc[c] / uacc[c], 1.0);
+                if ((plain & (1u << uint(c))) == 0u) E[c] = F[c] * frac[c];
         }
 #endif
     }

@@ -361,6 +361,112 @@ static void test_dynamic_mesh(void) {
     alvis_renderer_destroy(q);
 }
 
+/* Where F cannot be interpolated, the filter lists the pixels and a compute pass evaluates F
+ * there (fragment SSBOs); without them the filter evaluates it itself. Both give the same
+ * image, and it has such pixels (the light's edge, the occluders' silhouettes). */
+static void test_fallback_list(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = make(s, &d), *q = make(s, &d);
+    CHECK(r && q);
+    if (!r || !q) return;
+    q->inline_f = 1;
+    float *a = render(r, 64, 48, NULL), *b = render(q, 64, 48, NULL);
+    CHECK(a && b && r->ssbo_flist);
+    if (a && b) {
+        uint32_t listed = 0;
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_flist);
+        const uint32_t *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, 4, GL_MAP_READ_BIT);
+        if (m) listed = m[0];
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+        double worst = 0.0;
+        for (int i = 0; i < 64 * 48 * 3; i++) {
+            double e = fabs((double)a[i] - b[i]) / (fabs((double)b[i]) + 1e-6);
+            if (e > worst) worst = e;
+        }
+        printf("     %u pixels evaluate F; listed vs in the filter: max relative difference %.2g\n",
+               listed, worst);
+        CHECK(listed > 20 && listed < 64 * 48 / 2);
+        CHECK(worst < 1e-5);
+    }
+    free(a);
+    free(b);
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+}
+
+/* The G-buffer is kept while camera and geometry hold: a new light frame redraws only the
+ * pixels each emissive mesh won (stencil), and the image equals drawing everything again
+ * (NO_SKIP) bit for bit. The camera looks up at two lights' fronts, a box in front of one, so
+ * kept pixels, redrawn lights and an occluded part of a light are all on screen. */
+static void test_gbuffer_kept(void) {
+    tsb_reset();
+    int fl = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
+    int la = tsb_material(1, 1, 1, 3, 3, 3, 0), lb = tsb_material(1, 1, 1, 2, 2, 2, 0);
+    int ob = tsb_material(0.6f, 0.5f, 0.4f, 0, 0, 0, 0);
+    const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    tsb_quad(fl, f0, f1, f3);
+    const float a0[3] = {-1.2f, 2, -0.5f}, a1[3] = {-0.2f, 2, -0.5f}, a3[3] = {-1.2f, 2, 0.5f};
+    tsb_quad(la, a0, a1, a3);
+    const float b0[3] = {0.2f, 2, -0.5f}, b1[3] = {1.2f, 2, -0.5f}, b3[3] = {0.2f, 2, 0.5f};
+    tsb_quad(lb, b0, b1, b3);
+    const float lo[3] = {-0.9f, 1.2f, 0.6f}, hi[3] = {-0.4f, 1.6f, 1.0f};
+    tsb_box(ob, lo, hi);
+    const float eye[3] = {0, 0.6f, 3.0f}, at[3] = {0, 1.6f, 0};
+    tsb_look_at(eye, at, 1.1f);
+    alvis_scene *s = tsb_finish();
+    CHECK(s != NULL && s->light_count == 2);
+    if (!s || s->light_count != 2) return;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = make(s, &d);
+    d.flags = ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *q = make(s, &d);
+    CHECK(r && q);
+    if (!r || !q) return;
+    float px[2][4 * 4 * 3];
+    for (int i = 0; i < 16; i++)
+        for (int c = 0; c < 3; c++) {
+            px[0][i * 3 + c] = 0.1f + 0.9f * (float)((i * 5 + c) % 7) / 6.0f;
+            px[1][i * 3 + c] = 0.1f + 0.9f * (float)((i * 3 + c * 2) % 5) / 4.0f;
+        }
+    float *prev = NULL;
+    int emissive_changed = 0;
+    for (int f = 0; f < 3; f++) {
+        alvis_frame_stats st, sq;
+        for (uint32_t l = 0; l < 2; l++) {
+            CHECK(alvis_renderer_set_light_pixels(r, l, px[(f + l) & 1], 4, 4) == ALVIS_OK);
+            CHECK(alvis_renderer_set_light_pixels(q, l, px[(f + l) & 1], 4, 4) == ALVIS_OK);
+        }
+        float *a = render(r, 48, 36, &st), *b = render(q, 48, 36, &sq);
+        CHECK(a && b);
+        if (!a || !b) break;
+        CHECK(st.gbuffer_reused == (f > 0) && sq.gbuffer_reused == 0);
+        CHECK(!memcmp(a, b, 48 * 36 * 12));
+        if (prev) {
+            /* the lights' own pixels show the new content (so the redraw did something) */
+            for (int i = 0; i < 48 * 36 * 3; i++) emissive_changed += a[i] != prev[i] && a[i] > 1.0f;
+        }
+        free(prev);
+        free(b);
+        prev = a;
+    }
+    printf("     %d emissive channel values changed across the light frames\n", emissive_changed);
+    CHECK(emissive_changed > 50);
+    /* a camera move draws it all again */
+    alvis_camera cam = s->camera;
+    cam.world[12] += 0.05f; /* column-major: the translation */
+    CHECK(alvis_renderer_set_camera(r, &cam) == ALVIS_OK);
+    alvis_frame_stats st;
+    float *c = render(r, 48, 36, &st);
+    CHECK(c && st.gbuffer_reused == 0);
+    free(c);
+    free(prev);
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+}
+
 int main(void) {
     char err[256];
     if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
@@ -375,6 +481,8 @@ int main(void) {
     RUN(test_errors);
     RUN(test_matches_cpu);
     RUN(test_vis_cache_exact);
+    RUN(test_gbuffer_kept);
+    RUN(test_fallback_list);
     RUN(test_dynamic_mesh);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();

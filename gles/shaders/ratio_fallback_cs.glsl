@@ -1,0 +1,37 @@
+// The ratio estimator at the pixels whose F could not be interpolated (filter_fs listed them
+// with their filtered fractions): F evaluated over every merged VPL, composited as filter_fs,
+// written into the output image. ALVIS_VARIANT_ARGS: one invocation writes the indirect
+// dispatch size for the list.
+#if ALVIS_VARIANT_ARGS
+layout(local_size_x = 1) in;
+#else
+layout(local_size_x = 64) in;
+#endif
+layout(std430, binding = 5) buffer FallbackList { uint f_count; uint f_args[3]; uvec4 f_item[]; };
+#if !ALVIS_VARIANT_ARGS
+uniform highp sampler2D g_pos;
+uniform highp sampler2D g_nrm;
+uniform highp sampler2D g_col;
+layout(rgba32f, binding = 0) writeonly uniform highp image2D u_out;
+#endif
+
+void main() {
+#if ALVIS_VARIANT_ARGS
+    f_args[0] = (f_count + 63u) / 64u;
+    f_args[1] = 1u;
+    f_args[2] = 1u;
+#else
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= f_count) return;
+    uvec4 it = f_item[i];
+    ivec2 p = ivec2(int(it.x & 0x3FFFu), int((it.x >> 14) & 0x3FFFu));
+    uint plain = it.x >> 28;
+    vec3 frac = uintBitsToFloat(it.yzw), E = frac;
+    vec3 F = unshadowed_all(texelFetch(g_pos, p, 0).xyz, texelFetch(g_nrm, p, 0).xyz);
+    for (int c = 0; c < 3; c++)
+        if ((plain & (1u << uint(c))) == 0u) E[c] = F[c] * frac[c];
+    vec3 o = texelFetch(g_col, p, 0).rgb / 3.14159265358979 * E;
+    bvec3 bad = bvec3(isnan(o.r) || isinf(o.r), isnan(o.g) || isinf(o.g), isnan(o.b) || isinf(o.b));
+    imageStore(u_out, p, vec4(mix(o, vec3(0.0), bad), 1.0));
+#endif
+}

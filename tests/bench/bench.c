@@ -244,7 +244,7 @@ static int reference(bscene *s, int w, int h, float *dest, refinfo *ri, char *er
 typedef struct run {
     double ms, light, vox, coarse, gbuf, gather, filter; /* medians */
     double gpu_mb;
-    int vpls, voxelized, classified, reselected, reused, gpu_timers;
+    int vpls, voxelized, classified, reselected, reused, gpu_timers, vis_cached, gbuf_kept;
     alvis_compare_result all, shadow;
     int shadow_pixels;
 } run;
@@ -294,6 +294,8 @@ static int measure(bscene *s, const alvis_renderer_desc *d, int w, int h, int fi
             dest->classified += fs.classified;
             dest->reselected += fs.vpls_reselected;
             dest->reused += fs.frame_reused;
+            dest->vis_cached += fs.vis_cached;
+            dest->gbuf_kept += fs.gbuffer_reused;
             dest->vpls = (int)fs.vpls;
             dest->gpu_timers = fs.gpu_timers;
         }
@@ -638,20 +640,23 @@ int main(int argc, char **argv) {
         run rs[5];
         make_cfg("default", &d);
         fprintf(stderr, "bench: skip rows at %dx%d ...\n", w, h);
-        int ok = measure(demo, &d, w, h, 0, g_warmup, g_frames, 0, NULL, &rs[0], err, sizeof err);
+        /* more frames than the other tables: these are ratios of medians on a noisy machine */
+        int nf = g_frames < 7 ? 7 : g_frames;
+        if (nf > MAXF) nf = MAXF;
+        int ok = measure(demo, &d, w, h, 0, g_warmup, nf, 0, NULL, &rs[0], err, sizeof err);
         d.flags |= ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(demo, &d, w, h, 0, g_warmup, g_frames, 0, NULL, &rs[1], err, sizeof err);
+        ok = ok && measure(demo, &d, w, h, 0, g_warmup, nf, 0, NULL, &rs[1], err, sizeof err);
         d.flags &= ~ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(dyn, &d, w, h, 0, g_warmup, g_frames, 0, NULL, &rs[2], err, sizeof err);
-        ok = ok && measure(demo, &d, w, h, 0, 1, g_frames, 1, NULL, &rs[3], err, sizeof err);
+        ok = ok && measure(dyn, &d, w, h, 0, g_warmup, nf, 0, NULL, &rs[2], err, sizeof err);
+        ok = ok && measure(demo, &d, w, h, 0, 1, nf, 1, NULL, &rs[3], err, sizeof err);
         d.flags |= ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(demo, &d, w, h, 0, 1, g_frames, 1, NULL, &rs[4], err, sizeof err);
+        ok = ok && measure(demo, &d, w, h, 0, 1, nf, 1, NULL, &rs[4], err, sizeof err);
         if (!ok) {
             fprintf(stderr, "bench: skip rows: %s\n", err);
             return 1;
         }
         static const char *names[5] = {
-            "static geometry, playing video (grid and classes cached, VPLs reselected)",
+            "static geometry, playing video (grid, classes, visibility and G-buffer cached; VPLs reselected)",
             "the same with NO_SKIP (everything recomputed)",
             "dynamic path (two objects moved every frame, video playing)",
             "nothing changed (frame_reused)",
@@ -659,20 +664,25 @@ int main(int argc, char **argv) {
         fprintf(g_out, "\n## Skipping unchanged work (issue 7), default config, %dx%d, demo scene\n\n",
                 w, h);
         fprintf(g_out, "Counts are over the %d measured frames (the nothing-changed rows: after "
-                       "one full frame, %d renders with no change).\n\n", g_frames, g_frames);
+                       "one full frame, %d renders with no change).\n\n", nf, nf);
         fprintf(g_out, "| case | median ms | light | voxelize | coarse | gbuffer | gather | filter | "
-                       "voxelized | classified | VPLs reselected | frame_reused | time / row 2 |\n");
-        fprintf(g_out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+                       "voxelized | classified | VPLs reselected | vis cached | G-buffer kept | "
+                       "frame_reused | time / row 2 |\n");
+        fprintf(g_out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         for (int i = 0; i < 5; i++) {
             const run *r = &rs[i];
             double base = i < 3 ? rs[1].ms : rs[4].ms;
             fprintf(g_out, "| %d. %s | %.2f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %d | %d | "
-                           "%d | %d | %.3f |\n",
+                           "%d | %d | %d | %d | %.3f |\n",
                     i + 1, names[i], r->ms, r->light, r->vox, r->coarse, r->gbuf, r->gather,
-                    r->filter, r->voxelized, r->classified, r->reselected, r->reused,
-                    r->ms / base);
+                    r->filter, r->voxelized, r->classified, r->reselected, r->vis_cached,
+                    r->gbuf_kept, r->reused, r->ms / base);
         }
-        fprintf(g_out, "\n(time / row 2 for rows 1-3; rows 4-5 against row 5.)\n");
+        fprintf(g_out, "\n(time / row 2 for rows 1-3; rows 4-5 against row 5.)\n\n");
+        fprintf(g_out, "Static scene with a playing video against the dynamic path: %.2fx cheaper "
+                       "per frame (row 3 / row 1; target 5x). Nothing changed: %.3f%% of a full "
+                       "frame (row 4 / row 5; target under 1%%).\n",
+                rs[2].ms / rs[0].ms, 100.0 * rs[3].ms / rs[4].ms);
         fflush(g_out);
     }
 

@@ -183,17 +183,23 @@ static void test_app_texture(void) {
     alvis_renderer_destroy(r);
 }
 
+/* A renderer that skips what did not change (r) and one that recomputes everything (q). */
+static int skip_pair(const alvis_scene *s, alvis_renderer **r, alvis_renderer **q) {
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    *r = make(s, &d);
+    d.flags = ALVIS_FLAG_NO_SKIP;
+    *q = make(s, &d);
+    CHECK(*r && *q);
+    return *r && *q;
+}
+
 /* Nothing changed: the second frame is the first again (reused), and with skipping disabled
  * the image is identical. */
 static void test_skip_identical(void) {
     alvis_scene *s = build_scene(1, 4.0f);
-    alvis_renderer_desc d;
-    memset(&d, 0, sizeof d);
-    alvis_renderer *r = make(s, &d);
-    d.flags = ALVIS_FLAG_NO_SKIP;
-    alvis_renderer *q = make(s, &d);
-    CHECK(r && q);
-    if (!r || !q) return;
+    alvis_renderer *r, *q;
+    if (!skip_pair(s, &r, &q)) return;
     alvis_frame_stats st1, st2, st3;
     float *a = render(r, 40, 30, &st1);
     float *b = render(r, 40, 30, &st2);
@@ -282,13 +288,8 @@ static void test_matches_cpu(void) {
  * (NO_SKIP) bit for bit. An all-black frame is black (no gather at all). */
 static void test_vis_cache_exact(void) {
     alvis_scene *s = build_scene(1, 4.0f);
-    alvis_renderer_desc d;
-    memset(&d, 0, sizeof d);
-    alvis_renderer *r = make(s, &d);
-    d.flags = ALVIS_FLAG_NO_SKIP;
-    alvis_renderer *q = make(s, &d);
-    CHECK(r && q);
-    if (!r || !q) return;
+    alvis_renderer *r, *q;
+    if (!skip_pair(s, &r, &q)) return;
     float px[8 * 8 * 3], dark[8 * 8 * 3];
     for (int i = 0; i < 64; i++)
         for (int c = 0; c < 3; c++) {
@@ -324,13 +325,8 @@ static void test_vis_cache_exact(void) {
  * bit; the shadow moves with the box. */
 static void test_dynamic_mesh(void) {
     alvis_scene *s = build_scene(1, 4.0f);
-    alvis_renderer_desc d;
-    memset(&d, 0, sizeof d);
-    alvis_renderer *r = make(s, &d);
-    d.flags = ALVIS_FLAG_NO_SKIP;
-    alvis_renderer *q = make(s, &d);
-    CHECK(r && q);
-    if (!r || !q) return;
+    alvis_renderer *r, *q;
+    if (!skip_pair(s, &r, &q)) return;
     float *prev = NULL;
     for (int k = 0; k < 4; k++) {
         float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.15f * (float)k, 0, 0, 1};
@@ -418,13 +414,8 @@ static void test_gbuffer_kept(void) {
     alvis_scene *s = tsb_finish();
     CHECK(s != NULL && s->light_count == 2);
     if (!s || s->light_count != 2) return;
-    alvis_renderer_desc d;
-    memset(&d, 0, sizeof d);
-    alvis_renderer *r = make(s, &d);
-    d.flags = ALVIS_FLAG_NO_SKIP;
-    alvis_renderer *q = make(s, &d);
-    CHECK(r && q);
-    if (!r || !q) return;
+    alvis_renderer *r, *q;
+    if (!skip_pair(s, &r, &q)) return;
     float px[2][4 * 4 * 3];
     for (int i = 0; i < 16; i++)
         for (int c = 0; c < 3; c++) {

@@ -124,7 +124,10 @@ alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
                                               unsigned int texture, int width, int height,
                                               alvis_texture_encoding encoding);
 /* Renders one frame into `framebuffer` (0 = the default one) at the viewport (x, y, w, h).
- * stats may be NULL. */
+ * stats may be NULL. GL state: whatever the app left of scissor, blend, depth, stencil, cull,
+ * polygon offset, rasterizer discard, sample coverage and the write masks is reset first, and
+ * render() returns with those disabled (write masks all on); it also changes the bound
+ * framebuffer, program, vertex array, buffers, textures, image unit 0 and the viewport. */
 alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
                                    int width, int height, alvis_frame_stats *stats);
 /* The last rendered frame's linear radiance, width * height * 3 floats, row 0 top. */

@@ -850,6 +850,20 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxdim);
     if (w < 1 || h < 1 || w > maxdim || h > maxdim)
         return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: size %dx%d outside 1..%d", w, h, maxdim);
+    /* the app's fixed-function state must not reach the passes (a scissor left on would clip
+     * them, a colour mask would drop writes); render() leaves these at their defaults */
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_BLEND);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_STENCIL_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    glDisable(GL_RASTERIZER_DISCARD);
+    glDisable(GL_SAMPLE_ALPHA_TO_COVERAGE);
+    glDisable(GL_SAMPLE_COVERAGE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glDepthMask(GL_TRUE);
+    glStencilMask(0xFFu);
     alvis_status st = ensure_targets(r, w, h);
     if (st != ALVIS_OK) return st;
     int timing = stats != NULL;

@@ -183,6 +183,38 @@ static void test_app_texture(void) {
     alvis_renderer_destroy(r);
 }
 
+/* The app's GL state does not leak into the passes: with a scissor, blending, a colour mask
+ * and culling left on, the frame is the same. */
+static void test_app_state(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.flags = ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *r = make(s, &d), *q = make(s, &d);
+    CHECK(r && q);
+    if (!r || !q) return;
+    float *a = render(r, 40, 30, NULL);
+    /* a second renderer, so nothing of a's frame is left in its targets */
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(0, 0, 5, 5);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ZERO, GL_ONE);
+    glColorMask(GL_FALSE, GL_TRUE, GL_FALSE, GL_FALSE);
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_FRONT_AND_BACK);
+    glDepthMask(GL_FALSE);
+    float *b = render(q, 40, 30, NULL);
+    CHECK(a && b && !memcmp(a, b, 40 * 30 * 12));
+    GLboolean mask[4];
+    glGetBooleanv(GL_COLOR_WRITEMASK, mask);
+    CHECK(!glIsEnabled(GL_SCISSOR_TEST) && !glIsEnabled(GL_BLEND) && mask[0] && mask[3]);
+    glCullFace(GL_BACK);
+    free(a);
+    free(b);
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+}
+
 /* A renderer that skips what did not change (r) and one that recomputes everything (q). */
 static int skip_pair(const alvis_scene *s, alvis_renderer **r, alvis_renderer **q) {
     alvis_renderer_desc d;
@@ -474,6 +506,7 @@ int main(void) {
     RUN(test_vis_cache_exact);
     RUN(test_gbuffer_kept);
     RUN(test_fallback_list);
+    RUN(test_app_state);
     RUN(test_dynamic_mesh);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();

@@ -578,12 +578,11 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
     for (uint32_t m = 0; m < r->mesh_count; m++) {
         const alvis_gles_mesh *gm = &r->meshes[m];
         if (!gm->triangle_count) continue;
-        const alvis_material *mat0 = gm->material >= 0 && (uint32_t)gm->material < r->material_count
-                                         ? &r->materials[gm->material]
-                                         : NULL;
-        int stencil = 0;
-        if (gm->light >= 0 || (mat0 && alvis_material_is_emissive(mat0)))
-            stencil = ++emitter; /* <= ALVIS_GLES_MAX_EMITTERS (lights_only needs that) */
+        const alvis_material *mat = gm->material >= 0 && (uint32_t)gm->material < r->material_count
+                                        ? &r->materials[gm->material]
+                                        : NULL;
+        int emissive = gm->light >= 0 || (mat && alvis_material_is_emissive(mat));
+        int stencil = emissive ? ++emitter : 0; /* lights_only needs <= ALVIS_GLES_MAX_EMITTERS */
         if (lights_only && !stencil) continue;
         glStencilFunc(lights_only ? GL_EQUAL : GL_ALWAYS, stencil, 0xFFu);
         mat4 model, inv;
@@ -594,9 +593,6 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
         glm_mat4_pick3(inv, nm);
         glUniformMatrix4fv(U(p, "u_model"), 1, GL_FALSE, gm->transform);
         glUniformMatrix3fv(U(p, "u_nmodel"), 1, GL_FALSE, (const float *)nm);
-        const alvis_material *mat = gm->material >= 0 && (uint32_t)gm->material < r->material_count
-                                        ? &r->materials[gm->material]
-                                        : NULL;
         float base[3] = {0.8f, 0.8f, 0.8f};
         int img = -1;
         if (mat) {
@@ -608,7 +604,6 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
         glUniform1i(U(p, "u_has_tex"), has_tex);
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, has_tex ? r->image_tex[img] : 0);
-        int emissive = gm->light >= 0 || (mat && alvis_material_is_emissive(mat));
         glUniform1i(U(p, "u_emissive"), emissive);
         if (gm->light >= 0) {
             const alvis_gles_light *gl = &r->lights[gm->light];
@@ -790,7 +785,6 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     glActiveTexture(GL_TEXTURE4);
     glBindTexture(GL_TEXTURE_2D, r->tex_u);
     glUniform1i(U(p, "u_u"), 4);
-    glUniform1i(U(p, "u_ratio"), ratio);
     glActiveTexture(GL_TEXTURE5);
     glBindTexture(GL_TEXTURE_2D, r->tex_f);
     glUniform1i(U(p, "u_f"), 5);

@@ -202,3 +202,19 @@ bool vox_march(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint step
     return false;
 }
 #endif
+
+// Never NaN or Inf on screen (as core): a non-finite channel becomes 0 (filter_fs,
+// ratio_fallback_cs).
+vec3 finite_or_zero(vec3 v) {
+    bvec3 bad = bvec3(isnan(v.r) || isinf(v.r), isnan(v.g) || isinf(v.g), isnan(v.b) || isinf(v.b));
+    return mix(v, vec3(0.0), bad);
+}
+
+// The ratio estimator's irradiance from the filtered fractions: E = F * frac per channel,
+// except the channels in `plain` (no subset in the window lit them), which hold E itself.
+vec3 ratio_irradiance(vec3 frac, uint plain, vec3 F) {
+    vec3 E = frac;
+    for (int c = 0; c < 3; c++)
+        if ((plain & (1u << uint(c))) == 0u) E[c] = F[c] * frac[c];
+    return E;
+}

@@ -1,7 +1,7 @@
 // Geometry-aware filter over the interleave tile window and composite (alvis_filter_weight,
 // core/render_cpu.c): radiance = albedo / pi * E_filtered; emissive pixels show emission.
-// Paper filter (u_ratio 0): E_filtered = sum w S / sum w.
-// Ratio estimator (u_ratio 1, beyond the paper; Heitz, Hill, McGuire 2018): the filter
+// Paper filter (ALVIS_VARIANT_RATIO 0): E_filtered = sum w S / sum w.
+// Ratio estimator (ALVIS_VARIANT_RATIO 1, beyond the paper; Heitz, Hill, McGuire 2018): the filter
 // estimates only the visible fraction, E_filtered = F * (sum w S) / (sum w U), with F the
 // unshadowed sum over every VPL at this pixel (no marching, so cheap) and U each subset's
 // unshadowed sum: the unshadowed part is then exact at every pixel (no filter blur of the
@@ -14,16 +14,11 @@ uniform sampler2D u_u;
 uniform sampler2D u_f; // F at the even pixels (unshadowed_fs)
 #if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
 // The pixels whose F is evaluated, not interpolated (ratio_fallback_cs.glsl): x | y << 14 |
-// the plain-channel mask << 28, and the filtered fractions (their bits). Which pixels these are
-// depends on the G-buffer alone; a compute pass over the list then runs the loop over every
-// merged VPL with all its SIMD lanes busy, and this shader stays small (llvmpipe runs a big
-// shader slowly even where it branches around its code).
+// the plain-channel mask << 28, and the filtered fractions (their bits). A compute pass over
+// the list then runs the loop over every merged VPL with all its SIMD lanes busy, and this
+// shader stays small (llvmpipe runs a big shader slowly even where it branches around its
+// code).
 layout(std430, binding = 5) buffer FallbackList { uint f_count; uint f_args[3]; uvec4 f_item[]; };
-#endif
-#ifdef ALVIS_VARIANT_RATIO
-#define u_ratio ALVIS_VARIANT_RATIO
-#else
-uniform int u_ratio;
 #endif
 
 uniform int u_filter;
@@ -80,8 +75,7 @@ void main() {
     vec3 col = texelFetch(g_col, px, 0).rgb;
     if (P.w == 0.0) { o_col = vec4(0.0, 0.0, 0.0, 1.0); return; }
     if (P.w == 2.0) {
-        bvec3 bad = bvec3(isnan(col.r) || isinf(col.r), isnan(col.g) || isinf(col.g), isnan(col.b) || isinf(col.b));
-        o_col = vec4(mix(col, vec3(0.0), bad), 1.0);
+        o_col = vec4(finite_or_zero(col), 1.0);
         return;
     }
     vec3 E = texelFetch(u_e, px, 0).rgb;
@@ -110,7 +104,7 @@ void main() {
             }
         E = acc / wsum;
 #if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
-        if (u_ratio != 0) {
+        {
             // per channel; a channel no subset in the window lights keeps the plain average
             vec3 frac = E, F;
             uint plain = 0u;
@@ -128,13 +122,9 @@ void main() {
                 F = unshadowed_all(P.xyz, N.xyz);
 #endif
             }
-            for (int c = 0; c < 3; c++)
-                if ((plain & (1u << uint(c))) == 0u) E[c] = F[c] * frac[c];
+            E = ratio_irradiance(frac, plain, F);
         }
 #endif
     }
-    vec3 o = col / 3.14159265358979 * E;
-    // never NaN or Inf on screen (as core): a non-finite value becomes 0
-    bvec3 bad = bvec3(isnan(o.r) || isinf(o.r), isnan(o.g) || isinf(o.g), isnan(o.b) || isinf(o.b));
-    o_col = vec4(mix(o, vec3(0.0), bvec3(bad)), 1.0);
+    o_col = vec4(finite_or_zero(col / 3.14159265358979 * E), 1.0);
 }

@@ -26,12 +26,9 @@ void main() {
     uvec4 it = f_item[i];
     ivec2 p = ivec2(int(it.x & 0x3FFFu), int((it.x >> 14) & 0x3FFFu));
     uint plain = it.x >> 28;
-    vec3 frac = uintBitsToFloat(it.yzw), E = frac;
+    vec3 frac = uintBitsToFloat(it.yzw);
     vec3 F = unshadowed_all(texelFetch(g_pos, p, 0).xyz, texelFetch(g_nrm, p, 0).xyz);
-    for (int c = 0; c < 3; c++)
-        if ((plain & (1u << uint(c))) == 0u) E[c] = F[c] * frac[c];
-    vec3 o = texelFetch(g_col, p, 0).rgb / 3.14159265358979 * E;
-    bvec3 bad = bvec3(isnan(o.r) || isinf(o.r), isnan(o.g) || isinf(o.g), isnan(o.b) || isinf(o.b));
-    imageStore(u_out, p, vec4(mix(o, vec3(0.0), bad), 1.0));
+    vec3 E = ratio_irradiance(frac, plain, F);
+    imageStore(u_out, p, vec4(finite_or_zero(texelFetch(g_col, p, 0).rgb / 3.14159265358979 * E), 1.0));
 #endif
 }

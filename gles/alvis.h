@@ -64,6 +64,13 @@ typedef struct alvis_renderer_desc {
     unsigned flags;
     void (*log)(void *user, const char *line);
     void *log_user;
+    /* Progressive refinement (0 or 1: off, every frame at full quality). K >= 2: a frame whose
+     * camera, geometry or VPL positions changed marches only every K-th VPL of each pixel's
+     * subset (the others' visibility estimated from those); each following frame marches the
+     * next 1/K and reads the earlier ones from the visibility cache, so K frames after the
+     * last change the image equals the full-quality one bit for bit. A playing video does not
+     * restart it (fixed VPL positions; needs the visibility cache). */
+    int refine_steps;
 } alvis_renderer_desc;
 
 /* Per-frame timings (milliseconds; GPU timer queries where the driver has them, otherwise
@@ -86,6 +93,8 @@ typedef struct alvis_frame_stats {
     int frame_reused;    /* 1 if nothing changed and the previous frame was returned */
     int vis_cached;      /* 1 if visibility came from the cache (no marching this frame) */
     int gbuffer_reused;  /* 1 if camera and geometry held: only the lights' pixels redrawn */
+    int refine_done, refine_steps; /* progressive: steps of visibility this frame holds, of
+                                      refine_steps (equal: full quality); 1, 1 without */
     double coarse_unoccluded_fraction; /* of classified (cell, cluster) pairs */
     int voxel_res[3];
 } alvis_frame_stats;

@@ -50,9 +50,9 @@ void alvis_gles__free_targets(alvis_renderer *r) {
     glDeleteTextures(3, r->tex_g);
     glDeleteTextures(1, &r->tex_e);
     glDeleteTextures(1, &r->tex_u);
-    glDeleteTextures(1, &r->tex_vis);
+    glDeleteTextures(2, r->tex_vis);
     glDeleteFramebuffers(1, &r->fbo_e_read);
-    r->tex_vis = r->fbo_e_read = 0;
+    r->tex_vis[0] = r->tex_vis[1] = r->fbo_e_read = 0;
     glDeleteTextures(1, &r->tex_out);
     glDeleteTextures(1, &r->tex_f);
     glDeleteFramebuffers(1, &r->fbo_f);
@@ -86,9 +86,18 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
     r->tex_e = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
     r->tex_u = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT1);
-    r->tex_vis = attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
+    r->tex_vis[0] = attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
     glDrawBuffers(3, bufs);
     GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (r->refine_steps) {
+        /* refinement reads the bits of one and writes them with the new step's to the other */
+        glGenTextures(1, &r->tex_vis[1]);
+        glBindTexture(GL_TEXTURE_2D, r->tex_vis[1]);
+        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32UI, w, h);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    }
+    r->vis_cur = 0;
     /* the same targets without the cache texture, for frames that read it */
     glGenFramebuffers(1, &r->fbo_e_read);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e_read);
@@ -676,11 +685,38 @@ static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
     glUniform1f(U(p, "u_near_k"), r->p.near_k);
 }
 
-static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
+/* The gather's passes: *most VPLs per subset, *per_pass of them a pass. */
+static int gather_passes(const alvis_renderer *r, int *most, int *per_pass) {
+    int subsets = r->p.tile_w * r->p.tile_h, m = 1;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        int per = (r->lights[l].vpl_count + subsets - 1) / subsets;
+        if (per > m) m = per;
+    }
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
+    int steps = vis ? r->grid.res[0] + r->grid.res[1] + r->grid.res[2] + 3 : 1;
+    int pp = 48000 / (steps + 32);
+    if (pp < 1) pp = 1;
+    *most = m;
+    *per_pass = pp;
+    return (m + pp - 1) / pp;
+}
+
+/* cache: 0 march, 1 march and write the visibility cache, 2 read it, 3 refine (steps [0,
+ * refine_done) read, step refine_done marched and added to the cache, of refine_steps) */
+static void draw_gather(alvis_renderer *r, int w, int h, int cache, int refine_done,
+                        int refine_steps) {
     int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    GLuint p = cache == 2 ? r->prog_gather_cached
+    GLuint p = cache == 3 ? r->prog_gather_refine
+               : cache == 2 ? r->prog_gather_cached
                : cache == 1 ? r->prog_gather_write
                : vis_on ? r->prog_gather : r->prog_gather_unshadowed;
+    /* the bits are written to tex_vis[vis_cur], or by refinement to the other one */
+    int write_vis = cache == 3 ? r->vis_cur ^ 1 : r->vis_cur;
+    if (cache != 2) {
+        glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D,
+                               r->tex_vis[write_vis], 0);
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
     glViewport(0, 0, w, h);
     glUseProgram(p);
@@ -715,28 +751,23 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
     glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
     glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
     glUniform1i(U(p, "u_cache"), cache);
+    glUniform1i(U(p, "u_refine_done"), refine_done);
+    glUniform1i(U(p, "u_refine_steps"), refine_steps);
     glUniform1i(U(p, "u_kper"), r->kper);
     glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplPower"), 1);
     glBindBufferBase(GL_UNIFORM_BUFFER, 1, r->ubo_power);
     glUniform1i(U(p, "u_width"), w);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ssbo_kcache ? r->ssbo_kcache : r->ssbo_vpl);
     glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, cache == 2 ? r->tex_vis : 0);
+    glBindTexture(GL_TEXTURE_2D, cache >= 2 ? r->tex_vis[r->vis_cur] : 0);
     glUniform1i(U(p, "u_vis"), 3);
     glBindVertexArray(r->empty_vao);
     /* llvmpipe stops every loop of an invocation after 65535 iterations in all (gallivm's
      * loop limiter is one counter per shader invocation), which silently cuts marches short
      * when a pixel marches many VPLs: split the subset into passes that each stay well under
      * it (a march is at most res_x + res_y + res_z + 3 steps), added by float blending. */
-    int most = 0;
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        int per = (r->lights[l].vpl_count + subsets - 1) / subsets;
-        if (per > most) most = per;
-    }
-    int steps = vis ? r->grid.res[0] + r->grid.res[1] + r->grid.res[2] + 3 : 1;
-    int per_pass = 48000 / (steps + 32);
-    if (per_pass < 1) per_pass = 1;
-    if (most < 1) most = 1;
+    int most = 1, per_pass = 1;
+    r->gather_passes = gather_passes(r, &most, &per_pass);
     for (int begin = 0; begin < most; begin += per_pass) {
         glUniform1i(U(p, "u_chunk_begin"), begin);
         glUniform1i(U(p, "u_chunk_len"), per_pass);
@@ -749,7 +780,7 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache) {
         glDrawArrays(GL_TRIANGLES, 0, 3);
     }
     glDisable(GL_BLEND);
-    r->gather_passes = (most + per_pass - 1) / per_pass;
+    if (cache == 3) r->vis_cur = write_vis;
 }
 
 
@@ -863,12 +894,13 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     int timing = stats != NULL;
     double t = timing ? (glFinish(), now_ms()) : 0.0, t_start = t;
     int skip = !(r->desc.flags & ALVIS_FLAG_NO_SKIP);
-    if (skip && r->frame_valid && r->frame_w == w && r->frame_h == h &&
+    if (skip && r->frame_valid && r->frame_full && r->frame_w == w && r->frame_h == h &&
         r->frame_camera_serial == r->camera_serial && r->frame_geometry_serial == r->geometry_serial &&
         r->frame_light_serial == r->light_serial) {
         /* nothing changed: the previous frame again, at the cost of the present pass */
         present(r, framebuffer, x, y, w, h);
         s.frame_reused = 1;
+        s.refine_done = s.refine_steps = 1;
         s.ms_filter = mark(timing, &t);
         s.ms_total = s.ms_filter;
         s.vpls = (uint32_t)r->vpl_total;
@@ -933,9 +965,13 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         ensure_cache_buffer(r, &r->ssbo_fcache, &r->fcache_cap,
                             (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->fper);
     }
-    if (r->vis_cache && r->gather_passes <= 1 && r->power_ubo_ok) {
+    int most = 1, per_pass = 1;
+    int refine = 0, refine_done = 0, fcache = 0; /* K of this frame; steps the cache holds */
+    if (r->vis_cache && gather_passes(r, &most, &per_pass) <= 1 && r->power_ubo_ok) {
         int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
                    r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
+        refine = r->refine_steps < most ? r->refine_steps : most;
+        if (refine < 2) refine = 0;
         /* write the cache only when what it depends on did not change since the last frame
          * (or on the first frame): a moving camera or moving geometry would rewrite it every
          * frame for nothing */
@@ -943,21 +979,33 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
                                          r->last_geometry_serial == r->geometry_serial &&
                                          r->last_vpl_hash == r->vpl_hash);
         cache = same ? 2 : (steady ? 1 : 0);
-        s.vis_cached = same;
+        if (refine) {
+            /* progressive: a change restarts at step 0 (marched and written while moving, too);
+             * each frame adds a step until the cache holds them all */
+            if (!same) r->refine_have = 0;
+            refine_done = r->refine_have < refine ? r->refine_have : refine;
+            cache = refine_done < refine ? 3 : 2;
+        }
+        fcache = cache == 3 ? (refine_done ? 2 : 1) : cache;
+        s.vis_cached = cache == 2;
     }
     r->last_camera_serial = r->camera_serial;
     r->last_geometry_serial = r->geometry_serial;
     r->last_vpl_hash = r->vpl_hash;
     r->frames_done++;
-    draw_gather(r, w, h, cache);
-    if (cache == 1) {
+    draw_gather(r, w, h, cache, refine_done, refine);
+    if (cache == 0) r->vis_valid = 0; /* its bits were overwritten */
+    if (cache == 3) r->refine_have = refine_done + 1;
+    s.refine_steps = refine ? refine : 1;
+    s.refine_done = refine ? (cache == 3 ? refine_done + 1 : refine) : 1;
+    if (cache == 1 || cache == 3) {
         r->vis_valid = 1;
         r->vis_camera_serial = r->camera_serial;
         r->vis_geometry_serial = r->geometry_serial;
         r->vis_vpl_hash = r->vpl_hash;
     }
     s.ms_gather = mark(timing, &t);
-    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h, cache);
+    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h, fcache);
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);
     s.ms_filter = mark(timing, &t);
@@ -966,6 +1014,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     st = alvis_gles__check("gles: render", r->err, sizeof r->err);
     if (st != ALVIS_OK) return st;
     r->frame_valid = 1;
+    r->frame_full = s.refine_done == s.refine_steps;
     r->frame_w = w;
     r->frame_h = h;
     r->frame_camera_serial = r->camera_serial;

@@ -86,6 +86,7 @@ static void resolve_params(alvis_renderer *r) {
                    (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32;
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;
+    r->refine_steps = r->vis_cache && r->desc.refine_steps >= 2 ? r->desc.refine_steps : 0;
 }
 
 /* The text every shader of a program starts with: constants, the variant's defines, core's
@@ -128,6 +129,15 @@ static alvis_status build_programs(alvis_renderer *r) {
         {offsetof(alvis_renderer, prog_gather_cached), "gather_cached",
          VOX_READ "#define ALVIS_VARIANT_VIS 1\n#define ALVIS_VARIANT_CACHE 2\n", 1, 0,
          GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        /* one of these two, as the renderer's filter (ratio estimator or the paper's) */
+        {offsetof(alvis_renderer, prog_gather_refine), "gather_refine",
+         VOX_READ "#define ALVIS_VARIANT_VIS 1\n#define ALVIS_VARIANT_CACHE 3\n"
+                  "#define ALVIS_VARIANT_RATIO 1\n", 1, 0,
+         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
+        {offsetof(alvis_renderer, prog_gather_refine), "gather_refine_plain",
+         VOX_READ "#define ALVIS_VARIANT_VIS 1\n#define ALVIS_VARIANT_CACHE 3\n"
+                  "#define ALVIS_VARIANT_RATIO 0\n", 1, 0,
+         GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
         {offsetof(alvis_renderer, prog_gather_unshadowed), "gather_unshadowed",
          VOX_READ "#define ALVIS_VARIANT_VIS 0\n#define ALVIS_VARIANT_CACHE 0\n", 1, 0,
          GL_VERTEX_SHADER, alvis_shader_fullscreen_vs, GL_FRAGMENT_SHADER, alvis_shader_gather_fs},
@@ -159,8 +169,12 @@ static alvis_status build_programs(alvis_renderer *r) {
         {offsetof(alvis_renderer, prog_vox_fs), "voxelize_fs", "", 0, 1, GL_VERTEX_SHADER,
          alvis_shader_voxelize_vs, GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs},
     };
+    int refine_ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++) {
         if (progs[i].fragment_only && !r->fragment_ssbo) continue;
+        if (progs[i].field == offsetof(alvis_renderer, prog_gather_refine) &&
+            (!r->refine_steps || (strcmp(progs[i].name, "gather_refine") == 0) != refine_ratio))
+            continue;
         char *lib = shader_lib(progs[i].variant, progs[i].vpl_lib);
         if (!lib) return ALVIS_E_NO_MEMORY;
         GLuint *dest = (GLuint *)(void *)((char *)r + progs[i].field);
@@ -182,6 +196,12 @@ alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_render
     alvis_renderer *r = calloc(1, sizeof *r);
     if (!r) return ALVIS_E_NO_MEMORY;
     if (desc) r->desc = *desc;
+    if (r->desc.refine_steps < 0 || r->desc.refine_steps > ALVIS_GLES_REFINE_MAX) {
+        alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: refine_steps %d outside 0..%d",
+                         r->desc.refine_steps, ALVIS_GLES_REFINE_MAX);
+        free(r);
+        return ALVIS_E_ARGUMENT;
+    }
     const char *version = (const char *)glGetString(GL_VERSION);
     if (!version) {
         free(r);
@@ -281,7 +301,7 @@ void alvis_renderer_destroy(alvis_renderer *r) {
                       r->prog_down, r->prog_vox_cs, r->prog_vox_fs, r->prog_unsh,
                       r->prog_gather_cached, r->prog_unsh_cached, r->prog_gather_write,
                       r->prog_gather_unshadowed, r->prog_filter_plain, r->prog_filter_list,
-                      r->prog_fallback, r->prog_fallback_args};
+                      r->prog_fallback, r->prog_fallback_args, r->prog_gather_refine};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
         if (progs[i]) glDeleteProgram(progs[i]);
     glDeleteVertexArrays(1, &r->empty_vao);
@@ -299,6 +319,7 @@ uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     int w = r->target_w, h = r->target_h;
     b += 7 * tex_bytes(w, h, 16) + tex_bytes(w, h, 4) + tex_bytes((w + 1) / 2, (h + 1) / 2, 16);
     b += r->flist_bytes;
+    if (r->tex_vis[1]) b += tex_bytes(w, h, 16); /* refinement's second visibility texture */
     for (uint32_t i = 0; i < r->light_count; i++)
         b += (r->lights[i].tex_back ? 2 : 1) * tex_bytes(r->lights[i].tex_w, r->lights[i].tex_h, 16) +
              tex_bytes(r->lights[i].small_w, r->lights[i].small_h, 16);

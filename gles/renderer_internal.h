@@ -14,6 +14,7 @@
 /* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
 #define ALVIS_GLES_MAX_EMITTERS 255
 #define ALVIS_GLES_SMALL_MAX 128
+#define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
 #define ALVIS_GLES_COMPACT_VEC4 4096 /* longest side of the light image VPL selection reads */
@@ -57,6 +58,7 @@ struct alvis_renderer {
     GLuint prog_vox_cs, prog_vox_fs, prog_unsh;
     GLuint prog_gather_cached, prog_unsh_cached; /* variants for frames read from the cache */
     GLuint prog_gather_write, prog_gather_unshadowed, prog_filter_plain;
+    GLuint prog_gather_refine; /* progressive refinement (desc.refine_steps >= 2) */
     GLuint prog_filter_list, prog_fallback, prog_fallback_args; /* F evaluated over a list */
     GLuint empty_vao;
 
@@ -113,7 +115,11 @@ struct alvis_renderer {
     int gbuf_valid, gbuf_emitters;
     uint64_t gbuf_camera_serial, gbuf_geometry_serial;
     GLuint fbo_e, tex_e, tex_u;
-    GLuint fbo_e_read, tex_vis; /* visibility cache: fbo_e writes tex_vis, fbo_e_read reads it */
+    GLuint fbo_e_read, tex_vis[2]; /* visibility cache: fbo_e writes a tex_vis, fbo_e_read reads it */
+    int vis_cur;                   /* the tex_vis holding the bits (refinement writes the other) */
+    int refine_steps;              /* K of progressive refinement (0: off) */
+    int refine_have;               /* steps whose bits the cache holds */
+    int frame_full;                /* the last frame was at full quality (refinement done) */
     int vis_cache;              /* enabled (flag, visibility on, <= 32 VPLs per subset) */
     int vis_valid;
     uint64_t vis_camera_serial, vis_geometry_serial, vis_vpl_hash;

@@ -45,6 +45,7 @@ typedef struct options {
     int64_t start, frames_a, frames_b; /* output frames [a, b) */
     int frames_given;
     int light_size; /* longest side of the decoded light image */
+    int refine;     /* progressive refinement steps (0: off) */
 } options;
 
 static int usage(FILE *f) {
@@ -70,6 +71,9 @@ static int usage(FILE *f) {
             "  --vpl-centroid     VPLs at the power centroid of adaptively split strata (default:\n"
             "                     fixed stratum centres, whose visibility is cached while\n"
             "                     geometry and camera stay)\n"
+            "  --refine K         progressive refinement (gles): after a camera, geometry or VPL\n"
+            "                     change 1/K of the marching per frame, full quality K frames\n"
+            "                     later (2..32; default off: every frame full quality)\n"
             "  --voxelizer V      auto | fragment | compute (gles; default auto)\n"
             "  --light FILE       video or image on the (first) light; NAME=FILE by light name;\n"
             "                     repeatable\n"
@@ -217,6 +221,10 @@ static int parse_args(int argc, char **argv, options *o) {
         else if (!strcmp(a, "--no-ratio")) o->ratio = -1;
         else if (!strcmp(a, "--ratio")) o->ratio = 1;
         else if (!strcmp(a, "--vpl-centroid")) o->vpl_centroid = 1;
+        else if (!strcmp(a, "--refine")) {
+            NEED();
+            if (!parse_int(v, 2, 32, &o->refine)) return bad(v, "--refine wants 2..32");
+        }
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
         else if (a[0] == '-' && a[1]) return bad(a, "unknown option (alvis render --help)");
         else if (!o->scene) o->scene = a;
@@ -249,8 +257,16 @@ static int folder_exists(const char *path) {
 typedef struct frame_times {
     double light, voxelize, coarse, gbuffer, gather, filter, total, wall;
     int reused, voxelized, reselected, vis_cached, classified, gbuffer_reused, deferred;
+    int refine_done, refine_steps;
     unsigned strata_skipped;
 } frame_times;
+
+/* frames below full quality (progressive refinement not done) */
+static int refining_of(const frame_times *t, int n) {
+    int c = 0;
+    for (int i = 0; i < n; i++) c += t[i].refine_done < t[i].refine_steps;
+    return c;
+}
 
 static int cmp_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -341,6 +357,7 @@ int alvis_cmd_render(int argc, char **argv) {
     int cpu = !strcmp(o.backend, "cpu");
     int kind = cpu ? 0 : alvis_context_kind_parse(o.backend);
     if (!cpu && kind < 0) return bad(o.backend, "--backend wants gles, egl, device, osmesa or cpu");
+    if (cpu && o.refine) return bad("--refine", "needs a gles backend (cpu renders every frame in full)");
 
     alvis_scene scene;
     alvis_status st = alvis_scene_import(o.scene, &scene, err, sizeof err);
@@ -436,6 +453,7 @@ int alvis_cmd_render(int argc, char **argv) {
     desc.voxel_res = o.voxels;
     desc.coarse_factor = o.coarse;
     desc.voxelizer = o.voxelizer;
+    desc.refine_steps = o.refine;
     desc.flags = (o.no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o.no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o.no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o.no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
                  (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.ratio > 0 ? ALVIS_FLAG_RATIO : 0) |
@@ -540,6 +558,8 @@ int alvis_cmd_render(int argc, char **argv) {
                 ft->classified = fs.classified;
                 ft->gbuffer_reused = fs.gbuffer_reused;
                 ft->deferred = fs.classify_deferred;
+                ft->refine_done = fs.refine_done;
+                ft->refine_steps = fs.refine_steps;
                 ft->strata_skipped = fs.strata_skipped;
                 unocc = fs.coarse_unoccluded_fraction;
             }
@@ -586,7 +606,8 @@ int alvis_cmd_render(int argc, char **argv) {
                     "stats: backend=%s median_ms light=%.2f voxelize=%.2f coarse=%.2f gbuffer=%.2f "
                     "gather=%.2f filter=%.2f total=%.2f wall=%.2f coarse_unoccluded=%.3f "
                     "gpu_bytes=%llu\nstats: frames=%d reused=%d voxelized=%d classified=%d "
-                    "vpls_reselected=%d vis_cached=%d gbuffer_reused=%d classify_deferred=%d\n",
+                    "vpls_reselected=%d vis_cached=%d gbuffer_reused=%d classify_deferred=%d "
+                    "refining=%d\n",
                     o.backend, median_of(times, n, offsetof(frame_times, light)),
                     median_of(times, n, offsetof(frame_times, voxelize)),
                     median_of(times, n, offsetof(frame_times, coarse)),
@@ -602,7 +623,7 @@ int alvis_cmd_render(int argc, char **argv) {
                     count_of(times, n, offsetof(frame_times, reselected)),
                     count_of(times, n, offsetof(frame_times, vis_cached)),
                     count_of(times, n, offsetof(frame_times, gbuffer_reused)),
-                    count_of(times, n, offsetof(frame_times, deferred)));
+                    count_of(times, n, offsetof(frame_times, deferred)), refining_of(times, n));
         if (o.stats_json) {
             char tmp[PATH_MAX];
             snprintf(tmp, sizeof tmp, "%s.part", o.stats_json);
@@ -619,12 +640,14 @@ int alvis_cmd_render(int argc, char **argv) {
                         "\"coarse_ms\": %.3f, \"gbuffer_ms\": %.3f, \"gather_ms\": %.3f, "
                         "\"filter_ms\": %.3f, \"total_ms\": %.3f, \"reused\": %d, \"voxelized\": %d, "
                         "\"classified\": %d, \"classify_deferred\": %d, \"vpls_reselected\": %d, "
-                        "\"strata_skipped\": %u, \"vis_cached\": %d, \"gbuffer_reused\": %d}%s\n",
+                        "\"strata_skipped\": %u, \"vis_cached\": %d, \"gbuffer_reused\": %d, "
+                        "\"refine_done\": %d, \"refine_steps\": %d}%s\n",
                         (long long)(a + i), times[i].wall, times[i].light, times[i].voxelize,
                         times[i].coarse, times[i].gbuffer, times[i].gather, times[i].filter,
                         times[i].total, times[i].reused, times[i].voxelized, times[i].classified,
                         times[i].deferred, times[i].reselected, times[i].strata_skipped,
-                        times[i].vis_cached, times[i].gbuffer_reused, i + 1 < n ? "," : "");
+                        times[i].vis_cached, times[i].gbuffer_reused, times[i].refine_done,
+                        times[i].refine_steps, i + 1 < n ? "," : "");
             fprintf(f, "]}\n");
             if (fclose(f) != 0 || rename(tmp, o.stats_json) != 0) {
                 remove(tmp);

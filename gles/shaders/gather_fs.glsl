@@ -44,6 +44,13 @@ uniform int u_kper, u_width;
 // the VPL powers alone, as uniforms (cheaper reads than the records' storage buffer)
 layout(std140) uniform VplPower { vec4 vpow[ALVIS_GLES_COMPACT_VEC4]; };
 uniform highp usampler2D u_vis;
+// Progressive refinement (u_cache 3): VPL j of subset k belongs to step (j + k) % u_refine_steps
+// (subsets are dealt along the light's Morton order, so a tile's pixels together sample the
+// whole light at every step, not the same few patches). Step u_refine_done is marched now
+// and its factors and bits added to the cache (steps before it come from u_vis and the
+// factor cache); later steps are left out of S and U (ALVIS_VARIANT_RATIO 1, for the ratio
+// filter) or of S, whose marched part is scaled to the whole subset (ALVIS_VARIANT_RATIO 0).
+uniform int u_refine_steps, u_refine_done;
 
 
 uint class_of(ivec3 cell, int cluster) {
@@ -86,14 +93,75 @@ void main() {
                              : vec2(-1.0);
     vec3 E = vec3(0.0), EU = vec3(0.0);
     uint steps = 0u;
-    uvec4 bits_in = u_cache == 2 ? texelFetch(u_vis, px, 0) : uvec4(0u);
-    uvec4 bits_out = uvec4(0u);
+    bool read_bits = u_cache == 2 || (u_cache == 3 && u_refine_done > 0);
+    uvec4 bits_in = read_bits ? texelFetch(u_vis, px, 0) : uvec4(0u);
+    uvec4 bits_out = u_cache == 3 ? bits_in : uvec4(0u);
     for (int l = 0; l < u_light_count; l++) {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
         vec3 sum = vec3(0.0), usum = vec3(0.0);
         int i_end = min(rg.x + rg.y, rg.x + u_chunk_begin + u_chunk_len);
         int kbase = ((px.y * u_width + px.x) * u_light_count + l) * u_kper - rg.x;
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 3
+        // 1. this step's VPLs, j = j0, j0 + K, ... ((j + subset) % K == done): factor into the
+        //    cache, march into the bits. A loop over these alone keeps every SIMD lane marching
+        //    in every iteration (a per-VPL test in a loop over all would march whenever any
+        //    lane does).
+        int K = u_refine_steps, j0 = ((u_refine_done - subset) % K + K) % K;
+        for (int j = j0; j < rg.y; j += K) {
+            int i = rg.x + j;
+            vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
+            vec4 q3 = vpl[i * VPL_VEC4 + 3];
+            vec3 y = q0.xyz, ln = q1.xyz;
+            float kf;
+            bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
+            kcache[kbase + i] = kf;
+            if (!contributes) continue;
+            vec3 yv = y;
+            if (off.x >= 0.0)
+                yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
+                     (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+            vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
+            vec3 a = x + n * u_eps;
+            vec3 b = yv + ny * u_eps;
+            int cl = int(vpl[i * VPL_VEC4 + 4].x);
+            int cluster = cl >= 0 ? l * u_clusters_per_light + cl : -1;
+            if (j < 32 && visible(a, b, cluster, steps)) bits_out[l] |= 1u << uint(j);
+        }
+        // 2. the steps so far, summed in VPL order from the cache as a cached frame sums them
+        //    (so the last step's frame is the full-quality one bit for bit)
+#if ALVIS_VARIANT_RATIO
+        // the ratio filter divides the window's S by its U: both over the marched steps
+        for (int i = rg.x; i < rg.x + rg.y; i++) {
+            int j = i - rg.x;
+            if ((j + subset) % K > u_refine_done) continue;
+            vec3 c = vpow[i].xyz * kcache[kbase + i];
+            usum += c;
+            if (j < 32 && (bits_out[l] & (1u << uint(j))) != 0u) sum += c;
+        }
+#else
+        // the paper's filter averages S itself: the marched steps' visible fraction times the
+        // subset's whole unshadowed sum (the steps not marched yet: factors computed here)
+        vec3 psum = vec3(0.0);
+        for (int i = rg.x; i < rg.x + rg.y; i++) {
+            int j = i - rg.x;
+            float kf;
+            bool done = (j + subset) % K <= u_refine_done;
+            if (done) kf = kcache[kbase + i];
+            else gather_k(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 2].w,
+                          vpl[i * VPL_VEC4 + 3], u_near_k, kf);
+            vec3 c = vpow[i].xyz * kf;
+            usum += c;
+            if (!done) continue;
+            psum += c;
+            if (j < 32 && (bits_out[l] & (1u << uint(j))) != 0u) sum += c;
+        }
+        if (u_refine_done + 1 < K) // (a channel none of the marched VPLs lights: visible)
+            sum = vec3(psum.r > 0.0 ? sum.r * (usum.r / psum.r) : usum.r,
+                       psum.g > 0.0 ? sum.g * (usum.g / psum.g) : usum.g,
+                       psum.b > 0.0 ? sum.b * (usum.b / psum.b) : usum.b);
+#endif
+#else
         for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
             uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
             if (u_cache == 2) {
@@ -103,7 +171,8 @@ void main() {
                 if ((bits_in[l] & bit) != 0u) sum += cc;
                 continue;
             }
-#if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 2
+#endif
+#if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 2 && ALVIS_VARIANT_CACHE != 3)
             /* (the cached-frame variant of this program is built without what follows: a
              * small shader runs markedly faster on llvmpipe) */
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
@@ -130,7 +199,9 @@ void main() {
             }
             sum += c;
 #endif
+#if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 3
         }
+#endif
         E += sum * scale;
         EU += usum * scale;
     }

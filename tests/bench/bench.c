@@ -686,6 +686,100 @@ int main(int argc, char **argv) {
         fflush(g_out);
     }
 
+    if (skiprows && demo && dyn) {
+        /* issue 7: progressive refinement against full quality, in one run */
+        int w = ws[nsize - 1], h = hs[nsize - 1];
+        size_t np = (size_t)w * (size_t)h;
+        enum { K = 4, REPS = 3 };
+        alvis_renderer_desc d;
+        refinfo ri;
+        run rf[2];
+        float *img2 = malloc(np * 12);
+        if (!img2 || !reference(dyn, w, h, ref, &ri, err, sizeof err)) {
+            fprintf(stderr, "bench: refine rows: %s\n", img2 ? err : "out of memory");
+            return 1;
+        }
+        fprintf(stderr, "bench: refine rows at %dx%d ...\n", w, h);
+        make_cfg("default", &d);
+        int ok = measure(dyn, &d, w, h, 0, g_warmup, g_frames, 0, imgs[0], &rf[0], err, sizeof err);
+        d.refine_steps = K;
+        ok = ok && measure(dyn, &d, w, h, 0, g_warmup, g_frames, 0, img2, &rf[1], err, sizeof err);
+        alvis_compare_result e_full, e_ref, e_vs;
+        if (ok) {
+            alvis_image_compare(imgs[0], ref, NULL, w, h, &e_full);
+            alvis_image_compare(img2, ref, NULL, w, h, &e_ref);
+            alvis_image_compare(img2, imgs[0], NULL, w, h, &e_vs);
+        }
+        /* the static demo with its video playing: after a camera move, frame by frame, a
+         * refining renderer against a full-quality one (each frame's image compared); REPS
+         * moves, medians per frame */
+        double tr[K + 1][REPS], tq[K + 1][REPS], er[K + 1][REPS];
+        int step[K + 1] = {0};
+        alvis_renderer *rr = NULL, *rq = NULL;
+        alvis_renderer_desc dq;
+        make_cfg("default", &dq);
+        if (ok && (alvis_renderer_create(&d, &rr) != ALVIS_OK ||
+                   alvis_renderer_create(&dq, &rq) != ALVIS_OK ||
+                   alvis_renderer_set_scene(rr, &demo->sc) != ALVIS_OK ||
+                   alvis_renderer_set_scene(rq, &demo->sc) != ALVIS_OK)) {
+            snprintf(err, sizeof err, "renderer: %s", rr ? alvis_renderer_last_error(rr) : "create");
+            ok = 0;
+        }
+        int fno = 0;
+        for (int rep = -1; ok && rep < REPS; rep++) { /* rep -1: warm-up (every program once) */
+            alvis_camera c = demo->cam;
+            c.world[12] += 0.02f * (float)(rep + 1);
+            ok = alvis_renderer_set_camera(rr, &c) == ALVIS_OK &&
+                 alvis_renderer_set_camera(rq, &c) == ALVIS_OK;
+            for (int f = 0; ok && f <= K; f++, fno++) {
+                alvis_frame_stats sr, sq;
+                ok = apply_state(demo, rr, fno, err, sizeof err) == ALVIS_OK &&
+                     apply_state(demo, rq, fno, err, sizeof err) == ALVIS_OK &&
+                     alvis_renderer_render(rr, 0, 0, 0, w, h, &sr) == ALVIS_OK &&
+                     alvis_renderer_render(rq, 0, 0, 0, w, h, &sq) == ALVIS_OK &&
+                     alvis_renderer_read_linear(rr, img2) == ALVIS_OK &&
+                     alvis_renderer_read_linear(rq, imgs[0]) == ALVIS_OK;
+                if (!ok || rep < 0) continue;
+                alvis_compare_result cr;
+                alvis_image_compare(img2, imgs[0], NULL, w, h, &cr);
+                tr[f][rep] = sr.ms_total;
+                tq[f][rep] = sq.ms_total;
+                er[f][rep] = cr.rel_rmse;
+                step[f] = sr.refine_done;
+            }
+        }
+        if (ok) {
+            fprintf(g_out, "\n## Progressive refinement (issue 7), default config, %dx%d\n\n", w, h);
+            fprintf(g_out, "refine_steps %d: a frame after a camera, geometry or VPL-position change "
+                           "marches a quarter of each pixel's VPLs, each later frame the next "
+                           "quarter; frame %d equals full quality bit for bit. Dynamic scene "
+                           "(objects moving every frame, so every frame is a step-1 frame), "
+                           "medians of %d frames:\n\n", K, K, g_frames);
+            fprintf(g_out, "| case | median ms | gather | rel RMSE vs reference | vs full quality "
+                           "| time / full quality |\n|---|---:|---:|---:|---:|---:|\n");
+            fprintf(g_out, "| full quality every frame | %.1f | %.1f | %.4f | 0 | 1.000 |\n",
+                    rf[0].ms, rf[0].gather, e_full.rel_rmse);
+            fprintf(g_out, "| refine_steps %d (step 1 of %d) | %.1f | %.1f | %.4f | %.4f | %.3f |\n",
+                    K, K, rf[1].ms, rf[1].gather, e_ref.rel_rmse, e_vs.rel_rmse,
+                    rf[1].ms / rf[0].ms);
+            fprintf(g_out, "\nStatic demo with its video playing (a new video frame every frame), "
+                           "after a camera move: medians over %d moves.\n\n", REPS);
+            fprintf(g_out, "| frame after the move | refining: ms | step | rel RMSE vs full "
+                           "quality | full quality: ms |\n|---:|---:|---:|---:|---:|\n");
+            for (int f = 0; f <= K; f++)
+                fprintf(g_out, "| %d | %.1f | %d/%d | %.4f | %.1f |\n", f + 1, median(tr[f], REPS),
+                        step[f], K, median(er[f], REPS), median(tq[f], REPS));
+            fflush(g_out);
+        }
+        alvis_renderer_destroy(rr);
+        alvis_renderer_destroy(rq);
+        free(img2);
+        if (!ok) {
+            fprintf(stderr, "bench: refine rows: %s\n", err);
+            return 1;
+        }
+    }
+
     if (scaling && dyn) {
         /* exponents: frame time ~ x^k, least-squares on log-log; default config, dynamic scene
          * (voxelization and classification every frame), fewer frames per point */

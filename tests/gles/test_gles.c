@@ -490,6 +490,130 @@ static void test_gbuffer_kept(void) {
     alvis_renderer_destroy(q);
 }
 
+/* relative RMSE of a against b, and the ratio of their means */
+static double rel_rmse(const float *a, const float *b, size_t n, double *mean_ratio) {
+    double d = 0.0, e = 0.0, sa = 0.0, sb = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        d += ((double)a[i] - b[i]) * ((double)a[i] - b[i]);
+        e += (double)b[i] * b[i];
+        sa += a[i];
+        sb += b[i];
+    }
+    if (mean_ratio) *mean_ratio = sb > 0.0 ? sa / sb : 0.0;
+    return e > 0.0 ? sqrt(d / e) : 0.0;
+}
+
+/* Progressive refinement (refine_steps 4): after a change each frame marches the next quarter
+ * of every pixel's VPLs; the fourth frame equals the full-quality renderer (NO_SKIP) bit for
+ * bit, with a new video frame every frame on the way (the refinement does not restart). The
+ * partial frames are estimates, with the ratio filter (default) and with the paper's filter
+ * (flags NO_RATIO: the marched VPLs' shadowed sum scaled by the subset's unshadowed share):
+ * their mean brightness must stay within 4% of full quality (2x the worst measured here,
+ * 1.9%; a first step without the scaling is ~4x dark) and their relative RMSE under 8% (2x the
+ * worst measured, 4.1%; the demo measures under 1% at step 1 of 4, tests/bench/results.md),
+ * each step closer than the first. */
+static void refine_sequence(unsigned flags) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.refine_steps = 4;
+    d.flags = flags;
+    alvis_renderer *r = make(s, &d);
+    d.refine_steps = 0;
+    d.flags = flags | ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *q = make(s, &d);
+    CHECK(r && q);
+    if (!r || !q) {
+        alvis_renderer_destroy(r);
+        alvis_renderer_destroy(q);
+        return;
+    }
+    enum { W = 48, H = 36, N = W * H * 3 };
+    float px[2][8 * 8 * 3];
+    for (int i = 0; i < 64; i++)
+        for (int c = 0; c < 3; c++) {
+            px[0][i * 3 + c] = 0.2f + 0.8f * (float)((i * 7 + c * 3) % 11) / 10.0f;
+            px[1][i * 3 + c] = 0.1f + 0.9f * (float)((i * 5 + c) % 7) / 6.0f;
+        }
+    for (int round = 0; round < 2; round++) {
+        /* round 1: after a camera move */
+        if (round == 1) {
+            alvis_camera cam = s->camera;
+            cam.world[12] += 0.08f;
+            CHECK(alvis_renderer_set_camera(r, &cam) == ALVIS_OK);
+            CHECK(alvis_renderer_set_camera(q, &cam) == ALVIS_OK);
+        }
+        double first = 0.0;
+        for (int f = 0; f < 5; f++) {
+            alvis_frame_stats st;
+            CHECK(alvis_renderer_set_light_pixels(r, 0, px[f & 1], 8, 8) == ALVIS_OK);
+            CHECK(alvis_renderer_set_light_pixels(q, 0, px[f & 1], 8, 8) == ALVIS_OK);
+            float *a = render(r, W, H, &st), *b = render(q, W, H, NULL);
+            CHECK(a && b);
+            if (!a || !b) {
+                free(a);
+                free(b);
+                break;
+            }
+            double mr = 0.0, e = rel_rmse(a, b, N, &mr);
+            printf("     %s, %s, frame %d: step %d/%d, rel RMSE vs full quality %.4f, mean "
+                   "ratio %.4f\n", flags & ALVIS_FLAG_NO_RATIO ? "paper filter" : "ratio filter",
+                   round ? "camera moved" : "first view", f, st.refine_done, st.refine_steps, e, mr);
+            CHECK(st.refine_steps == 4 && st.refine_done == (f < 4 ? f + 1 : 4));
+            CHECK(st.vis_cached == (f >= 4));
+            if (f < 3) {
+                CHECK(memcmp(a, b, N * 4) != 0); /* a partial frame */
+                CHECK(e < 0.08 && fabs(mr - 1.0) < 0.04);
+                if (f == 0) first = e;
+                else CHECK(e < first);
+            } else {
+                CHECK(!memcmp(a, b, N * 4));
+            }
+            free(a);
+            free(b);
+        }
+    }
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+}
+
+/* Refinement with both filters; a nothing-changed frame is not reused before the refinement
+ * converged, moving geometry restarts it, and refine_steps outside 0..32 is refused. */
+static void test_refine(void) {
+    refine_sequence(0);
+    refine_sequence(ALVIS_FLAG_NO_RATIO);
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.refine_steps = 4;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    alvis_frame_stats st;
+    float *a = render(r, 48, 36, &st);
+    CHECK(st.refine_done == 1 && st.frame_reused == 0);
+    free(a);
+    for (int f = 2; f <= 4; f++) {
+        a = render(r, 48, 36, &st); /* nothing changed: the refinement goes on */
+        CHECK(st.frame_reused == 0 && st.refine_done == f);
+        free(a);
+    }
+    a = render(r, 48, 36, &st);
+    CHECK(st.frame_reused == 1);
+    free(a);
+    float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.1f, 0, 0, 1};
+    CHECK(alvis_renderer_set_mesh_transform(r, 2, m) == ALVIS_OK);
+    a = render(r, 48, 36, &st);
+    CHECK(st.voxelized == 1 && st.refine_done == 1);
+    free(a);
+    alvis_renderer_destroy(r);
+    alvis_renderer *z = NULL;
+    d.refine_steps = ALVIS_GLES_REFINE_MAX + 1;
+    CHECK(alvis_renderer_create(&d, &z) == ALVIS_E_ARGUMENT && z == NULL);
+    d.refine_steps = -1;
+    CHECK(alvis_renderer_create(&d, &z) == ALVIS_E_ARGUMENT && z == NULL);
+}
+
 int main(void) {
     char err[256];
     if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
@@ -504,6 +628,7 @@ int main(void) {
     RUN(test_errors);
     RUN(test_matches_cpu);
     RUN(test_vis_cache_exact);
+    RUN(test_refine);
     RUN(test_gbuffer_kept);
     RUN(test_fallback_list);
     RUN(test_app_state);

@@ -342,6 +342,10 @@ static void test_render(void) {
     expect_bad("truncated PNG as --light", argv, "bad.png");
     argv[9] = "--frames"; argv[10] = "5:2";
     expect_bad("--frames 5:2", argv, "5:2");
+    argv[9] = "--refine"; argv[10] = "4";
+    expect_bad("--refine with the cpu backend", argv, "--refine");
+    argv[8] = "gles"; argv[10] = "1";
+    expect_bad("--refine 1", argv, "1");
 }
 
 static int read_into(const char *path, void *dest, size_t cap, size_t *n) {

@@ -88,7 +88,9 @@ typedef struct alvis_frame_stats {
     uint32_t strata_skipped; /* dark strata that emitted no VPL */
     int voxelized;       /* 1 if the voxel grid was rebuilt this frame */
     int classified;      /* 1 if the coarse classes were rebuilt this frame */
-    int classify_deferred; /* 1 if geometry keeps moving, so the gather marched without classes */
+    int classify_deferred; /* 1 if the gather marched without classes: this geometry has not
+                              been marched often enough yet for them to pay (moving geometry,
+                              a first frame) */
     int vpls_reselected; /* 1 if the VPLs were reselected (light content changed) */
     int frame_reused;    /* 1 if nothing changed and the previous frame was returned */
     int vis_cached;      /* 1 if visibility came from the cache (no marching this frame) */

@@ -919,24 +919,9 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->geometry_dirty = 0;
         r->classes_dirty = 1;
         s.voxelized = 1;
-        r->moving_frames++;
-    } else {
-        r->moving_frames = 0;
+        r->march_work = 0.0;
     }
     s.ms_voxelize = mark(timing, &t);
-    /* Geometry that moves frame after frame: classifying costs more than the fine marches it
-     * saves, so the gather marches everything (the same answers: the classes are only ever
-     * conservative) until the geometry rests for a frame. */
-    if (vis && r->p.coarse_visibility && r->classes_dirty && skip && r->moving_frames >= 2)
-        s.classify_deferred = 1;
-    else if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
-        st = classify(r);
-        if (st != ALVIS_OK) return st;
-        r->classes_dirty = 0;
-        s.classified = 1;
-    }
-    s.coarse_unoccluded_fraction = r->unoccluded_fraction;
-    s.ms_coarse = mark(timing, &t);
     /* the G-buffer depends on camera and geometry, and at the lights' pixels on light content */
     int gbuf_keep = skip && r->gbuf_valid && r->gbuf_camera_serial == r->camera_serial &&
                     r->gbuf_geometry_serial == r->geometry_serial &&
@@ -993,6 +978,27 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     r->last_geometry_serial = r->geometry_serial;
     r->last_vpl_hash = r->vpl_hash;
     r->frames_done++;
+    /* The coarse classes only save fine-march steps (the same answers: they are only ever
+     * conservative), and classifying costs about three frames' savings (llvmpipe: ~300 ms
+     * against ~100 ms saved per full march of the demo at 640x360). So they are built only
+     * once this geometry has been marched ALVIS_GLES_CLASSIFY_AFTER times over (a refinement
+     * step counts 1/K): a frame served by the visibility cache, a single-frame render or
+     * geometry moving every frame never pays for them. */
+    double work = !vis ? 0.0 : cache == 2 ? 0.0 : cache == 3 ? 1.0 / (double)refine : 1.0;
+    double ms_setup = mark(timing, &t); /* the caches' buffers: counted with the gather */
+    if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
+        if (!skip || (work > 0.0 && r->march_work + work >= ALVIS_GLES_CLASSIFY_AFTER - 1e-9)) {
+            st = classify(r);
+            if (st != ALVIS_OK) return st;
+            r->classes_dirty = 0;
+            s.classified = 1;
+        } else if (work > 0.0) {
+            s.classify_deferred = 1;
+        }
+    }
+    r->march_work += work;
+    s.coarse_unoccluded_fraction = r->unoccluded_fraction;
+    s.ms_coarse = mark(timing, &t);
     draw_gather(r, w, h, cache, refine_done, refine);
     if (cache == 0) r->vis_valid = 0; /* its bits were overwritten */
     if (cache == 3) r->refine_have = refine_done + 1;
@@ -1004,7 +1010,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->vis_geometry_serial = r->geometry_serial;
         r->vis_vpl_hash = r->vpl_hash;
     }
-    s.ms_gather = mark(timing, &t);
+    s.ms_gather = mark(timing, &t) + ms_setup;
     if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h, fcache);
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);

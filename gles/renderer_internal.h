@@ -14,6 +14,7 @@
 /* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
 #define ALVIS_GLES_MAX_EMITTERS 255
 #define ALVIS_GLES_SMALL_MAX 128
+#define ALVIS_GLES_CLASSIFY_AFTER 3.0 /* full marches of one geometry before classifying */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
@@ -92,7 +93,7 @@ struct alvis_renderer {
     uint32_t cluster_count;
     double unoccluded_fraction;
     int geometry_dirty, classes_dirty;
-    int moving_frames; /* consecutive frames that re-voxelized */
+    double march_work; /* full gathers marched since the last voxelization (classes pay later) */
     int gather_passes; /* of the last gather (llvmpipe's loop limit) */
     GLuint ssbo_kcache, ssbo_fcache; /* geometric factors: subset VPLs per pixel, merged per F sample */
     size_t kcache_cap, fcache_cap;   /* floats */

@@ -353,8 +353,8 @@ static void test_vis_cache_exact(void) {
 }
 
 /* Moving geometry: every frame re-voxelizes, classification is deferred while it keeps
- * moving, and each frame equals a renderer that recomputes everything (with classes) bit for
- * bit; the shadow moves with the box. */
+ * moving (it would not pay), and each frame equals a renderer that recomputes everything
+ * (with classes) bit for bit; the shadow moves with the box. */
 static void test_dynamic_mesh(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer *r, *q;
@@ -368,7 +368,7 @@ static void test_dynamic_mesh(void) {
         float *a = render(r, 40, 30, &st), *b = render(q, 40, 30, &st2);
         CHECK(a && b);
         CHECK(st.voxelized == (k == 0 ? 1 : 1));
-        if (k >= 2) CHECK(st.classify_deferred == 1 && st.classified == 0);
+        CHECK(st.classify_deferred == 1 && st.classified == 0);
         CHECK(st2.classified == 1);
         if (a && b) CHECK(!memcmp(a, b, 40 * 30 * 12));
         if (prev && a) CHECK(memcmp(prev, a, 40 * 30 * 12) != 0);
@@ -376,14 +376,21 @@ static void test_dynamic_mesh(void) {
         free(b);
         prev = a;
     }
-    /* at rest again: the next frame classifies */
-    alvis_frame_stats st;
-    alvis_camera cam = s->camera;
-    cam.world[13] += 0.01f;
-    CHECK(alvis_renderer_set_camera(r, &cam) == ALVIS_OK);
-    float *c = render(r, 40, 30, &st);
-    CHECK(st.voxelized == 0 && st.classified == 1);
-    free(c);
+    /* at rest, with the camera moving (every frame marches): the third march of this
+     * geometry classifies, and the image still equals the renderer that classified every
+     * frame */
+    for (int k = 1; k <= 3; k++) {
+        alvis_frame_stats st, st2;
+        alvis_camera cam = s->camera;
+        cam.world[13] += 0.01f * (float)k;
+        CHECK(alvis_renderer_set_camera(r, &cam) == ALVIS_OK);
+        CHECK(alvis_renderer_set_camera(q, &cam) == ALVIS_OK);
+        float *c = render(r, 40, 30, &st), *d = render(q, 40, 30, &st2);
+        CHECK(st.voxelized == 0 && st.classified == (k == 2) && st.classify_deferred == (k < 2));
+        CHECK(c && d && !memcmp(c, d, 40 * 30 * 12));
+        free(c);
+        free(d);
+    }
     free(prev);
     alvis_renderer_destroy(r);
     alvis_renderer_destroy(q);

@@ -325,6 +325,12 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         pw += (double)q[8] + (double)q[9] + (double)q[10];
     }
     r->vpl_power = pw;
+    int dark = 0;
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        dark += q[8] == 0.0f && q[9] == 0.0f && q[10] == 0.0f;
+    }
+    r->vpl_dark = dark;
     free(rec);
     free(rg);
     return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
@@ -957,13 +963,16 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
                    r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
         refine = r->refine_steps < most ? r->refine_steps : most;
         if (refine < 2) refine = 0;
-        /* write the cache only when what it depends on did not change since the last frame
-         * (or on the first frame): a moving camera or moving geometry would rewrite it every
-         * frame for nothing */
+        /* A frame that marches writes the cache, so the frame after a change (a camera cut,
+         * an object coming to rest) is already cached. Writing costs the marches of the VPLs
+         * dark in this frame (the bits must hold every VPL for the next video frames) and
+         * little else (measured: moving frames no slower): while things keep changing and
+         * over 10% of the VPLs are dark, the frame marches only the lit ones and writes
+         * nothing. */
         int steady = !r->frames_done || (r->last_camera_serial == r->camera_serial &&
                                          r->last_geometry_serial == r->geometry_serial &&
                                          r->last_vpl_hash == r->vpl_hash);
-        cache = same ? 2 : (steady ? 1 : 0);
+        cache = same ? 2 : (steady || r->vpl_dark * 10 <= r->vpl_total ? 1 : 0);
         if (refine) {
             /* progressive: a change restarts at step 0 (marched and written while moving, too);
              * each frame adds a step until the cache holds them all */

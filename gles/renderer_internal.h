@@ -109,6 +109,7 @@ struct alvis_renderer {
     uint64_t frame_camera_serial, frame_geometry_serial, frame_light_serial;
     int frame_valid, frame_w, frame_h;
     int vpl_total;
+    int vpl_dark; /* VPLs of zero power this frame (fixed positions keep dark strata) */
 
     /* targets */
     int target_w, target_h;

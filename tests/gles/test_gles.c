@@ -352,6 +352,44 @@ static void test_vis_cache_exact(void) {
     alvis_renderer_destroy(q);
 }
 
+/* A frame that marches writes the visibility cache even while the camera keeps moving, so the
+ * frame after the last move is cached; with over 10% of the VPLs dark it does not (writing
+ * would march them), and the next frame marches again. Every frame equals NO_SKIP. */
+static void test_vis_cache_policy(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    for (int dark = 0; dark < 2; dark++) {
+        alvis_renderer *r, *q;
+        if (!skip_pair(s, &r, &q)) return;
+        float px[2][8 * 8 * 3];
+        for (int i = 0; i < 64; i++)
+            for (int c = 0; c < 3; c++) {
+                /* dark: the left quarter of the light black (16 of 64 texels) */
+                float v = dark && i % 8 < 2 ? 0.0f : 0.3f + 0.7f * (float)((i * 3 + c) % 5) / 4.0f;
+                px[0][i * 3 + c] = v;
+                px[1][i * 3 + c] = v * 0.5f;
+            }
+        for (int f = 0; f < 4; f++) {
+            alvis_frame_stats st;
+            if (f < 3) { /* the camera moves on frames 0..2, then holds */
+                alvis_camera cam = s->camera;
+                cam.world[12] += 0.03f * (float)f;
+                CHECK(alvis_renderer_set_camera(r, &cam) == ALVIS_OK);
+                CHECK(alvis_renderer_set_camera(q, &cam) == ALVIS_OK);
+            }
+            CHECK(alvis_renderer_set_light_pixels(r, 0, px[f & 1], 8, 8) == ALVIS_OK);
+            CHECK(alvis_renderer_set_light_pixels(q, 0, px[f & 1], 8, 8) == ALVIS_OK);
+            float *a = render(r, 40, 30, &st), *b = render(q, 40, 30, NULL);
+            CHECK(a && b && !memcmp(a, b, 40 * 30 * 12));
+            /* frame 3: cached after the moving frame 2 wrote it, unless dark */
+            CHECK(st.vis_cached == (f == 3 && !dark));
+            free(a);
+            free(b);
+        }
+        alvis_renderer_destroy(r);
+        alvis_renderer_destroy(q);
+    }
+}
+
 /* Moving geometry: every frame re-voxelizes, classification is deferred while it keeps
  * moving (it would not pay), and each frame equals a renderer that recomputes everything
  * (with classes) bit for bit; the shadow moves with the box. */
@@ -636,6 +674,7 @@ int main(void) {
     RUN(test_matches_cpu);
     RUN(test_vis_cache_exact);
     RUN(test_refine);
+    RUN(test_vis_cache_policy);
     RUN(test_gbuffer_kept);
     RUN(test_fallback_list);
     RUN(test_app_state);

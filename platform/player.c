@@ -47,6 +47,7 @@ typedef struct options {
     const char *shot_prefix;
     double quit_after; /* seconds; 0: run until quit */
     int overlay;
+    int refine; /* progressive refinement steps (0: off) */
 } options;
 
 static void help(FILE *f) {
@@ -61,6 +62,9 @@ static void help(FILE *f) {
             "  --size WxH             window size in pixels [1280x720]\n"
             "  --quality Q            fast | default | high [default]\n"
             "  --stats                start with the overlay line shown [off]\n"
+            "  --refine K             progressive refinement while orbiting: 1/K of the marching\n"
+            "                         per frame, full quality K frames after the camera stops\n"
+            "                         (2..32) [off]\n"
             "  --screenshot-at T,...  write the window's content to PNG files at these times\n"
             "                         (seconds since the first frame; up to 8) [none]\n"
             "  --screenshot-prefix P  screenshot file names P0.png, P1.png, ... [shot]\n"
@@ -97,7 +101,7 @@ static int parse_options(int argc, char **argv, options *o) {
             o->overlay = 1;
         } else if (!strcmp(a, "--light") || !strcmp(a, "--size") || !strcmp(a, "--quality") ||
                    !strcmp(a, "--screenshot-at") || !strcmp(a, "--screenshot-prefix") ||
-                   !strcmp(a, "--quit-after")) {
+                   !strcmp(a, "--quit-after") || !strcmp(a, "--refine")) {
             if (!v) {
                 char m[96];
                 snprintf(m, sizeof m, "%s needs a value", a);
@@ -133,6 +137,12 @@ static int parse_options(int argc, char **argv, options *o) {
                 if (!o->shot_count) return usage_error("--screenshot-at needs a time");
             } else if (!strcmp(a, "--screenshot-prefix")) {
                 o->shot_prefix = v;
+            } else if (!strcmp(a, "--refine")) {
+                char *end;
+                long k = strtol(v, &end, 10);
+                if (end == v || *end || k < 2 || k > 32)
+                    return usage_error("--refine must be 2..32");
+                o->refine = (int)k;
             } else {
                 char *end;
                 o->quit_after = strtod(v, &end);
@@ -525,6 +535,7 @@ static int run(app *a) {
     alvis_renderer_desc desc;
     memset(&desc, 0, sizeof desc);
     desc.quality = o->quality;
+    desc.refine_steps = o->refine;
     if ((st = alvis_renderer_create(&desc, &a->r)) != ALVIS_OK) {
         fprintf(stderr, "alvis-play: renderer: %s\n",
                 a->r ? alvis_renderer_last_error(a->r) : alvis_status_message(st));
@@ -660,10 +671,11 @@ static int run(app *a) {
         }
         snprintf(line, sizeof line,
                  "%.1f fps  light %.1f vox %.1f coarse %.1f gbuf %.1f gather %.1f filter %.1f "
-                 "total %.1f ms  vpls %u%s%s",
+                 "total %.1f ms  vpls %u%s%s%s",
                  fps, stats.ms_light, stats.ms_voxelize, stats.ms_coarse, stats.ms_gbuffer,
                  stats.ms_gather, stats.ms_filter, stats.ms_total, (unsigned)stats.vpls,
-                 stats.frame_reused ? "  reused" : "", paused ? "  paused" : "");
+                 stats.frame_reused ? "  reused" : "", paused ? "  paused" : "",
+                 stats.refine_done < stats.refine_steps ? "  refining" : "");
         if (overlay_on) {
             int scale = fh >= 720 ? 3 : 2;
             overlay_draw(&a->ov, line, fw, fh, scale);

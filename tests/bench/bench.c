@@ -258,38 +258,65 @@ static double median(double *v, int n) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/* Renders warmup + frames frames of scene s with desc d at w x h; image of the last into img
- * (may be NULL); frame states first .. first + warmup + frames - 1. mode 1: after one full frame, `frames` frames with nothing changed. */
-static int measure(bscene *s, const alvis_renderer_desc *d, int w, int h, int first, int warmup,
-                   int frames, int mode, float *img, run *dest, char *err, size_t n) {
-    alvis_renderer *r = NULL;
-    double v[7][MAXF];
+/* One measured configuration of measure_set: scene, desc, mode (0: a new frame state every
+ * frame; 1: after one full frame, frames with nothing changed), image of the last frame (may
+ * be NULL), the result. */
+typedef struct mjob {
+    bscene *s;
+    alvis_renderer_desc d;
+    int mode;
+    float *img;
+    run *dest;
+} mjob;
+
+/* Renders warmup + frames frames of every job at w x h, frame states first .. first + warmup +
+ * frames - 1, interleaved (frame f of each job in turn, a renderer each), so jobs compared in
+ * one table see the same load on a shared machine. */
+static int measure_set(mjob *jobs, int n, int w, int h, int first, int warmup, int frames,
+                       char *err, size_t en) {
+    enum { MAXJ = 6 };
+    alvis_renderer *r[MAXJ] = {NULL};
+    static double v[MAXJ][7][MAXF];
     alvis_frame_stats fs;
-    memset(dest, 0, sizeof *dest);
+    int ok = n >= 1 && n <= MAXJ;
     if (frames > MAXF) frames = MAXF;
-    if (alvis_renderer_create(d, &r) != ALVIS_OK) {
-        snprintf(err, n, "renderer create: %s", r ? alvis_renderer_last_error(r) : "failed");
-        alvis_renderer_destroy(r);
-        return 0;
-    }
-    alvis_status st = alvis_renderer_set_scene(r, &s->sc);
-    if (st == ALVIS_OK) st = alvis_renderer_set_camera(r, &s->cam);
-    for (int f = 0; st == ALVIS_OK && f < warmup + frames; f++) {
-        if (mode == 0 || f == 0) {
-            st = apply_state(s, r, first + f, err, n);
-            if (st != ALVIS_OK) break;
+    for (int j = 0; ok && j < n; j++) {
+        memset(jobs[j].dest, 0, sizeof *jobs[j].dest);
+        if (alvis_renderer_create(&jobs[j].d, &r[j]) != ALVIS_OK) {
+            snprintf(err, en, "renderer create: %s", r[j] ? alvis_renderer_last_error(r[j]) : "failed");
+            ok = 0;
+            break;
         }
-        st = alvis_renderer_render(r, 0, 0, 0, w, h, &fs);
-        if (st != ALVIS_OK) break;
-        if (f >= warmup) {
+        alvis_status st = alvis_renderer_set_scene(r[j], &jobs[j].s->sc);
+        if (st == ALVIS_OK) st = alvis_renderer_set_camera(r[j], &jobs[j].s->cam);
+        if (st != ALVIS_OK) {
+            snprintf(err, en, "renderer: %s", alvis_renderer_last_error(r[j]));
+            ok = 0;
+        }
+    }
+    for (int f = 0; ok && f < warmup + frames; f++)
+        for (int j = 0; ok && j < n; j++) {
+            run *dest = jobs[j].dest;
+            if (jobs[j].mode == 0 || f == 0) {
+                if (apply_state(jobs[j].s, r[j], first + f, err, en) != ALVIS_OK) {
+                    ok = 0;
+                    break;
+                }
+            }
+            if (alvis_renderer_render(r[j], 0, 0, 0, w, h, &fs) != ALVIS_OK) {
+                snprintf(err, en, "renderer: %s", alvis_renderer_last_error(r[j]));
+                ok = 0;
+                break;
+            }
+            if (f < warmup) continue;
             int k = f - warmup;
-            v[0][k] = fs.ms_total;
-            v[1][k] = fs.ms_light;
-            v[2][k] = fs.ms_voxelize;
-            v[3][k] = fs.ms_coarse;
-            v[4][k] = fs.ms_gbuffer;
-            v[5][k] = fs.ms_gather;
-            v[6][k] = fs.ms_filter;
+            v[j][0][k] = fs.ms_total;
+            v[j][1][k] = fs.ms_light;
+            v[j][2][k] = fs.ms_voxelize;
+            v[j][3][k] = fs.ms_coarse;
+            v[j][4][k] = fs.ms_gbuffer;
+            v[j][5][k] = fs.ms_gather;
+            v[j][6][k] = fs.ms_filter;
             dest->voxelized += fs.voxelized;
             dest->classified += fs.classified;
             dest->reselected += fs.vpls_reselected;
@@ -299,23 +326,33 @@ static int measure(bscene *s, const alvis_renderer_desc *d, int w, int h, int fi
             dest->vpls = (int)fs.vpls;
             dest->gpu_timers = fs.gpu_timers;
         }
+    for (int j = 0; ok && j < n; j++) {
+        run *dest = jobs[j].dest;
+        if (jobs[j].img && alvis_renderer_read_linear(r[j], jobs[j].img) != ALVIS_OK) {
+            snprintf(err, en, "renderer: %s", alvis_renderer_last_error(r[j]));
+            ok = 0;
+            break;
+        }
+        dest->ms = median(v[j][0], frames);
+        dest->light = median(v[j][1], frames);
+        dest->vox = median(v[j][2], frames);
+        dest->coarse = median(v[j][3], frames);
+        dest->gbuf = median(v[j][4], frames);
+        dest->gather = median(v[j][5], frames);
+        dest->filter = median(v[j][6], frames);
+        dest->gpu_mb = (double)alvis_renderer_gpu_bytes(r[j]) / (1024.0 * 1024.0);
     }
-    if (st == ALVIS_OK && img) st = alvis_renderer_read_linear(r, img);
-    if (st != ALVIS_OK) {
-        if (!err[0]) snprintf(err, n, "renderer: %s", alvis_renderer_last_error(r));
-        alvis_renderer_destroy(r);
-        return 0;
-    }
-    dest->ms = median(v[0], frames);
-    dest->light = median(v[1], frames);
-    dest->vox = median(v[2], frames);
-    dest->coarse = median(v[3], frames);
-    dest->gbuf = median(v[4], frames);
-    dest->gather = median(v[5], frames);
-    dest->filter = median(v[6], frames);
-    dest->gpu_mb = (double)alvis_renderer_gpu_bytes(r) / (1024.0 * 1024.0);
-    alvis_renderer_destroy(r);
-    return 1;
+    for (int j = 0; j < n && j < MAXJ; j++) alvis_renderer_destroy(r[j]);
+    return ok;
+}
+
+/* Renders warmup + frames frames of scene s with desc d at w x h; image of the last into img
+ * (may be NULL); frame states first .. first + warmup + frames - 1. mode 1: after one full
+ * frame, `frames` frames with nothing changed. */
+static int measure(bscene *s, const alvis_renderer_desc *d, int w, int h, int first, int warmup,
+                   int frames, int mode, float *img, run *dest, char *err, size_t n) {
+    mjob j = {s, *d, mode, img, dest};
+    return measure_set(&j, 1, w, h, first, warmup, frames, err, n);
 }
 
 /* ---- report ---- */
@@ -565,7 +602,7 @@ int main(int argc, char **argv) {
                 LIGHT_W, LIGHT_H);
         fprintf(g_out, "- Configurations: brute = tile 1x1, NO_COARSE, NO_FILTER; paper = tile "
                        "4x4, voxel_res 64, coarse, NO_RATIO; fast/default/high = the presets "
-                       "(core/alvis_render.h: the ratio estimator only in high); default-ratio = default + "
+                       "(core/alvis_render.h: the ratio estimator in default and high); default-ratio = default + "
                        "RATIO; high-noratio = high + NO_RATIO; unshadowed = "
                        "NO_SHADOWS.\n");
         fflush(g_out);
@@ -643,14 +680,15 @@ int main(int argc, char **argv) {
         /* more frames than the other tables: these are ratios of medians on a noisy machine */
         int nf = g_frames < 7 ? 7 : g_frames;
         if (nf > MAXF) nf = MAXF;
-        int ok = measure(demo, &d, w, h, 0, g_warmup, nf, 0, NULL, &rs[0], err, sizeof err);
-        d.flags |= ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(demo, &d, w, h, 0, g_warmup, nf, 0, NULL, &rs[1], err, sizeof err);
-        d.flags &= ~ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(dyn, &d, w, h, 0, g_warmup, nf, 0, NULL, &rs[2], err, sizeof err);
-        ok = ok && measure(demo, &d, w, h, 0, 1, nf, 1, NULL, &rs[3], err, sizeof err);
-        d.flags |= ALVIS_FLAG_NO_SKIP;
-        ok = ok && measure(demo, &d, w, h, 0, 1, nf, 1, NULL, &rs[4], err, sizeof err);
+        alvis_renderer_desc dn = d;
+        dn.flags |= ALVIS_FLAG_NO_SKIP;
+        /* rows 1-3 interleaved frame by frame, rows 4-5 likewise: a ratio within a group is
+         * of frames rendered under the same load */
+        mjob g1[3] = {{demo, d, 0, NULL, &rs[0]}, {demo, dn, 0, NULL, &rs[1]},
+                      {dyn, d, 0, NULL, &rs[2]}};
+        mjob g2[2] = {{demo, d, 1, NULL, &rs[3]}, {demo, dn, 1, NULL, &rs[4]}};
+        int ok = measure_set(g1, 3, w, h, 0, g_warmup, nf, err, sizeof err) &&
+                 measure_set(g2, 2, w, h, 0, 1, nf, err, sizeof err);
         if (!ok) {
             fprintf(stderr, "bench: skip rows: %s\n", err);
             return 1;
@@ -664,7 +702,10 @@ int main(int argc, char **argv) {
         fprintf(g_out, "\n## Skipping unchanged work (issue 7), default config, %dx%d, demo scene\n\n",
                 w, h);
         fprintf(g_out, "Counts are over the %d measured frames (the nothing-changed rows: after "
-                       "one full frame, %d renders with no change).\n\n", nf, nf);
+                       "one full frame, %d renders with no change). Rows 1-3 are rendered "
+                       "interleaved, a frame of each in turn (a renderer each), and rows 4-5 "
+                       "likewise, so the ratios compare frames under the same machine load.\n\n",
+                nf, nf);
         fprintf(g_out, "| case | median ms | light | voxelize | coarse | gbuffer | gather | filter | "
                        "voxelized | classified | VPLs reselected | vis cached | G-buffer kept | "
                        "frame_reused | time / row 2 |\n");
@@ -701,9 +742,11 @@ int main(int argc, char **argv) {
         }
         fprintf(stderr, "bench: refine rows at %dx%d ...\n", w, h);
         make_cfg("default", &d);
-        int ok = measure(dyn, &d, w, h, 0, g_warmup, g_frames, 0, imgs[0], &rf[0], err, sizeof err);
-        d.refine_steps = K;
-        ok = ok && measure(dyn, &d, w, h, 0, g_warmup, g_frames, 0, img2, &rf[1], err, sizeof err);
+        alvis_renderer_desc dk = d;
+        dk.refine_steps = K;
+        mjob g[2] = {{dyn, d, 0, imgs[0], &rf[0]}, {dyn, dk, 0, img2, &rf[1]}};
+        int ok = measure_set(g, 2, w, h, 0, g_warmup, g_frames, err, sizeof err);
+        d = dk;
         alvis_compare_result e_full, e_ref, e_vs;
         if (ok) {
             alvis_image_compare(imgs[0], ref, NULL, w, h, &e_full);
@@ -754,7 +797,8 @@ int main(int argc, char **argv) {
                            "marches a quarter of each pixel's VPLs, each later frame the next "
                            "quarter; frame %d equals full quality bit for bit. Dynamic scene "
                            "(objects moving every frame, so every frame is a step-1 frame), "
-                           "medians of %d frames:\n\n", K, K, g_frames);
+                           "medians of %d frames, the two rendered interleaved:\n\n", K, K,
+                    g_frames);
             fprintf(g_out, "| case | median ms | gather | rel RMSE vs reference | vs full quality "
                            "| time / full quality |\n|---|---:|---:|---:|---:|---:|\n");
             fprintf(g_out, "| full quality every frame | %.1f | %.1f | %.4f | 0 | 1.000 |\n",

@@ -281,7 +281,8 @@ static void test_help_and_usage(void) {
     int rc = run_capture("--help", out, sizeof out);
     CHECK(rc == 0);
     const char *opts[] = {"--light", "--fullscreen", "--size", "--quality", "--stats",
-                          "--screenshot-at", "--screenshot-prefix", "--quit-after", "--help",
+                          "--screenshot-at", "--screenshot-prefix", "--quit-after", "--refine",
+                          "--help",
                           "[1280x720]", "[default]"};
     for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++) CHECK(strstr(out, opts[i]) != NULL);
     CHECK(run_capture(SCENE, out, sizeof out) == 2); /* no --light */
@@ -289,6 +290,8 @@ static void test_help_and_usage(void) {
     CHECK(run_capture(SCENE " --light " VIDEO " --size 12", out, sizeof out) == 2);
     CHECK(run_capture(SCENE " --light " VIDEO " --quality ultra", out, sizeof out) == 2);
     CHECK(run_capture(SCENE " --light " VIDEO " --bogus", out, sizeof out) == 2);
+    CHECK(run_capture(SCENE " --light " VIDEO " --refine 1", out, sizeof out) == 2);
+    CHECK(strstr(out, "--refine") != NULL);
     CHECK(run_capture(SCENE " --light no_such_video.mp4", out, sizeof out) == 2);
     CHECK(strstr(out, "no_such_video.mp4") != NULL);
     CHECK(run_capture("no_such_scene.gltf --light " VIDEO, out, sizeof out) == 2);

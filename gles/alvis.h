@@ -87,6 +87,8 @@ typedef struct alvis_frame_stats {
     uint32_t vpls;       /* VPLs used this frame (all lights) */
     uint32_t strata_skipped; /* dark strata that emitted no VPL */
     int voxelized;       /* 1 if the voxel grid was rebuilt this frame */
+    uint32_t triangles_voxelized; /* of the rebuild: all occluders, or only the dynamic
+                                     meshes' when the static ones' voxels were kept */
     int classified;      /* 1 if the coarse classes were rebuilt this frame */
     int classify_deferred; /* 1 if the gather marched without classes: this geometry has not
                               been marched often enough yet for them to pay (moving geometry,

@@ -360,12 +360,13 @@ static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
     memcpy(bmax, r->bounds_max, 12);
     for (uint32_t m = 0; m < r->mesh_count; m++) {
         const alvis_gles_mesh *gm = &r->meshes[m];
-        if (identity(gm->transform)) continue;
-        /* a moved mesh: the transformed corners of the scene box bound it (cheap, loose) */
+        if (identity(gm->transform) || !gm->has_box) continue;
+        /* a moved mesh: the transformed corners of its box bound it (a mesh moving inside
+         * the scene's bounds keeps the grid as it is, so its static voxels can be kept) */
         for (int c = 0; c < 8; c++) {
-            vec4 p = {(c & 1) ? r->bounds_max[0] : r->bounds_min[0],
-                      (c & 2) ? r->bounds_max[1] : r->bounds_min[1],
-                      (c & 4) ? r->bounds_max[2] : r->bounds_min[2], 1.0f};
+            vec4 p = {(c & 1) ? gm->box_max[0] : gm->box_min[0],
+                      (c & 2) ? gm->box_max[1] : gm->box_min[1],
+                      (c & 4) ? gm->box_max[2] : gm->box_min[2], 1.0f};
             vec4 q;
             mat4 xf;
             memcpy(xf, gm->transform, sizeof xf);
@@ -378,7 +379,55 @@ static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
     }
 }
 
-static alvis_status voxelize(alvis_renderer *r) {
+/* Voxelizes the occluder triangles [first, first + count) into buf (ORed into what it holds). */
+static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32_t count) {
+    const alvis_voxel_grid *g = &r->grid;
+    int use_xf = 0;
+    for (uint32_t m = 0; m < r->mesh_count; m++)
+        if (!identity(r->meshes[m].transform)) use_xf = 1;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_tris);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_mesh_xf);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, buf);
+    GLuint p = r->use_fragment_voxelizer ? r->prog_vox_fs : r->prog_vox_cs;
+    glUseProgram(p);
+    glUniform3fv(U(p, "u_vox_origin"), 1, g->origin);
+    glUniform1f(U(p, "u_vox_inv_cell"), g->inv_cell);
+    glUniform3i(U(p, "u_vox_res"), g->res[0], g->res[1], g->res[2]);
+    glUniform1i(U(p, "u_use_xf"), use_xf);
+    if (count) {
+        if (r->use_fragment_voxelizer) {
+            GLuint fbo;
+            glUniform1i(U(p, "u_tri_first"), (GLint)first);
+            glGenFramebuffers(1, &fbo);
+            glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, g->res[0]);
+            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_HEIGHT, g->res[1]);
+            glViewport(0, 0, g->res[0], g->res[1]);
+            glDisable(GL_DEPTH_TEST);
+            glDisable(GL_CULL_FACE);
+            glBindVertexArray(r->empty_vao);
+            glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(count * 6));
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            glDeleteFramebuffers(1, &fbo);
+        } else {
+            glUniform1ui(U(p, "u_tri_first"), first);
+            glUniform1ui(U(p, "u_tri_count"), count);
+            glDispatchCompute((count + 63) / 64, 1, 1);
+        }
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+}
+
+static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
+    return !memcmp(a->res, b->res, sizeof a->res) && !memcmp(a->origin, b->origin, sizeof a->origin) &&
+           a->cell == b->cell && a->word_count == b->word_count;
+}
+
+/* The voxel grid. With dynamic meshes in the scene the static meshes' voxels are kept in a
+ * buffer of their own; a frame where only dynamic meshes moved (and the grid's bounds held)
+ * copies it and voxelizes the dynamic meshes' triangles on top: the same grid bit for bit as
+ * voxelizing everything (voxelization ORs independent triangles). *count: triangles voxelized. */
+static alvis_status voxelize(alvis_renderer *r, int skip, uint32_t *count) {
     float bmin[3], bmax[3];
     grid_bounds(r, bmin, bmax);
     alvis_voxel_grid g;
@@ -401,43 +450,38 @@ static alvis_status voxelize(alvis_renderer *r) {
     g.words = r->cpu_words;
     g.word_capacity = g.word_count;
     r->grid = g;
+    GLsizeiptr bytes = (GLsizeiptr)(g.word_count * 4);
     if (!r->ssbo_vox) glGenBuffers(1, &r->ssbo_vox);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(g.word_count * 4), r->cpu_words,
-                 GL_DYNAMIC_DRAW);
     r->vox_bytes = (uint64_t)g.word_count * 4;
-    int use_xf = 0;
-    for (uint32_t m = 0; m < r->mesh_count; m++)
-        if (!identity(r->meshes[m].transform)) use_xf = 1;
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_tris);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_mesh_xf);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox);
-    GLuint p = r->use_fragment_voxelizer ? r->prog_vox_fs : r->prog_vox_cs;
-    glUseProgram(p);
-    glUniform3fv(U(p, "u_vox_origin"), 1, g.origin);
-    glUniform1f(U(p, "u_vox_inv_cell"), g.inv_cell);
-    glUniform3i(U(p, "u_vox_res"), g.res[0], g.res[1], g.res[2]);
-    glUniform1i(U(p, "u_use_xf"), use_xf);
-    if (r->occluder_count) {
-        if (r->use_fragment_voxelizer) {
-            GLuint fbo;
-            glGenFramebuffers(1, &fbo);
-            glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, g.res[0]);
-            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_HEIGHT, g.res[1]);
-            glViewport(0, 0, g.res[0], g.res[1]);
-            glDisable(GL_DEPTH_TEST);
-            glDisable(GL_CULL_FACE);
-            glBindVertexArray(r->empty_vao);
-            glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(r->occluder_count * 6));
-            glBindFramebuffer(GL_FRAMEBUFFER, 0);
-            glDeleteFramebuffers(1, &fbo);
-        } else {
-            glUniform1ui(U(p, "u_tri_count"), r->occluder_count);
-            glDispatchCompute((r->occluder_count + 63) / 64, 1, 1);
-        }
+    uint32_t dyn_first = r->occluder_static, dyn_count = r->occluder_count - r->occluder_static;
+    if (!dyn_count) {
+        /* no dynamic meshes: voxelize everything into the grid */
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->cpu_words, GL_DYNAMIC_DRAW);
+        voxelize_range(r, r->ssbo_vox, 0, r->occluder_count);
+        *count = r->occluder_count;
+        return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
     }
+    *count = dyn_count;
+    if (!skip || !r->vox_static_valid || !same_grid(&r->vox_static_grid, &g) ||
+        r->vox_static_serial != r->static_serial) {
+        if (!r->ssbo_vox_static) glGenBuffers(1, &r->ssbo_vox_static);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox_static);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->cpu_words, GL_DYNAMIC_COPY);
+        voxelize_range(r, r->ssbo_vox_static, 0, r->occluder_static);
+        r->vox_static_grid = g;
+        r->vox_static_serial = r->static_serial;
+        r->vox_static_valid = 1;
+        *count += r->occluder_static;
+    }
+    r->vox_bytes *= 2;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, NULL, GL_DYNAMIC_DRAW);
+    glBindBuffer(GL_COPY_READ_BUFFER, r->ssbo_vox_static);
+    glBindBuffer(GL_COPY_WRITE_BUFFER, r->ssbo_vox);
+    glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0, bytes);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    voxelize_range(r, r->ssbo_vox, dyn_first, dyn_count);
     return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
 }
 
@@ -920,7 +964,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     s.ms_light = mark(timing, &t);
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL;
     if (vis && (r->geometry_dirty || !skip)) {
-        st = voxelize(r);
+        st = voxelize(r, skip, &s.triangles_voxelized);
         if (st != ALVIS_OK) return st;
         r->geometry_dirty = 0;
         r->classes_dirty = 1;

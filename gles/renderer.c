@@ -240,6 +240,9 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     glDeleteVertexArrays(1, &r->vao);
     glDeleteBuffers(1, &r->ssbo_tris);
     glDeleteBuffers(1, &r->ssbo_vox);
+    glDeleteBuffers(1, &r->ssbo_vox_static);
+    r->ssbo_vox_static = 0;
+    r->vox_static_valid = 0;
     glDeleteBuffers(1, &r->ssbo_classes);
     glDeleteBuffers(1, &r->ssbo_vpl);
     glDeleteBuffers(1, &r->ssbo_ranges);

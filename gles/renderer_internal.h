@@ -27,6 +27,8 @@ typedef struct alvis_gles_mesh {
     int dynamic;
     int solid;          /* closed: solid-filled in the voxel grid */
     float transform[16]; /* on top of the imported world positions */
+    float box_min[3], box_max[3]; /* of its occluder triangles (imported positions) */
+    int has_box;
 } alvis_gles_mesh;
 
 typedef struct alvis_gles_light {
@@ -70,6 +72,13 @@ struct alvis_renderer {
     GLuint ssbo_mesh_xf; /* per mesh mat4 transform */
     GLuint ssbo_vox, ssbo_classes, ssbo_vpl, ssbo_ranges, ubo_compact;
     uint32_t triangle_count, vertex_count, occluder_count;
+    uint32_t occluder_static; /* occluders [0, this) are static meshes', the rest dynamic's */
+    /* the static meshes' voxels alone (scenes with dynamic meshes): a frame where only dynamic
+     * meshes moved copies them and voxelizes the dynamic triangles on top */
+    GLuint ssbo_vox_static;
+    int vox_static_valid;
+    alvis_voxel_grid vox_static_grid; /* its geometry (words unused) */
+    uint64_t static_serial, vox_static_serial; /* transforms of non-dynamic meshes */
     uint32_t *tri_mesh;
     alvis_gles_mesh *meshes;
     uint32_t mesh_count;

@@ -195,27 +195,43 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
         free(vb);
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
     }
+    r->occluder_static = 0;
+    /* static meshes' triangles first, then the dynamic ones': a moved dynamic mesh then
+     * re-voxelizes only its range on top of a copy of the static grid */
     uint32_t kept = 0;
-    for (size_t t = 0; t < nt; t++) {
-        uint32_t m = s->tri_mesh[t];
-        if (m >= s->mesh_count) continue;
-        int mat = s->meshes[m].material;
-        if (mat >= 0 && (uint32_t)mat < s->material_count &&
-            alvis_material_is_emissive(&s->materials[mat]))
-            continue;
-        int finite = 1;
-        float *o = tb + (size_t)kept * 12;
-        for (int k = 0; k < 3; k++) {
-            uint32_t vi = s->indices[t * 3 + (size_t)k];
-            if (vi >= s->vertex_count) { finite = 0; break; }
-            for (int c = 0; c < 3; c++) {
-                float p = s->positions[(size_t)vi * 3 + (size_t)c];
-                if (!isfinite(p)) finite = 0;
-                o[k * 4 + c] = p;
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t t = 0; t < nt; t++) {
+            uint32_t m = s->tri_mesh[t];
+            if (m >= s->mesh_count || (s->meshes[m].dynamic != 0) != pass) continue;
+            int mat = s->meshes[m].material;
+            if (mat >= 0 && (uint32_t)mat < s->material_count &&
+                alvis_material_is_emissive(&s->materials[mat]))
+                continue;
+            int finite = 1;
+            float *o = tb + (size_t)kept * 12;
+            for (int k = 0; k < 3; k++) {
+                uint32_t vi = s->indices[t * 3 + (size_t)k];
+                if (vi >= s->vertex_count) { finite = 0; break; }
+                for (int c = 0; c < 3; c++) {
+                    float p = s->positions[(size_t)vi * 3 + (size_t)c];
+                    if (!isfinite(p)) finite = 0;
+                    o[k * 4 + c] = p;
+                }
+                o[k * 4 + 3] = (float)m;
             }
-            o[k * 4 + 3] = (float)m;
+            if (!finite) continue;
+            kept++;
+            if (!pass) r->occluder_static = kept;
+            alvis_gles_mesh *gm = &r->meshes[m];
+            for (int k = 0; k < 3; k++) {
+                for (int c = 0; c < 3; c++) {
+                    float p = o[k * 4 + c];
+                    if (!gm->has_box || p < gm->box_min[c]) gm->box_min[c] = p;
+                    if (!gm->has_box || p > gm->box_max[c]) gm->box_max[c] = p;
+                }
+                gm->has_box = 1;
+            }
         }
-        if (finite) kept++;
     }
     r->occluder_count = kept;
     glGenBuffers(1, &r->ssbo_tris);
@@ -263,6 +279,7 @@ alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
                                 (unsigned)mesh);
     if (!memcmp(r->meshes[mesh].transform, transform, 64)) return ALVIS_OK;
     memcpy(r->meshes[mesh].transform, transform, 64);
+    if (!r->meshes[mesh].dynamic) r->static_serial++; /* the static voxels change too */
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_mesh_xf);
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, (GLintptr)mesh * 64, 64, transform);
     r->geometry_dirty = 1;

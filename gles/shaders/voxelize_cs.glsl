@@ -3,7 +3,7 @@ layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tris { vec4 tri_verts[]; };   // 3 per triangle
 layout(std430, binding = 1) readonly buffer MeshXf { mat4 mesh_xf[]; };
 layout(std430, binding = 2) buffer Voxels { uint vox_words[]; };
-uniform uint u_tri_count;
+uniform uint u_tri_first, u_tri_count; // the triangles [first, first + count) of Tris
 uniform int u_use_xf; // 0: all transforms are identity (skip the multiply: exact positions)
 
 vec3 to_voxel_units(vec4 p) {
@@ -13,8 +13,8 @@ vec3 to_voxel_units(vec4 p) {
 }
 
 void main() {
-    uint t = gl_GlobalInvocationID.x;
-    if (t >= u_tri_count) return;
+    if (gl_GlobalInvocationID.x >= u_tri_count) return;
+    uint t = u_tri_first + gl_GlobalInvocationID.x;
     vec3 u0 = to_voxel_units(tri_verts[3u * t]);
     vec3 u1 = to_voxel_units(tri_verts[3u * t + 1u]);
     vec3 u2 = to_voxel_units(tri_verts[3u * t + 2u]);

@@ -5,6 +5,7 @@
 layout(std430, binding = 0) readonly buffer Tris { vec4 tri_verts[]; };
 layout(std430, binding = 1) readonly buffer MeshXf { mat4 mesh_xf[]; };
 uniform int u_use_xf;
+uniform int u_tri_first; // the draw's first triangle of Tris
 flat out vec3 f_u0;
 flat out vec3 f_u1;
 flat out vec3 f_u2;
@@ -18,7 +19,7 @@ vec3 to_voxel_units(vec4 p) {
 }
 
 void main() {
-    int t = gl_VertexID / 6, corner = gl_VertexID % 6;
+    int t = u_tri_first + gl_VertexID / 6, corner = gl_VertexID % 6;
     vec3 u0 = to_voxel_units(tri_verts[3 * t]);
     vec3 u1 = to_voxel_units(tri_verts[3 * t + 1]);
     vec3 u2 = to_voxel_units(tri_verts[3 * t + 2]);

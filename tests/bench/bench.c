@@ -824,6 +824,79 @@ int main(int argc, char **argv) {
         }
     }
 
+    if (skiprows) {
+        /* issue 7: a small mesh moving over a high-polygon static scene, the static meshes'
+         * voxels kept (the moving mesh flagged dynamic) against re-voxelizing everything (not
+         * flagged), interleaved frame by frame */
+        bscene hp;
+        char p[1100];
+        memset(&hp, 0, sizeof hp);
+        snprintf(p, sizeof p, "%s/highpoly_116.gltf", hp_dir);
+        hp.name = "highpoly";
+        hp.path = p;
+        hp.kind = KIND_STATIC;
+        int floor_mesh = -1;
+        if (!load_scene(&hp, err, sizeof err) || (floor_mesh = find_mesh(&hp.sc, "floor")) < 0) {
+            fprintf(stderr, "bench: kept-voxel rows: %s (skipped)\n", floor_mesh < 0 ? "no floor" : err);
+        } else {
+            enum { NF = 5 };
+            alvis_renderer *rv[2] = {NULL, NULL};
+            double vt[2][NF], vv[2][NF];
+            uint32_t tris[2] = {0, 0};
+            int ok = 1, same = 1;
+            float *im[2] = {malloc((size_t)320 * 180 * 12), malloc((size_t)320 * 180 * 12)};
+            alvis_renderer_desc d;
+            make_cfg("default", &d);
+            for (int k = 0; k < 2 && ok; k++) {
+                hp.sc.meshes[floor_mesh].dynamic = k;
+                ok = im[k] && alvis_renderer_create(&d, &rv[k]) == ALVIS_OK &&
+                     alvis_renderer_set_scene(rv[k], &hp.sc) == ALVIS_OK &&
+                     alvis_renderer_set_camera(rv[k], &hp.cam) == ALVIS_OK;
+            }
+            fprintf(stderr, "bench: kept-voxel rows (%u triangles) ...\n", hp.sc.triangle_count);
+            for (int f = 0; ok && f < 1 + NF; f++)
+                for (int k = 0; ok && k < 2; k++) {
+                    /* the floor lifted by 1..3 cm: inside the scene's bounds */
+                    float xf[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0.01f * (float)(1 + f % 3), 0, 1};
+                    alvis_frame_stats fs;
+                    ok = alvis_renderer_set_mesh_transform(rv[k], (uint32_t)floor_mesh, xf) == ALVIS_OK &&
+                         alvis_renderer_render(rv[k], 0, 0, 0, 320, 180, &fs) == ALVIS_OK &&
+                         alvis_renderer_read_linear(rv[k], im[k]) == ALVIS_OK;
+                    if (!ok || f == 0) continue;
+                    vt[k][f - 1] = fs.ms_total;
+                    vv[k][f - 1] = fs.ms_voxelize;
+                    tris[k] = fs.triangles_voxelized;
+                    if (k == 1) same = same && !memcmp(im[0], im[1], (size_t)320 * 180 * 12);
+                }
+            if (ok) {
+                fprintf(g_out, "\n## Static voxels kept under a moving mesh (issue 7), default "
+                               "config, 320x180, highpoly_116\n\n%u triangles; the 2-triangle "
+                               "floor lifted by 1-3 cm every frame (inside the scene's bounds, so "
+                               "the grid holds), %d frames each, the two rendered interleaved. "
+                               "Images identical: %s.\n\n",
+                        hp.sc.triangle_count, NF, same ? "yes" : "NO");
+                fprintf(g_out, "| case | median ms | voxelize | triangles voxelized | time / row 1 "
+                               "|\n|---|---:|---:|---:|---:|\n");
+                double t0 = median(vt[0], NF), v0 = median(vv[0], NF);
+                double t1 = median(vt[1], NF), v1 = median(vv[1], NF);
+                fprintf(g_out, "| floor not flagged dynamic (the whole grid re-voxelized) | %.1f | "
+                               "%.1f | %u | 1.000 |\n", t0, v0, tris[0]);
+                fprintf(g_out, "| floor flagged dynamic (static voxels copied, the floor on top) "
+                               "| %.1f | %.1f | %u | %.3f |\n", t1, v1, tris[1], t1 / t0);
+                fflush(g_out);
+            }
+            for (int k = 0; k < 2; k++) {
+                alvis_renderer_destroy(rv[k]);
+                free(im[k]);
+            }
+            alvis_scene_free(&hp.sc);
+            if (!ok) {
+                fprintf(stderr, "bench: kept-voxel rows: renderer failed\n");
+                return 1;
+            }
+        }
+    }
+
     if (scaling && dyn) {
         /* exponents: frame time ~ x^k, least-squares on log-log; default config, dynamic scene
          * (voxelization and classification every frame), fewer frames per point */

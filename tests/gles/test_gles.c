@@ -390,13 +390,19 @@ static void test_vis_cache_policy(void) {
     }
 }
 
-/* Moving geometry: every frame re-voxelizes, classification is deferred while it keeps
- * moving (it would not pay), and each frame equals a renderer that recomputes everything
- * (with classes) bit for bit; the shadow moves with the box. */
-static void test_dynamic_mesh(void) {
+/* Moving geometry: every frame re-voxelizes (a dynamic mesh only its own triangles), the
+ * voxel grid equals re-voxelizing everything bit for bit, classification is deferred while it
+ * keeps moving (it would not pay), and each frame equals a renderer that recomputes
+ * everything (with classes) bit for bit; the shadow moves with the box. */
+static void dynamic_mesh(int flagged) {
     alvis_scene *s = build_scene(1, 4.0f);
+    /* flagged: the box is a dynamic mesh, so only its 12 triangles are voxelized again on top
+     * of the static meshes' kept voxels; unflagged: moving it re-voxelizes everything */
+    s->meshes[2].dynamic = flagged;
     alvis_renderer *r, *q;
     if (!skip_pair(s, &r, &q)) return;
+    size_t cap = 1u << 20;
+    uint32_t *wr = calloc(cap, 4), *wq = calloc(cap, 4);
     float *prev = NULL;
     for (int k = 0; k < 4; k++) {
         float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.15f * (float)k, 0, 0, 1};
@@ -405,9 +411,15 @@ static void test_dynamic_mesh(void) {
         CHECK(alvis_renderer_set_mesh_transform(q, 2, m) == ALVIS_OK);
         float *a = render(r, 40, 30, &st), *b = render(q, 40, 30, &st2);
         CHECK(a && b);
-        CHECK(st.voxelized == (k == 0 ? 1 : 1));
-        CHECK(st.classify_deferred == 1 && st.classified == 0);
+        CHECK(st.voxelized == 1 && st.classify_deferred == 1 && st.classified == 0);
         CHECK(st2.classified == 1);
+        /* the first frame builds the static voxels too */
+        CHECK(st.triangles_voxelized == (flagged && k > 0 ? 12u : st2.triangles_voxelized));
+        if (flagged) CHECK(st2.triangles_voxelized > 12u);
+        alvis_voxel_grid gr, gq;
+        CHECK(wr && wq && alvis_gles__read_voxels(r, wr, cap, &gr) == ALVIS_OK &&
+              alvis_gles__read_voxels(q, wq, cap, &gq) == ALVIS_OK);
+        CHECK(gr.word_count == gq.word_count && !memcmp(wr, wq, gr.word_count * 4));
         if (a && b) CHECK(!memcmp(a, b, 40 * 30 * 12));
         if (prev && a) CHECK(memcmp(prev, a, 40 * 30 * 12) != 0);
         free(prev);
@@ -430,8 +442,15 @@ static void test_dynamic_mesh(void) {
         free(d);
     }
     free(prev);
+    free(wr);
+    free(wq);
     alvis_renderer_destroy(r);
     alvis_renderer_destroy(q);
+}
+
+static void test_dynamic_mesh(void) {
+    dynamic_mesh(0);
+    dynamic_mesh(1);
 }
 
 /* Where F cannot be interpolated, the filter lists the pixels and a compute pass evaluates F

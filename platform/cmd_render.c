@@ -258,7 +258,7 @@ typedef struct frame_times {
     double light, voxelize, coarse, gbuffer, gather, filter, total, wall;
     int reused, voxelized, reselected, vis_cached, classified, gbuffer_reused, deferred;
     int refine_done, refine_steps;
-    unsigned strata_skipped;
+    unsigned strata_skipped, triangles_voxelized;
 } frame_times;
 
 /* frames below full quality (progressive refinement not done) */
@@ -559,6 +559,7 @@ int alvis_cmd_render(int argc, char **argv) {
                 ft->gbuffer_reused = fs.gbuffer_reused;
                 ft->deferred = fs.classify_deferred;
                 ft->refine_done = fs.refine_done;
+                ft->triangles_voxelized = fs.triangles_voxelized;
                 ft->refine_steps = fs.refine_steps;
                 ft->strata_skipped = fs.strata_skipped;
                 unocc = fs.coarse_unoccluded_fraction;
@@ -641,13 +642,13 @@ int alvis_cmd_render(int argc, char **argv) {
                         "\"filter_ms\": %.3f, \"total_ms\": %.3f, \"reused\": %d, \"voxelized\": %d, "
                         "\"classified\": %d, \"classify_deferred\": %d, \"vpls_reselected\": %d, "
                         "\"strata_skipped\": %u, \"vis_cached\": %d, \"gbuffer_reused\": %d, "
-                        "\"refine_done\": %d, \"refine_steps\": %d}%s\n",
+                        "\"refine_done\": %d, \"refine_steps\": %d, \"triangles_voxelized\": %u}%s\n",
                         (long long)(a + i), times[i].wall, times[i].light, times[i].voxelize,
                         times[i].coarse, times[i].gbuffer, times[i].gather, times[i].filter,
                         times[i].total, times[i].reused, times[i].voxelized, times[i].classified,
                         times[i].deferred, times[i].reselected, times[i].strata_skipped,
                         times[i].vis_cached, times[i].gbuffer_reused, times[i].refine_done,
-                        times[i].refine_steps, i + 1 < n ? "," : "");
+                        times[i].refine_steps, times[i].triangles_voxelized, i + 1 < n ? "," : "");
             fprintf(f, "]}\n");
             if (fclose(f) != 0 || rename(tmp, o.stats_json) != 0) {
                 remove(tmp);

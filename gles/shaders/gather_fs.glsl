@@ -74,6 +74,23 @@ bool visible(vec3 a, vec3 b, int cluster, inout uint steps) {
     return !vox_march(a, b, false, ivec3(0), ivec3(0), steps);
 }
 
+// The visibility of VPL (y, normal ln, rectangle q3, cluster number clf) from receiver (x, n):
+// the endpoint moved to the pixel's stratified point of the rectangle (off.x < 0: the VPL
+// itself), both ends pushed off their surfaces by u_eps, then visible().
+bool vpl_visible(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, float clf, vec2 off,
+                 inout uint steps) {
+    vec3 yv = y;
+    if (off.x >= 0.0)
+        yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
+             (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+    vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
+    vec3 a = x + n * u_eps;
+    vec3 b = yv + ny * u_eps;
+    int cl = int(clf);
+    int cluster = cl >= 0 ? l * u_clusters_per_light + cl : -1;
+    return visible(a, b, cluster, steps);
+}
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 P = texelFetch(g_pos, px, 0);
@@ -117,16 +134,8 @@ void main() {
             bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
             kcache[kbase + i] = kf;
             if (!contributes) continue;
-            vec3 yv = y;
-            if (off.x >= 0.0)
-                yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
-                     (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
-            vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
-            vec3 a = x + n * u_eps;
-            vec3 b = yv + ny * u_eps;
-            int cl = int(vpl[i * VPL_VEC4 + 4].x);
-            int cluster = cl >= 0 ? l * u_clusters_per_light + cl : -1;
-            if (j < 32 && visible(a, b, cluster, steps)) bits_out[l] |= 1u << uint(j);
+            if (j < 32 && vpl_visible(l, x, n, y, ln, q3, vpl[i * VPL_VEC4 + 4].x, off, steps))
+                bits_out[l] |= 1u << uint(j);
         }
         // 2. the steps so far, summed in VPL order from the cache as a cached frame sums them
         //    (so the last step's frame is the full-quality one bit for bit)
@@ -185,16 +194,7 @@ void main() {
             vec3 c = q2.xyz * kf;
             usum += c;
             if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
-                vec3 yv = y;
-                if (off.x >= 0.0)
-                    yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
-                         (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
-                vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
-                vec3 a = x + n * u_eps;
-                vec3 b = yv + ny * u_eps;
-                int cl = int(q4.x);
-                int cluster = cl >= 0 ? l * u_clusters_per_light + cl : -1;
-                if (!visible(a, b, cluster, steps)) continue;
+                if (!vpl_visible(l, x, n, y, ln, q3, q4.x, off, steps)) continue;
                 bits_out[l] |= bit;
             }
             sum += c;

@@ -950,7 +950,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         /* nothing changed: the previous frame again, at the cost of the present pass */
         present(r, framebuffer, x, y, w, h);
         s.frame_reused = 1;
-        s.refine_done = s.refine_steps = 1;
+        s.refine_done = s.refine_steps = r->frame_refine_steps; /* converged */
         s.ms_filter = mark(timing, &t);
         s.ms_total = s.ms_filter;
         s.vpls = (uint32_t)r->vpl_total;
@@ -1033,10 +1033,10 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     r->frames_done++;
     /* The coarse classes only save fine-march steps (the same answers: they are only ever
      * conservative), and classifying costs about three frames' savings (llvmpipe: ~300 ms
-     * against ~100 ms saved per full march of the demo at 640x360). So they are built only
-     * once this geometry has been marched ALVIS_GLES_CLASSIFY_AFTER times over (a refinement
-     * step counts 1/K): a frame served by the visibility cache, a single-frame render or
-     * geometry moving every frame never pays for them. */
+     * against ~100 ms saved per full march of the demo at 640x360). So they are built for
+     * the ALVIS_GLES_CLASSIFY_AFTER-th full march of this geometry (a refinement step counts
+     * 1/K; the ones before march without them): a frame served by the visibility cache, a
+     * single-frame render or geometry moving every frame never pays for them. */
     double work = !vis ? 0.0 : cache == 2 ? 0.0 : cache == 3 ? 1.0 / (double)refine : 1.0;
     double ms_setup = mark(timing, &t); /* the caches' buffers: counted with the gather */
     if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
@@ -1053,6 +1053,8 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     s.coarse_unoccluded_fraction = r->unoccluded_fraction;
     s.ms_coarse = mark(timing, &t);
     draw_gather(r, w, h, cache, refine_done, refine);
+    /* the factor cache written now is read by later frames' draws */
+    if (cache == 1 || cache == 3) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     if (cache == 0) r->vis_valid = 0; /* its bits were overwritten */
     if (cache == 3) r->refine_have = refine_done + 1;
     s.refine_steps = refine ? refine : 1;
@@ -1064,7 +1066,10 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->vis_vpl_hash = r->vpl_hash;
     }
     s.ms_gather = mark(timing, &t) + ms_setup;
-    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) draw_unshadowed(r, w, h, fcache);
+    if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) {
+        draw_unshadowed(r, w, h, fcache);
+        if (fcache == 1) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    }
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);
     s.ms_filter = mark(timing, &t);
@@ -1074,6 +1079,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     if (st != ALVIS_OK) return st;
     r->frame_valid = 1;
     r->frame_full = s.refine_done == s.refine_steps;
+    r->frame_refine_steps = s.refine_steps;
     r->frame_w = w;
     r->frame_h = h;
     r->frame_camera_serial = r->camera_serial;

@@ -14,7 +14,7 @@
 /* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
 #define ALVIS_GLES_MAX_EMITTERS 255
 #define ALVIS_GLES_SMALL_MAX 128
-#define ALVIS_GLES_CLASSIFY_AFTER 3.0 /* full marches of one geometry before classifying */
+#define ALVIS_GLES_CLASSIFY_AFTER 3.0 /* the full march of one geometry that classifies first */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
@@ -131,6 +131,7 @@ struct alvis_renderer {
     int refine_steps;              /* K of progressive refinement (0: off) */
     int refine_have;               /* steps whose bits the cache holds */
     int frame_full;                /* the last frame was at full quality (refinement done) */
+    int frame_refine_steps;        /* its stats.refine_steps */
     int vis_cache;              /* enabled (flag, visibility on, <= 32 VPLs per subset) */
     int vis_valid;
     uint64_t vis_camera_serial, vis_geometry_serial, vis_vpl_hash;

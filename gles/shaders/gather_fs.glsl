@@ -124,7 +124,8 @@ void main() {
         //    cache, march into the bits. A loop over these alone keeps every SIMD lane marching
         //    in every iteration (a per-VPL test in a loop over all would march whenever any
         //    lane does).
-        int K = u_refine_steps, j0 = ((u_refine_done - subset) % K + K) % K;
+        // (no negative operand: % of negatives is undefined in GLSL ES)
+        int K = u_refine_steps, j0 = (u_refine_done + K - subset % K) % K;
         for (int j = j0; j < rg.y; j += K) {
             int i = rg.x + j;
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];

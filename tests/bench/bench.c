@@ -9,8 +9,9 @@
  *
  * Per scene and size: the reference of the last measured frame's state (cached in
  * CACHE/ref_<scene>_<W>x<H>.pfm), then per configuration a fresh renderer, WARMUP frames, FRAMES
- * measured frames (stats != NULL: glFinish-bracketed pass times), medians, GPU bytes, and the
- * metrics of the last frame against the reference. Also CACHE/pareto.dat for gnuplot.
+ * measured frames (stats != NULL: glFinish-bracketed pass times; the configurations other than
+ * brute interleaved frame by frame), medians, GPU bytes, and the metrics of the last frame
+ * against the reference. Also CACHE/pareto.dat for gnuplot.
  * Exit 0 ok, 2 usage, 1 failure. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -31,6 +32,7 @@
 #include "alvis_video.h"
 
 #define MAXF 64
+#define MAXCFG 16 /* configurations (--configs) */
 #define LIGHT_W 160 /* video frames are read at this size (the light's texture) */
 #define LIGHT_H 90
 
@@ -274,7 +276,7 @@ typedef struct mjob {
  * one table see the same load on a shared machine. */
 static int measure_set(mjob *jobs, int n, int w, int h, int first, int warmup, int frames,
                        char *err, size_t en) {
-    enum { MAXJ = 6 };
+    enum { MAXJ = MAXCFG };
     alvis_renderer *r[MAXJ] = {NULL};
     static double v[MAXJ][7][MAXF];
     alvis_frame_stats fs;
@@ -497,8 +499,8 @@ int main(int argc, char **argv) {
     }
     int kind = alvis_context_kind_parse(ctx_name);
     if (kind < 0) { usage(); return 2; }
-    char *size_v[8], *cfg_v[16], *scene_v[8];
-    int nsize = split(sizes_s, size_v, 8), ncfg = split(cfgs_s, cfg_v, 16),
+    char *size_v[8], *cfg_v[MAXCFG], *scene_v[8];
+    int nsize = split(sizes_s, size_v, 8), ncfg = split(cfgs_s, cfg_v, MAXCFG),
         nscene = split(scenes_s, scene_v, 8);
     int ws[8], hs[8];
     for (int i = 0; i < nsize; i++)
@@ -506,7 +508,7 @@ int main(int argc, char **argv) {
             usage();
             return 2;
         }
-    cfg cfgs[16];
+    cfg cfgs[MAXCFG];
     for (int i = 0; i < ncfg; i++) {
         cfgs[i].name = cfg_v[i];
         if (!make_cfg(cfg_v[i], &cfgs[i].d)) {
@@ -588,8 +590,11 @@ int main(int argc, char **argv) {
         fprintf(g_out, "- Machine: %s, %d logical CPUs, %s %s\n", cpu, cores, u.sysname, u.release);
         fprintf(g_out, "- Driver: %s\n", alvis_context_describe(ctx));
         fprintf(g_out, "- Frames: %d warm-up + %d measured per configuration (a fresh renderer "
-                       "each); times are medians of glFinish-bracketed wall time (ms); GPU MB from "
-                       "alvis_renderer_gpu_bytes.\n", g_warmup, g_frames);
+                       "each; per scene and size every configuration but brute rendered "
+                       "interleaved, a frame of each in turn, so their times share the machine's "
+                       "load; brute alone, 2 frames); times are medians of glFinish-bracketed "
+                       "wall time (ms); GPU MB from alvis_renderer_gpu_bytes.\n", g_warmup,
+                g_frames);
         fprintf(g_out, "- Errors: the last measured frame against the Embree reference of the same "
                        "state (rel_rmse, relmse, psnr from alvis_image_compare); rel_rmse shadow = "
                        "over the pixels where the reference is < 70%% of the unshadowed render.\n");
@@ -631,19 +636,36 @@ int main(int argc, char **argv) {
                 fprintf(stderr, "bench: reference %s: %s\n", s->name, err);
                 return 1;
             }
+            /* brute (slow: fewer measured frames, the same last state) alone, then every other
+             * configuration interleaved, a frame of each in turn, so their times compare under
+             * the same machine load */
+            mjob jobs[MAXCFG];
+            int nj = 0;
             for (int c = 0; c < ncfg; c++) {
-                err[0] = 0;
                 rows[c].cfg = cfgs[c].name;
-                fprintf(stderr, "bench: %s %dx%d %s ...", s->name, w, h, cfgs[c].name);
-                /* brute is slow: fewer measured frames (the same last state) */
-                int nf = !strcmp(cfgs[c].name, "brute") && g_frames > 2 ? 2 : g_frames;
-                int nw = nf < g_frames && g_warmup > 1 ? 1 : g_warmup;
-                if (!measure(s, &cfgs[c].d, w, h, g_warmup + g_frames - nf - nw, nw, nf, 0, imgs[c],
-                             &rows[c].r, err, sizeof err)) {
-                    fprintf(stderr, "\nbench: %s %s: %s\n", s->name, cfgs[c].name, err);
-                    return 1;
+                err[0] = 0;
+                if (!strcmp(cfgs[c].name, "brute")) {
+                    fprintf(stderr, "bench: %s %dx%d brute ...", s->name, w, h);
+                    int nf = g_frames > 2 ? 2 : g_frames;
+                    int nw = nf < g_frames && g_warmup > 1 ? 1 : g_warmup;
+                    if (!measure(s, &cfgs[c].d, w, h, g_warmup + g_frames - nf - nw, nw, nf, 0,
+                                 imgs[c], &rows[c].r, err, sizeof err)) {
+                        fprintf(stderr, "\nbench: %s brute: %s\n", s->name, err);
+                        return 1;
+                    }
+                    fprintf(stderr, " %.1f ms\n", rows[c].r.ms);
+                } else {
+                    mjob j = {s, cfgs[c].d, 0, imgs[c], &rows[c].r};
+                    jobs[nj++] = j;
                 }
-                fprintf(stderr, " %.1f ms\n", rows[c].r.ms);
+            }
+            fprintf(stderr, "bench: %s %dx%d, %d configurations interleaved ...", s->name, w, h, nj);
+            if (nj && !measure_set(jobs, nj, w, h, 0, g_warmup, g_frames, err, sizeof err)) {
+                fprintf(stderr, "\nbench: %s: %s\n", s->name, err);
+                return 1;
+            }
+            fprintf(stderr, " done\n");
+            for (int c = 0; c < ncfg; c++) {
                 if (g_dump) {
                     char p[1200];
                     snprintf(p, sizeof p, "%s/%s_%dx%d_%s.png", g_dump, s->name, w, h,

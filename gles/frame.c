@@ -982,16 +982,13 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     r->gbuf_camera_serial = r->camera_serial;
     r->gbuf_geometry_serial = r->geometry_serial;
     s.ms_gbuffer = mark(timing, &t);
-    int cache = 0;
+    int cache = 0, most = 1, per_pass = 1;
+    int passes = gather_passes(r, &most, &per_pass); /* most: VPLs per subset */
     if (r->vis_cache) {
         /* the geometric-factor caches: every subset VPL per pixel, every merged VPL per F
          * sample (sizes follow the VPL counts and the image) */
-        int subsets = r->p.tile_w * r->p.tile_h, most = 1, merged = 0;
-        for (uint32_t l = 0; l < r->light_count; l++) {
-            int per = (r->lights[l].vpl_count + subsets - 1) / subsets;
-            if (per > most) most = per;
-            merged += r->lights[l].fvpl_count;
-        }
+        int merged = 0;
+        for (uint32_t l = 0; l < r->light_count; l++) merged += r->lights[l].fvpl_count;
         if (r->kper != most || r->fper != merged) r->vis_valid = 0;
         r->kper = most;
         r->fper = merged > 0 ? merged : 1;
@@ -1000,9 +997,8 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         ensure_cache_buffer(r, &r->ssbo_fcache, &r->fcache_cap,
                             (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->fper);
     }
-    int most = 1, per_pass = 1;
     int refine = 0, refine_done = 0, fcache = 0; /* K of this frame; steps the cache holds */
-    if (r->vis_cache && gather_passes(r, &most, &per_pass) <= 1 && r->power_ubo_ok) {
+    if (r->vis_cache && passes <= 1 && r->power_ubo_ok) {
         int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
                    r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
         refine = r->refine_steps < most ? r->refine_steps : most;

@@ -115,8 +115,9 @@ static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
     r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
     GLenum s3 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (r->prog_filter_list) {
-        /* 16 bytes for the count and the dispatch size, then 16 a pixel (room for all) */
-        r->flist_bytes = 16 + 16 * (uint64_t)w * (uint64_t)h;
+        /* 16 bytes for the count and the dispatch size, then 16 a pixel (room for all), then
+         * 16 a pixel for F's partial sums over the merged-VPL chunks */
+        r->flist_bytes = 16 + 32 * (uint64_t)w * (uint64_t)h;
         glGenBuffers(1, &r->ssbo_flist);
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_flist);
         glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->flist_bytes, NULL, GL_DYNAMIC_COPY);
@@ -254,12 +255,28 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         base += gl->vpl_count;
     }
     /* the VPLs merged 2 x 2 (as core's ratio estimator) for the unshadowed loop F, as a UBO:
-     * position + area, power, rectangle */
-    float *cmp = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
-    alvis_vpl *merged = malloc((size_t)(r->p.vpl_budget + 1) * sizeof *merged);
-    if (!cmp || !merged) {
+     * position + area, power, rectangle. One binding holds ALVIS_GLES_F_CHUNK of them, so the
+     * buffer holds chunks of that many, one every 64 KB (an offset any binding alignment
+     * allows), and F is summed chunk by chunk (set_f_chunk) */
+    size_t mcap = 1;
+    for (uint32_t l = 0; l < r->light_count; l++) /* the merge grid's cells: every group */
+        mcap += (size_t)((r->lights[l].vstats.base_x + 2) / 2) * (size_t)((r->lights[l].vstats.base_y + 2) / 2);
+    int mtotal = 0;
+    alvis_vpl *merged = malloc(mcap * sizeof *merged);
+    int *mcount = calloc(r->light_count ? r->light_count : 1, sizeof(int));
+    for (uint32_t l = 0; merged && mcount && l < r->light_count; l++) {
+        alvis_gles_light *gl = &r->lights[l];
+        mcount[l] = alvis_vpl_merge(&gl->light, gl->vpls, gl->vpl_count, (gl->vstats.base_x + 1) / 2,
+                                    (gl->vstats.base_y + 1) / 2, merged + mtotal,
+                                    (int)(mcap - (size_t)mtotal));
+        mtotal += mcount[l];
+    }
+    int chunks = mtotal > 0 ? (mtotal + ALVIS_GLES_F_CHUNK - 1) / ALVIS_GLES_F_CHUNK : 1;
+    float *cmp = calloc((size_t)chunks * ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
+    if (!cmp || !merged || !mcount) {
         free(cmp);
         free(merged);
+        free(mcount);
         free(rec);
         free(rg);
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
@@ -267,21 +284,20 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
     int mbase = 0;
     for (uint32_t l = 0; l < r->light_count; l++) {
         alvis_gles_light *gl = &r->lights[l];
-        int m = alvis_vpl_merge(&gl->light, gl->vpls, gl->vpl_count, (gl->vstats.base_x + 1) / 2,
-                                (gl->vstats.base_y + 1) / 2, merged, r->p.vpl_budget);
-        if (mbase + m > ALVIS_GLES_COMPACT_VEC4 / 3) m = ALVIS_GLES_COMPACT_VEC4 / 3 - mbase;
         gl->fvpl_first = mbase;
-        gl->fvpl_count = m;
-        for (int i = 0; i < m; i++) {
-            float *c = cmp + (size_t)(mbase + i) * 12;
-            memcpy(c, merged[i].position, 12);
-            c[3] = merged[i].area;
-            memcpy(c + 4, merged[i].power, 12);
-            memcpy(c + 8, merged[i].rect, 16);
-        }
-        mbase += m;
+        gl->fvpl_count = mcount[l];
+        mbase += mcount[l];
     }
-    free(merged);
+    for (int i = 0; i < mtotal; i++) {
+        float *c = cmp + ((size_t)(i / ALVIS_GLES_F_CHUNK) * ALVIS_GLES_COMPACT_VEC4 +
+                          (size_t)(i % ALVIS_GLES_F_CHUNK) * 3) * 4;
+        memcpy(c, merged[i].position, 12);
+        c[3] = merged[i].area;
+        memcpy(c + 4, merged[i].power, 12);
+        memcpy(c + 8, merged[i].rect, 16);
+    }
+    r->f_chunks = chunks;
+    free(mcount);
     /* the powers alone for the cached gather (a uniform block: 1 vec4 per VPL) */
     float *pw4 = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
     if (pw4) {
@@ -296,7 +312,8 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
     r->power_ubo_ok = pw4 != NULL && total <= ALVIS_GLES_COMPACT_VEC4;
     if (!r->ubo_compact) glGenBuffers(1, &r->ubo_compact);
     glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_compact);
-    glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, cmp, GL_DYNAMIC_DRAW);
+    glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)chunks * ALVIS_GLES_COMPACT_VEC4 * 16, cmp,
+                 GL_DYNAMIC_DRAW);
     free(cmp);
     if (!r->ssbo_vpl) glGenBuffers(1, &r->ssbo_vpl);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vpl);
@@ -708,18 +725,33 @@ static void bind_gtex(GLuint p, const alvis_renderer *r) {
     }
 }
 
+/* Chunk c of the merged VPLs: its uniform-block range and each light's part of it (first
+ * relative to the chunk, count; lights outside it get 0). */
+static void set_f_chunk(const alvis_renderer *r, GLuint p, int c) {
+    const GLsizeiptr bytes = (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16;
+    glBindBufferRange(GL_UNIFORM_BUFFER, 0, r->ubo_compact, (GLintptr)c * bytes, bytes);
+    int lo = c * ALVIS_GLES_F_CHUNK, hi = lo + ALVIS_GLES_F_CHUNK;
+    for (uint32_t l = 0; l < r->light_count; l++) {
+        char name[32];
+        int a = r->lights[l].fvpl_first, b = a + r->lights[l].fvpl_count;
+        if (a < lo) a = lo;
+        if (b > hi) b = hi;
+        snprintf(name, sizeof name, "u_l_first[%u]", (unsigned)l);
+        glUniform1i(U(p, name), b > a ? a - lo : 0);
+        snprintf(name, sizeof name, "u_l_count[%u]", (unsigned)l);
+        glUniform1i(U(p, name), b > a ? b - a : 0);
+    }
+    glUniform1i(U(p, "u_f_base"), lo);
+}
+
 static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
     glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
     glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
-    glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo_compact);
+    set_f_chunk(r, p, 0);
     for (uint32_t l = 0; l < r->light_count; l++) {
         char name[32];
         const alvis_light *li = &r->lights[l].light;
-        snprintf(name, sizeof name, "u_l_first[%u]", (unsigned)l);
-        glUniform1i(U(p, name), r->lights[l].fvpl_first);
-        snprintf(name, sizeof name, "u_l_count[%u]", (unsigned)l);
-        glUniform1i(U(p, name), r->lights[l].fvpl_count);
         snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
         glUniform3fv(U(p, name), 1, li->origin);
         snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
@@ -846,7 +878,16 @@ static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
     glUniform1i(U(p, "u_fper"), r->fper);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ssbo_fcache ? r->ssbo_fcache : r->ssbo_vpl);
     glBindVertexArray(r->empty_vao);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    for (int c = 0; c < r->f_chunks; c++) {
+        if (c > 0) {
+            /* later chunks add their F; alpha (the lit-sample mark) stays */
+            set_f_chunk(r, p, c);
+            glEnable(GL_BLEND);
+            glBlendFuncSeparate(GL_ONE, GL_ONE, GL_ZERO, GL_ONE);
+        }
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
+    glDisable(GL_BLEND);
 }
 
 /* The filter and composite. With the ratio estimator and fragment storage buffers, the pixels
@@ -854,7 +895,8 @@ static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
  * writes their output; without, the filter evaluates F there itself. */
 static void draw_filter(alvis_renderer *r, int w, int h) {
     int ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
-    int list = ratio && r->ssbo_flist && !r->inline_f;
+    /* the filter's own F loop runs all merged VPLs in one invocation: one chunk only */
+    int list = ratio && r->ssbo_flist && (!r->inline_f || r->f_chunks > 1);
     GLuint p = !ratio ? r->prog_filter_plain : list ? r->prog_filter_list : r->prog_filter;
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
     glViewport(0, 0, w, h);
@@ -894,7 +936,18 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->ssbo_flist);
     glBindImageTexture(0, r->tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, r->ssbo_flist);
-    glDispatchComputeIndirect(4);
+    /* F chunk by chunk: the partial sums wait in the list's second half, the last chunk
+     * composites */
+    glUniform1i(U(p, "u_chunks"), r->f_chunks);
+    glUniform1i(U(p, "u_acc"), w * h);
+    for (int c = 0; c < r->f_chunks; c++) {
+        if (c > 0) {
+            set_f_chunk(r, p, c);
+            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+        }
+        glUniform1i(U(p, "u_chunk"), c);
+        glDispatchComputeIndirect(4);
+    }
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
 }

@@ -13,12 +13,16 @@
 #define ALVIS_GLES_MAX_LIGHTS 4
 /* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
 #define ALVIS_GLES_MAX_EMITTERS 255
-#define ALVIS_GLES_SMALL_MAX 128
+#define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
 #define ALVIS_GLES_CLASSIFY_AFTER 3.0 /* the full march of one geometry that classifies first */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
-#define ALVIS_GLES_COMPACT_VEC4 4096 /* longest side of the light image VPL selection reads */
+#define ALVIS_GLES_COMPACT_VEC4 4096
+/* merged VPLs one binding of that block holds: F sums more chunk by chunk (one draw or
+ * dispatch each), which also keeps each invocation's loop well under llvmpipe's 65535
+ * iterations (a merged VPL: at most 13 with the near-field integral) */
+#define ALVIS_GLES_F_CHUNK (ALVIS_GLES_COMPACT_VEC4 / 3)
 
 typedef struct alvis_gles_mesh {
     uint32_t first_triangle, triangle_count;
@@ -45,7 +49,7 @@ typedef struct alvis_gles_light {
     uint64_t content_serial, selected_serial;
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
-    int fvpl_first, fvpl_count; /* its merged VPLs in the compact uniform block */
+    int fvpl_first, fvpl_count; /* its merged VPLs (index over all lights' merged VPLs) */
     alvis_interleave ilv;
     alvis_vpl_stats vstats;
     float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */
@@ -108,6 +112,7 @@ struct alvis_renderer {
     size_t kcache_cap, fcache_cap;   /* floats */
     int kper, fper;                  /* floats per pixel per light / per F sample */
     GLuint ubo_power;                /* VPL powers for the cached gather */
+    int f_chunks;                    /* ALVIS_GLES_F_CHUNK merged VPLs each in ubo_compact */
     int power_ubo_ok;
     uint64_t last_camera_serial, last_geometry_serial, last_vpl_hash; /* of the last frame */
     uint64_t frames_done;

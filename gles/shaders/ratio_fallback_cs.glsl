@@ -13,6 +13,7 @@ uniform highp sampler2D g_pos;
 uniform highp sampler2D g_nrm;
 uniform highp sampler2D g_col;
 layout(rgba32f, binding = 0) writeonly uniform highp image2D u_out;
+uniform int u_chunk, u_chunks, u_acc;
 #endif
 
 void main() {
@@ -28,6 +29,13 @@ void main() {
     uint plain = it.x >> 28;
     vec3 frac = uintBitsToFloat(it.yzw);
     vec3 F = unshadowed_all(texelFetch(g_pos, p, 0).xyz, texelFetch(g_nrm, p, 0).xyz);
+    // F over more merged VPLs than one uniform block holds: one dispatch a chunk, the partial
+    // sums kept at f_item[u_acc + i] until the last chunk composites
+    if (u_chunk > 0) F += uintBitsToFloat(f_item[uint(u_acc) + i].xyz);
+    if (u_chunk + 1 < u_chunks) {
+        f_item[uint(u_acc) + i] = uvec4(floatBitsToUint(F), 0u);
+        return;
+    }
     vec3 E = ratio_irradiance(frac, plain, F);
     imageStore(u_out, p, vec4(finite_or_zero(texelFetch(g_col, p, 0).rgb / 3.14159265358979 * E), 1.0));
 #endif

@@ -8,6 +8,7 @@ layout(location = 0) out vec4 o_f;
 // floats per sample), cached like the gather's while geometry and camera stay
 layout(std430, binding = 4) buffer FCache { float fcache[]; };
 uniform int u_fcache, u_fper;
+uniform int u_f_base; // the merged-VPL chunk's first index (F sums chunk by chunk)
 void main() {
     ivec2 q = 2 * ivec2(gl_FragCoord.xy);
     ivec2 sz = textureSize(g_pos, 0);
@@ -20,7 +21,7 @@ void main() {
         return;
     }
 #endif
-    int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * u_fper;
+    int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * u_fper + u_f_base;
     vec3 x = P.xyz, n = texelFetch(g_nrm, q, 0).xyz, F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
         for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {

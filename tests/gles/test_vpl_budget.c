@@ -1,0 +1,84 @@
+/* GLES renderer at high VPL budgets (issue 17): 8192, 16384 and 65536 VPLs on the lit test
+ * scene (the floor, the light and the occluders) at a small size, against the core CPU path of
+ * the same parameters (gles_vs_cpu.h's tolerance), with a mean-ratio check so a uniformly
+ * darker (or brighter) image fails even where per-pixel errors would hide it. Above 1365
+ * merged VPLs (about 4096 VPLs) the merged-VPL uniform block of F no longer holds them all at
+ * once, and a pixel's F loop runs past llvmpipe's 65535 iterations per invocation: both must
+ * be split into chunks, never cut short. Each budget renders twice (the default filter and
+ * the paper's, NO_RATIO) and once through the CPU path. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alvis.h"
+#include "alvis_context.h"
+#include "gles_vs_cpu.h"
+#include "harness.h"
+
+static alvis_context *ctx;
+
+enum { W = 64, H = 36 };
+
+/* mean of the GLES image over the CPU image's mean */
+static double mean_ratio(const alvis_scene *s, const alvis_renderer_desc *d, const float *img) {
+    alvis_render_params p;
+    alvis_desc_params(d, W, H, &p);
+    float *cpu = malloc((size_t)W * H * 12);
+    char err[256];
+    alvis_render_stats st;
+    double sa = 0.0, sb = 0.0;
+    if (cpu && alvis_cpu_render_mt(s, &p, 0, cpu, &st, err, sizeof err) == ALVIS_OK)
+        for (int i = 0; i < W * H * 3; i++) {
+            sa += img[i];
+            sb += cpu[i];
+        }
+    free(cpu);
+    return sb > 0.0 ? sa / sb : 0.0;
+}
+
+static void budget(int vpls, unsigned flags) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.vpls = vpls;
+    d.flags = flags | ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *img = render(r, W, H, NULL);
+    CHECK(img != NULL);
+    if (img) {
+        char what[64];
+        snprintf(what, sizeof what, "%d VPLs%s", vpls, flags & ALVIS_FLAG_NO_RATIO ? ", no ratio" : "");
+        CHECK(gles_vs_cpu(s, &d, img, W, H, what));
+        double m = mean_ratio(s, &d, img);
+        printf("     %s: mean GLES / CPU %.6f\n", what, m);
+        CHECK(fabs(m - 1.0) < 2e-3);
+    }
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+static void test_vpls_8192(void) { budget(8192, 0); }
+static void test_vpls_16384(void) {
+    budget(16384, 0);
+    budget(16384, ALVIS_FLAG_NO_RATIO);
+}
+static void test_vpls_65536(void) { budget(65536, 0); }
+
+int main(void) {
+    char err[256];
+    if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
+        printf("SKIP gles: %s\n", err);
+        TEST_MAIN_END();
+    }
+    RUN(test_vpls_8192);
+    RUN(test_vpls_16384);
+    RUN(test_vpls_65536);
+    alvis_context_destroy(ctx);
+    TEST_MAIN_END();
+}

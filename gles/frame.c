@@ -29,7 +29,6 @@ static double mark(int timing, double *t) {
     return d;
 }
 
-static GLint U(GLuint p, const char *name) { return glGetUniformLocation(p, name); }
 
 static GLuint attach_tex(GLenum internal, int w, int h, GLenum attachment) {
     GLuint t;
@@ -44,89 +43,89 @@ static GLuint attach_tex(GLenum internal, int w, int h, GLenum attachment) {
 
 /* The render targets of the passes (freed by alvis_gles__free_targets). */
 void alvis_gles__free_targets(alvis_renderer *r) {
-    glDeleteFramebuffers(1, &r->fbo_g);
-    glDeleteFramebuffers(1, &r->fbo_e);
-    glDeleteFramebuffers(1, &r->fbo_out);
-    glDeleteTextures(3, r->tex_g);
-    glDeleteTextures(1, &r->tex_e);
-    glDeleteTextures(1, &r->tex_u);
-    glDeleteTextures(2, r->tex_vis);
-    glDeleteFramebuffers(1, &r->fbo_e_read);
-    r->tex_vis[0] = r->tex_vis[1] = r->fbo_e_read = 0;
-    glDeleteTextures(1, &r->tex_out);
-    glDeleteTextures(1, &r->tex_f);
-    glDeleteFramebuffers(1, &r->fbo_f);
-    r->tex_f = r->fbo_f = 0;
-    glDeleteBuffers(1, &r->ssbo_flist);
-    r->ssbo_flist = 0;
-    r->flist_bytes = 0;
-    glDeleteRenderbuffers(1, &r->rb_depth);
-    r->fbo_g = r->fbo_e = r->fbo_out = r->tex_e = r->tex_u = r->tex_out = r->rb_depth = 0;
-    memset(r->tex_g, 0, sizeof r->tex_g);
-    r->target_w = r->target_h = 0;
+    glDeleteFramebuffers(1, &r->tg.fbo_g);
+    glDeleteFramebuffers(1, &r->tg.fbo_e);
+    glDeleteFramebuffers(1, &r->tg.fbo_out);
+    glDeleteTextures(3, r->tg.tex_g);
+    glDeleteTextures(1, &r->tg.tex_e);
+    glDeleteTextures(1, &r->tg.tex_u);
+    glDeleteTextures(2, r->tg.tex_vis);
+    glDeleteFramebuffers(1, &r->tg.fbo_e_read);
+    r->tg.tex_vis[0] = r->tg.tex_vis[1] = r->tg.fbo_e_read = 0;
+    glDeleteTextures(1, &r->tg.tex_out);
+    glDeleteTextures(1, &r->tg.tex_f);
+    glDeleteFramebuffers(1, &r->tg.fbo_f);
+    r->tg.tex_f = r->tg.fbo_f = 0;
+    glDeleteBuffers(1, &r->tg.ssbo_flist);
+    r->tg.ssbo_flist = 0;
+    r->tg.flist_bytes = 0;
+    glDeleteRenderbuffers(1, &r->tg.rb_depth);
+    r->tg.fbo_g = r->tg.fbo_e = r->tg.fbo_out = r->tg.tex_e = r->tg.tex_u = r->tg.tex_out = r->tg.rb_depth = 0;
+    memset(r->tg.tex_g, 0, sizeof r->tg.tex_g);
+    r->tg.w = r->tg.h = 0;
 }
 
 static alvis_status ensure_targets(alvis_renderer *r, int w, int h) {
-    if (r->target_w == w && r->target_h == h && r->fbo_g) return ALVIS_OK;
+    if (r->tg.w == w && r->tg.h == h && r->tg.fbo_g) return ALVIS_OK;
     alvis_gles__free_targets(r);
-    glGenFramebuffers(1, &r->fbo_g);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_g);
+    glGenFramebuffers(1, &r->tg.fbo_g);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_g);
     for (int i = 0; i < 3; i++)
-        r->tex_g[i] = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0 + (GLenum)i);
-    glGenRenderbuffers(1, &r->rb_depth);
-    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth);
+        r->tg.tex_g[i] = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0 + (GLenum)i);
+    glGenRenderbuffers(1, &r->tg.rb_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->tg.rb_depth);
     /* stencil: which emissive mesh won each pixel, so a new light frame redraws only those */
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth);
-    r->gbuf_valid = 0;
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, r->tg.rb_depth);
+    r->st.gbuf_valid = 0;
     const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, bufs);
     GLenum s1 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    glGenFramebuffers(1, &r->fbo_e);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
-    r->tex_e = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
-    r->tex_u = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT1);
-    r->tex_vis[0] = attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
+    glGenFramebuffers(1, &r->tg.fbo_e);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e);
+    r->tg.tex_e = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+    r->tg.tex_u = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT1);
+    r->tg.tex_vis[0] = attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
     glDrawBuffers(3, bufs);
     GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (r->refine_steps) {
+    if (r->ga.refine_steps) {
         /* refinement reads the bits of one and writes them with the new step's to the other */
-        glGenTextures(1, &r->tex_vis[1]);
-        glBindTexture(GL_TEXTURE_2D, r->tex_vis[1]);
+        glGenTextures(1, &r->tg.tex_vis[1]);
+        glBindTexture(GL_TEXTURE_2D, r->tg.tex_vis[1]);
         glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32UI, w, h);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     }
-    r->vis_cur = 0;
+    r->tg.vis_cur = 0;
     /* the same targets without the cache texture, for frames that read it */
-    glGenFramebuffers(1, &r->fbo_e_read);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e_read);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_e, 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_u, 0);
+    glGenFramebuffers(1, &r->tg.fbo_e_read);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e_read);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tg.tex_e, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tg.tex_u, 0);
     glDrawBuffers(2, bufs);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
-    r->vis_valid = 0;
-    glGenFramebuffers(1, &r->fbo_f);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
-    r->tex_f = attach_tex(GL_RGBA32F, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);
+    r->st.vis_valid = 0;
+    glGenFramebuffers(1, &r->tg.fbo_f);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_f);
+    r->tg.tex_f = attach_tex(GL_RGBA32F, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
-    glGenFramebuffers(1, &r->fbo_out);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
-    r->tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+    glGenFramebuffers(1, &r->tg.fbo_out);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_out);
+    r->tg.tex_out = attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
     GLenum s3 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (r->prog_filter_list) {
+    if (r->prog[ALVIS_GLES_P_FILTER_LIST].id) {
         /* 16 bytes for the count and the dispatch size, then 16 a pixel (room for all), then
          * 16 a pixel for F's partial sums over the merged-VPL chunks */
-        r->flist_bytes = 16 + 32 * (uint64_t)w * (uint64_t)h;
-        glGenBuffers(1, &r->ssbo_flist);
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_flist);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->flist_bytes, NULL, GL_DYNAMIC_COPY);
+        r->tg.flist_bytes = 16 + 32 * (uint64_t)w * (uint64_t)h;
+        glGenBuffers(1, &r->tg.ssbo_flist);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->tg.flist_bytes, NULL, GL_DYNAMIC_COPY);
     }
-    r->target_w = w;
-    r->target_h = h;
+    r->tg.w = w;
+    r->tg.h = h;
     if (s1 != GL_FRAMEBUFFER_COMPLETE || s2 != GL_FRAMEBUFFER_COMPLETE ||
         s3 != GL_FRAMEBUFFER_COMPLETE) {
-        r->target_w = r->target_h = 0;
+        r->tg.w = r->tg.h = 0;
         return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
                                 "gles: float render targets (RGBA32F) are not supported");
     }
@@ -158,12 +157,13 @@ static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
     }
     glBindFramebuffer(GL_FRAMEBUFFER, gl->small_fbo);
     glViewport(0, 0, w, h);
-    glUseProgram(r->prog_down);
+    const alvis_gles_program *p = &r->prog[ALVIS_GLES_P_DOWN];
+    glUseProgram(p->id);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, gl->app_tex);
-    glUniform1i(U(r->prog_down, "u_src"), 0);
-    glUniform1i(U(r->prog_down, "u_srgb"), gl->app_srgb);
-    glUniform2i(U(r->prog_down, "u_out_size"), w, h);
+    glUniform1i(ALVIS_UNI(p, u_src), 0);
+    glUniform1i(ALVIS_UNI(p, u_srgb), gl->app_srgb);
+    glUniform2i(ALVIS_UNI(p, u_out_size), w, h);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, gl->small_rgb);
@@ -185,8 +185,8 @@ static float subset_scale(const alvis_interleave *ilv, int k) {
 
 static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *skipped) {
     int any = 0;
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        alvis_gles_light *gl = &r->lights[l];
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
         if (gl->selected_serial == gl->content_serial && gl->vpls && !(r->desc.flags & ALVIS_FLAG_NO_SKIP))
             continue;
         any = 1;
@@ -223,15 +223,15 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         free(scratch);
         gl->selected_serial = gl->content_serial;
     }
-    for (uint32_t l = 0; l < r->light_count; l++) *skipped += (uint32_t)r->lights[l].vstats.dark_strata;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) *skipped += (uint32_t)r->sc.lights[l].vstats.dark_strata;
     *reselected = any;
-    if (!any && r->ssbo_vpl) return ALVIS_OK;
+    if (!any && r->vpl.ssbo) return ALVIS_OK;
     /* upload every light's records and the (light, subset) ranges with their scale */
     int total = 0;
-    for (uint32_t l = 0; l < r->light_count; l++) total += r->lights[l].vpl_count;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) total += r->sc.lights[l].vpl_count;
     int subsets = r->p.tile_w * r->p.tile_h;
     float *rec = malloc((size_t)(total + 1) * ALVIS_VPL_FLOATS * sizeof(float));
-    int32_t *rg = calloc((size_t)(r->light_count ? r->light_count : 1) * (size_t)subsets * 4,
+    int32_t *rg = calloc((size_t)(r->sc.light_count ? r->sc.light_count : 1) * (size_t)subsets * 4,
                          sizeof(int32_t));
     if (!rec || !rg) {
         free(rec);
@@ -239,8 +239,8 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     }
     int base = 0;
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        alvis_gles_light *gl = &r->lights[l];
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
         for (int i = 0; i < gl->vpl_count; i++)
             alvis_vpl_pack(&gl->vpls[i], rec + (size_t)(base + i) * ALVIS_VPL_FLOATS);
         for (int k = 0; k < subsets; k++) {
@@ -259,13 +259,13 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
      * buffer holds chunks of that many, one every 64 KB (an offset any binding alignment
      * allows), and F is summed chunk by chunk (set_f_chunk) */
     size_t mcap = 1;
-    for (uint32_t l = 0; l < r->light_count; l++) /* the merge grid's cells: every group */
-        mcap += (size_t)((r->lights[l].vstats.base_x + 2) / 2) * (size_t)((r->lights[l].vstats.base_y + 2) / 2);
+    for (uint32_t l = 0; l < r->sc.light_count; l++) /* the merge grid's cells: every group */
+        mcap += (size_t)((r->sc.lights[l].vstats.base_x + 2) / 2) * (size_t)((r->sc.lights[l].vstats.base_y + 2) / 2);
     int mtotal = 0;
     alvis_vpl *merged = malloc(mcap * sizeof *merged);
-    int *mcount = calloc(r->light_count ? r->light_count : 1, sizeof(int));
-    for (uint32_t l = 0; merged && mcount && l < r->light_count; l++) {
-        alvis_gles_light *gl = &r->lights[l];
+    int *mcount = calloc(r->sc.light_count ? r->sc.light_count : 1, sizeof(int));
+    for (uint32_t l = 0; merged && mcount && l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
         mcount[l] = alvis_vpl_merge(&gl->light, gl->vpls, gl->vpl_count, (gl->vstats.base_x + 1) / 2,
                                     (gl->vstats.base_y + 1) / 2, merged + mtotal,
                                     (int)(mcap - (size_t)mtotal));
@@ -282,8 +282,8 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     }
     int mbase = 0;
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        alvis_gles_light *gl = &r->lights[l];
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
         gl->fvpl_first = mbase;
         gl->fvpl_count = mcount[l];
         mbase += mcount[l];
@@ -296,37 +296,37 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         memcpy(c + 4, merged[i].power, 12);
         memcpy(c + 8, merged[i].rect, 16);
     }
-    r->f_chunks = chunks;
+    r->vpl.f_chunks = chunks;
     free(mcount);
     /* the powers alone for the cached gather (a uniform block: 1 vec4 per VPL) */
     float *pw4 = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
     if (pw4) {
         for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4; i++)
             memcpy(pw4 + (size_t)i * 4, rec + (size_t)i * ALVIS_VPL_FLOATS + 8, 12);
-        if (!r->ubo_power) glGenBuffers(1, &r->ubo_power);
-        glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_power);
+        if (!r->vpl.ubo_power) glGenBuffers(1, &r->vpl.ubo_power);
+        glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_power);
         glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, pw4,
                      GL_DYNAMIC_DRAW);
         free(pw4);
     }
-    r->power_ubo_ok = pw4 != NULL && total <= ALVIS_GLES_COMPACT_VEC4;
-    if (!r->ubo_compact) glGenBuffers(1, &r->ubo_compact);
-    glBindBuffer(GL_UNIFORM_BUFFER, r->ubo_compact);
+    r->vpl.power_ok = pw4 != NULL && total <= ALVIS_GLES_COMPACT_VEC4;
+    if (!r->vpl.ubo_merged) glGenBuffers(1, &r->vpl.ubo_merged);
+    glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_merged);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)chunks * ALVIS_GLES_COMPACT_VEC4 * 16, cmp,
                  GL_DYNAMIC_DRAW);
     free(cmp);
-    if (!r->ssbo_vpl) glGenBuffers(1, &r->ssbo_vpl);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vpl);
+    if (!r->vpl.ssbo) glGenBuffers(1, &r->vpl.ssbo);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.ssbo);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((size_t)(total + 1) * ALVIS_VPL_FLOATS * 4),
                  rec, GL_DYNAMIC_DRAW);
-    if (!r->ssbo_ranges) glGenBuffers(1, &r->ssbo_ranges);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_ranges);
+    if (!r->vpl.ranges) glGenBuffers(1, &r->vpl.ranges);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.ranges);
     glBufferData(GL_SHADER_STORAGE_BUFFER,
-                 (GLsizeiptr)((size_t)(r->light_count ? r->light_count : 1) * (size_t)subsets * 16),
+                 (GLsizeiptr)((size_t)(r->sc.light_count ? r->sc.light_count : 1) * (size_t)subsets * 16),
                  rg, GL_DYNAMIC_DRAW);
-    r->vpl_bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 +
-                   (uint64_t)(r->light_count ? r->light_count : 1) * (uint64_t)subsets * 16;
-    r->vpl_total = total;
+    r->vpl.bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 +
+                   (uint64_t)(r->sc.light_count ? r->sc.light_count : 1) * (uint64_t)subsets * 16;
+    r->vpl.total = total;
     /* FNV-1a over positions, rectangles and subset ranges: what visibility depends on */
     uint64_t hsh = 1469598103934665603ull;
     for (int i = 0; i < total; i++) {
@@ -335,19 +335,19 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         const unsigned char *b = (const unsigned char *)key;
         for (size_t k = 0; k < sizeof key; k++) hsh = (hsh ^ b[k]) * 1099511628211ull;
     }
-    r->vpl_hash = hsh ^ (uint64_t)total;
+    r->vpl.hash = hsh ^ (uint64_t)total;
     double pw = 0.0;
     for (int i = 0; i < total; i++) {
         const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
         pw += (double)q[8] + (double)q[9] + (double)q[10];
     }
-    r->vpl_power = pw;
+    r->vpl.power = pw;
     int dark = 0;
     for (int i = 0; i < total; i++) {
         const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
         dark += q[8] == 0.0f && q[9] == 0.0f && q[10] == 0.0f;
     }
-    r->vpl_dark = dark;
+    r->vpl.dark = dark;
     free(rec);
     free(rg);
     return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
@@ -362,7 +362,7 @@ static void ensure_cache_buffer(alvis_renderer *r, GLuint *buf, size_t *cap, siz
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(n * sizeof(float)), NULL, GL_DYNAMIC_COPY);
     *cap = n;
-    r->vis_valid = 0;
+    r->st.vis_valid = 0;
 }
 
 /* ---- voxel grid and coarse classes ---- */
@@ -373,10 +373,10 @@ static int identity(const float *m) {
 }
 
 static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
-    memcpy(bmin, r->bounds_min, 12);
-    memcpy(bmax, r->bounds_max, 12);
-    for (uint32_t m = 0; m < r->mesh_count; m++) {
-        const alvis_gles_mesh *gm = &r->meshes[m];
+    memcpy(bmin, r->sc.bounds_min, 12);
+    memcpy(bmax, r->sc.bounds_max, 12);
+    for (uint32_t m = 0; m < r->sc.mesh_count; m++) {
+        const alvis_gles_mesh *gm = &r->sc.meshes[m];
         if (identity(gm->transform) || !gm->has_box) continue;
         /* a moved mesh: the transformed corners of its box bound it (a mesh moving inside
          * the scene's bounds keeps the grid as it is, so its static voxels can be kept) */
@@ -398,23 +398,23 @@ static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
 
 /* Voxelizes the occluder triangles [first, first + count) into buf (ORed into what it holds). */
 static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32_t count) {
-    const alvis_voxel_grid *g = &r->grid;
+    const alvis_voxel_grid *g = &r->vox.grid;
     int use_xf = 0;
-    for (uint32_t m = 0; m < r->mesh_count; m++)
-        if (!identity(r->meshes[m].transform)) use_xf = 1;
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_tris);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_mesh_xf);
+    for (uint32_t m = 0; m < r->sc.mesh_count; m++)
+        if (!identity(r->sc.meshes[m].transform)) use_xf = 1;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->sc.ssbo_tris);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->sc.ssbo_mesh_xf);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, buf);
-    GLuint p = r->use_fragment_voxelizer ? r->prog_vox_fs : r->prog_vox_cs;
-    glUseProgram(p);
-    glUniform3fv(U(p, "u_vox_origin"), 1, g->origin);
-    glUniform1f(U(p, "u_vox_inv_cell"), g->inv_cell);
-    glUniform3i(U(p, "u_vox_res"), g->res[0], g->res[1], g->res[2]);
-    glUniform1i(U(p, "u_use_xf"), use_xf);
+    const alvis_gles_program *p = &r->prog[r->use_fragment_voxelizer ? ALVIS_GLES_P_VOX_FS : ALVIS_GLES_P_VOX_CS];
+    glUseProgram(p->id);
+    glUniform3fv(ALVIS_UNI(p, u_vox_origin), 1, g->origin);
+    glUniform1f(ALVIS_UNI(p, u_vox_inv_cell), g->inv_cell);
+    glUniform3i(ALVIS_UNI(p, u_vox_res), g->res[0], g->res[1], g->res[2]);
+    glUniform1i(ALVIS_UNI(p, u_use_xf), use_xf);
     if (count) {
         if (r->use_fragment_voxelizer) {
             GLuint fbo;
-            glUniform1i(U(p, "u_tri_first"), (GLint)first);
+            glUniform1i(ALVIS_UNI(p, u_tri_first), (GLint)first);
             glGenFramebuffers(1, &fbo);
             glBindFramebuffer(GL_FRAMEBUFFER, fbo);
             glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, g->res[0]);
@@ -427,8 +427,8 @@ static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32
             glBindFramebuffer(GL_FRAMEBUFFER, 0);
             glDeleteFramebuffers(1, &fbo);
         } else {
-            glUniform1ui(U(p, "u_tri_first"), first);
-            glUniform1ui(U(p, "u_tri_count"), count);
+            glUniform1ui(ALVIS_UNI(p, u_tri_first), first);
+            glUniform1ui(ALVIS_UNI(p, u_tri_count), count);
             glDispatchCompute((count + 63) / 64, 1, 1);
         }
     }
@@ -457,48 +457,48 @@ static alvis_status voxelize(alvis_renderer *r, int skip, uint32_t *count) {
         return alvis_gles__fail(r, ALVIS_E_LIMIT,
                                 "gles: voxel grid of %zu words exceeds the SSBO limit (%d bytes)",
                                 g.word_count, max_ssbo);
-    if (!r->cpu_words || r->grid.word_count != g.word_count) {
-        free(r->cpu_words);
-        r->cpu_words = calloc(g.word_count, 4);
-        if (!r->cpu_words) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    if (!r->vox.cpu_words || r->vox.grid.word_count != g.word_count) {
+        free(r->vox.cpu_words);
+        r->vox.cpu_words = calloc(g.word_count, 4);
+        if (!r->vox.cpu_words) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     } else {
-        memset(r->cpu_words, 0, g.word_count * 4);
+        memset(r->vox.cpu_words, 0, g.word_count * 4);
     }
-    g.words = r->cpu_words;
+    g.words = r->vox.cpu_words;
     g.word_capacity = g.word_count;
-    r->grid = g;
+    r->vox.grid = g;
     GLsizeiptr bytes = (GLsizeiptr)(g.word_count * 4);
-    if (!r->ssbo_vox) glGenBuffers(1, &r->ssbo_vox);
-    r->vox_bytes = (uint64_t)g.word_count * 4;
-    uint32_t dyn_first = r->occluder_static, dyn_count = r->occluder_count - r->occluder_static;
+    if (!r->vox.ssbo) glGenBuffers(1, &r->vox.ssbo);
+    r->vox.bytes = (uint64_t)g.word_count * 4;
+    uint32_t dyn_first = r->sc.occluder_static, dyn_count = r->sc.occluder_count - r->sc.occluder_static;
     if (!dyn_count) {
         /* no dynamic meshes: voxelize everything into the grid */
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->cpu_words, GL_DYNAMIC_DRAW);
-        voxelize_range(r, r->ssbo_vox, 0, r->occluder_count);
-        *count = r->occluder_count;
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->vox.cpu_words, GL_DYNAMIC_DRAW);
+        voxelize_range(r, r->vox.ssbo, 0, r->sc.occluder_count);
+        *count = r->sc.occluder_count;
         return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
     }
     *count = dyn_count;
-    if (!skip || !r->vox_static_valid || !same_grid(&r->vox_static_grid, &g) ||
-        r->vox_static_serial != r->static_serial) {
-        if (!r->ssbo_vox_static) glGenBuffers(1, &r->ssbo_vox_static);
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox_static);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->cpu_words, GL_DYNAMIC_COPY);
-        voxelize_range(r, r->ssbo_vox_static, 0, r->occluder_static);
-        r->vox_static_grid = g;
-        r->vox_static_serial = r->static_serial;
-        r->vox_static_valid = 1;
-        *count += r->occluder_static;
+    if (!skip || !r->vox.static_valid || !same_grid(&r->vox.static_grid, &g) ||
+        r->vox.static_serial != r->sc.static_serial) {
+        if (!r->vox.ssbo_static) glGenBuffers(1, &r->vox.ssbo_static);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo_static);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->vox.cpu_words, GL_DYNAMIC_COPY);
+        voxelize_range(r, r->vox.ssbo_static, 0, r->sc.occluder_static);
+        r->vox.static_grid = g;
+        r->vox.static_serial = r->sc.static_serial;
+        r->vox.static_valid = 1;
+        *count += r->sc.occluder_static;
     }
-    r->vox_bytes *= 2;
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+    r->vox.bytes *= 2;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
     glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, NULL, GL_DYNAMIC_DRAW);
-    glBindBuffer(GL_COPY_READ_BUFFER, r->ssbo_vox_static);
-    glBindBuffer(GL_COPY_WRITE_BUFFER, r->ssbo_vox);
+    glBindBuffer(GL_COPY_READ_BUFFER, r->vox.ssbo_static);
+    glBindBuffer(GL_COPY_WRITE_BUFFER, r->vox.ssbo);
     glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0, bytes);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    voxelize_range(r, r->ssbo_vox, dyn_first, dyn_count);
+    voxelize_range(r, r->vox.ssbo, dyn_first, dyn_count);
     return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
 }
 
@@ -513,42 +513,42 @@ typedef struct classify_job {
 static void *classify_run(void *arg) {
     classify_job *j = arg;
     const alvis_renderer *r = j->r;
-    j->st = alvis_coarse_classify_range(&r->grid, &r->coarse, j->lights, r->light_count,
-                                        r->p.cluster_x, r->p.cluster_y, j->eps, r->cell_mask,
-                                        j->begin, j->end, r->classes, j->words, &j->unocc);
+    j->st = alvis_coarse_classify_range(&r->vox.grid, &r->vox.coarse, j->lights, r->sc.light_count,
+                                        r->p.cluster_x, r->p.cluster_y, j->eps, r->vox.cell_mask,
+                                        j->begin, j->end, r->vox.classes, j->words, &j->unocc);
     return NULL;
 }
 
 static alvis_status classify(alvis_renderer *r) {
     /* the grid back from the GPU (a few hundred KB, only when geometry changed), then core's
      * conservative classification, whose classes the gather reads */
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
     const void *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
-                                     (GLsizeiptr)(r->grid.word_count * 4), GL_MAP_READ_BIT);
+                                     (GLsizeiptr)(r->vox.grid.word_count * 4), GL_MAP_READ_BIT);
     if (!m) return alvis_gles__fail(r, ALVIS_E_GL, "gles: cannot map the voxel grid");
-    memcpy(r->cpu_words, m, r->grid.word_count * 4);
+    memcpy(r->vox.cpu_words, m, r->vox.grid.word_count * 4);
     glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
-    size_t cells = alvis_coarse_cell_count(&r->grid, r->p.coarse_factor);
-    free(r->coarse_flags);
-    free(r->cell_mask);
-    r->coarse_flags = malloc(cells ? cells : 1);
-    r->cell_mask = malloc(cells ? cells : 1);
-    if (!r->coarse_flags || !r->cell_mask)
+    size_t cells = alvis_coarse_cell_count(&r->vox.grid, r->p.coarse_factor);
+    free(r->vox.coarse_flags);
+    free(r->vox.cell_mask);
+    r->vox.coarse_flags = malloc(cells ? cells : 1);
+    r->vox.cell_mask = malloc(cells ? cells : 1);
+    if (!r->vox.coarse_flags || !r->vox.cell_mask)
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    alvis_status st = alvis_coarse_build(&r->grid, r->p.coarse_factor, r->coarse_flags, cells,
-                                         &r->coarse);
+    alvis_status st = alvis_coarse_build(&r->vox.grid, r->p.coarse_factor, r->vox.coarse_flags, cells,
+                                         &r->vox.coarse);
     if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse grid: %s", alvis_status_message(st));
-    alvis_coarse_mask_near_occupied(&r->coarse, r->cell_mask);
+    alvis_coarse_mask_near_occupied(&r->vox.coarse, r->vox.cell_mask);
     int kx = r->p.cluster_x, ky = r->p.cluster_y;
-    r->cluster_count = r->light_count * (uint32_t)(kx * ky);
-    size_t words = alvis_vis_class_words(cells, r->cluster_count ? r->cluster_count : 1);
-    free(r->classes);
-    r->classes = calloc(words ? words : 1, 4);
-    if (!r->classes) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    r->vox.cluster_count = r->sc.light_count * (uint32_t)(kx * ky);
+    size_t words = alvis_vis_class_words(cells, r->vox.cluster_count ? r->vox.cluster_count : 1);
+    free(r->vox.classes);
+    r->vox.classes = calloc(words ? words : 1, 4);
+    if (!r->vox.classes) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     alvis_light lights[ALVIS_GLES_MAX_LIGHTS];
-    for (uint32_t l = 0; l < r->light_count; l++) lights[l] = r->lights[l].light;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) lights[l] = r->sc.lights[l].light;
     size_t unocc = 0;
-    float eps = ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell;
+    float eps = ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell;
     /* cell ranges over the cores; a split point c must make c * cluster_count a multiple of 16
      * (neighbouring pairs share 32-bit class words) */
     enum { MAX_JOBS = 16 };
@@ -560,7 +560,7 @@ static alvis_status classify(alvis_renderer *r) {
     size_t prev = 0;
     for (int i = 0; i < jobs; i++) {
         size_t end = i == jobs - 1 ? cells : cells * (size_t)(i + 1) / (size_t)jobs;
-        while (end < cells && (end * r->cluster_count) % 16) end++;
+        while (end < cells && (end * r->vox.cluster_count) % 16) end++;
         if (end < prev) end = prev;
         job[i].r = r;
         job[i].lights = lights;
@@ -583,15 +583,15 @@ static alvis_status classify(alvis_renderer *r) {
     }
     if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse classes: %s", alvis_status_message(st));
     size_t masked = 0;
-    for (size_t c = 0; c < cells; c++) masked += r->cell_mask[c] != 0;
-    r->unoccluded_fraction = masked && r->cluster_count
-                                 ? (double)unocc / ((double)masked * (double)r->cluster_count)
+    for (size_t c = 0; c < cells; c++) masked += r->vox.cell_mask[c] != 0;
+    r->vox.unoccluded_fraction = masked && r->vox.cluster_count
+                                 ? (double)unocc / ((double)masked * (double)r->vox.cluster_count)
                                  : 0.0;
-    if (!r->ssbo_classes) glGenBuffers(1, &r->ssbo_classes);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_classes);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((words ? words : 1) * 4), r->classes,
+    if (!r->vox.ssbo_classes) glGenBuffers(1, &r->vox.ssbo_classes);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo_classes);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((words ? words : 1) * 4), r->vox.classes,
                  GL_DYNAMIC_DRAW);
-    r->class_bytes = (uint64_t)(words ? words : 1) * 4;
+    r->vox.class_bytes = (uint64_t)(words ? words : 1) * 4;
     return alvis_gles__check("gles: classes", r->err, sizeof r->err);
 }
 
@@ -602,11 +602,11 @@ static void camera_matrices(const alvis_renderer *r, int w, int h, mat4 viewproj
     mat4 world;
     memcpy(world, r->camera.world, sizeof world);
     glm_mat4_inv(world, view);
-    float ext = glm_vec3_distance((float *)r->bounds_min, (float *)r->bounds_max);
+    float ext = glm_vec3_distance((float *)r->sc.bounds_min, (float *)r->sc.bounds_max);
     if (!(ext > 0.0f)) ext = 1.0f;
     vec3 cam = {r->camera.world[12], r->camera.world[13], r->camera.world[14]};
     vec3 center;
-    glm_vec3_center((float *)r->bounds_min, (float *)r->bounds_max, center);
+    glm_vec3_center((float *)r->sc.bounds_min, (float *)r->sc.bounds_max, center);
     float dist = glm_vec3_distance(cam, center);
     float zn = r->camera.znear > 0.0f ? r->camera.znear : ext * 1e-3f;
     float zf = r->camera.zfar > zn ? r->camera.zfar : (dist + ext) * 2.0f;
@@ -628,7 +628,7 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
     mat4 vp;
     vec3 eye;
     camera_matrices(r, w, h, vp, eye);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_g);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_g);
     glViewport(0, 0, w, h);
     glDepthMask(GL_TRUE);
     glStencilMask(0xFFu);
@@ -644,18 +644,18 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
     glStencilOp(GL_KEEP, GL_KEEP, lights_only ? GL_KEEP : GL_REPLACE);
     glDisable(GL_CULL_FACE);
     int emitter = 0;
-    GLuint p = r->prog_gbuffer;
-    glUseProgram(p);
-    glUniformMatrix4fv(U(p, "u_viewproj"), 1, GL_FALSE, (const float *)vp);
-    glUniform3fv(U(p, "u_cam"), 1, eye);
-    glUniform1i(U(p, "u_tex"), 0);
-    glUniform1i(U(p, "u_l_tex"), 1);
-    glBindVertexArray(r->vao);
-    for (uint32_t m = 0; m < r->mesh_count; m++) {
-        const alvis_gles_mesh *gm = &r->meshes[m];
+    const alvis_gles_program *p = &r->prog[ALVIS_GLES_P_GBUFFER];
+    glUseProgram(p->id);
+    glUniformMatrix4fv(ALVIS_UNI(p, u_viewproj), 1, GL_FALSE, (const float *)vp);
+    glUniform3fv(ALVIS_UNI(p, u_cam), 1, eye);
+    glUniform1i(ALVIS_UNI(p, u_tex), 0);
+    glUniform1i(ALVIS_UNI(p, u_l_tex), 1);
+    glBindVertexArray(r->sc.vao);
+    for (uint32_t m = 0; m < r->sc.mesh_count; m++) {
+        const alvis_gles_mesh *gm = &r->sc.meshes[m];
         if (!gm->triangle_count) continue;
-        const alvis_material *mat = gm->material >= 0 && (uint32_t)gm->material < r->material_count
-                                        ? &r->materials[gm->material]
+        const alvis_material *mat = gm->material >= 0 && (uint32_t)gm->material < r->sc.material_count
+                                        ? &r->sc.materials[gm->material]
                                         : NULL;
         int emissive = gm->light >= 0 || (mat && alvis_material_is_emissive(mat));
         int stencil = emissive ? ++emitter : 0; /* lights_only needs <= ALVIS_GLES_MAX_EMITTERS */
@@ -667,43 +667,43 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
         glm_mat4_inv(model, inv);
         glm_mat4_transpose(inv);
         glm_mat4_pick3(inv, nm);
-        glUniformMatrix4fv(U(p, "u_model"), 1, GL_FALSE, gm->transform);
-        glUniformMatrix3fv(U(p, "u_nmodel"), 1, GL_FALSE, (const float *)nm);
+        glUniformMatrix4fv(ALVIS_UNI(p, u_model), 1, GL_FALSE, gm->transform);
+        glUniformMatrix3fv(ALVIS_UNI(p, u_nmodel), 1, GL_FALSE, (const float *)nm);
         float base[3] = {0.8f, 0.8f, 0.8f};
         int img = -1;
         if (mat) {
             memcpy(base, mat->base_color, sizeof base);
             img = mat->base_color_image;
         }
-        glUniform3fv(U(p, "u_base"), 1, base);
-        int has_tex = img >= 0 && (uint32_t)img < r->image_count && r->image_tex[img];
-        glUniform1i(U(p, "u_has_tex"), has_tex);
+        glUniform3fv(ALVIS_UNI(p, u_base), 1, base);
+        int has_tex = img >= 0 && (uint32_t)img < r->sc.image_count && r->sc.image_tex[img];
+        glUniform1i(ALVIS_UNI(p, u_has_tex), has_tex);
         glActiveTexture(GL_TEXTURE0);
-        glBindTexture(GL_TEXTURE_2D, has_tex ? r->image_tex[img] : 0);
-        glUniform1i(U(p, "u_emissive"), emissive);
+        glBindTexture(GL_TEXTURE_2D, has_tex ? r->sc.image_tex[img] : 0);
+        glUniform1i(ALVIS_UNI(p, u_emissive), emissive);
         if (gm->light >= 0) {
-            const alvis_gles_light *gl = &r->lights[gm->light];
+            const alvis_gles_light *gl = &r->sc.lights[gm->light];
             const alvis_light *l = &gl->light;
-            glUniform3fv(U(p, "u_l_origin"), 1, l->origin);
-            glUniform3fv(U(p, "u_l_dual_s"), 1, gl->dual_s);
-            glUniform3fv(U(p, "u_l_dual_t"), 1, gl->dual_t);
-            glUniform3fv(U(p, "u_l_normal"), 1, l->normal);
-            glUniform3fv(U(p, "u_l_radiance"), 1, l->radiance);
-            glUniform2fv(U(p, "u_l_uv0"), 1, l->uv_origin);
-            glUniform2fv(U(p, "u_l_uvs"), 1, l->uv_s);
-            glUniform2fv(U(p, "u_l_uvt"), 1, l->uv_t);
-            glUniform1i(U(p, "u_l_two_sided"), l->two_sided);
+            glUniform3fv(ALVIS_UNI(p, u_l_origin), 1, l->origin);
+            glUniform3fv(ALVIS_UNI(p, u_l_dual_s), 1, gl->dual_s);
+            glUniform3fv(ALVIS_UNI(p, u_l_dual_t), 1, gl->dual_t);
+            glUniform3fv(ALVIS_UNI(p, u_l_normal), 1, l->normal);
+            glUniform3fv(ALVIS_UNI(p, u_l_radiance), 1, l->radiance);
+            glUniform2fv(ALVIS_UNI(p, u_l_uv0), 1, l->uv_origin);
+            glUniform2fv(ALVIS_UNI(p, u_l_uvs), 1, l->uv_s);
+            glUniform2fv(ALVIS_UNI(p, u_l_uvt), 1, l->uv_t);
+            glUniform1i(ALVIS_UNI(p, u_l_two_sided), l->two_sided);
             GLuint lt = gl->app_tex ? gl->app_tex : gl->tex;
-            glUniform1i(U(p, "u_l_has_tex"), lt != 0);
-            glUniform1i(U(p, "u_l_srgb"), gl->app_tex ? gl->app_srgb : 0);
+            glUniform1i(ALVIS_UNI(p, u_l_has_tex), lt != 0);
+            glUniform1i(ALVIS_UNI(p, u_l_srgb), gl->app_tex ? gl->app_srgb : 0);
             glActiveTexture(GL_TEXTURE1);
             glBindTexture(GL_TEXTURE_2D, lt);
         } else if (emissive) {
             /* an emissive mesh that is not a light (should not happen after finalize) */
             float zero3[3] = {0, 0, 0};
-            glUniform3fv(U(p, "u_l_radiance"), 1, zero3);
-            glUniform1i(U(p, "u_l_has_tex"), 0);
-            glUniform1i(U(p, "u_l_two_sided"), 1);
+            glUniform3fv(ALVIS_UNI(p, u_l_radiance), 1, zero3);
+            glUniform1i(ALVIS_UNI(p, u_l_has_tex), 0);
+            glUniform1i(ALVIS_UNI(p, u_l_two_sided), 1);
         }
         glDrawElements(GL_TRIANGLES, (GLsizei)(gm->triangle_count * 3), GL_UNSIGNED_INT,
                        (const void *)(uintptr_t)((size_t)gm->first_triangle * 12));
@@ -713,69 +713,76 @@ static void draw_gbuffer(alvis_renderer *r, int w, int h, int lights_only) {
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
     glDisable(GL_DEPTH_TEST);
-    r->gbuf_emitters = emitter;
+    r->st.gbuf_emitters = emitter;
 }
 
-static void bind_gtex(GLuint p, const alvis_renderer *r) {
-    const char *names[3] = {"g_pos", "g_nrm", "g_col"};
+static void bind_gtex(const alvis_gles_program *p, const alvis_renderer *r) {
+    const GLint loc[3] = {ALVIS_UNI(p, g_pos), ALVIS_UNI(p, g_nrm), ALVIS_UNI(p, g_col)};
     for (int i = 0; i < 3; i++) {
         glActiveTexture(GL_TEXTURE0 + (GLenum)i);
-        glBindTexture(GL_TEXTURE_2D, r->tex_g[i]);
-        glUniform1i(U(p, names[i]), i);
+        glBindTexture(GL_TEXTURE_2D, r->tg.tex_g[i]);
+        glUniform1i(loc[i], i);
     }
 }
 
 /* Chunk c of the merged VPLs: its uniform-block range and each light's part of it (first
  * relative to the chunk, count; lights outside it get 0). */
-static void set_f_chunk(const alvis_renderer *r, GLuint p, int c) {
+static void set_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c) {
     const GLsizeiptr bytes = (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16;
-    glBindBufferRange(GL_UNIFORM_BUFFER, 0, r->ubo_compact, (GLintptr)c * bytes, bytes);
-    int lo = c * ALVIS_GLES_F_CHUNK, hi = lo + ALVIS_GLES_F_CHUNK;
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        char name[32];
-        int a = r->lights[l].fvpl_first, b = a + r->lights[l].fvpl_count;
+    glBindBufferRange(GL_UNIFORM_BUFFER, ALVIS_GLES_BLOCK_MERGED, r->vpl.ubo_merged,
+                      (GLintptr)c * bytes, bytes);
+    int lo = c * ALVIS_GLES_F_CHUNK, hi = lo + ALVIS_GLES_F_CHUNK, n = (int)r->sc.light_count;
+    GLint first[ALVIS_GLES_MAX_LIGHTS], count[ALVIS_GLES_MAX_LIGHTS];
+    for (int l = 0; l < n; l++) {
+        int a = r->sc.lights[l].fvpl_first, b = a + r->sc.lights[l].fvpl_count;
         if (a < lo) a = lo;
         if (b > hi) b = hi;
-        snprintf(name, sizeof name, "u_l_first[%u]", (unsigned)l);
-        glUniform1i(U(p, name), b > a ? a - lo : 0);
-        snprintf(name, sizeof name, "u_l_count[%u]", (unsigned)l);
-        glUniform1i(U(p, name), b > a ? b - a : 0);
+        first[l] = b > a ? a - lo : 0;
+        count[l] = b > a ? b - a : 0;
     }
-    glUniform1i(U(p, "u_f_base"), lo);
+    if (n) {
+        glUniform1iv(ALVIS_UNI(p, u_l_first), n, first);
+        glUniform1iv(ALVIS_UNI(p, u_l_count), n, count);
+    }
+    glUniform1i(ALVIS_UNI(p, u_f_base), lo);
 }
 
-static void set_unshadowed_uniforms(const alvis_renderer *r, GLuint p) {
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
-    glUniform1i(U(p, "u_light_count"), r->vpl_power > 0.0 ? (int)r->light_count : 0);
-    glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplCompact"), 0);
+static void set_unshadowed_uniforms(const alvis_renderer *r, const alvis_gles_program *p) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->vpl.ssbo);
+    glUniform1i(ALVIS_UNI(p, u_light_count), r->vpl.power > 0.0 ? (int)r->sc.light_count : 0);
     set_f_chunk(r, p, 0);
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        char name[32];
-        const alvis_light *li = &r->lights[l].light;
-        snprintf(name, sizeof name, "u_l_origin[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->origin);
-        snprintf(name, sizeof name, "u_l_es[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_s);
-        snprintf(name, sizeof name, "u_l_et[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->edge_t);
-        snprintf(name, sizeof name, "u_l_two[%u]", (unsigned)l);
-        glUniform1i(U(p, name), li->two_sided);
-        snprintf(name, sizeof name, "u_l_normal[%u]", (unsigned)l);
-        glUniform3fv(U(p, name), 1, li->normal);
+    int n = (int)r->sc.light_count;
+    float origin[ALVIS_GLES_MAX_LIGHTS][3], es[ALVIS_GLES_MAX_LIGHTS][3];
+    float et[ALVIS_GLES_MAX_LIGHTS][3], normal[ALVIS_GLES_MAX_LIGHTS][3];
+    GLint two[ALVIS_GLES_MAX_LIGHTS];
+    for (int l = 0; l < n; l++) {
+        const alvis_light *li = &r->sc.lights[l].light;
+        memcpy(origin[l], li->origin, 12);
+        memcpy(es[l], li->edge_s, 12);
+        memcpy(et[l], li->edge_t, 12);
+        memcpy(normal[l], li->normal, 12);
+        two[l] = li->two_sided;
     }
-    glUniform1i(U(p, "u_near"), r->p.near_field);
-    glUniform1f(U(p, "u_near_k"), r->p.near_k);
+    if (n) {
+        glUniform3fv(ALVIS_UNI(p, u_l_origin), n, &origin[0][0]);
+        glUniform3fv(ALVIS_UNI(p, u_l_es), n, &es[0][0]);
+        glUniform3fv(ALVIS_UNI(p, u_l_et), n, &et[0][0]);
+        glUniform1iv(ALVIS_UNI(p, u_l_two), n, two);
+        glUniform3fv(ALVIS_UNI(p, u_l_normal), n, &normal[0][0]);
+    }
+    glUniform1i(ALVIS_UNI(p, u_near), r->p.near_field);
+    glUniform1f(ALVIS_UNI(p, u_near_k), r->p.near_k);
 }
 
 /* The gather's passes: *most VPLs per subset, *per_pass of them a pass. */
 static int gather_passes(const alvis_renderer *r, int *most, int *per_pass) {
     int subsets = r->p.tile_w * r->p.tile_h, m = 1;
-    for (uint32_t l = 0; l < r->light_count; l++) {
-        int per = (r->lights[l].vpl_count + subsets - 1) / subsets;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        int per = (r->sc.lights[l].vpl_count + subsets - 1) / subsets;
         if (per > m) m = per;
     }
-    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    int steps = vis ? r->grid.res[0] + r->grid.res[1] + r->grid.res[2] + 3 : 1;
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
+    int steps = vis ? r->vox.grid.res[0] + r->vox.grid.res[1] + r->vox.grid.res[2] + 3 : 1;
     int pp = 48000 / (steps + 32);
     if (pp < 1) pp = 1;
     *most = m;
@@ -787,98 +794,99 @@ static int gather_passes(const alvis_renderer *r, int *most, int *per_pass) {
  * refine_done) read, step refine_done marched and added to the cache, of refine_steps) */
 static void draw_gather(alvis_renderer *r, int w, int h, int cache, int refine_done,
                         int refine_steps) {
-    int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    GLuint p = cache == 3 ? r->prog_gather_refine
-               : cache == 2 ? r->prog_gather_cached
-               : cache == 1 ? r->prog_gather_write
-               : vis_on ? r->prog_gather : r->prog_gather_unshadowed;
+    int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
+    const alvis_gles_program *p =
+        &r->prog[cache == 3   ? ALVIS_GLES_P_GATHER_REFINE
+                 : cache == 2 ? ALVIS_GLES_P_GATHER_CACHED
+                 : cache == 1 ? ALVIS_GLES_P_GATHER_WRITE
+                 : vis_on     ? ALVIS_GLES_P_GATHER
+                              : ALVIS_GLES_P_GATHER_UNSHADOWED];
     /* the bits are written to tex_vis[vis_cur], or by refinement to the other one */
-    int write_vis = cache == 3 ? r->vis_cur ^ 1 : r->vis_cur;
+    int write_vis = cache == 3 ? r->tg.vis_cur ^ 1 : r->tg.vis_cur;
     if (cache != 2) {
-        glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e);
+        glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D,
-                               r->tex_vis[write_vis], 0);
+                               r->tg.tex_vis[write_vis], 0);
     }
-    glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->fbo_e_read : r->fbo_e);
+    glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->tg.fbo_e_read : r->tg.fbo_e);
     glViewport(0, 0, w, h);
-    glUseProgram(p);
+    glUseProgram(p->id);
     bind_gtex(p, r);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->ssbo_vpl);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->ssbo_ranges);
-    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    int coarse = vis && r->p.coarse_visibility && r->ssbo_classes && r->cluster_count &&
-                 !r->classes_dirty;
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->ssbo_vox ? r->ssbo_vox : r->ssbo_vpl);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->ssbo_classes ? r->ssbo_classes : r->ssbo_vpl);
-    glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
-    glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
-    glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->vpl.ssbo);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->vpl.ranges);
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
+    int coarse = vis && r->p.coarse_visibility && r->vox.ssbo_classes && r->vox.cluster_count &&
+                 !r->st.classes_dirty;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->vox.ssbo ? r->vox.ssbo : r->vpl.ssbo);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->vox.ssbo_classes ? r->vox.ssbo_classes : r->vpl.ssbo);
+    glUniform3fv(ALVIS_UNI(p, u_vox_origin), 1, r->vox.grid.origin);
+    glUniform1f(ALVIS_UNI(p, u_vox_inv_cell), r->vox.grid.inv_cell);
+    glUniform3i(ALVIS_UNI(p, u_vox_res), r->vox.grid.res[0], r->vox.grid.res[1], r->vox.grid.res[2]);
     /* the lights, the VPL records and their compact copy (an all-black light: no lights, so
      * no VPL loop and no marching) */
     set_unshadowed_uniforms(r, p);
-    const alvis_interleave *ilv = r->light_count ? &r->lights[0].ilv : NULL;
+    const alvis_interleave *ilv = r->sc.light_count ? &r->sc.lights[0].ilv : NULL;
     int subsets = r->p.tile_w * r->p.tile_h;
-    glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
-    glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
-    glUniform1i(U(p, "u_subsets"), subsets);
+    glUniform1i(ALVIS_UNI(p, u_tile_w), r->p.tile_w);
+    glUniform1i(ALVIS_UNI(p, u_tile_h), r->p.tile_h);
+    glUniform1i(ALVIS_UNI(p, u_subsets), subsets);
     if (ilv) {
-        glUniform1iv(U(p, "u_subset_of"), subsets, ilv->subset_of);
-        glUniform1iv(U(p, "u_offset_of"), subsets, ilv->offset_of);
+        glUniform1iv(ALVIS_UNI(p, u_subset_of), subsets, ilv->subset_of);
+        glUniform1iv(ALVIS_UNI(p, u_offset_of), subsets, ilv->offset_of);
     }
-    glUniform1i(U(p, "u_visibility"), vis);
-    glUniform1i(U(p, "u_coarse"), coarse);
-    glUniform1f(U(p, "u_eps"), ALVIS_VOXEL_OFFSET_CELLS * r->grid.cell);
-    glUniform3i(U(p, "u_coarse_res"), r->coarse.res[0], r->coarse.res[1], r->coarse.res[2]);
-    glUniform1i(U(p, "u_coarse_factor"), r->coarse.factor > 0 ? r->coarse.factor : 1);
-    glUniform1i(U(p, "u_cluster_count"), (int)r->cluster_count);
-    glUniform1i(U(p, "u_clusters_per_light"), r->p.cluster_x * r->p.cluster_y);
-    glUniform1i(U(p, "u_cache"), cache);
-    glUniform1i(U(p, "u_refine_done"), refine_done);
-    glUniform1i(U(p, "u_refine_steps"), refine_steps);
-    glUniform1i(U(p, "u_kper"), r->kper);
-    glUniformBlockBinding(p, glGetUniformBlockIndex(p, "VplPower"), 1);
-    glBindBufferBase(GL_UNIFORM_BUFFER, 1, r->ubo_power);
-    glUniform1i(U(p, "u_width"), w);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ssbo_kcache ? r->ssbo_kcache : r->ssbo_vpl);
+    glUniform1i(ALVIS_UNI(p, u_visibility), vis);
+    glUniform1i(ALVIS_UNI(p, u_coarse), coarse);
+    glUniform1f(ALVIS_UNI(p, u_eps), ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell);
+    glUniform3i(ALVIS_UNI(p, u_coarse_res), r->vox.coarse.res[0], r->vox.coarse.res[1], r->vox.coarse.res[2]);
+    glUniform1i(ALVIS_UNI(p, u_coarse_factor), r->vox.coarse.factor > 0 ? r->vox.coarse.factor : 1);
+    glUniform1i(ALVIS_UNI(p, u_cluster_count), (int)r->vox.cluster_count);
+    glUniform1i(ALVIS_UNI(p, u_clusters_per_light), r->p.cluster_x * r->p.cluster_y);
+    glUniform1i(ALVIS_UNI(p, u_cache), cache);
+    glUniform1i(ALVIS_UNI(p, u_refine_done), refine_done);
+    glUniform1i(ALVIS_UNI(p, u_refine_steps), refine_steps);
+    glUniform1i(ALVIS_UNI(p, u_kper), r->ga.kper);
+    glBindBufferBase(GL_UNIFORM_BUFFER, ALVIS_GLES_BLOCK_POWER, r->vpl.ubo_power);
+    glUniform1i(ALVIS_UNI(p, u_width), w);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ga.kcache ? r->ga.kcache : r->vpl.ssbo);
     glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, cache >= 2 ? r->tex_vis[r->vis_cur] : 0);
-    glUniform1i(U(p, "u_vis"), 3);
+    glBindTexture(GL_TEXTURE_2D, cache >= 2 ? r->tg.tex_vis[r->tg.vis_cur] : 0);
+    glUniform1i(ALVIS_UNI(p, u_vis), 3);
     glBindVertexArray(r->empty_vao);
     /* llvmpipe stops every loop of an invocation after 65535 iterations in all (gallivm's
      * loop limiter is one counter per shader invocation), which silently cuts marches short
      * when a pixel marches many VPLs: split the subset into passes that each stay well under
      * it (a march is at most res_x + res_y + res_z + 3 steps), added by float blending. */
     int most = 1, per_pass = 1;
-    r->gather_passes = gather_passes(r, &most, &per_pass);
+    r->ga.passes = gather_passes(r, &most, &per_pass);
     for (int begin = 0; begin < most; begin += per_pass) {
-        glUniform1i(U(p, "u_chunk_begin"), begin);
-        glUniform1i(U(p, "u_chunk_len"), per_pass);
+        glUniform1i(ALVIS_UNI(p, u_chunk_begin), begin);
+        glUniform1i(ALVIS_UNI(p, u_chunk_len), per_pass);
         if (begin > 0) {
             /* later passes add into S and U; the cache bits come from single-pass frames only */
-            glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e_read);
+            glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e_read);
             glEnable(GL_BLEND);
             glBlendFunc(GL_ONE, GL_ONE);
         }
         glDrawArrays(GL_TRIANGLES, 0, 3);
     }
     glDisable(GL_BLEND);
-    if (cache == 3) r->vis_cur = write_vis;
+    if (cache == 3) r->tg.vis_cur = write_vis;
 }
 
 
 /* F samples at the even pixels, for the filter's ratio estimator */
 static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
-    GLuint p = cache == 2 ? r->prog_unsh_cached : r->prog_unsh;
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_f);
+    const alvis_gles_program *p = &r->prog[cache == 2 ? ALVIS_GLES_P_UNSH_CACHED : ALVIS_GLES_P_UNSH];
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_f);
     glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
-    glUseProgram(p);
+    glUseProgram(p->id);
     bind_gtex(p, r);
     set_unshadowed_uniforms(r, p);
-    glUniform1i(U(p, "u_fcache"), cache);
-    glUniform1i(U(p, "u_fper"), r->fper);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ssbo_fcache ? r->ssbo_fcache : r->ssbo_vpl);
+    glUniform1i(ALVIS_UNI(p, u_fcache), cache);
+    glUniform1i(ALVIS_UNI(p, u_fper), r->ga.fper);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ga.fcache ? r->ga.fcache : r->vpl.ssbo);
     glBindVertexArray(r->empty_vao);
-    for (int c = 0; c < r->f_chunks; c++) {
+    for (int c = 0; c < r->vpl.f_chunks; c++) {
         if (c > 0) {
             /* later chunks add their F; alpha (the lit-sample mark) stays */
             set_f_chunk(r, p, c);
@@ -896,56 +904,56 @@ static void draw_unshadowed(alvis_renderer *r, int w, int h, int cache) {
 static void draw_filter(alvis_renderer *r, int w, int h) {
     int ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
     /* the filter's own F loop runs all merged VPLs in one invocation: one chunk only */
-    int list = ratio && r->ssbo_flist && (!r->inline_f || r->f_chunks > 1);
-    GLuint p = !ratio ? r->prog_filter_plain : list ? r->prog_filter_list : r->prog_filter;
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
+    int list = ratio && r->tg.ssbo_flist && (!r->fl.inline_f || r->vpl.f_chunks > 1);
+    const alvis_gles_program *p = &r->prog[!ratio ? ALVIS_GLES_P_FILTER_PLAIN : list ? ALVIS_GLES_P_FILTER_LIST : ALVIS_GLES_P_FILTER];
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_out);
     glViewport(0, 0, w, h);
-    glUseProgram(p);
+    glUseProgram(p->id);
     bind_gtex(p, r);
     glActiveTexture(GL_TEXTURE3);
-    glBindTexture(GL_TEXTURE_2D, r->tex_e);
-    glUniform1i(U(p, "u_e"), 3);
+    glBindTexture(GL_TEXTURE_2D, r->tg.tex_e);
+    glUniform1i(ALVIS_UNI(p, u_e), 3);
     glActiveTexture(GL_TEXTURE4);
-    glBindTexture(GL_TEXTURE_2D, r->tex_u);
-    glUniform1i(U(p, "u_u"), 4);
+    glBindTexture(GL_TEXTURE_2D, r->tg.tex_u);
+    glUniform1i(ALVIS_UNI(p, u_u), 4);
     glActiveTexture(GL_TEXTURE5);
-    glBindTexture(GL_TEXTURE_2D, r->tex_f);
-    glUniform1i(U(p, "u_f"), 5);
+    glBindTexture(GL_TEXTURE_2D, r->tg.tex_f);
+    glUniform1i(ALVIS_UNI(p, u_f), 5);
     if (ratio && !list) set_unshadowed_uniforms(r, p); /* the filter evaluates F itself */
-    glUniform1i(U(p, "u_filter"), r->p.filter);
-    glUniform1i(U(p, "u_tile_w"), r->p.tile_w);
-    glUniform1i(U(p, "u_tile_h"), r->p.tile_h);
-    glUniform1f(U(p, "u_plane_tol"), r->p.filter_plane_tol);
-    glUniform1f(U(p, "u_normal_min"), r->p.filter_normal_min);
+    glUniform1i(ALVIS_UNI(p, u_filter), r->p.filter);
+    glUniform1i(ALVIS_UNI(p, u_tile_w), r->p.tile_w);
+    glUniform1i(ALVIS_UNI(p, u_tile_h), r->p.tile_h);
+    glUniform1f(ALVIS_UNI(p, u_plane_tol), r->p.filter_plane_tol);
+    glUniform1f(ALVIS_UNI(p, u_normal_min), r->p.filter_normal_min);
     glBindVertexArray(r->empty_vao);
     if (list) {
         static const GLuint zero = 0;
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->ssbo_flist);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->tg.ssbo_flist);
         glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof zero, &zero);
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
     if (!list) return;
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glUseProgram(r->prog_fallback_args);
+    glUseProgram(r->prog[ALVIS_GLES_P_FALLBACK_ARGS].id);
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_COMMAND_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
-    p = r->prog_fallback;
-    glUseProgram(p);
+    p = &r->prog[ALVIS_GLES_P_FALLBACK];
+    glUseProgram(p->id);
     bind_gtex(p, r);
     set_unshadowed_uniforms(r, p);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->ssbo_flist);
-    glBindImageTexture(0, r->tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, r->ssbo_flist);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->tg.ssbo_flist);
+    glBindImageTexture(0, r->tg.tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, r->tg.ssbo_flist);
     /* F chunk by chunk: the partial sums wait in the list's second half, the last chunk
      * composites */
-    glUniform1i(U(p, "u_chunks"), r->f_chunks);
-    glUniform1i(U(p, "u_acc"), w * h);
-    for (int c = 0; c < r->f_chunks; c++) {
+    glUniform1i(ALVIS_UNI(p, u_chunks), r->vpl.f_chunks);
+    glUniform1i(ALVIS_UNI(p, u_acc), w * h);
+    for (int c = 0; c < r->vpl.f_chunks; c++) {
         if (c > 0) {
             set_f_chunk(r, p, c);
             glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
         }
-        glUniform1i(U(p, "u_chunk"), c);
+        glUniform1i(ALVIS_UNI(p, u_chunk), c);
         glDispatchComputeIndirect(4);
     }
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
@@ -953,17 +961,17 @@ static void draw_filter(alvis_renderer *r, int w, int h) {
 }
 
 static void present(alvis_renderer *r, unsigned fb, int x, int y, int w, int h) {
-    GLuint p = r->prog_present;
+    const alvis_gles_program *p = &r->prog[ALVIS_GLES_P_PRESENT];
     glBindFramebuffer(GL_FRAMEBUFFER, fb);
     /* a surfaceless context has no default framebuffer: then the frame is only read back */
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return;
     glViewport(x, y, w, h);
-    glUseProgram(p);
+    glUseProgram(p->id);
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, r->tex_out);
-    glUniform1i(U(p, "u_img"), 0);
-    glUniform1i(U(p, "u_linear"), (r->desc.flags & ALVIS_FLAG_LINEAR_OUTPUT) != 0);
-    glUniform4i(U(p, "u_viewport"), x, y, w, h);
+    glBindTexture(GL_TEXTURE_2D, r->tg.tex_out);
+    glUniform1i(ALVIS_UNI(p, u_img), 0);
+    glUniform1i(ALVIS_UNI(p, u_linear), (r->desc.flags & ALVIS_FLAG_LINEAR_OUTPUT) != 0);
+    glUniform4i(ALVIS_UNI(p, u_viewport), x, y, w, h);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
@@ -997,64 +1005,64 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     int timing = stats != NULL;
     double t = timing ? (glFinish(), now_ms()) : 0.0, t_start = t;
     int skip = !(r->desc.flags & ALVIS_FLAG_NO_SKIP);
-    if (skip && r->frame_valid && r->frame_full && r->frame_w == w && r->frame_h == h &&
-        r->frame_camera_serial == r->camera_serial && r->frame_geometry_serial == r->geometry_serial &&
-        r->frame_light_serial == r->light_serial) {
+    if (skip && r->st.frame_valid && r->st.frame_full && r->st.frame_w == w && r->st.frame_h == h &&
+        r->st.frame_camera == r->camera_serial && r->st.frame_geometry == r->geometry_serial &&
+        r->st.frame_light == r->light_serial) {
         /* nothing changed: the previous frame again, at the cost of the present pass */
         present(r, framebuffer, x, y, w, h);
         s.frame_reused = 1;
-        s.refine_done = s.refine_steps = r->frame_refine_steps; /* converged */
+        s.refine_done = s.refine_steps = r->st.frame_refine_steps; /* converged */
         s.ms_filter = mark(timing, &t);
         s.ms_total = s.ms_filter;
-        s.vpls = (uint32_t)r->vpl_total;
-        memcpy(s.voxel_res, r->grid.res, sizeof s.voxel_res);
+        s.vpls = (uint32_t)r->vpl.total;
+        memcpy(s.voxel_res, r->vox.grid.res, sizeof s.voxel_res);
         if (stats) *stats = s;
         return alvis_gles__check("gles: render", r->err, sizeof r->err);
     }
     st = update_vpls(r, &s.vpls_reselected, &s.strata_skipped);
     if (st != ALVIS_OK) return st;
-    s.vpls = (uint32_t)r->vpl_total;
+    s.vpls = (uint32_t)r->vpl.total;
     s.ms_light = mark(timing, &t);
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL;
-    if (vis && (r->geometry_dirty || !skip)) {
+    if (vis && (r->st.geometry_dirty || !skip)) {
         st = voxelize(r, skip, &s.triangles_voxelized);
         if (st != ALVIS_OK) return st;
-        r->geometry_dirty = 0;
-        r->classes_dirty = 1;
+        r->st.geometry_dirty = 0;
+        r->st.classes_dirty = 1;
         s.voxelized = 1;
-        r->march_work = 0.0;
+        r->st.march_work = 0.0;
     }
     s.ms_voxelize = mark(timing, &t);
     /* the G-buffer depends on camera and geometry, and at the lights' pixels on light content */
-    int gbuf_keep = skip && r->gbuf_valid && r->gbuf_camera_serial == r->camera_serial &&
-                    r->gbuf_geometry_serial == r->geometry_serial &&
-                    r->gbuf_emitters <= ALVIS_GLES_MAX_EMITTERS;
+    int gbuf_keep = skip && r->st.gbuf_valid && r->st.gbuf_camera == r->camera_serial &&
+                    r->st.gbuf_geometry == r->geometry_serial &&
+                    r->st.gbuf_emitters <= ALVIS_GLES_MAX_EMITTERS;
     draw_gbuffer(r, w, h, gbuf_keep);
     s.gbuffer_reused = gbuf_keep;
-    r->gbuf_valid = 1;
-    r->gbuf_camera_serial = r->camera_serial;
-    r->gbuf_geometry_serial = r->geometry_serial;
+    r->st.gbuf_valid = 1;
+    r->st.gbuf_camera = r->camera_serial;
+    r->st.gbuf_geometry = r->geometry_serial;
     s.ms_gbuffer = mark(timing, &t);
     int cache = 0, most = 1, per_pass = 1;
     int passes = gather_passes(r, &most, &per_pass); /* most: VPLs per subset */
-    if (r->vis_cache) {
+    if (r->ga.vis_cache) {
         /* the geometric-factor caches: every subset VPL per pixel, every merged VPL per F
          * sample (sizes follow the VPL counts and the image) */
         int merged = 0;
-        for (uint32_t l = 0; l < r->light_count; l++) merged += r->lights[l].fvpl_count;
-        if (r->kper != most || r->fper != merged) r->vis_valid = 0;
-        r->kper = most;
-        r->fper = merged > 0 ? merged : 1;
-        ensure_cache_buffer(r, &r->ssbo_kcache, &r->kcache_cap,
-                            (size_t)w * (size_t)h * r->light_count * (size_t)most);
-        ensure_cache_buffer(r, &r->ssbo_fcache, &r->fcache_cap,
-                            (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->fper);
+        for (uint32_t l = 0; l < r->sc.light_count; l++) merged += r->sc.lights[l].fvpl_count;
+        if (r->ga.kper != most || r->ga.fper != merged) r->st.vis_valid = 0;
+        r->ga.kper = most;
+        r->ga.fper = merged > 0 ? merged : 1;
+        ensure_cache_buffer(r, &r->ga.kcache, &r->ga.kcache_cap,
+                            (size_t)w * (size_t)h * r->sc.light_count * (size_t)most);
+        ensure_cache_buffer(r, &r->ga.fcache, &r->ga.fcache_cap,
+                            (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->ga.fper);
     }
     int refine = 0, refine_done = 0, fcache = 0; /* K of this frame; steps the cache holds */
-    if (r->vis_cache && passes <= 1 && r->power_ubo_ok) {
-        int same = r->vis_valid && r->vis_camera_serial == r->camera_serial &&
-                   r->vis_geometry_serial == r->geometry_serial && r->vis_vpl_hash == r->vpl_hash;
-        refine = r->refine_steps < most ? r->refine_steps : most;
+    if (r->ga.vis_cache && passes <= 1 && r->vpl.power_ok) {
+        int same = r->st.vis_valid && r->st.vis_camera == r->camera_serial &&
+                   r->st.vis_geometry == r->geometry_serial && r->st.vis_vpl_hash == r->vpl.hash;
+        refine = r->ga.refine_steps < most ? r->ga.refine_steps : most;
         if (refine < 2) refine = 0;
         /* A frame that marches writes the cache, so the frame after a change (a camera cut,
          * an object coming to rest) is already cached. Writing costs the marches of the VPLs
@@ -1062,24 +1070,24 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
          * little else (measured: moving frames no slower): while things keep changing and
          * over 10% of the VPLs are dark, the frame marches only the lit ones and writes
          * nothing. */
-        int steady = !r->frames_done || (r->last_camera_serial == r->camera_serial &&
-                                         r->last_geometry_serial == r->geometry_serial &&
-                                         r->last_vpl_hash == r->vpl_hash);
-        cache = same ? 2 : (steady || r->vpl_dark * 10 <= r->vpl_total ? 1 : 0);
+        int steady = !r->st.frames_done || (r->st.last_camera == r->camera_serial &&
+                                         r->st.last_geometry == r->geometry_serial &&
+                                         r->st.last_vpl_hash == r->vpl.hash);
+        cache = same ? 2 : (steady || r->vpl.dark * 10 <= r->vpl.total ? 1 : 0);
         if (refine) {
             /* progressive: a change restarts at step 0 (marched and written while moving, too);
              * each frame adds a step until the cache holds them all */
-            if (!same) r->refine_have = 0;
-            refine_done = r->refine_have < refine ? r->refine_have : refine;
+            if (!same) r->st.refine_have = 0;
+            refine_done = r->st.refine_have < refine ? r->st.refine_have : refine;
             cache = refine_done < refine ? 3 : 2;
         }
         fcache = cache == 3 ? (refine_done ? 2 : 1) : cache;
         s.vis_cached = cache == 2;
     }
-    r->last_camera_serial = r->camera_serial;
-    r->last_geometry_serial = r->geometry_serial;
-    r->last_vpl_hash = r->vpl_hash;
-    r->frames_done++;
+    r->st.last_camera = r->camera_serial;
+    r->st.last_geometry = r->geometry_serial;
+    r->st.last_vpl_hash = r->vpl.hash;
+    r->st.frames_done++;
     /* The coarse classes only save fine-march steps (the same answers: they are only ever
      * conservative), and classifying costs about three frames' savings (llvmpipe: ~300 ms
      * against ~100 ms saved per full march of the demo at 640x360). So they are built for
@@ -1088,31 +1096,31 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
      * single-frame render or geometry moving every frame never pays for them. */
     double work = !vis ? 0.0 : cache == 2 ? 0.0 : cache == 3 ? 1.0 / (double)refine : 1.0;
     double ms_setup = mark(timing, &t); /* the caches' buffers: counted with the gather */
-    if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
-        if (!skip || (work > 0.0 && r->march_work + work >= ALVIS_GLES_CLASSIFY_AFTER - 1e-9)) {
+    if (vis && r->p.coarse_visibility && (r->st.classes_dirty || !skip)) {
+        if (!skip || (work > 0.0 && r->st.march_work + work >= ALVIS_GLES_CLASSIFY_AFTER - 1e-9)) {
             st = classify(r);
             if (st != ALVIS_OK) return st;
-            r->classes_dirty = 0;
+            r->st.classes_dirty = 0;
             s.classified = 1;
         } else if (work > 0.0) {
             s.classify_deferred = 1;
         }
     }
-    r->march_work += work;
-    s.coarse_unoccluded_fraction = r->unoccluded_fraction;
+    r->st.march_work += work;
+    s.coarse_unoccluded_fraction = r->vox.unoccluded_fraction;
     s.ms_coarse = mark(timing, &t);
     draw_gather(r, w, h, cache, refine_done, refine);
     /* the factor cache written now is read by later frames' draws */
     if (cache == 1 || cache == 3) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    if (cache == 0) r->vis_valid = 0; /* its bits were overwritten */
-    if (cache == 3) r->refine_have = refine_done + 1;
+    if (cache == 0) r->st.vis_valid = 0; /* its bits were overwritten */
+    if (cache == 3) r->st.refine_have = refine_done + 1;
     s.refine_steps = refine ? refine : 1;
     s.refine_done = refine ? (cache == 3 ? refine_done + 1 : refine) : 1;
     if (cache == 1 || cache == 3) {
-        r->vis_valid = 1;
-        r->vis_camera_serial = r->camera_serial;
-        r->vis_geometry_serial = r->geometry_serial;
-        r->vis_vpl_hash = r->vpl_hash;
+        r->st.vis_valid = 1;
+        r->st.vis_camera = r->camera_serial;
+        r->st.vis_geometry = r->geometry_serial;
+        r->st.vis_vpl_hash = r->vpl.hash;
     }
     s.ms_gather = mark(timing, &t) + ms_setup;
     if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) {
@@ -1123,28 +1131,28 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     present(r, framebuffer, x, y, w, h);
     s.ms_filter = mark(timing, &t);
     s.ms_total = timing ? t - t_start : 0.0;
-    memcpy(s.voxel_res, r->grid.res, sizeof s.voxel_res);
+    memcpy(s.voxel_res, r->vox.grid.res, sizeof s.voxel_res);
     st = alvis_gles__check("gles: render", r->err, sizeof r->err);
     if (st != ALVIS_OK) return st;
-    r->frame_valid = 1;
-    r->frame_full = s.refine_done == s.refine_steps;
-    r->frame_refine_steps = s.refine_steps;
-    r->frame_w = w;
-    r->frame_h = h;
-    r->frame_camera_serial = r->camera_serial;
-    r->frame_geometry_serial = r->geometry_serial;
-    r->frame_light_serial = r->light_serial;
+    r->st.frame_valid = 1;
+    r->st.frame_full = s.refine_done == s.refine_steps;
+    r->st.frame_refine_steps = s.refine_steps;
+    r->st.frame_w = w;
+    r->st.frame_h = h;
+    r->st.frame_camera = r->camera_serial;
+    r->st.frame_geometry = r->geometry_serial;
+    r->st.frame_light = r->light_serial;
     if (stats) *stats = s;
     return ALVIS_OK;
 }
 
 alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest) {
     if (!r || !rgb_dest) return ALVIS_E_ARGUMENT;
-    if (!r->frame_valid) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: nothing rendered yet");
-    int w = r->target_w, h = r->target_h;
+    if (!r->st.frame_valid) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: nothing rendered yet");
+    int w = r->tg.w, h = r->tg.h;
     float *rgba = malloc((size_t)w * (size_t)h * 16);
     if (!rgba) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_out);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_out);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, rgba);
     for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
         for (int c = 0; c < 3; c++) {
@@ -1156,16 +1164,16 @@ alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest) {
 
 alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,
                                      alvis_voxel_grid *grid) {
-    if (!r->ssbo_vox) return ALVIS_E_ARGUMENT;
-    if (cap < r->grid.word_count) return ALVIS_E_CAPACITY;
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_vox);
+    if (!r->vox.ssbo) return ALVIS_E_ARGUMENT;
+    if (cap < r->vox.grid.word_count) return ALVIS_E_CAPACITY;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
     const void *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
-                                     (GLsizeiptr)(r->grid.word_count * 4), GL_MAP_READ_BIT);
+                                     (GLsizeiptr)(r->vox.grid.word_count * 4), GL_MAP_READ_BIT);
     if (!m) return ALVIS_E_GL;
-    memcpy(dest, m, r->grid.word_count * 4);
+    memcpy(dest, m, r->vox.grid.word_count * 4);
     glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
     if (grid) {
-        *grid = r->grid;
+        *grid = r->vox.grid;
         grid->words = dest;
         grid->word_capacity = cap;
     }

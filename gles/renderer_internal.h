@@ -9,6 +9,7 @@
 #include "alvis_render.h"
 #include "alvis_voxel.h"
 #include "alvis_vpl.h"
+#include "planner.h"
 
 #define ALVIS_GLES_MAX_LIGHTS 4
 /* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
@@ -55,34 +56,62 @@ typedef struct alvis_gles_light {
     float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */
 } alvis_gles_light;
 
-struct alvis_renderer {
-    alvis_renderer_desc desc;
-    alvis_render_params p;
-    char err[512];
-    int fragment_ssbo, use_fragment_voxelizer;
+/* The programs (programs.c builds them from the table there): llvmpipe runs a big shader much
+ * slower even where uniform branches skip its code, so each pass has one program per
+ * combination of features it meets. */
+#define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
+    X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
+    X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS)
+typedef enum alvis_gles_program_id {
+#define ALVIS__X(id) ALVIS_GLES_P_##id,
+    ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
+#undef ALVIS__X
+    ALVIS_GLES_P_COUNT
+} alvis_gles_program_id;
 
-    GLuint prog_gbuffer, prog_gather, prog_filter, prog_present, prog_down;
-    GLuint prog_vox_cs, prog_vox_fs, prog_unsh;
-    GLuint prog_gather_cached, prog_unsh_cached; /* variants for frames read from the cache */
-    GLuint prog_gather_write, prog_gather_unshadowed, prog_filter_plain;
-    GLuint prog_gather_refine; /* progressive refinement (desc.refine_steps >= 2) */
-    GLuint prog_filter_list, prog_fallback, prog_fallback_args; /* F evaluated over a list */
-    GLuint empty_vao;
+/* Every uniform any program sets, resolved once per program at link time (-1 where a
+ * program does not have it: glUniform* ignores that location, as it ignores a name lookup
+ * that fails). Arrays resolve to element 0 and are set with glUniform*v. */
+#define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_base) X(u_cache) \
+    X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
+    X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
+    X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
+    X(u_img) X(u_kper) X(u_l_dual_s) X(u_l_dual_t) X(u_l_has_tex) X(u_l_normal) X(u_l_origin) \
+    X(u_l_radiance) X(u_l_srgb) X(u_l_tex) X(u_l_two_sided) X(u_l_uv0) X(u_l_uvs) X(u_l_uvt) \
+    X(u_l_first) X(u_l_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
+    X(u_model) X(u_near) X(u_near_k) X(u_nmodel) X(u_normal_min) X(u_offset_of) X(u_out_size) \
+    X(u_plane_tol) X(u_refine_done) X(u_refine_steps) X(u_src) X(u_srgb) X(u_subset_of) \
+    X(u_subsets) X(u_tex) X(u_tile_h) X(u_tile_w) X(u_tri_count) X(u_tri_first) X(u_u) \
+    X(u_use_xf) X(u_viewport) X(u_viewproj) X(u_vis) X(u_visibility) X(u_vox_inv_cell) \
+    X(u_vox_origin) X(u_vox_res) X(u_width)
+typedef enum alvis_gles_uniform_id {
+#define ALVIS__X(name) ALVIS_GLES_U_##name,
+    ALVIS_GLES_UNIFORMS(ALVIS__X)
+#undef ALVIS__X
+    ALVIS_GLES_U_COUNT
+} alvis_gles_uniform_id;
 
-    /* scene */
-    int has_scene;
+/* the uniform-block bindings, set at link time */
+#define ALVIS_GLES_BLOCK_MERGED 0 /* VplCompact: the merged VPLs of F */
+#define ALVIS_GLES_BLOCK_POWER 1  /* VplPower: the VPL powers of the cached gather */
+
+typedef struct alvis_gles_program {
+    GLuint id;
+    GLint u[ALVIS_GLES_U_COUNT];
+} alvis_gles_program;
+
+/* the location of uniform NAME (an identifier, e.g. u_tile_w) in program *P */
+#define ALVIS_UNI(P, NAME) ((P)->u[ALVIS_GLES_U_##NAME])
+
+/* The scene as uploaded (scene.c): meshes, materials, lights and their GL objects. */
+typedef struct alvis_gles_scene {
     GLuint vao, vbo, ibo;
     GLuint ssbo_tris;    /* per triangle 3 x vec4 world positions (w = mesh index) */
     GLuint ssbo_mesh_xf; /* per mesh mat4 transform */
-    GLuint ssbo_vox, ssbo_classes, ssbo_vpl, ssbo_ranges, ubo_compact;
     uint32_t triangle_count, vertex_count, occluder_count;
     uint32_t occluder_static; /* occluders [0, this) are static meshes', the rest dynamic's */
-    /* the static meshes' voxels alone (scenes with dynamic meshes): a frame where only dynamic
-     * meshes moved copies them and voxelizes the dynamic triangles on top */
-    GLuint ssbo_vox_static;
-    int vox_static_valid;
-    alvis_voxel_grid vox_static_grid; /* its geometry (words unused) */
-    uint64_t static_serial, vox_static_serial; /* transforms of non-dynamic meshes */
+    uint64_t static_serial;   /* transforms of non-dynamic meshes */
     uint32_t *tri_mesh;
     alvis_gles_mesh *meshes;
     uint32_t mesh_count;
@@ -94,9 +123,46 @@ struct alvis_renderer {
     alvis_gles_light *lights;
     uint32_t light_count;
     float bounds_min[3], bounds_max[3];
-    uint64_t geometry_bytes, vox_bytes, class_bytes, vpl_bytes;
+    uint64_t geometry_bytes;
+} alvis_gles_scene;
 
-    /* voxel grid and coarse visibility */
+/* The render targets of one size (pass_targets.c). */
+typedef struct alvis_gles_targets {
+    int w, h;
+    GLuint fbo_g, tex_g[3], rb_depth; /* rb_depth: depth + the emitter number of each pixel */
+    GLuint fbo_e, tex_e, tex_u;
+    GLuint fbo_e_read, tex_vis[2]; /* visibility cache: fbo_e writes a tex_vis, fbo_e_read reads it */
+    int vis_cur;                   /* the tex_vis holding the bits (refinement writes the other) */
+    GLuint fbo_out, tex_out;
+    GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
+    GLuint ssbo_flist;   /* count, dispatch size, the pixels whose F is evaluated, F's sums */
+    uint64_t flist_bytes;
+} alvis_gles_targets;
+
+/* The VPLs on the GPU (pass_light.c). */
+typedef struct alvis_gles_vpls {
+    GLuint ssbo, ranges;  /* records (ALVIS_VPL_FLOATS each); (light, subset) ranges + scale */
+    GLuint ubo_merged;    /* merged VPLs for F, f_chunks chunks of ALVIS_GLES_F_CHUNK */
+    GLuint ubo_power;     /* VPL powers for the cached gather */
+    int power_ok;         /* ubo_power holds every VPL */
+    int f_chunks;
+    uint64_t bytes;
+    int total;
+    int dark;             /* VPLs of zero power this frame (fixed positions keep dark strata) */
+    uint64_t hash;        /* of the VPL positions and subsets, after selection */
+    double power;         /* sum of all VPL powers (0: an all-black light) */
+} alvis_gles_vpls;
+
+/* The voxel grid and the coarse classes (pass_voxels.c). */
+typedef struct alvis_gles_voxels {
+    GLuint ssbo;
+    /* the static meshes' voxels alone (scenes with dynamic meshes): a frame where only dynamic
+     * meshes moved copies them and voxelizes the dynamic triangles on top */
+    GLuint ssbo_static;
+    int static_valid;
+    alvis_voxel_grid static_grid; /* its geometry (words unused) */
+    uint64_t static_serial;
+    uint64_t bytes;
     alvis_voxel_grid grid; /* words point at cpu_words (the readback for classification) */
     uint32_t *cpu_words;
     alvis_coarse_grid coarse;
@@ -105,53 +171,54 @@ struct alvis_renderer {
     size_t class_words;
     uint32_t cluster_count;
     double unoccluded_fraction;
-    int geometry_dirty, classes_dirty;
-    double march_work; /* full gathers marched since the last voxelization (classes pay later) */
-    int gather_passes; /* of the last gather (llvmpipe's loop limit) */
-    GLuint ssbo_kcache, ssbo_fcache; /* geometric factors: subset VPLs per pixel, merged per F sample */
-    size_t kcache_cap, fcache_cap;   /* floats */
-    int kper, fper;                  /* floats per pixel per light / per F sample */
-    GLuint ubo_power;                /* VPL powers for the cached gather */
-    int f_chunks;                    /* ALVIS_GLES_F_CHUNK merged VPLs each in ubo_compact */
-    int power_ubo_ok;
-    uint64_t last_camera_serial, last_geometry_serial, last_vpl_hash; /* of the last frame */
-    uint64_t frames_done;
+    GLuint ssbo_classes;
+    uint64_t class_bytes;
+} alvis_gles_voxels;
 
+/* The gather's caches (pass_gather.c). */
+typedef struct alvis_gles_gather {
+    GLuint kcache, fcache;   /* geometric factors: subset VPLs per pixel, merged per F sample */
+    size_t kcache_cap, fcache_cap; /* floats */
+    int kper, fper;          /* floats per pixel per light / per F sample */
+    int vis_cache;           /* enabled (flag, visibility on, <= 32 VPLs per subset) */
+    int refine_steps;        /* K of progressive refinement (0: off) */
+    int passes;              /* of the last gather (llvmpipe's loop limit) */
+} alvis_gles_gather;
+
+/* The filter (pass_filter.c). */
+typedef struct alvis_gles_filter {
+    int inline_f; /* testing aid: evaluate F in the filter (as without fragment SSBOs) */
+} alvis_gles_filter;
+
+struct alvis_renderer {
+    alvis_renderer_desc desc;
+    alvis_render_params p;
+    char err[512];
+    int fragment_ssbo, use_fragment_voxelizer;
+
+    alvis_gles_program prog[ALVIS_GLES_P_COUNT];
+    GLuint empty_vao;
+
+    int has_scene;
+    alvis_gles_scene sc;
     alvis_camera camera;
     int has_camera;
-    uint64_t camera_serial, geometry_serial, light_serial;
-    uint64_t frame_camera_serial, frame_geometry_serial, frame_light_serial;
-    int frame_valid, frame_w, frame_h;
-    int vpl_total;
-    int vpl_dark; /* VPLs of zero power this frame (fixed positions keep dark strata) */
+    uint64_t camera_serial, geometry_serial, light_serial; /* what changed */
 
-    /* targets */
-    int target_w, target_h;
-    GLuint fbo_g, tex_g[3], rb_depth; /* rb_depth: depth + the emitter number of each pixel */
-    int gbuf_valid, gbuf_emitters;
-    uint64_t gbuf_camera_serial, gbuf_geometry_serial;
-    GLuint fbo_e, tex_e, tex_u;
-    GLuint fbo_e_read, tex_vis[2]; /* visibility cache: fbo_e writes a tex_vis, fbo_e_read reads it */
-    int vis_cur;                   /* the tex_vis holding the bits (refinement writes the other) */
-    int refine_steps;              /* K of progressive refinement (0: off) */
-    int refine_have;               /* steps whose bits the cache holds */
-    int frame_full;                /* the last frame was at full quality (refinement done) */
-    int frame_refine_steps;        /* its stats.refine_steps */
-    int vis_cache;              /* enabled (flag, visibility on, <= 32 VPLs per subset) */
-    int vis_valid;
-    uint64_t vis_camera_serial, vis_geometry_serial, vis_vpl_hash;
-    uint64_t vpl_hash;          /* of the VPL positions and subsets, after selection */
-    double vpl_power;           /* sum of all VPL powers (0: an all-black light) */
-    GLuint fbo_out, tex_out;
-    GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
-    GLuint ssbo_flist;   /* count, dispatch size, the pixels whose F is evaluated */
-    int inline_f;        /* testing aid: evaluate F in the filter (as without fragment SSBOs) */
-    uint64_t flist_bytes;
+    alvis_gles_plan_state st; /* what the last frames left (planner.h) */
+    alvis_gles_targets tg;
+    alvis_gles_vpls vpl;
+    alvis_gles_voxels vox;
+    alvis_gles_gather ga;
+    alvis_gles_filter fl;
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);
 void alvis_gles__free_scene(alvis_renderer *r);
 void alvis_gles__free_targets(alvis_renderer *r);
+/* programs.c: builds every program the renderer's parameters need; deletes them. */
+alvis_status alvis_gles__build_programs(alvis_renderer *r);
+void alvis_gles__delete_programs(alvis_renderer *r);
 /* Testing aid: the current GPU voxel grid words (and its geometry in *grid, words = dest). */
 alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,
                                      alvis_voxel_grid *grid);

@@ -106,25 +106,25 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     if (s->light_count > ALVIS_GLES_MAX_LIGHTS)
         return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: scene has %u lights (at most %d)",
                                 (unsigned)s->light_count, ALVIS_GLES_MAX_LIGHTS);
-    r->mesh_count = s->mesh_count;
-    r->material_count = s->material_count;
-    r->image_count = s->image_count;
-    r->light_count = s->light_count;
-    r->triangle_count = s->triangle_count;
-    r->vertex_count = s->vertex_count;
-    r->meshes = calloc(s->mesh_count ? s->mesh_count : 1, sizeof *r->meshes);
-    r->materials = calloc(s->material_count ? s->material_count : 1, sizeof *r->materials);
-    r->image_tex = calloc(s->image_count ? s->image_count : 1, sizeof *r->image_tex);
-    r->image_bytes = calloc(s->image_count ? s->image_count : 1, sizeof *r->image_bytes);
-    r->lights = calloc(s->light_count ? s->light_count : 1, sizeof *r->lights);
-    r->tri_mesh = calloc(s->triangle_count ? s->triangle_count : 1, sizeof *r->tri_mesh);
-    if (!r->meshes || !r->materials || !r->image_tex || !r->image_bytes || !r->lights ||
-        !r->tri_mesh)
+    r->sc.mesh_count = s->mesh_count;
+    r->sc.material_count = s->material_count;
+    r->sc.image_count = s->image_count;
+    r->sc.light_count = s->light_count;
+    r->sc.triangle_count = s->triangle_count;
+    r->sc.vertex_count = s->vertex_count;
+    r->sc.meshes = calloc(s->mesh_count ? s->mesh_count : 1, sizeof *r->sc.meshes);
+    r->sc.materials = calloc(s->material_count ? s->material_count : 1, sizeof *r->sc.materials);
+    r->sc.image_tex = calloc(s->image_count ? s->image_count : 1, sizeof *r->sc.image_tex);
+    r->sc.image_bytes = calloc(s->image_count ? s->image_count : 1, sizeof *r->sc.image_bytes);
+    r->sc.lights = calloc(s->light_count ? s->light_count : 1, sizeof *r->sc.lights);
+    r->sc.tri_mesh = calloc(s->triangle_count ? s->triangle_count : 1, sizeof *r->sc.tri_mesh);
+    if (!r->sc.meshes || !r->sc.materials || !r->sc.image_tex || !r->sc.image_bytes || !r->sc.lights ||
+        !r->sc.tri_mesh)
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
-    memcpy(r->materials, s->materials, s->material_count * sizeof *r->materials);
-    if (s->triangle_count) memcpy(r->tri_mesh, s->tri_mesh, s->triangle_count * sizeof(uint32_t));
+    memcpy(r->sc.materials, s->materials, s->material_count * sizeof *r->sc.materials);
+    if (s->triangle_count) memcpy(r->sc.tri_mesh, s->tri_mesh, s->triangle_count * sizeof(uint32_t));
     for (uint32_t m = 0; m < s->mesh_count; m++) {
-        alvis_gles_mesh *gm = &r->meshes[m];
+        alvis_gles_mesh *gm = &r->sc.meshes[m];
         gm->first_triangle = s->meshes[m].first_triangle;
         gm->triangle_count = s->meshes[m].triangle_count;
         gm->material = s->meshes[m].material;
@@ -134,10 +134,10 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
         gm->transform[0] = gm->transform[5] = gm->transform[10] = gm->transform[15] = 1.0f;
     }
     for (uint32_t l = 0; l < s->light_count; l++) {
-        alvis_gles_light *gl = &r->lights[l];
+        alvis_gles_light *gl = &r->sc.lights[l];
         gl->light = s->lights[l];
         gl->light.image = NULL;
-        if (s->lights[l].mesh < s->mesh_count) r->meshes[s->lights[l].mesh].light = (int)l;
+        if (s->lights[l].mesh < s->mesh_count) r->sc.meshes[s->lights[l].mesh].light = (int)l;
         light_dual(gl);
         const alvis_image *img = s->lights[l].image;
         if (img && img->rgb && img->width > 0 && img->height > 0) {
@@ -149,8 +149,8 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     for (uint32_t i = 0; i < s->image_count; i++) {
         const alvis_image *img = &s->images[i];
         if (img->rgb && img->width > 0 && img->height > 0) {
-            r->image_tex[i] = upload_rgba(img->rgb, img->width, img->height);
-            r->image_bytes[i] = (uint64_t)img->width * (uint64_t)img->height * 16;
+            r->sc.image_tex[i] = upload_rgba(img->rgb, img->width, img->height);
+            r->sc.image_bytes[i] = (uint64_t)img->width * (uint64_t)img->height * 16;
         }
     }
     /* vertex buffer: position, normal, uv interleaved */
@@ -167,10 +167,10 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
         o[6] = s->uvs ? s->uvs[v * 2] : 0.0f;
         o[7] = s->uvs ? s->uvs[v * 2 + 1] : 0.0f;
     }
-    glGenVertexArrays(1, &r->vao);
-    glBindVertexArray(r->vao);
-    glGenBuffers(1, &r->vbo);
-    glBindBuffer(GL_ARRAY_BUFFER, r->vbo);
+    glGenVertexArrays(1, &r->sc.vao);
+    glBindVertexArray(r->sc.vao);
+    glGenBuffers(1, &r->sc.vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, r->sc.vbo);
     glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)((nv ? nv : 1) * 8 * sizeof(float)), vb,
                  GL_STATIC_DRAW);
     glEnableVertexAttribArray(0);
@@ -179,13 +179,13 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 32, (const void *)0);
     glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 32, (const void *)12);
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 32, (const void *)24);
-    glGenBuffers(1, &r->ibo);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->ibo);
+    glGenBuffers(1, &r->sc.ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->sc.ibo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER,
                  (GLsizeiptr)((s->triangle_count ? s->triangle_count : 1) * 3 * sizeof(uint32_t)),
                  s->indices, GL_STATIC_DRAW);
     glBindVertexArray(0);
-    r->geometry_bytes = nv * 32 + (uint64_t)s->triangle_count * 12;
+    r->sc.geometry_bytes = nv * 32 + (uint64_t)s->triangle_count * 12;
     /* occluder triangles for the voxelizers: exactly those core's voxelizer would consider
      * (non-emissive meshes, finite vertices; core skips zero-area ones itself, so do we in
      * the shader with the same test) */
@@ -195,7 +195,7 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
         free(vb);
         return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
     }
-    r->occluder_static = 0;
+    r->sc.occluder_static = 0;
     /* static meshes' triangles first, then the dynamic ones': a moved dynamic mesh then
      * re-voxelizes only its range on top of a copy of the static grid */
     uint32_t kept = 0;
@@ -221,8 +221,8 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
             }
             if (!finite) continue;
             kept++;
-            if (!pass) r->occluder_static = kept;
-            alvis_gles_mesh *gm = &r->meshes[m];
+            if (!pass) r->sc.occluder_static = kept;
+            alvis_gles_mesh *gm = &r->sc.meshes[m];
             for (int k = 0; k < 3; k++) {
                 for (int c = 0; c < 3; c++) {
                     float p = o[k * 4 + c];
@@ -233,31 +233,31 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
             }
         }
     }
-    r->occluder_count = kept;
-    glGenBuffers(1, &r->ssbo_tris);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_tris);
+    r->sc.occluder_count = kept;
+    glGenBuffers(1, &r->sc.ssbo_tris);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_tris);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((kept ? kept : 1) * 12 * sizeof(float)),
                  tb, GL_STATIC_DRAW);
-    r->geometry_bytes += (uint64_t)kept * 48;
+    r->sc.geometry_bytes += (uint64_t)kept * 48;
     free(vb);
     free(tb);
-    glGenBuffers(1, &r->ssbo_mesh_xf);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_mesh_xf);
+    glGenBuffers(1, &r->sc.ssbo_mesh_xf);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_mesh_xf);
     float *xf = malloc((s->mesh_count ? s->mesh_count : 1) * 16 * sizeof(float));
     if (!xf) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
-    for (uint32_t m = 0; m < s->mesh_count; m++) memcpy(xf + m * 16, r->meshes[m].transform, 64);
+    for (uint32_t m = 0; m < s->mesh_count; m++) memcpy(xf + m * 16, r->sc.meshes[m].transform, 64);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((s->mesh_count ? s->mesh_count : 1) * 64),
                  xf, GL_DYNAMIC_DRAW);
     free(xf);
-    memcpy(r->bounds_min, s->bounds_min, sizeof r->bounds_min);
-    memcpy(r->bounds_max, s->bounds_max, sizeof r->bounds_max);
+    memcpy(r->sc.bounds_min, s->bounds_min, sizeof r->sc.bounds_min);
+    memcpy(r->sc.bounds_max, s->bounds_max, sizeof r->sc.bounds_max);
     if (s->has_camera) r->camera = s->camera;
     else alvis_camera_fit(s->bounds_min, s->bounds_max, &r->camera);
     r->has_camera = 1;
     r->has_scene = 1;
-    r->geometry_dirty = 1;
-    r->classes_dirty = 1;
-    r->frame_valid = 0;
+    r->st.geometry_dirty = 1;
+    r->st.classes_dirty = 1;
+    r->st.frame_valid = 0;
     r->geometry_serial++;
     r->camera_serial++;
     r->light_serial++;
@@ -267,23 +267,23 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
 alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
                                                const float transform[16]) {
     if (!r || !transform) return ALVIS_E_ARGUMENT;
-    if (!r->has_scene || mesh >= r->mesh_count)
+    if (!r->has_scene || mesh >= r->sc.mesh_count)
         return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: no mesh %u", (unsigned)mesh);
     for (int i = 0; i < 16; i++)
         if (!isfinite(transform[i]))
             return alvis_gles__fail(r, ALVIS_E_NON_FINITE, "gles: mesh %u: non-finite transform",
                                     (unsigned)mesh);
-    if (r->meshes[mesh].light >= 0)
+    if (r->sc.meshes[mesh].light >= 0)
         return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
                                 "gles: mesh %u is a light; moving lights is not supported",
                                 (unsigned)mesh);
-    if (!memcmp(r->meshes[mesh].transform, transform, 64)) return ALVIS_OK;
-    memcpy(r->meshes[mesh].transform, transform, 64);
-    if (!r->meshes[mesh].dynamic) r->static_serial++; /* the static voxels change too */
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_mesh_xf);
+    if (!memcmp(r->sc.meshes[mesh].transform, transform, 64)) return ALVIS_OK;
+    memcpy(r->sc.meshes[mesh].transform, transform, 64);
+    if (!r->sc.meshes[mesh].dynamic) r->sc.static_serial++; /* the static voxels change too */
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_mesh_xf);
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, (GLintptr)mesh * 64, 64, transform);
-    r->geometry_dirty = 1;
-    r->classes_dirty = 1;
+    r->st.geometry_dirty = 1;
+    r->st.classes_dirty = 1;
     r->geometry_serial++;
     return ALVIS_OK;
 }
@@ -306,9 +306,9 @@ alvis_status alvis_renderer_set_light_pixels(alvis_renderer *r, uint32_t light, 
                                              int width, int height) {
     if (!r || !rgb || width <= 0 || height <= 0 || width > 16384 || height > 16384)
         return ALVIS_E_ARGUMENT;
-    if (light >= r->light_count)
+    if (light >= r->sc.light_count)
         return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light %u", (unsigned)light);
-    alvis_gles_light *gl = &r->lights[light];
+    alvis_gles_light *gl = &r->sc.lights[light];
     /* unchanged content: nothing to redo (a still image, a paused video) */
     if (!gl->app_tex && gl->pixels && gl->image.width == width && gl->image.height == height &&
         !memcmp(gl->pixels, rgb, (size_t)width * (size_t)height * 3 * sizeof(float)))
@@ -320,9 +320,9 @@ alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
                                               unsigned int texture, int width, int height,
                                               alvis_texture_encoding encoding) {
     if (!r) return ALVIS_E_ARGUMENT;
-    if (light >= r->light_count)
+    if (light >= r->sc.light_count)
         return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light %u", (unsigned)light);
-    alvis_gles_light *gl = &r->lights[light];
+    alvis_gles_light *gl = &r->sc.lights[light];
     if (texture && (width <= 0 || height <= 0 || !glIsTexture(texture)))
         return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: light %u: texture %u is not a %s",
                                 (unsigned)light, texture, "valid GL texture of that size");

@@ -310,7 +310,7 @@ static void test_matches_cpu(void) {
     if (!r) return;
     float *img = render(r, 32, 24, NULL);
     CHECK(img && gles_vs_cpu(s, &d, img, 32, 24, "egl, 1536 VPLs a pixel"));
-    CHECK(r->gather_passes > 1);
+    CHECK(r->ga.passes > 1);
     free(img);
     alvis_renderer_destroy(r);
 }
@@ -463,12 +463,12 @@ static void test_fallback_list(void) {
     alvis_renderer *r = make(s, &d), *q = make(s, &d);
     CHECK(r && q);
     if (!r || !q) return;
-    q->inline_f = 1;
+    q->fl.inline_f = 1;
     float *a = render(r, 64, 48, NULL), *b = render(q, 64, 48, NULL);
-    CHECK(a && b && r->ssbo_flist);
+    CHECK(a && b && r->tg.ssbo_flist);
     if (a && b) {
         uint32_t listed = 0;
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_flist);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
         const uint32_t *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, 4, GL_MAP_READ_BIT);
         if (m) listed = m[0];
         glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);

@@ -81,3 +81,14 @@ alvis_status alvis_gles__check(const char *what, char *err, size_t errlen) {
     snprintf(err, errlen, "%s: GL error 0x%04x", what, (unsigned)first);
     return ALVIS_E_GL;
 }
+
+GLuint alvis_gles__attach_tex(GLenum internal, int w, int h, GLenum attachment) {
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexStorage2D(GL_TEXTURE_2D, 1, internal, w, h);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, attachment, GL_TEXTURE_2D, t, 0);
+    return t;
+}

@@ -17,4 +17,7 @@ alvis_status alvis_gles__program(const char *name, const char *defines, GLenum k
 /* ALVIS_E_GL and "WHAT: GL error 0x..." if glGetError reports one (draining the queue). */
 alvis_status alvis_gles__check(const char *what, char *err, size_t errlen);
 
+/* A w x h texture of one level, nearest sampling, attached to the bound framebuffer. */
+GLuint alvis_gles__attach_tex(GLenum internal, int w, int h, GLenum attachment);
+
 #endif

@@ -132,65 +132,6 @@ alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_render
 }
 
 
-void alvis_gles__free_scene(alvis_renderer *r) {
-    glDeleteBuffers(1, &r->sc.vbo);
-    glDeleteBuffers(1, &r->sc.ibo);
-    glDeleteVertexArrays(1, &r->sc.vao);
-    glDeleteBuffers(1, &r->sc.ssbo_tris);
-    glDeleteBuffers(1, &r->vox.ssbo);
-    glDeleteBuffers(1, &r->vox.ssbo_static);
-    r->vox.ssbo_static = 0;
-    r->vox.static_valid = 0;
-    glDeleteBuffers(1, &r->vox.ssbo_classes);
-    glDeleteBuffers(1, &r->vpl.ssbo);
-    glDeleteBuffers(1, &r->vpl.ranges);
-    glDeleteBuffers(1, &r->sc.ssbo_mesh_xf);
-    glDeleteBuffers(1, &r->vpl.ubo_merged);
-    glDeleteBuffers(1, &r->ga.kcache);
-    glDeleteBuffers(1, &r->vpl.ubo_power);
-    r->vpl.ubo_power = 0;
-    glDeleteBuffers(1, &r->ga.fcache);
-    r->ga.kcache = r->ga.fcache = 0;
-    r->ga.kcache_cap = r->ga.fcache_cap = 0;
-    r->vpl.ubo_merged = 0;
-    r->sc.vbo = r->sc.ibo = r->sc.vao = r->sc.ssbo_tris = r->vox.ssbo = r->vox.ssbo_classes = 0;
-    r->vpl.ssbo = r->vpl.ranges = r->sc.ssbo_mesh_xf = 0;
-    for (uint32_t i = 0; i < r->sc.image_count; i++) glDeleteTextures(1, &r->sc.image_tex[i]);
-    for (uint32_t i = 0; i < r->sc.light_count; i++) {
-        alvis_gles_light *l = &r->sc.lights[i];
-        glDeleteTextures(1, &l->tex);
-        glDeleteTextures(1, &l->tex_back);
-        glDeleteTextures(1, &l->small_tex);
-        glDeleteFramebuffers(1, &l->small_fbo);
-        free(l->pixels);
-        free(l->small_rgb);
-        free(l->vpls);
-    }
-    free(r->sc.image_tex);
-    free(r->sc.image_bytes);
-    r->sc.image_bytes = NULL;
-    free(r->sc.lights);
-    free(r->sc.meshes);
-    free(r->sc.materials);
-    free(r->sc.tri_mesh);
-    free(r->vox.cpu_words);
-    free(r->vox.coarse_flags);
-    free(r->vox.classes);
-    free(r->vox.cell_mask);
-    r->sc.image_tex = NULL;
-    r->sc.lights = NULL;
-    r->sc.meshes = NULL;
-    r->sc.materials = NULL;
-    r->sc.tri_mesh = NULL;
-    r->vox.cpu_words = NULL;
-    r->vox.coarse_flags = NULL;
-    r->vox.classes = NULL;
-    r->vox.cell_mask = NULL;
-    r->sc.image_count = r->sc.light_count = r->sc.mesh_count = r->sc.material_count = 0;
-    r->sc.triangle_count = 0;
-    r->has_scene = 0;
-}
-
 void alvis_renderer_destroy(alvis_renderer *r) {
     if (!r) return;
     alvis_gles__free_scene(r);

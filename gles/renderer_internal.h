@@ -214,13 +214,51 @@ struct alvis_renderer {
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);
-void alvis_gles__free_scene(alvis_renderer *r);
-void alvis_gles__free_targets(alvis_renderer *r);
+
 /* programs.c: builds every program the renderer's parameters need; deletes them. */
 alvis_status alvis_gles__build_programs(alvis_renderer *r);
 void alvis_gles__delete_programs(alvis_renderer *r);
+
+/* scene.c: the scene's objects and every pass's scene-dependent buffers. */
+void alvis_gles__free_scene(alvis_renderer *r);
+
+/* pass_targets.c */
+alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h);
+void alvis_gles__free_targets(alvis_renderer *r);
+void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer *r);
+
+/* pass_light.c: selects the VPLs of the lights in the bit mask reselect again and uploads
+ * them (and at the first frame); *reselected: some were; *skipped += dark strata. */
+alvis_status alvis_gles__vpls_update(alvis_renderer *r, uint32_t reselect, int *reselected,
+                                     uint32_t *skipped);
+uint32_t alvis_gles__vpls_stale(const alvis_renderer *r);
+void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p);
+void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c);
+void alvis_gles__vpls_free(alvis_renderer *r);
+
+/* pass_voxels.c */
+alvis_status alvis_gles__voxelize(alvis_renderer *r, int skip, uint32_t *count);
+alvis_status alvis_gles__classify(alvis_renderer *r);
+void alvis_gles__voxels_free(alvis_renderer *r);
 /* Testing aid: the current GPU voxel grid words (and its geometry in *grid, words = dest). */
 alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,
                                      alvis_voxel_grid *grid);
+
+/* pass_gbuffer.c */
+void alvis_gles__gbuffer_draw(alvis_renderer *r, int w, int h, int lights_only);
+
+/* pass_gather.c */
+void alvis_gles__gather_cache_buffer(alvis_renderer *r, GLuint *buf, size_t *cap, size_t n);
+int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass);
+void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, int cache, int refine_done,
+                             int refine_steps);
+void alvis_gles__gather_free(alvis_renderer *r);
+
+/* pass_filter.c */
+void alvis_gles__filter_f(alvis_renderer *r, int w, int h, int cache);
+void alvis_gles__filter_draw(alvis_renderer *r, int w, int h);
+
+/* pass_present.c */
+void alvis_gles__present(alvis_renderer *r, unsigned fb, int x, int y, int w, int h);
 
 #endif

@@ -98,6 +98,41 @@ static alvis_status set_light_image(alvis_renderer *r, alvis_gles_light *gl, con
     return ALVIS_OK;
 }
 
+/* The scene's objects, and every pass's buffers that depend on it. */
+void alvis_gles__free_scene(alvis_renderer *r) {
+    alvis_gles__vpls_free(r);
+    alvis_gles__voxels_free(r);
+    alvis_gles__gather_free(r);
+    glDeleteBuffers(1, &r->sc.vbo);
+    glDeleteBuffers(1, &r->sc.ibo);
+    glDeleteVertexArrays(1, &r->sc.vao);
+    glDeleteBuffers(1, &r->sc.ssbo_tris);
+    glDeleteBuffers(1, &r->sc.ssbo_mesh_xf);
+    r->sc.vbo = r->sc.ibo = r->sc.vao = r->sc.ssbo_tris = r->sc.ssbo_mesh_xf = 0;
+    for (uint32_t i = 0; i < r->sc.image_count; i++) glDeleteTextures(1, &r->sc.image_tex[i]);
+    for (uint32_t i = 0; i < r->sc.light_count; i++) {
+        alvis_gles_light *l = &r->sc.lights[i];
+        glDeleteTextures(1, &l->tex);
+        glDeleteTextures(1, &l->tex_back);
+        free(l->pixels);
+    }
+    free(r->sc.image_tex);
+    free(r->sc.image_bytes);
+    free(r->sc.lights);
+    free(r->sc.meshes);
+    free(r->sc.materials);
+    free(r->sc.tri_mesh);
+    r->sc.image_tex = NULL;
+    r->sc.image_bytes = NULL;
+    r->sc.lights = NULL;
+    r->sc.meshes = NULL;
+    r->sc.materials = NULL;
+    r->sc.tri_mesh = NULL;
+    r->sc.image_count = r->sc.light_count = r->sc.mesh_count = r->sc.material_count = 0;
+    r->sc.triangle_count = 0;
+    r->has_scene = 0;
+}
+
 alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     if (!r || !s) return ALVIS_E_ARGUMENT;
     r->err[0] = '\0';

@@ -1,0 +1,127 @@
+/* alvis gles: the interleaved gather with fine marching (gather_fs.glsl), split into passes
+ * under llvmpipe's loop budget, and the visibility cache's factor buffers. */
+#include <stdlib.h>
+#include <string.h>
+
+#include <GLES3/gl31.h>
+
+#include "renderer_internal.h"
+
+/* A storage buffer of at least n floats for a geometric-factor cache; a new allocation
+ * invalidates the caches. */
+void alvis_gles__gather_cache_buffer(alvis_renderer *r, GLuint *buf, size_t *cap, size_t n) {
+    if (n < 1) n = 1;
+    if (*buf && *cap >= n) return;
+    if (!*buf) glGenBuffers(1, buf);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(n * sizeof(float)), NULL, GL_DYNAMIC_COPY);
+    *cap = n;
+    r->st.vis_valid = 0;
+}
+
+/* The gather's passes: *most VPLs per subset, *per_pass of them a pass. */
+int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass) {
+    int subsets = r->p.tile_w * r->p.tile_h, m = 1;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        int per = (r->sc.lights[l].vpl_count + subsets - 1) / subsets;
+        if (per > m) m = per;
+    }
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
+    int steps = vis ? r->vox.grid.res[0] + r->vox.grid.res[1] + r->vox.grid.res[2] + 3 : 1;
+    int pp = 48000 / (steps + 32);
+    if (pp < 1) pp = 1;
+    *most = m;
+    *per_pass = pp;
+    return (m + pp - 1) / pp;
+}
+
+/* cache: 0 march, 1 march and write the visibility cache, 2 read it, 3 refine (steps [0,
+ * refine_done) read, step refine_done marched and added to the cache, of refine_steps) */
+void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, int cache, int refine_done,
+                        int refine_steps) {
+    int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
+    const alvis_gles_program *p =
+        &r->prog[cache == 3   ? ALVIS_GLES_P_GATHER_REFINE
+                 : cache == 2 ? ALVIS_GLES_P_GATHER_CACHED
+                 : cache == 1 ? ALVIS_GLES_P_GATHER_WRITE
+                 : vis_on     ? ALVIS_GLES_P_GATHER
+                              : ALVIS_GLES_P_GATHER_UNSHADOWED];
+    /* the bits are written to tex_vis[vis_cur], or by refinement to the other one */
+    int write_vis = cache == 3 ? r->tg.vis_cur ^ 1 : r->tg.vis_cur;
+    if (cache != 2) {
+        glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D,
+                               r->tg.tex_vis[write_vis], 0);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->tg.fbo_e_read : r->tg.fbo_e);
+    glViewport(0, 0, w, h);
+    glUseProgram(p->id);
+    alvis_gles__bind_gbuffer(p, r);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->vpl.ssbo);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->vpl.ranges);
+    int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
+    int coarse = vis && r->p.coarse_visibility && r->vox.ssbo_classes && r->vox.cluster_count &&
+                 !r->st.classes_dirty;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->vox.ssbo ? r->vox.ssbo : r->vpl.ssbo);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->vox.ssbo_classes ? r->vox.ssbo_classes : r->vpl.ssbo);
+    glUniform3fv(ALVIS_UNI(p, u_vox_origin), 1, r->vox.grid.origin);
+    glUniform1f(ALVIS_UNI(p, u_vox_inv_cell), r->vox.grid.inv_cell);
+    glUniform3i(ALVIS_UNI(p, u_vox_res), r->vox.grid.res[0], r->vox.grid.res[1], r->vox.grid.res[2]);
+    /* the lights, the VPL records and their compact copy (an all-black light: no lights, so
+     * no VPL loop and no marching) */
+    alvis_gles__bind_vpls(r, p);
+    const alvis_interleave *ilv = r->sc.light_count ? &r->sc.lights[0].ilv : NULL;
+    int subsets = r->p.tile_w * r->p.tile_h;
+    glUniform1i(ALVIS_UNI(p, u_tile_w), r->p.tile_w);
+    glUniform1i(ALVIS_UNI(p, u_tile_h), r->p.tile_h);
+    glUniform1i(ALVIS_UNI(p, u_subsets), subsets);
+    if (ilv) {
+        glUniform1iv(ALVIS_UNI(p, u_subset_of), subsets, ilv->subset_of);
+        glUniform1iv(ALVIS_UNI(p, u_offset_of), subsets, ilv->offset_of);
+    }
+    glUniform1i(ALVIS_UNI(p, u_visibility), vis);
+    glUniform1i(ALVIS_UNI(p, u_coarse), coarse);
+    glUniform1f(ALVIS_UNI(p, u_eps), ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell);
+    glUniform3i(ALVIS_UNI(p, u_coarse_res), r->vox.coarse.res[0], r->vox.coarse.res[1], r->vox.coarse.res[2]);
+    glUniform1i(ALVIS_UNI(p, u_coarse_factor), r->vox.coarse.factor > 0 ? r->vox.coarse.factor : 1);
+    glUniform1i(ALVIS_UNI(p, u_cluster_count), (int)r->vox.cluster_count);
+    glUniform1i(ALVIS_UNI(p, u_clusters_per_light), r->p.cluster_x * r->p.cluster_y);
+    glUniform1i(ALVIS_UNI(p, u_cache), cache);
+    glUniform1i(ALVIS_UNI(p, u_refine_done), refine_done);
+    glUniform1i(ALVIS_UNI(p, u_refine_steps), refine_steps);
+    glUniform1i(ALVIS_UNI(p, u_kper), r->ga.kper);
+    glBindBufferBase(GL_UNIFORM_BUFFER, ALVIS_GLES_BLOCK_POWER, r->vpl.ubo_power);
+    glUniform1i(ALVIS_UNI(p, u_width), w);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ga.kcache ? r->ga.kcache : r->vpl.ssbo);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, cache >= 2 ? r->tg.tex_vis[r->tg.vis_cur] : 0);
+    glUniform1i(ALVIS_UNI(p, u_vis), 3);
+    glBindVertexArray(r->empty_vao);
+    /* llvmpipe stops every loop of an invocation after 65535 iterations in all (gallivm's
+     * loop limiter is one counter per shader invocation), which silently cuts marches short
+     * when a pixel marches many VPLs: split the subset into passes that each stay well under
+     * it (a march is at most res_x + res_y + res_z + 3 steps), added by float blending. */
+    int most = 1, per_pass = 1;
+    r->ga.passes = alvis_gles__gather_passes(r, &most, &per_pass);
+    for (int begin = 0; begin < most; begin += per_pass) {
+        glUniform1i(ALVIS_UNI(p, u_chunk_begin), begin);
+        glUniform1i(ALVIS_UNI(p, u_chunk_len), per_pass);
+        if (begin > 0) {
+            /* later passes add into S and U; the cache bits come from single-pass frames only */
+            glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e_read);
+            glEnable(GL_BLEND);
+            glBlendFunc(GL_ONE, GL_ONE);
+        }
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
+    glDisable(GL_BLEND);
+    if (cache == 3) r->tg.vis_cur = write_vis;
+}
+
+/* The geometric-factor caches. */
+void alvis_gles__gather_free(alvis_renderer *r) {
+    glDeleteBuffers(1, &r->ga.kcache);
+    glDeleteBuffers(1, &r->ga.fcache);
+    r->ga.kcache = r->ga.fcache = 0;
+    r->ga.kcache_cap = r->ga.fcache_cap = 0;
+}

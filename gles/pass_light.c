@@ -1,0 +1,316 @@
+/* alvis gles: light content -> VPLs: the small light image (a GPU downsample of the app's
+ * texture read back, or the CPU pixels), core's selection and interleave, and the VPL records,
+ * subset ranges, merged VPLs of F and powers uploaded; their bindings for the passes. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <GLES3/gl31.h>
+
+#include "gl_util.h"
+#include "renderer_internal.h"
+
+static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
+    /* the app's texture: GPU box downsample to <= ALVIS_GLES_SMALL_MAX on the long side,
+     * then a readback of that small image only */
+    int w = gl->app_w, h = gl->app_h;
+    if (w > ALVIS_GLES_SMALL_MAX || h > ALVIS_GLES_SMALL_MAX) {
+        double s = (double)ALVIS_GLES_SMALL_MAX / (double)(w > h ? w : h);
+        w = (int)fmax(1.0, floor(w * s + 0.5));
+        h = (int)fmax(1.0, floor(h * s + 0.5));
+    }
+    if (!gl->small_fbo || gl->small_w != w || gl->small_h != h) {
+        glDeleteFramebuffers(1, &gl->small_fbo);
+        glDeleteTextures(1, &gl->small_tex);
+        free(gl->small_rgb);
+        glGenFramebuffers(1, &gl->small_fbo);
+        glBindFramebuffer(GL_FRAMEBUFFER, gl->small_fbo);
+        gl->small_tex = alvis_gles__attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+        gl->small_w = w;
+        gl->small_h = h;
+        gl->small_rgb = malloc((size_t)w * (size_t)h * 4 * sizeof(float));
+        if (!gl->small_rgb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, gl->small_fbo);
+    glViewport(0, 0, w, h);
+    const alvis_gles_program *p = &r->prog[ALVIS_GLES_P_DOWN];
+    glUseProgram(p->id);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, gl->app_tex);
+    glUniform1i(ALVIS_UNI(p, u_src), 0);
+    glUniform1i(ALVIS_UNI(p, u_srgb), gl->app_srgb);
+    glUniform2i(ALVIS_UNI(p, u_out_size), w, h);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, gl->small_rgb);
+    /* RGBA -> RGB in place */
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
+        for (int c = 0; c < 3; c++) gl->small_rgb[i * 3 + (size_t)c] = gl->small_rgb[i * 4 + (size_t)c];
+    gl->image.width = w;
+    gl->image.height = h;
+    gl->image.rgb = gl->small_rgb;
+    gl->light.image = &gl->image;
+    return alvis_gles__check("gles: light downsample", r->err, sizeof r->err);
+}
+
+/* The factor a subset's sum is scaled by to stand for the whole light (as core/render_cpu.c). */
+static float subset_scale(const alvis_interleave *ilv) { return (float)ilv->subset_count; }
+
+/* Light l's VPLs again: its small image, core's selection and the interleave subsets. */
+static alvis_status select_light(alvis_renderer *r, uint32_t l) {
+    alvis_gles_light *gl = &r->sc.lights[l];
+    if (gl->app_tex) {
+        alvis_status st = light_small_image(r, gl);
+        if (st != ALVIS_OK) return st;
+    } else if (gl->pixels) {
+        gl->image.rgb = gl->pixels;
+        gl->light.image = &gl->image;
+    } else {
+        gl->light.image = NULL;
+    }
+    int cap = r->p.vpl_budget;
+    if (gl->vpl_capacity < cap) {
+        free(gl->vpls);
+        gl->vpls = malloc((size_t)cap * sizeof *gl->vpls);
+        if (!gl->vpls) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+        gl->vpl_capacity = cap;
+    }
+    alvis_vpl_options o;
+    memset(&o, 0, sizeof o);
+    o.budget = cap;
+    o.position_mode = r->p.vpl_position_mode;
+    o.cluster_x = r->p.cluster_x;
+    o.cluster_y = r->p.cluster_y;
+    o.light_index = (int)l;
+    gl->vpl_count = 0;
+    alvis_status st = alvis_vpl_select(&gl->light, &o, gl->vpls, cap, &gl->vpl_count, &gl->vstats);
+    if (st != ALVIS_OK) gl->vpl_count = 0; /* a degenerate light contributes nothing */
+    alvis_interleave_init(r->p.tile_w, r->p.tile_h, &gl->ilv);
+    int *scratch = malloc((size_t)(2 * (gl->vpl_count + 1)) * sizeof(int));
+    if (!scratch) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    alvis_interleave_assign(gl->vpls, gl->vpl_count, scratch, &gl->ilv);
+    free(scratch);
+    gl->selected_serial = gl->content_serial;
+    return ALVIS_OK;
+}
+
+/* The VPLs merged 2 x 2 (as core's ratio estimator) for the unshadowed loop F, as a UBO:
+ * position + area, power, rectangle. One binding holds ALVIS_GLES_F_CHUNK of them, so the
+ * buffer holds chunks of that many, one every 64 KB (an offset any binding alignment allows),
+ * and F is summed chunk by chunk (alvis_gles__bind_f_chunk). */
+static alvis_status upload_merged(alvis_renderer *r) {
+    size_t mcap = 1;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) /* the merge grid's cells: every group */
+        mcap += (size_t)((r->sc.lights[l].vstats.base_x + 2) / 2) *
+                (size_t)((r->sc.lights[l].vstats.base_y + 2) / 2);
+    int mtotal = 0;
+    alvis_vpl *merged = malloc(mcap * sizeof *merged);
+    if (!merged) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
+        gl->fvpl_first = mtotal;
+        gl->fvpl_count = alvis_vpl_merge(&gl->light, gl->vpls, gl->vpl_count,
+                                         (gl->vstats.base_x + 1) / 2, (gl->vstats.base_y + 1) / 2,
+                                         merged + mtotal, (int)(mcap - (size_t)mtotal));
+        mtotal += gl->fvpl_count;
+    }
+    int chunks = mtotal > 0 ? (mtotal + ALVIS_GLES_F_CHUNK - 1) / ALVIS_GLES_F_CHUNK : 1;
+    float *cmp = calloc((size_t)chunks * ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
+    if (!cmp) {
+        free(merged);
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    }
+    for (int i = 0; i < mtotal; i++) {
+        float *c = cmp + ((size_t)(i / ALVIS_GLES_F_CHUNK) * ALVIS_GLES_COMPACT_VEC4 +
+                          (size_t)(i % ALVIS_GLES_F_CHUNK) * 3) * 4;
+        memcpy(c, merged[i].position, 12);
+        c[3] = merged[i].area;
+        memcpy(c + 4, merged[i].power, 12);
+        memcpy(c + 8, merged[i].rect, 16);
+    }
+    free(merged);
+    r->vpl.f_chunks = chunks;
+    if (!r->vpl.ubo_merged) glGenBuffers(1, &r->vpl.ubo_merged);
+    glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_merged);
+    glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)chunks * ALVIS_GLES_COMPACT_VEC4 * 16, cmp,
+                 GL_DYNAMIC_DRAW);
+    free(cmp);
+    return ALVIS_OK;
+}
+
+/* What the planner and the passes read of the records: the hash of what visibility depends
+ * on, the total power and the dark VPLs. */
+static void record_facts(alvis_renderer *r, const float *rec, int total) {
+    /* FNV-1a over positions, rectangles and subset ranges: what visibility depends on */
+    uint64_t hsh = 1469598103934665603ull;
+    double pw = 0.0;
+    int dark = 0;
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        const float key[8] = {q[0], q[1], q[2], q[3], q[12], q[13], q[14], q[15]};
+        const unsigned char *b = (const unsigned char *)key;
+        for (size_t k = 0; k < sizeof key; k++) hsh = (hsh ^ b[k]) * 1099511628211ull;
+    }
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        pw += (double)q[8] + (double)q[9] + (double)q[10];
+    }
+    for (int i = 0; i < total; i++) {
+        const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
+        dark += q[8] == 0.0f && q[9] == 0.0f && q[10] == 0.0f;
+    }
+    r->vpl.total = total;
+    r->vpl.hash = hsh ^ (uint64_t)total;
+    r->vpl.power = pw;
+    r->vpl.dark = dark;
+}
+
+/* Every light's records, the (light, subset) ranges with their scale and the powers alone
+ * for the cached gather (a uniform block: 1 vec4 per VPL). */
+static alvis_status upload_records(alvis_renderer *r) {
+    int total = 0;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) total += r->sc.lights[l].vpl_count;
+    int subsets = r->p.tile_w * r->p.tile_h;
+    size_t lights = r->sc.light_count ? r->sc.light_count : 1;
+    float *rec = malloc((size_t)(total + 1) * ALVIS_VPL_FLOATS * sizeof(float));
+    int32_t *rg = calloc(lights * (size_t)subsets * 4, sizeof(int32_t));
+    float *pw4 = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
+    if (!rec || !rg || !pw4) {
+        free(rec);
+        free(rg);
+        free(pw4);
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    }
+    int base = 0;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
+        for (int i = 0; i < gl->vpl_count; i++)
+            alvis_vpl_pack(&gl->vpls[i], rec + (size_t)(base + i) * ALVIS_VPL_FLOATS);
+        for (int k = 0; k < subsets; k++) {
+            int first = 0, n = 0;
+            alvis_interleave_range(gl->vpls, gl->vpl_count, k, &first, &n);
+            float scale = subset_scale(&gl->ilv);
+            int32_t *q = rg + ((size_t)l * (size_t)subsets + (size_t)k) * 4;
+            q[0] = base + first;
+            q[1] = n;
+            memcpy(&q[2], &scale, sizeof scale);
+        }
+        base += gl->vpl_count;
+    }
+    for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4; i++)
+        memcpy(pw4 + (size_t)i * 4, rec + (size_t)i * ALVIS_VPL_FLOATS + 8, 12);
+    if (!r->vpl.ubo_power) glGenBuffers(1, &r->vpl.ubo_power);
+    glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_power);
+    glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, pw4, GL_DYNAMIC_DRAW);
+    free(pw4);
+    r->vpl.power_ok = total <= ALVIS_GLES_COMPACT_VEC4;
+    if (!r->vpl.ssbo) glGenBuffers(1, &r->vpl.ssbo);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.ssbo);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((size_t)(total + 1) * ALVIS_VPL_FLOATS * 4),
+                 rec, GL_DYNAMIC_DRAW);
+    if (!r->vpl.ranges) glGenBuffers(1, &r->vpl.ranges);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.ranges);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(lights * (size_t)subsets * 16), rg,
+                 GL_DYNAMIC_DRAW);
+    r->vpl.bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 + (uint64_t)lights * (uint64_t)subsets * 16;
+    record_facts(r, rec, total);
+    free(rec);
+    free(rg);
+    return ALVIS_OK;
+}
+
+alvis_status alvis_gles__vpls_update(alvis_renderer *r, uint32_t reselect, int *reselected,
+                                     uint32_t *skipped) {
+    int any = 0;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        if (!(reselect & (1u << l))) continue;
+        any = 1;
+        alvis_status st = select_light(r, l);
+        if (st != ALVIS_OK) return st;
+    }
+    for (uint32_t l = 0; l < r->sc.light_count; l++) *skipped += (uint32_t)r->sc.lights[l].vstats.dark_strata;
+    *reselected = any;
+    if (!any && r->vpl.ssbo) return ALVIS_OK;
+    alvis_status st = upload_records(r);
+    if (st == ALVIS_OK) st = upload_merged(r);
+    if (st != ALVIS_OK) return st;
+    return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
+}
+
+/* Lights whose VPLs are stale: content new since their selection, or none selected yet. */
+uint32_t alvis_gles__vpls_stale(const alvis_renderer *r) {
+    uint32_t m = 0;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        const alvis_gles_light *gl = &r->sc.lights[l];
+        if (gl->selected_serial != gl->content_serial || !gl->vpls) m |= 1u << l;
+    }
+    return m;
+}
+
+/* Chunk c of the merged VPLs: its uniform-block range and each light's part of it (first
+ * relative to the chunk, count; lights outside it get 0). */
+void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c) {
+    const GLsizeiptr bytes = (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16;
+    glBindBufferRange(GL_UNIFORM_BUFFER, ALVIS_GLES_BLOCK_MERGED, r->vpl.ubo_merged,
+                      (GLintptr)c * bytes, bytes);
+    int lo = c * ALVIS_GLES_F_CHUNK, hi = lo + ALVIS_GLES_F_CHUNK, n = (int)r->sc.light_count;
+    GLint first[ALVIS_GLES_MAX_LIGHTS], count[ALVIS_GLES_MAX_LIGHTS];
+    for (int l = 0; l < n; l++) {
+        int a = r->sc.lights[l].fvpl_first, b = a + r->sc.lights[l].fvpl_count;
+        if (a < lo) a = lo;
+        if (b > hi) b = hi;
+        first[l] = b > a ? a - lo : 0;
+        count[l] = b > a ? b - a : 0;
+    }
+    if (n) {
+        glUniform1iv(ALVIS_UNI(p, u_l_first), n, first);
+        glUniform1iv(ALVIS_UNI(p, u_l_count), n, count);
+    }
+    glUniform1i(ALVIS_UNI(p, u_f_base), lo);
+}
+
+void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->vpl.ssbo);
+    glUniform1i(ALVIS_UNI(p, u_light_count), r->vpl.power > 0.0 ? (int)r->sc.light_count : 0);
+    alvis_gles__bind_f_chunk(r, p, 0);
+    int n = (int)r->sc.light_count;
+    float origin[ALVIS_GLES_MAX_LIGHTS][3], es[ALVIS_GLES_MAX_LIGHTS][3];
+    float et[ALVIS_GLES_MAX_LIGHTS][3], normal[ALVIS_GLES_MAX_LIGHTS][3];
+    GLint two[ALVIS_GLES_MAX_LIGHTS];
+    for (int l = 0; l < n; l++) {
+        const alvis_light *li = &r->sc.lights[l].light;
+        memcpy(origin[l], li->origin, 12);
+        memcpy(es[l], li->edge_s, 12);
+        memcpy(et[l], li->edge_t, 12);
+        memcpy(normal[l], li->normal, 12);
+        two[l] = li->two_sided;
+    }
+    if (n) {
+        glUniform3fv(ALVIS_UNI(p, u_l_origin), n, &origin[0][0]);
+        glUniform3fv(ALVIS_UNI(p, u_l_es), n, &es[0][0]);
+        glUniform3fv(ALVIS_UNI(p, u_l_et), n, &et[0][0]);
+        glUniform1iv(ALVIS_UNI(p, u_l_two), n, two);
+        glUniform3fv(ALVIS_UNI(p, u_l_normal), n, &normal[0][0]);
+    }
+    glUniform1i(ALVIS_UNI(p, u_near), r->p.near_field);
+    glUniform1f(ALVIS_UNI(p, u_near_k), r->p.near_k);
+}
+
+/* The VPL buffers and each light's downsample target and VPLs. */
+void alvis_gles__vpls_free(alvis_renderer *r) {
+    glDeleteBuffers(1, &r->vpl.ssbo);
+    glDeleteBuffers(1, &r->vpl.ranges);
+    glDeleteBuffers(1, &r->vpl.ubo_merged);
+    glDeleteBuffers(1, &r->vpl.ubo_power);
+    r->vpl.ssbo = r->vpl.ranges = r->vpl.ubo_merged = r->vpl.ubo_power = 0;
+    for (uint32_t i = 0; i < r->sc.light_count; i++) {
+        alvis_gles_light *l = &r->sc.lights[i];
+        glDeleteTextures(1, &l->small_tex);
+        glDeleteFramebuffers(1, &l->small_fbo);
+        free(l->small_rgb);
+        free(l->vpls);
+        l->small_tex = l->small_fbo = 0;
+        l->small_rgb = NULL;
+        l->vpls = NULL;
+    }
+}

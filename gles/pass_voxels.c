@@ -1,0 +1,276 @@
+/* alvis gles: the voxel grid (GPU voxelizers; the static meshes' voxels kept while only
+ * dynamic meshes move) and the coarse classes (core on the CPU, over threads, from a readback). */
+#define _POSIX_C_SOURCE 200809L
+#include <stdlib.h>
+#include <string.h>
+
+#include <GLES3/gl31.h>
+#include <cglm/cglm.h>
+#include <pthread.h>
+#include <unistd.h>
+
+#include "gl_util.h"
+#include "renderer_internal.h"
+
+static int identity(const float *m) {
+    static const float id[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    return !memcmp(m, id, sizeof id);
+}
+
+static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
+    memcpy(bmin, r->sc.bounds_min, 12);
+    memcpy(bmax, r->sc.bounds_max, 12);
+    for (uint32_t m = 0; m < r->sc.mesh_count; m++) {
+        const alvis_gles_mesh *gm = &r->sc.meshes[m];
+        if (identity(gm->transform) || !gm->has_box) continue;
+        /* a moved mesh: the transformed corners of its box bound it (a mesh moving inside
+         * the scene's bounds keeps the grid as it is, so its static voxels can be kept) */
+        for (int c = 0; c < 8; c++) {
+            vec4 p = {(c & 1) ? gm->box_max[0] : gm->box_min[0],
+                      (c & 2) ? gm->box_max[1] : gm->box_min[1],
+                      (c & 4) ? gm->box_max[2] : gm->box_min[2], 1.0f};
+            vec4 q;
+            mat4 xf;
+            memcpy(xf, gm->transform, sizeof xf);
+            glm_mat4_mulv(xf, p, q);
+            for (int k = 0; k < 3; k++) {
+                if (q[k] < bmin[k]) bmin[k] = q[k];
+                if (q[k] > bmax[k]) bmax[k] = q[k];
+            }
+        }
+    }
+}
+
+/* Voxelizes the occluder triangles [first, first + count) into buf (ORed into what it holds). */
+static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32_t count) {
+    const alvis_voxel_grid *g = &r->vox.grid;
+    int use_xf = 0;
+    for (uint32_t m = 0; m < r->sc.mesh_count; m++)
+        if (!identity(r->sc.meshes[m].transform)) use_xf = 1;
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->sc.ssbo_tris);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->sc.ssbo_mesh_xf);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, buf);
+    const alvis_gles_program *p = &r->prog[r->use_fragment_voxelizer ? ALVIS_GLES_P_VOX_FS : ALVIS_GLES_P_VOX_CS];
+    glUseProgram(p->id);
+    glUniform3fv(ALVIS_UNI(p, u_vox_origin), 1, g->origin);
+    glUniform1f(ALVIS_UNI(p, u_vox_inv_cell), g->inv_cell);
+    glUniform3i(ALVIS_UNI(p, u_vox_res), g->res[0], g->res[1], g->res[2]);
+    glUniform1i(ALVIS_UNI(p, u_use_xf), use_xf);
+    if (count) {
+        if (r->use_fragment_voxelizer) {
+            GLuint fbo;
+            glUniform1i(ALVIS_UNI(p, u_tri_first), (GLint)first);
+            glGenFramebuffers(1, &fbo);
+            glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_WIDTH, g->res[0]);
+            glFramebufferParameteri(GL_FRAMEBUFFER, GL_FRAMEBUFFER_DEFAULT_HEIGHT, g->res[1]);
+            glViewport(0, 0, g->res[0], g->res[1]);
+            glDisable(GL_DEPTH_TEST);
+            glDisable(GL_CULL_FACE);
+            glBindVertexArray(r->empty_vao);
+            glDrawArrays(GL_TRIANGLES, 0, (GLsizei)(count * 6));
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            glDeleteFramebuffers(1, &fbo);
+        } else {
+            glUniform1ui(ALVIS_UNI(p, u_tri_first), first);
+            glUniform1ui(ALVIS_UNI(p, u_tri_count), count);
+            glDispatchCompute((count + 63) / 64, 1, 1);
+        }
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+}
+
+static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
+    return !memcmp(a->res, b->res, sizeof a->res) && !memcmp(a->origin, b->origin, sizeof a->origin) &&
+           a->cell == b->cell && a->word_count == b->word_count;
+}
+
+/* The voxel grid. With dynamic meshes in the scene the static meshes' voxels are kept in a
+ * buffer of their own; a frame where only dynamic meshes moved (and the grid's bounds held)
+ * copies it and voxelizes the dynamic meshes' triangles on top: the same grid bit for bit as
+ * voxelizing everything (voxelization ORs independent triangles). *count: triangles voxelized. */
+alvis_status alvis_gles__voxelize(alvis_renderer *r, int skip, uint32_t *count) {
+    float bmin[3], bmax[3];
+    grid_bounds(r, bmin, bmax);
+    alvis_voxel_grid g;
+    alvis_status st = alvis_voxel_grid_setup(bmin, bmax, r->p.voxel_res, NULL, 0, &g);
+    if (st != ALVIS_E_CAPACITY)
+        return alvis_gles__fail(r, st, "gles: voxel grid: %s", alvis_status_message(st));
+    GLint max_ssbo = 0;
+    glGetIntegerv(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_ssbo);
+    if ((uint64_t)g.word_count * 4 > (uint64_t)(unsigned)max_ssbo)
+        return alvis_gles__fail(r, ALVIS_E_LIMIT,
+                                "gles: voxel grid of %zu words exceeds the SSBO limit (%d bytes)",
+                                g.word_count, max_ssbo);
+    if (!r->vox.cpu_words || r->vox.grid.word_count != g.word_count) {
+        free(r->vox.cpu_words);
+        r->vox.cpu_words = calloc(g.word_count, 4);
+        if (!r->vox.cpu_words) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    } else {
+        memset(r->vox.cpu_words, 0, g.word_count * 4);
+    }
+    g.words = r->vox.cpu_words;
+    g.word_capacity = g.word_count;
+    r->vox.grid = g;
+    GLsizeiptr bytes = (GLsizeiptr)(g.word_count * 4);
+    if (!r->vox.ssbo) glGenBuffers(1, &r->vox.ssbo);
+    r->vox.bytes = (uint64_t)g.word_count * 4;
+    uint32_t dyn_first = r->sc.occluder_static, dyn_count = r->sc.occluder_count - r->sc.occluder_static;
+    if (!dyn_count) {
+        /* no dynamic meshes: voxelize everything into the grid */
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->vox.cpu_words, GL_DYNAMIC_DRAW);
+        voxelize_range(r, r->vox.ssbo, 0, r->sc.occluder_count);
+        *count = r->sc.occluder_count;
+        return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
+    }
+    *count = dyn_count;
+    if (!skip || !r->vox.static_valid || !same_grid(&r->vox.static_grid, &g) ||
+        r->vox.static_serial != r->sc.static_serial) {
+        if (!r->vox.ssbo_static) glGenBuffers(1, &r->vox.ssbo_static);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo_static);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->vox.cpu_words, GL_DYNAMIC_COPY);
+        voxelize_range(r, r->vox.ssbo_static, 0, r->sc.occluder_static);
+        r->vox.static_grid = g;
+        r->vox.static_serial = r->sc.static_serial;
+        r->vox.static_valid = 1;
+        *count += r->sc.occluder_static;
+    }
+    r->vox.bytes *= 2;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, NULL, GL_DYNAMIC_DRAW);
+    glBindBuffer(GL_COPY_READ_BUFFER, r->vox.ssbo_static);
+    glBindBuffer(GL_COPY_WRITE_BUFFER, r->vox.ssbo);
+    glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0, bytes);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    voxelize_range(r, r->vox.ssbo, dyn_first, dyn_count);
+    return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
+}
+
+typedef struct classify_job {
+    const alvis_renderer *r;
+    const alvis_light *lights;
+    size_t begin, end, words, unocc;
+    float eps;
+    alvis_status st;
+} classify_job;
+
+static void *classify_run(void *arg) {
+    classify_job *j = arg;
+    const alvis_renderer *r = j->r;
+    j->st = alvis_coarse_classify_range(&r->vox.grid, &r->vox.coarse, j->lights, r->sc.light_count,
+                                        r->p.cluster_x, r->p.cluster_y, j->eps, r->vox.cell_mask,
+                                        j->begin, j->end, r->vox.classes, j->words, &j->unocc);
+    return NULL;
+}
+
+alvis_status alvis_gles__classify(alvis_renderer *r) {
+    /* the grid back from the GPU (a few hundred KB, only when geometry changed), then core's
+     * conservative classification, whose classes the gather reads */
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
+    const void *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
+                                     (GLsizeiptr)(r->vox.grid.word_count * 4), GL_MAP_READ_BIT);
+    if (!m) return alvis_gles__fail(r, ALVIS_E_GL, "gles: cannot map the voxel grid");
+    memcpy(r->vox.cpu_words, m, r->vox.grid.word_count * 4);
+    glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    size_t cells = alvis_coarse_cell_count(&r->vox.grid, r->p.coarse_factor);
+    free(r->vox.coarse_flags);
+    free(r->vox.cell_mask);
+    r->vox.coarse_flags = malloc(cells ? cells : 1);
+    r->vox.cell_mask = malloc(cells ? cells : 1);
+    if (!r->vox.coarse_flags || !r->vox.cell_mask)
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    alvis_status st = alvis_coarse_build(&r->vox.grid, r->p.coarse_factor, r->vox.coarse_flags, cells,
+                                         &r->vox.coarse);
+    if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse grid: %s", alvis_status_message(st));
+    alvis_coarse_mask_near_occupied(&r->vox.coarse, r->vox.cell_mask);
+    int kx = r->p.cluster_x, ky = r->p.cluster_y;
+    r->vox.cluster_count = r->sc.light_count * (uint32_t)(kx * ky);
+    size_t words = alvis_vis_class_words(cells, r->vox.cluster_count ? r->vox.cluster_count : 1);
+    free(r->vox.classes);
+    r->vox.classes = calloc(words ? words : 1, 4);
+    if (!r->vox.classes) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    alvis_light lights[ALVIS_GLES_MAX_LIGHTS];
+    for (uint32_t l = 0; l < r->sc.light_count; l++) lights[l] = r->sc.lights[l].light;
+    size_t unocc = 0;
+    float eps = ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell;
+    /* cell ranges over the cores; a split point c must make c * cluster_count a multiple of 16
+     * (neighbouring pairs share 32-bit class words) */
+    enum { MAX_JOBS = 16 };
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    int jobs = ncpu < 1 ? 1 : (ncpu > MAX_JOBS ? MAX_JOBS : (int)ncpu);
+    classify_job job[MAX_JOBS];
+    pthread_t th[MAX_JOBS];
+    int started[MAX_JOBS];
+    size_t prev = 0;
+    for (int i = 0; i < jobs; i++) {
+        size_t end = i == jobs - 1 ? cells : cells * (size_t)(i + 1) / (size_t)jobs;
+        while (end < cells && (end * r->vox.cluster_count) % 16) end++;
+        if (end < prev) end = prev;
+        job[i].r = r;
+        job[i].lights = lights;
+        job[i].begin = prev;
+        job[i].end = end;
+        job[i].words = words;
+        job[i].unocc = 0;
+        job[i].eps = eps;
+        job[i].st = ALVIS_OK;
+        prev = end;
+        started[i] = i > 0 && pthread_create(&th[i], NULL, classify_run, &job[i]) == 0;
+    }
+    for (int i = 0; i < jobs; i++)
+        if (!started[i]) classify_run(&job[i]);
+    st = ALVIS_OK;
+    for (int i = 0; i < jobs; i++) {
+        if (started[i]) pthread_join(th[i], NULL);
+        unocc += job[i].unocc;
+        if (job[i].st != ALVIS_OK) st = job[i].st;
+    }
+    if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse classes: %s", alvis_status_message(st));
+    size_t masked = 0;
+    for (size_t c = 0; c < cells; c++) masked += r->vox.cell_mask[c] != 0;
+    r->vox.unoccluded_fraction = masked && r->vox.cluster_count
+                                 ? (double)unocc / ((double)masked * (double)r->vox.cluster_count)
+                                 : 0.0;
+    if (!r->vox.ssbo_classes) glGenBuffers(1, &r->vox.ssbo_classes);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo_classes);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((words ? words : 1) * 4), r->vox.classes,
+                 GL_DYNAMIC_DRAW);
+    r->vox.class_bytes = (uint64_t)(words ? words : 1) * 4;
+    return alvis_gles__check("gles: classes", r->err, sizeof r->err);
+}
+
+alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,
+                                     alvis_voxel_grid *grid) {
+    if (!r->vox.ssbo) return ALVIS_E_ARGUMENT;
+    if (cap < r->vox.grid.word_count) return ALVIS_E_CAPACITY;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
+    const void *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
+                                     (GLsizeiptr)(r->vox.grid.word_count * 4), GL_MAP_READ_BIT);
+    if (!m) return ALVIS_E_GL;
+    memcpy(dest, m, r->vox.grid.word_count * 4);
+    glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    if (grid) {
+        *grid = r->vox.grid;
+        grid->words = dest;
+        grid->word_capacity = cap;
+    }
+    return ALVIS_OK;
+}
+
+/* The grids' buffers and the classification's CPU copies. */
+void alvis_gles__voxels_free(alvis_renderer *r) {
+    glDeleteBuffers(1, &r->vox.ssbo);
+    glDeleteBuffers(1, &r->vox.ssbo_static);
+    glDeleteBuffers(1, &r->vox.ssbo_classes);
+    r->vox.ssbo = r->vox.ssbo_static = r->vox.ssbo_classes = 0;
+    r->vox.static_valid = 0;
+    free(r->vox.cpu_words);
+    free(r->vox.coarse_flags);
+    free(r->vox.classes);
+    free(r->vox.cell_mask);
+    r->vox.cpu_words = NULL;
+    r->vox.coarse_flags = NULL;
+    r->vox.classes = NULL;
+    r->vox.cell_mask = NULL;
+}

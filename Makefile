@@ -77,6 +77,10 @@ $(BUILD)/player/player.o: platform/player.c
 $(PLAYER): $(BUILD)/player/player.o $(LIB)
 	$(CC) $^ -o $@ $(LIBS) $(SDL_LIBS)
 
+# the GLES frame planner is GL-free: its unit test links gles/planner.c with core only
+$(BUILD)/tests/unit/test_planner: tests/unit/test_planner.c gles/planner.c gles/planner.h tests/harness.h
+	@mkdir -p $(@D)
+	$(CC) $(CORE_CFLAGS) -Igles -Itests $< gles/planner.c -o $@ $(SAN)
 $(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
 	@mkdir -p $(@D)
 	$(CC) $(CORE_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(CORELIB) -lm $(SAN)

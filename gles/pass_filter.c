@@ -7,14 +7,15 @@
 #include "renderer_internal.h"
 
 /* F samples at the even pixels, for the filter's ratio estimator */
-void alvis_gles__filter_f(alvis_renderer *r, int w, int h, int cache) {
-    const alvis_gles_program *p = &r->prog[cache == 2 ? ALVIS_GLES_P_UNSH_CACHED : ALVIS_GLES_P_UNSH];
+void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode cache) {
+    const alvis_gles_program *p =
+        &r->prog[cache == ALVIS_GLES_CACHE_CACHED ? ALVIS_GLES_P_UNSH_CACHED : ALVIS_GLES_P_UNSH];
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_f);
     glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
     glUseProgram(p->id);
     alvis_gles__bind_gbuffer(p, r);
     alvis_gles__bind_vpls(r, p);
-    glUniform1i(ALVIS_UNI(p, u_fcache), cache);
+    glUniform1i(ALVIS_UNI(p, u_fcache), (int)cache);
     glUniform1i(ALVIS_UNI(p, u_fper), r->ga.fper);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->ga.fcache ? r->ga.fcache : r->vpl.ssbo);
     glBindVertexArray(r->empty_vao);

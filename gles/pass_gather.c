@@ -7,16 +7,31 @@
 
 #include "renderer_internal.h"
 
-/* A storage buffer of at least n floats for a geometric-factor cache; a new allocation
- * invalidates the caches. */
-void alvis_gles__gather_cache_buffer(alvis_renderer *r, GLuint *buf, size_t *cap, size_t n) {
+/* A storage buffer of at least n floats for a geometric-factor cache; 1 when it is new (the
+ * caches' content is gone). */
+static int cache_buffer(GLuint *buf, size_t *cap, size_t n) {
     if (n < 1) n = 1;
-    if (*buf && *cap >= n) return;
+    if (*buf && *cap >= n) return 0;
     if (!*buf) glGenBuffers(1, buf);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(n * sizeof(float)), NULL, GL_DYNAMIC_COPY);
     *cap = n;
-    r->st.vis_valid = 0;
+    return 1;
+}
+
+/* The geometric-factor caches: every subset VPL per pixel (most a subset), every merged VPL
+ * per F sample (sizes follow the VPL counts and the image). 1 when their content is gone. */
+int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most) {
+    int merged = 0, fresh = 0;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) merged += r->sc.lights[l].fvpl_count;
+    if (r->ga.kper != most || r->ga.fper != merged) fresh = 1;
+    r->ga.kper = most;
+    r->ga.fper = merged > 0 ? merged : 1;
+    fresh |= cache_buffer(&r->ga.kcache, &r->ga.kcache_cap,
+                          (size_t)w * (size_t)h * r->sc.light_count * (size_t)most);
+    fresh |= cache_buffer(&r->ga.fcache, &r->ga.fcache_cap,
+                          (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->ga.fper);
+    return fresh;
 }
 
 /* The gather's passes: *most VPLs per subset, *per_pass of them a pass. */
@@ -35,10 +50,11 @@ int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass)
     return (m + pp - 1) / pp;
 }
 
-/* cache: 0 march, 1 march and write the visibility cache, 2 read it, 3 refine (steps [0,
- * refine_done) read, step refine_done marched and added to the cache, of refine_steps) */
-void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, int cache, int refine_done,
-                        int refine_steps) {
+/* The gather as planned: plan->cache (alvis_gles_cache_mode: the refinement reads steps
+ * [0, refine_step), marches step refine_step and adds it to the cache, of plan->refine);
+ * plan->use_classes: the coarse classes are current. */
+void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_plan *plan) {
+    const int cache = (int)plan->cache, refine_done = plan->refine_step, refine_steps = plan->refine;
     int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
     const alvis_gles_program *p =
         &r->prog[cache == 3   ? ALVIS_GLES_P_GATHER_REFINE
@@ -60,8 +76,7 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, int cache, int ref
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->vpl.ssbo);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->vpl.ranges);
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
-    int coarse = vis && r->p.coarse_visibility && r->vox.ssbo_classes && r->vox.cluster_count &&
-                 !r->st.classes_dirty;
+    int coarse = vis && plan->use_classes && r->vox.ssbo_classes && r->vox.cluster_count;
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->vox.ssbo ? r->vox.ssbo : r->vpl.ssbo);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->vox.ssbo_classes ? r->vox.ssbo_classes : r->vpl.ssbo);
     glUniform3fv(ALVIS_UNI(p, u_vox_origin), 1, r->vox.grid.origin);

@@ -33,7 +33,7 @@ static void camera_matrices(const alvis_renderer *r, int w, int h, mat4 viewproj
  * only the emissive meshes are drawn again, each with the stencil test confining it to the
  * pixels it won (stencil = its emitter number, written by the full pass) and depth EQUAL, so
  * every other pixel keeps its texels: the same G-buffer as drawing it all again. */
-void alvis_gles__gbuffer_draw(alvis_renderer *r, int w, int h, int lights_only) {
+int alvis_gles__gbuffer_draw(alvis_renderer *r, int w, int h, int lights_only) {
     mat4 vp;
     vec3 eye;
     camera_matrices(r, w, h, vp, eye);
@@ -122,5 +122,5 @@ void alvis_gles__gbuffer_draw(alvis_renderer *r, int w, int h, int lights_only) 
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
     glDisable(GL_DEPTH_TEST);
-    r->st.gbuf_emitters = emitter;
+    return emitter;
 }

@@ -31,8 +31,10 @@ void alvis_gles__free_targets(alvis_renderer *r) {
     r->tg.w = r->tg.h = 0;
 }
 
-alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h) {
+alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *created) {
+    *created = 0;
     if (r->tg.w == w && r->tg.h == h && r->tg.fbo_g) return ALVIS_OK;
+    *created = 1; /* nothing drawn into them yet: no G-buffer, no visibility cache */
     alvis_gles__free_targets(r);
     glGenFramebuffers(1, &r->tg.fbo_g);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_g);
@@ -43,7 +45,6 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h) {
     /* stencil: which emissive mesh won each pixel, so a new light frame redraws only those */
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, r->tg.rb_depth);
-    r->st.gbuf_valid = 0;
     const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, bufs);
     GLenum s1 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
@@ -70,7 +71,6 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h) {
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tg.tex_u, 0);
     glDrawBuffers(2, bufs);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
-    r->st.vis_valid = 0;
     glGenFramebuffers(1, &r->tg.fbo_f);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_f);
     r->tg.tex_f = alvis_gles__attach_tex(GL_RGBA32F, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);

@@ -89,11 +89,22 @@ static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
  * buffer of their own; a frame where only dynamic meshes moved (and the grid's bounds held)
  * copies it and voxelizes the dynamic meshes' triangles on top: the same grid bit for bit as
  * voxelizing everything (voxelization ORs independent triangles). *count: triangles voxelized. */
-alvis_status alvis_gles__voxelize(alvis_renderer *r, int skip, uint32_t *count) {
+static alvis_status grid_setup(const alvis_renderer *r, alvis_voxel_grid *g) {
     float bmin[3], bmax[3];
     grid_bounds(r, bmin, bmax);
+    return alvis_voxel_grid_setup(bmin, bmax, r->p.voxel_res, NULL, 0, g);
+}
+
+/* The kept static voxels are this frame's: the same grid and static transforms. */
+int alvis_gles__voxels_static_match(const alvis_renderer *r) {
     alvis_voxel_grid g;
-    alvis_status st = alvis_voxel_grid_setup(bmin, bmax, r->p.voxel_res, NULL, 0, &g);
+    if (!r->vox.static_valid || r->vox.static_serial != r->sc.static_serial) return 0;
+    return grid_setup(r, &g) == ALVIS_E_CAPACITY && same_grid(&r->vox.static_grid, &g);
+}
+
+alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count) {
+    alvis_voxel_grid g;
+    alvis_status st = grid_setup(r, &g);
     if (st != ALVIS_E_CAPACITY)
         return alvis_gles__fail(r, st, "gles: voxel grid: %s", alvis_status_message(st));
     GLint max_ssbo = 0;
@@ -125,8 +136,7 @@ alvis_status alvis_gles__voxelize(alvis_renderer *r, int skip, uint32_t *count) 
         return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
     }
     *count = dyn_count;
-    if (!skip || !r->vox.static_valid || !same_grid(&r->vox.static_grid, &g) ||
-        r->vox.static_serial != r->sc.static_serial) {
+    if (mode != ALVIS_GLES_VOX_DYNAMIC) {
         if (!r->vox.ssbo_static) glGenBuffers(1, &r->vox.ssbo_static);
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo_static);
         glBufferData(GL_SHADER_STORAGE_BUFFER, bytes, r->vox.cpu_words, GL_DYNAMIC_COPY);

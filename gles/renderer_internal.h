@@ -12,10 +12,7 @@
 #include "planner.h"
 
 #define ALVIS_GLES_MAX_LIGHTS 4
-/* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
-#define ALVIS_GLES_MAX_EMITTERS 255
 #define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
-#define ALVIS_GLES_CLASSIFY_AFTER 3.0 /* the full march of one geometry that classifies first */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
@@ -223,7 +220,8 @@ void alvis_gles__delete_programs(alvis_renderer *r);
 void alvis_gles__free_scene(alvis_renderer *r);
 
 /* pass_targets.c */
-alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h);
+/* *created: the targets are new (resized) */
+alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *created);
 void alvis_gles__free_targets(alvis_renderer *r);
 void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer *r);
 
@@ -237,7 +235,9 @@ void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program 
 void alvis_gles__vpls_free(alvis_renderer *r);
 
 /* pass_voxels.c */
-alvis_status alvis_gles__voxelize(alvis_renderer *r, int skip, uint32_t *count);
+/* mode NONE is not called; *count: triangles voxelized */
+alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
+int alvis_gles__voxels_static_match(const alvis_renderer *r);
 alvis_status alvis_gles__classify(alvis_renderer *r);
 void alvis_gles__voxels_free(alvis_renderer *r);
 /* Testing aid: the current GPU voxel grid words (and its geometry in *grid, words = dest). */
@@ -245,17 +245,17 @@ alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t c
                                      alvis_voxel_grid *grid);
 
 /* pass_gbuffer.c */
-void alvis_gles__gbuffer_draw(alvis_renderer *r, int w, int h, int lights_only);
+/* returns the emissive meshes it drew (the stencil numbers) */
+int alvis_gles__gbuffer_draw(alvis_renderer *r, int w, int h, int lights_only);
 
 /* pass_gather.c */
-void alvis_gles__gather_cache_buffer(alvis_renderer *r, GLuint *buf, size_t *cap, size_t n);
+int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most);
 int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass);
-void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, int cache, int refine_done,
-                             int refine_steps);
+void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_plan *plan);
 void alvis_gles__gather_free(alvis_renderer *r);
 
 /* pass_filter.c */
-void alvis_gles__filter_f(alvis_renderer *r, int w, int h, int cache);
+void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode fcache);
 void alvis_gles__filter_draw(alvis_renderer *r, int w, int h);
 
 /* pass_present.c */

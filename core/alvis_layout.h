@@ -16,6 +16,13 @@
 #define ALVIS_VOXEL_BIT_INDEX(z) ((z) & 31)
 #define ALVIS_VOXEL_RES_MIN 32
 #define ALVIS_VOXEL_RES_MAX 512
+/* Grid padding (alvis_voxel_grid_setup): one empty cell on every side of the scene's box along
+ * the longest axis, and res_z rounded up to whole words (ALVIS_VOXEL_WORD_BITS slices). */
+#define ALVIS_VOXEL_PAD_CELLS 1
+/* Conservative voxelization (core/voxel.c, gles/shaders/common.glsl): a triangle's voxel box
+ * grows by this many voxel units, so a vertex on a voxel face reaches both voxels. A float
+ * literal in both languages, so the CPU and GPU grids stay equal bit for bit. */
+#define ALVIS_VOXEL_SLACK 1e-3f
 /* Ray end points are pushed off their surfaces by ALVIS_VOXEL_OFFSET_CELLS fine cells along
  * their normals (~sqrt(3): conservative voxels of a plane lie within sqrt(3) cells of it). */
 #define ALVIS_VOXEL_OFFSET_CELLS 1.75
@@ -34,5 +41,23 @@
  *   [16] light cluster index (cx + kx * cy; -1 when the rectangle straddles clusters)
  *   [17] base stratum index, [18..19] 0 (reserved) */
 #define ALVIS_VPL_FLOATS 20
+#define ALVIS_VPL_POSITION 0 /* 3 floats */
+#define ALVIS_VPL_SUBSET 3
+#define ALVIS_VPL_NORMAL 4   /* 3 floats */
+#define ALVIS_VPL_LIGHT 7
+#define ALVIS_VPL_POWER 8    /* 3 floats */
+#define ALVIS_VPL_AREA 11
+#define ALVIS_VPL_RECT 12    /* 4 floats */
+#define ALVIS_VPL_CLUSTER 16
+#define ALVIS_VPL_STRATUM 17
+
+/* ---- F interpolation of the ratio estimator (core/render_cpu.c alvis__ratio_f,
+ * gles/shaders/filter_fs.glsl ratio_f) ----
+ * F at a pixel is interpolated from the even-pixel samples around it only where each sample
+ * lies on the pixel's surface (filter weight above ALVIS_F_INTERP_MIN_WEIGHT) and the samples
+ * agree (largest luminance sum at most ALVIS_F_INTERP_MAX_SPREAD times the smallest); else F
+ * is evaluated there. */
+#define ALVIS_F_INTERP_MIN_WEIGHT 0.99f
+#define ALVIS_F_INTERP_MAX_SPREAD 1.1f
 
 #endif

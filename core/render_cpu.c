@@ -12,8 +12,6 @@
 #include "alvis_voxel.h"
 
 #define ALVIS__PI 3.14159265358979f
-/* 1 once core/voxel.c (branch h/voxel) is merged; 0: voxel visibility is ALVIS_E_UNSUPPORTED */
-#define ALVIS__HAVE_VOXEL 1
 
 /* alvis_quality_preset: core/presets.c */
 
@@ -125,7 +123,6 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
     L->fsamp = off;
     off = alvis__al(off + (size_t)((p->width + 1) / 2) * (size_t)((p->height + 1) / 2) * 4 *
                               sizeof(float));
-#if ALVIS__HAVE_VOXEL
     if (p->visibility == ALVIS_VISIBILITY_VOXEL) {
         alvis_voxel_grid g;
         int kx = p->cluster_x ? p->cluster_x : ALVIS_VPL_CLUSTER_DEFAULT;
@@ -144,9 +141,6 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
             L->classes = off; off = alvis__al(off + L->class_words * sizeof(uint32_t));
         }
     }
-#else
-    if (p->visibility == ALVIS_VISIBILITY_VOXEL) return 0;
-#endif
     L->total = off + 16; /* room to align the base */
     return 1;
 }
@@ -163,7 +157,6 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     uint32_t l;
     alvis_status st;
     if (!sc || !p || !ws || !f) return ALVIS_E_ARGUMENT;
-    if (!ALVIS__HAVE_VOXEL && p->visibility == ALVIS_VISIBILITY_VOXEL) return ALVIS_E_UNSUPPORTED;
     if (!alvis__layout_of(sc, p, &L)) return ALVIS_E_ARGUMENT;
     if (size < L.total) return ALVIS_E_CAPACITY;
     if (!sc->has_camera) return ALVIS_E_NO_CAMERA;
@@ -213,7 +206,6 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
             first[s] = i;
         }
     }
-#if ALVIS__HAVE_VOXEL
     if (p->visibility == ALVIS_VISIBILITY_VOXEL) {
         alvis__voxel_state *vx = (alvis__voxel_state *)(void *)(base + L.vox);
         memset(vx, 0, sizeof *vx);
@@ -238,7 +230,6 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
         }
         f->voxel = vx;
     }
-#endif
     return ALVIS_OK;
 }
 
@@ -335,7 +326,6 @@ static int alvis__visible(const alvis_cpu_frame *f, const alvis_light *L, const 
         for (k = 0; k < 3; k++) d[k] /= len;
         return !alvis_bvh_occluded(f->bvh, o, d, 0.0f, len * (1.0f - 1e-5f));
     }
-#if ALVIS__HAVE_VOXEL
     if (f->params.visibility == ALVIS_VISIBILITY_VOXEL && f->voxel) {
         const alvis__voxel_state *vx = (const alvis__voxel_state *)f->voxel;
         float ny[3], a[3], b[3];
@@ -366,9 +356,6 @@ static int alvis__visible(const alvis_cpu_frame *f, const alvis_light *L, const 
         st->fine_steps += steps;
         return vis;
     }
-#else
-    (void)L; (void)v; (void)st;
-#endif
     return 1;
 }
 
@@ -514,7 +501,7 @@ static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
                                                            gq->position, gq->normal,
                                                            p->filter_plane_tol,
                                                            p->filter_normal_min);
-            if (!(w > 0.99f)) { complete = 0; continue; }
+            if (!(w > ALVIS_F_INTERP_MIN_WEIGHT)) { complete = 0; continue; }
             w *= bx * by;
             for (k = 0; k < 3; k++) acc[k] += w * fs[k];
             ws += w;
@@ -526,7 +513,7 @@ static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
         }
     /* interpolate only where F is smooth: the samples used agree within 10% (near the light,
      * or at a grazing receiver, F bends within two pixels: evaluate it there) */
-    smooth = hi <= lo * 1.1f;
+    smooth = hi <= lo * ALVIS_F_INTERP_MAX_SPREAD;
     if (complete && ws > 0.0f && smooth) {
         for (k = 0; k < 3; k++) F[k] = acc[k] / ws;
         return;

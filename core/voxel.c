@@ -28,14 +28,15 @@ alvis_status alvis_voxel_grid_setup(const float bmin[3], const float bmax[3], in
         if (ext[k] > e) e = ext[k];
     }
     if (!(e > 0.0)) return ALVIS_E_DEGENERATE;
-    cell = e / (double)(resolution - 2);
+    cell = e / (double)(resolution - 2 * ALVIS_VOXEL_PAD_CELLS);
     for (k = 0; k < 3; k++) {
         int n = (int)ceil(ext[k] / cell);
         if (n < 1) n = 1;
-        if (n > resolution - 2) n = resolution - 2; /* rounding on the longest axis */
-        dest->res[k] = n + 2;
+        if (n > resolution - 2 * ALVIS_VOXEL_PAD_CELLS) /* rounding on the longest axis */
+            n = resolution - 2 * ALVIS_VOXEL_PAD_CELLS;
+        dest->res[k] = n + 2 * ALVIS_VOXEL_PAD_CELLS;
     }
-    dest->res[2] = (dest->res[2] + 31) / 32 * 32;
+    dest->res[2] = (dest->res[2] + ALVIS_VOXEL_WORD_BITS - 1) / ALVIS_VOXEL_WORD_BITS * ALVIS_VOXEL_WORD_BITS;
     for (k = 0; k < 3; k++)
         dest->origin[k] = (float)(((double)bmin[k] + (double)bmax[k]) * 0.5 -
                                   (double)dest->res[k] * cell * 0.5);
@@ -155,7 +156,6 @@ int alvis_tri_box_overlap(const float center[3], const float half[3], float slac
 
 /* ---------------------------------------------------------------- voxelizer */
 
-#define ALVIS__VOX_SLACK 1e-3f /* voxel units the tested box grows by */
 
 static int alvis__tri_occludes(const alvis_scene *sc, uint32_t t) {
     uint32_t m;
@@ -202,8 +202,8 @@ static void alvis__voxelize_one(alvis_voxel_grid *g, float u[3][3]) {
     for (k = 0; k < 3; k++) {
         lo[k] = fminf(u[0][k], fminf(u[1][k], u[2][k]));
         hi[k] = fmaxf(u[0][k], fmaxf(u[1][k], u[2][k]));
-        b0[k] = alvis__ifloor(lo[k] - ALVIS__VOX_SLACK);
-        b1[k] = alvis__ifloor(hi[k] + ALVIS__VOX_SLACK);
+        b0[k] = alvis__ifloor(lo[k] - ALVIS_VOXEL_SLACK);
+        b1[k] = alvis__ifloor(hi[k] + ALVIS_VOXEL_SLACK);
         if (b1[k] < 0 || b0[k] >= g->res[k]) return;
         b0[k] = alvis__clampi(b0[k], 0, g->res[k] - 1);
         b1[k] = alvis__clampi(b1[k], 0, g->res[k] - 1);
@@ -229,7 +229,7 @@ static void alvis__voxelize_one(alvis_voxel_grid *g, float u[3][3]) {
                 c[0] = (float)x + 0.5f;
                 c[1] = (float)y + 0.5f;
                 c[2] = (float)z + 0.5f;
-                if (alvis_tri_box_overlap(c, half, ALVIS__VOX_SLACK, u[0], u[1], u[2]))
+                if (alvis_tri_box_overlap(c, half, ALVIS_VOXEL_SLACK, u[0], u[1], u[2]))
                     g->words[alvis__word(g, x, y, z)] |= 1u << ALVIS_VOXEL_BIT_INDEX(z);
             }
         }

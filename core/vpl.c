@@ -358,16 +358,16 @@ float alvis_vpl_stability(const alvis_vpl *a, int na, const alvis_vpl *b, int nb
 void alvis_vpl_pack(const alvis_vpl *v, float d[ALVIS_VPL_FLOATS]) {
     int k;
     for (k = 0; k < 3; k++) {
-        d[k] = v->position[k];
-        d[4 + k] = v->normal[k];
-        d[8 + k] = v->power[k];
+        d[ALVIS_VPL_POSITION + k] = v->position[k];
+        d[ALVIS_VPL_NORMAL + k] = v->normal[k];
+        d[ALVIS_VPL_POWER + k] = v->power[k];
     }
-    d[3] = (float)v->subset;
-    d[7] = (float)v->light;
-    d[11] = v->area;
-    for (k = 0; k < 4; k++) d[12 + k] = v->rect[k];
-    d[16] = (float)v->cluster;
-    d[17] = (float)v->stratum;
+    d[ALVIS_VPL_SUBSET] = (float)v->subset;
+    d[ALVIS_VPL_LIGHT] = (float)v->light;
+    d[ALVIS_VPL_AREA] = v->area;
+    for (k = 0; k < 4; k++) d[ALVIS_VPL_RECT + k] = v->rect[k];
+    d[ALVIS_VPL_CLUSTER] = (float)v->cluster;
+    d[ALVIS_VPL_STRATUM] = (float)v->stratum;
     d[18] = d[19] = 0.0f;
 }
 

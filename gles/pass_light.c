@@ -147,17 +147,20 @@ static void record_facts(alvis_renderer *r, const float *rec, int total) {
     int dark = 0;
     for (int i = 0; i < total; i++) {
         const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
-        const float key[8] = {q[0], q[1], q[2], q[3], q[12], q[13], q[14], q[15]};
+        const float *ps = q + ALVIS_VPL_POSITION, *rc = q + ALVIS_VPL_RECT;
+        const float key[8] = {ps[0], ps[1], ps[2], q[ALVIS_VPL_SUBSET], rc[0], rc[1], rc[2], rc[3]};
         const unsigned char *b = (const unsigned char *)key;
         for (size_t k = 0; k < sizeof key; k++) hsh = (hsh ^ b[k]) * 1099511628211ull;
     }
     for (int i = 0; i < total; i++) {
         const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
-        pw += (double)q[8] + (double)q[9] + (double)q[10];
+        const float *c = q + ALVIS_VPL_POWER;
+        pw += (double)c[0] + (double)c[1] + (double)c[2];
     }
     for (int i = 0; i < total; i++) {
         const float *q = rec + (size_t)i * ALVIS_VPL_FLOATS;
-        dark += q[8] == 0.0f && q[9] == 0.0f && q[10] == 0.0f;
+        const float *c = q + ALVIS_VPL_POWER;
+        dark += c[0] == 0.0f && c[1] == 0.0f && c[2] == 0.0f;
     }
     r->vpl.total = total;
     r->vpl.hash = hsh ^ (uint64_t)total;
@@ -198,7 +201,7 @@ static alvis_status upload_records(alvis_renderer *r) {
         base += gl->vpl_count;
     }
     for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4; i++)
-        memcpy(pw4 + (size_t)i * 4, rec + (size_t)i * ALVIS_VPL_FLOATS + 8, 12);
+        memcpy(pw4 + (size_t)i * 4, rec + (size_t)i * ALVIS_VPL_FLOATS + ALVIS_VPL_POWER, 12);
     if (!r->vpl.ubo_power) glGenBuffers(1, &r->vpl.ubo_power);
     glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_power);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, pw4, GL_DYNAMIC_DRAW);

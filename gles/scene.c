@@ -98,6 +98,99 @@ static alvis_status set_light_image(alvis_renderer *r, alvis_gles_light *gl, con
     return ALVIS_OK;
 }
 
+/* The vertex buffer (position, normal, uv interleaved), the index buffer and their VAO. */
+static alvis_status upload_vertices(alvis_renderer *r, const alvis_scene *s) {
+    size_t nv = s->vertex_count;
+    float *vb = malloc((nv ? nv : 1) * 8 * sizeof(float));
+    if (!vb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    for (size_t v = 0; v < nv; v++) {
+        float *o = vb + v * 8;
+        for (int c = 0; c < 3; c++) {
+            float p = s->positions[v * 3 + (size_t)c], n = s->normals[v * 3 + (size_t)c];
+            o[c] = isfinite(p) ? p : 0.0f;
+            o[3 + c] = isfinite(n) ? n : 0.0f;
+        }
+        o[6] = s->uvs ? s->uvs[v * 2] : 0.0f;
+        o[7] = s->uvs ? s->uvs[v * 2 + 1] : 0.0f;
+    }
+    glGenVertexArrays(1, &r->sc.vao);
+    glBindVertexArray(r->sc.vao);
+    glGenBuffers(1, &r->sc.vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, r->sc.vbo);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)((nv ? nv : 1) * 8 * sizeof(float)), vb,
+                 GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 32, (const void *)0);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 32, (const void *)12);
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 32, (const void *)24);
+    glGenBuffers(1, &r->sc.ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->sc.ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 (GLsizeiptr)((s->triangle_count ? s->triangle_count : 1) * 3 * sizeof(uint32_t)),
+                 s->indices, GL_STATIC_DRAW);
+    glBindVertexArray(0);
+    r->sc.geometry_bytes = nv * 32 + (uint64_t)s->triangle_count * 12;
+    free(vb);
+    return ALVIS_OK;
+}
+
+/* The occluder triangles for the voxelizers: exactly those core's voxelizer would consider
+ * (non-emissive meshes, finite vertices; core skips zero-area ones itself, so do we in the
+ * shader with the same test), and each mesh's box of them. */
+static alvis_status upload_occluders(alvis_renderer *r, const alvis_scene *s) {
+    size_t nt = s->triangle_count;
+    float *tb = malloc((nt ? nt : 1) * 12 * sizeof(float));
+    if (!tb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    r->sc.occluder_static = 0;
+    /* static meshes' triangles first, then the dynamic ones': a moved dynamic mesh then
+     * re-voxelizes only its range on top of a copy of the static grid */
+    uint32_t kept = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t t = 0; t < nt; t++) {
+            uint32_t m = s->tri_mesh[t];
+            if (m >= s->mesh_count || (s->meshes[m].dynamic != 0) != pass) continue;
+            int mat = s->meshes[m].material;
+            if (mat >= 0 && (uint32_t)mat < s->material_count &&
+                alvis_material_is_emissive(&s->materials[mat]))
+                continue;
+            int finite = 1;
+            float *o = tb + (size_t)kept * 12;
+            for (int k = 0; k < 3; k++) {
+                uint32_t vi = s->indices[t * 3 + (size_t)k];
+                if (vi >= s->vertex_count) { finite = 0; break; }
+                for (int c = 0; c < 3; c++) {
+                    float p = s->positions[(size_t)vi * 3 + (size_t)c];
+                    if (!isfinite(p)) finite = 0;
+                    o[k * 4 + c] = p;
+                }
+                o[k * 4 + 3] = (float)m;
+            }
+            if (!finite) continue;
+            kept++;
+            if (!pass) r->sc.occluder_static = kept;
+            alvis_gles_mesh *gm = &r->sc.meshes[m];
+            for (int k = 0; k < 3; k++) {
+                for (int c = 0; c < 3; c++) {
+                    float p = o[k * 4 + c];
+                    if (!gm->has_box || p < gm->box_min[c]) gm->box_min[c] = p;
+                    if (!gm->has_box || p > gm->box_max[c]) gm->box_max[c] = p;
+                }
+                gm->has_box = 1;
+            }
+        }
+    }
+    r->sc.occluder_count = kept;
+    glGenBuffers(1, &r->sc.ssbo_tris);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_tris);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((kept ? kept : 1) * 12 * sizeof(float)),
+                 tb, GL_STATIC_DRAW);
+    r->sc.geometry_bytes += (uint64_t)kept * 48;
+    free(tb);
+    return ALVIS_OK;
+}
+
 /* The scene's objects, and every pass's buffers that depend on it. */
 void alvis_gles__free_scene(alvis_renderer *r) {
     alvis_gles__vpls_free(r);
@@ -188,94 +281,9 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
             r->sc.image_bytes[i] = (uint64_t)img->width * (uint64_t)img->height * 16;
         }
     }
-    /* vertex buffer: position, normal, uv interleaved */
-    size_t nv = s->vertex_count;
-    float *vb = malloc((nv ? nv : 1) * 8 * sizeof(float));
-    if (!vb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
-    for (size_t v = 0; v < nv; v++) {
-        float *o = vb + v * 8;
-        for (int c = 0; c < 3; c++) {
-            float p = s->positions[v * 3 + (size_t)c], n = s->normals[v * 3 + (size_t)c];
-            o[c] = isfinite(p) ? p : 0.0f;
-            o[3 + c] = isfinite(n) ? n : 0.0f;
-        }
-        o[6] = s->uvs ? s->uvs[v * 2] : 0.0f;
-        o[7] = s->uvs ? s->uvs[v * 2 + 1] : 0.0f;
-    }
-    glGenVertexArrays(1, &r->sc.vao);
-    glBindVertexArray(r->sc.vao);
-    glGenBuffers(1, &r->sc.vbo);
-    glBindBuffer(GL_ARRAY_BUFFER, r->sc.vbo);
-    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)((nv ? nv : 1) * 8 * sizeof(float)), vb,
-                 GL_STATIC_DRAW);
-    glEnableVertexAttribArray(0);
-    glEnableVertexAttribArray(1);
-    glEnableVertexAttribArray(2);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 32, (const void *)0);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 32, (const void *)12);
-    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 32, (const void *)24);
-    glGenBuffers(1, &r->sc.ibo);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, r->sc.ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                 (GLsizeiptr)((s->triangle_count ? s->triangle_count : 1) * 3 * sizeof(uint32_t)),
-                 s->indices, GL_STATIC_DRAW);
-    glBindVertexArray(0);
-    r->sc.geometry_bytes = nv * 32 + (uint64_t)s->triangle_count * 12;
-    /* occluder triangles for the voxelizers: exactly those core's voxelizer would consider
-     * (non-emissive meshes, finite vertices; core skips zero-area ones itself, so do we in
-     * the shader with the same test) */
-    size_t nt = s->triangle_count;
-    float *tb = malloc((nt ? nt : 1) * 12 * sizeof(float));
-    if (!tb) {
-        free(vb);
-        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
-    }
-    r->sc.occluder_static = 0;
-    /* static meshes' triangles first, then the dynamic ones': a moved dynamic mesh then
-     * re-voxelizes only its range on top of a copy of the static grid */
-    uint32_t kept = 0;
-    for (int pass = 0; pass < 2; pass++) {
-        for (size_t t = 0; t < nt; t++) {
-            uint32_t m = s->tri_mesh[t];
-            if (m >= s->mesh_count || (s->meshes[m].dynamic != 0) != pass) continue;
-            int mat = s->meshes[m].material;
-            if (mat >= 0 && (uint32_t)mat < s->material_count &&
-                alvis_material_is_emissive(&s->materials[mat]))
-                continue;
-            int finite = 1;
-            float *o = tb + (size_t)kept * 12;
-            for (int k = 0; k < 3; k++) {
-                uint32_t vi = s->indices[t * 3 + (size_t)k];
-                if (vi >= s->vertex_count) { finite = 0; break; }
-                for (int c = 0; c < 3; c++) {
-                    float p = s->positions[(size_t)vi * 3 + (size_t)c];
-                    if (!isfinite(p)) finite = 0;
-                    o[k * 4 + c] = p;
-                }
-                o[k * 4 + 3] = (float)m;
-            }
-            if (!finite) continue;
-            kept++;
-            if (!pass) r->sc.occluder_static = kept;
-            alvis_gles_mesh *gm = &r->sc.meshes[m];
-            for (int k = 0; k < 3; k++) {
-                for (int c = 0; c < 3; c++) {
-                    float p = o[k * 4 + c];
-                    if (!gm->has_box || p < gm->box_min[c]) gm->box_min[c] = p;
-                    if (!gm->has_box || p > gm->box_max[c]) gm->box_max[c] = p;
-                }
-                gm->has_box = 1;
-            }
-        }
-    }
-    r->sc.occluder_count = kept;
-    glGenBuffers(1, &r->sc.ssbo_tris);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_tris);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((kept ? kept : 1) * 12 * sizeof(float)),
-                 tb, GL_STATIC_DRAW);
-    r->sc.geometry_bytes += (uint64_t)kept * 48;
-    free(vb);
-    free(tb);
+    alvis_status ust = upload_vertices(r, s);
+    if (ust == ALVIS_OK) ust = upload_occluders(r, s);
+    if (ust != ALVIS_OK) return ust;
     glGenBuffers(1, &r->sc.ssbo_mesh_xf);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_mesh_xf);
     float *xf = malloc((s->mesh_count ? s->mesh_count : 1) * 16 * sizeof(float));

@@ -67,7 +67,6 @@ bool tri_box_overlap(vec3 center, vec3 half_, float slack, vec3 v0, vec3 v1, vec
     return true;
 }
 
-#define VOX_SLACK 1e-3
 
 // Per-triangle setup of alvis__voxelize_one: returns false for zero area or no overlap with
 // the grid; b0/b1 the clamped voxel box, n/d/nsum the plane.
@@ -87,8 +86,8 @@ bool vox_tri_setup(vec3 u0, vec3 u1, vec3 u2, out ivec3 b0, out ivec3 b1, out ve
     for (int k = 0; k < 3; k++) {
         float lo = min(u0[k], min(u1[k], u2[k]));
         float hi = max(u0[k], max(u1[k], u2[k]));
-        b0[k] = ifloor_c(lo - VOX_SLACK);
-        b1[k] = ifloor_c(hi + VOX_SLACK);
+        b0[k] = ifloor_c(lo - ALVIS_VOXEL_SLACK);
+        b1[k] = ifloor_c(hi + ALVIS_VOXEL_SLACK);
         if (b1[k] < 0 || b0[k] >= u_vox_res[k]) return false;
         b0[k] = clamp(b0[k], 0, u_vox_res[k] - 1);
         b1[k] = clamp(b1[k], 0, u_vox_res[k] - 1);

@@ -37,7 +37,8 @@ float filter_weight(vec3 xp, vec3 np, float depth_p, vec3 xq, vec3 nq) {
 #if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
 // F at pixel p, as core/render_cpu.c alvis__ratio_f: interpolated from the even-pixel samples
 // where that is safe (every sample the bilinear weights use exists, lies on p's surface with
-// filter weight > 0.99, and they agree within 10%); false where F must be evaluated.
+// filter weight > ALVIS_F_INTERP_MIN_WEIGHT, and they agree within ALVIS_F_INTERP_MAX_SPREAD);
+// false where F must be evaluated.
 bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
     ivec2 sz = textureSize(g_pos, 0);
     vec3 acc = vec3(0.0);
@@ -54,7 +55,7 @@ bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
             float w = q == p ? 1.0
                              : filter_weight(xp, np, depth, texelFetch(g_pos, q, 0).xyz,
                                              texelFetch(g_nrm, q, 0).xyz);
-            if (!(w > 0.99)) return false;
+            if (!(w > ALVIS_F_INTERP_MIN_WEIGHT)) return false;
             w *= bx * by;
             acc += w * fs.rgb;
             ws += w;
@@ -62,7 +63,7 @@ bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
             lo = min(lo, y);
             hi = max(hi, y);
         }
-    if (!(ws > 0.0 && hi <= lo * 1.1)) return false;
+    if (!(ws > 0.0 && hi <= lo * ALVIS_F_INTERP_MAX_SPREAD)) return false;
     F = acc / ws;
     return true;
 }

@@ -2,6 +2,11 @@
 // estimator (every VPL of every light at x, unshadowed); included by gather_fs, filter_fs and
 // unshadowed_fs.
 #define VPL_VEC4 (ALVIS_VPL_FLOATS / 4)
+// the shaders read a record as 5 vec4s: .xyz position .w subset, normal/light, power/area,
+// rectangle, cluster/stratum (core/alvis_layout.h)
+#if ALVIS_VPL_POSITION != 0 || ALVIS_VPL_NORMAL != 4 || ALVIS_VPL_POWER != 8 || ALVIS_VPL_AREA != 11 || ALVIS_VPL_RECT != 12 || ALVIS_VPL_CLUSTER != 16
+#error VPL record layout changed: update the vec4 reads of gather_fs.glsl
+#endif
 layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; };
 // the VPLs merged 2 x 2 (alvis_vpl_merge) for the unshadowed loop F, in a uniform block:
 // [3i] = position, area; [3i+1] = power; [3i+2] = rectangle s0 t0 s1 t1

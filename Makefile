@@ -1,5 +1,6 @@
-# alvis build. `make` builds build/libalvis.a and build/alvis; `make test` runs every test
-# suite (installing the Debian packages it needs first); see README.md for the rest.
+# alvis build. `make` builds the libraries (libalvis, libalvis-platform) and the programs;
+# `make test` runs every test suite (installing the Debian packages it needs first); see
+# README.md for the rest.
 .SUFFIXES:
 
 PREFIX ?= /usr/local
@@ -17,13 +18,36 @@ DEB_PKGS := build-essential pkg-config libassimp-dev libembree-dev libcglm-dev \
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libegl-dev libgles-dev \
   libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev \
   libsdl2-dev xvfb xauth xdotool groff-base
-PKGS := osmesa assimp libavformat libavcodec libavutil libswscale egl glesv2 libpng cglm libcjson
+VERSION := 0.1.0
 
+# Two libraries; dependencies point down only (platform -> gles -> core):
+#   libalvis           core/ + gles/, what an embedding app links. It needs the GLES 3.1 entry
+#                      points, libm and pthread and nothing else (CORE_LIBS). Built static and
+#                      shared (libalvis.so.0, exporting the public alvis_* only); the shared
+#                      link is --no-undefined, so a gles/ call into EGL, libav, ... fails it.
+#   libalvis-platform  platform/ but the programs' main files: the EGL contexts (OSMesa is
+#                      dlopened by context.c for --backend osmesa, never linked), import,
+#                      image/video I/O, the Embree reference. Static only.
+# The programs, tests and data tools link both archives by path (they run from build/ with no
+# LD_LIBRARY_PATH): ALVIS_AR then LIBS.
+GLES_PKGS := glesv2 cglm
+CORE_LIBS := -lGLESv2 -lm -lpthread
+PLAT_PKGS := assimp libavformat libavcodec libavutil libswscale egl libpng libcjson
+PLAT_LIBS = $(shell pkg-config --libs $(PLAT_PKGS)) -lembree3 -ldl
+# osmesa: its header only (context.c's types and constants; the library is dlopened)
+PKGS := $(PLAT_PKGS) $(GLES_PKGS) osmesa
+
+# PIC for core/ and gles/: the same objects go into libalvis.a and libalvis.so (and an app may
+# link the archive into its own shared object).
+PIC := -fPIC
 # core/ sees only its own headers and cglm: nothing else can be included from there.
-CORE_CFLAGS = $(WARN) $(OPT) $(SAN) -Icore
+CORE_CFLAGS = $(WARN) $(OPT) $(SAN) $(PIC) -Icore
+# gles/ sees core, its own headers and GLES/cglm only (no EGL, libav, assimp headers).
+GLES_CFLAGS = $(WARN) $(OPT) $(SAN) $(PIC) -Icore -Igles -I$(BUILD)/gen \
+  $(shell pkg-config --cflags $(GLES_PKGS))
 ALL_CFLAGS = $(WARN) $(OPT) $(SAN) -Icore -Igles -Iplatform -I$(BUILD)/gen \
   $(shell pkg-config --cflags $(PKGS))
-LIBS = $(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm $(SAN)
+LIBS = $(PLAT_LIBS) $(CORE_LIBS) $(SAN)
 
 CORE_SRC := $(wildcard core/*.c)
 GLES_SRC := $(wildcard gles/*.c)
@@ -33,6 +57,10 @@ CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/%.o)
 GLES_OBJ := $(GLES_SRC:%.c=$(BUILD)/%.o)
 PLAT_OBJ := $(PLAT_SRC:%.c=$(BUILD)/%.o)
 LIB := $(BUILD)/libalvis.a
+SONAME := libalvis.so.0
+SHLIB := $(BUILD)/libalvis.so.$(VERSION)
+PLATLIB := $(BUILD)/libalvis-platform.a
+ALVIS_AR := $(PLATLIB) $(LIB)
 CORELIB := $(BUILD)/libalvis_core.a
 BIN := $(BUILD)/alvis
 # The kiosk player: an SDL2 app on the public API only (platform/player.c).
@@ -48,14 +76,14 @@ DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
 .PHONY: all test bench demo deps install clean fuzz fuzz-build check-asan soak _all _test _demo _bench _install _fuzz
 all: deps
 	@$(MAKE) --no-print-directory _all
-_all: $(LIB) $(CORELIB) $(BIN) $(PLAYER) $(DATA_TOOLS)
+_all: $(LIB) $(SHLIB) $(PLATLIB) $(CORELIB) $(BIN) $(PLAYER) $(DATA_TOOLS)
 
 $(BUILD)/core/%.o: core/%.c
 	@mkdir -p $(@D)
 	$(CC) $(CORE_CFLAGS) $(DEPFLAGS) -c $< -o $@
 $(BUILD)/gles/%.o: gles/%.c $(BUILD)/gen/alvis_shaders.h
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+	$(CC) $(GLES_CFLAGS) $(DEPFLAGS) -c $< -o $@
 $(BUILD)/platform/%.o: platform/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c $< -o $@
@@ -66,27 +94,42 @@ $(BUILD)/gen/alvis_shaders.h: $(SHADERS) core/alvis_layout.h tools/embed_shaders
 $(CORELIB): $(CORE_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
-$(LIB): $(CORE_OBJ) $(GLES_OBJ) $(PLAT_OBJ)
+$(LIB): $(CORE_OBJ) $(GLES_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
-$(BIN): $(BUILD)/platform/main.o $(LIB)
+# libalvis.so exports the public API (alvis_*) and nothing else: the internal helpers
+# (alvis_<layer>__*, listed by name since ld lets a global wildcard win over a local one) and
+# any other global symbol stay local, so they can neither collide with an app's nor become ABI.
+$(BUILD)/libalvis.map: $(CORE_OBJ) $(GLES_OBJ)
+	{ echo '{ global: alvis_*; local:'; nm -g --defined-only $^ | \
+	  awk '$$3 ~ /^alvis_.*__/ { print "  " $$3 ";" }' | sort -u; echo '  *; };'; } > $@
+# --no-undefined proves the NEEDED list complete (not with SAN: the runtimes resolve late).
+$(SHLIB): $(CORE_OBJ) $(GLES_OBJ) $(BUILD)/libalvis.map
+	$(CC) -shared -Wl,-soname,$(SONAME) -Wl,--version-script=$(BUILD)/libalvis.map -Wl,--as-needed \
+	  $(if $(SAN),,-Wl,--no-undefined) $(CORE_OBJ) $(GLES_OBJ) -o $@ $(CORE_LIBS) $(SAN)
+	ln -sf $(notdir $@) $(BUILD)/$(SONAME)
+	ln -sf $(SONAME) $(BUILD)/libalvis.so
+$(PLATLIB): $(PLAT_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+$(BIN): $(BUILD)/platform/main.o $(ALVIS_AR)
 	$(CC) $^ -o $@ $(LIBS)
 $(BUILD)/player/player.o: platform/player.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $(SDL_CFLAGS) $(DEPFLAGS) -c $< -o $@
-$(PLAYER): $(BUILD)/player/player.o $(LIB)
+$(PLAYER): $(BUILD)/player/player.o $(ALVIS_AR)
 	$(CC) $^ -o $@ $(LIBS) $(SDL_LIBS)
 
 $(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
 	@mkdir -p $(@D)
 	$(CC) $(CORE_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(CORELIB) -lm $(SAN)
-$(BUILD)/tests/%: tests/%.c $(LIB) tests/harness.h
+$(BUILD)/tests/%: tests/%.c $(ALVIS_AR) tests/harness.h
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(LIB) $(LIBS)
-# Data generators may use the whole library (PNG and video writers).
-$(BUILD)/data/%: data/%.c $(LIB)
+	$(CC) $(ALL_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(ALVIS_AR) $(LIBS)
+# Data generators may use both libraries (PNG and video writers).
+$(BUILD)/data/%: data/%.c $(ALVIS_AR)
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) $< -o $@ $(LIB) $(LIBS)
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) $< -o $@ $(ALVIS_AR) $(LIBS)
 
 test: deps
 	@$(MAKE) --no-print-directory _test
@@ -140,12 +183,14 @@ _fuzz: fuzz-build
 	  if ls crash-* leak-* timeout-* oom-* 2>/dev/null; then echo "fuzz: findings above"; exit 1; fi
 fuzz-build:
 	@$(MAKE) --no-print-directory BUILD=$(BUILD)/fuzz/obj CC=$(FUZZ_CC) OPT="-O1 -g" \
-	  SAN="-fsanitize=fuzzer-no-link $(FUZZ_SAN)" $(BUILD)/fuzz/obj/libalvis.a
+	  SAN="-fsanitize=fuzzer-no-link $(FUZZ_SAN)" $(BUILD)/fuzz/obj/libalvis.a \
+	  $(BUILD)/fuzz/obj/libalvis-platform.a
 	@$(MAKE) --no-print-directory $(FUZZ_HARNESSES)
-$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(BUILD)/fuzz/obj/libalvis.a
+FUZZ_AR := $(BUILD)/fuzz/obj/libalvis-platform.a $(BUILD)/fuzz/obj/libalvis.a
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(FUZZ_AR)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(WARN) -Wno-pedantic -O1 -g -fsanitize=fuzzer $(FUZZ_SAN) -Icore -Igles -Iplatform \
-	  $< -o $@ $(BUILD)/fuzz/obj/libalvis.a $(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm
+	  $< -o $@ $(FUZZ_AR) $(PLAT_LIBS) $(CORE_LIBS)
 
 deps:
 	@missing=$$(for p in $(DEB_PKGS); do \
@@ -158,23 +203,28 @@ deps:
 	  else echo "make deps: missing packages; run: sudo apt-get install $$missing"; exit 1; fi; \
 	fi
 
-# Installs the static library, the public headers (core/*.h, gles/alvis.h, the platform
-# helpers an embedder uses), alvis.pc, both programs and their man pages. `_install` skips the
-# apt check (tests/install stages it into $(BUILD)/stage).
+# Installs libalvis (static, and shared with its soname links), libalvis-platform (static), the
+# public headers (core/*.h, gles/alvis.h, the platform helpers an embedder uses), alvis.pc and
+# alvis-platform.pc, both programs and their man pages. `_install` skips the apt check
+# (tests/install stages it into $(BUILD)/stage).
 PUBLIC_HEADERS := $(wildcard core/*.h) gles/alvis.h \
   $(filter-out platform/alvis_cmd.h platform/alvis_av.h,$(wildcard platform/alvis_*.h))
+PCDIR = $(DESTDIR)$(PREFIX)/lib/pkgconfig
+PC_SED = sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' -e 's|@CORE_LIBS@|$(CORE_LIBS)|' \
+  -e 's|@PLAT_PKGS@|$(PLAT_PKGS)|' -e 's|@PLAT_LIBS@|$(PLAT_LIBS)|'
 install: all
 	@$(MAKE) --no-print-directory _install
 _install: _all
-	mkdir -p $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/alvis \
+	mkdir -p $(PCDIR) $(DESTDIR)$(PREFIX)/include/alvis \
 	  $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/man/man1
-	cp $(LIB) $(DESTDIR)$(PREFIX)/lib/
+	cp $(LIB) $(SHLIB) $(PLATLIB) $(DESTDIR)$(PREFIX)/lib/
+	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(PREFIX)/lib/libalvis.so
 	cp $(PUBLIC_HEADERS) $(DESTDIR)$(PREFIX)/include/alvis/
 	cp $(BIN) $(PLAYER) $(DESTDIR)$(PREFIX)/bin/
 	cp doc/alvis.1 doc/alvis-play.1 $(DESTDIR)$(PREFIX)/share/man/man1/
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@PKGS@|$(PKGS)|' \
-	  -e 's|@LIBS@|$(shell pkg-config --libs $(PKGS)) -lembree3 -lpthread -lm $(SAN)|' \
-	  alvis.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/alvis.pc
+	$(PC_SED) alvis.pc.in > $(PCDIR)/alvis.pc
+	$(PC_SED) alvis-platform.pc.in > $(PCDIR)/alvis-platform.pc
 
 clean:
 	rm -rf $(BUILD) out

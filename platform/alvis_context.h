@@ -3,10 +3,13 @@
  *
  * Backends: EGL surfaceless (EGL_MESA_platform_surfaceless, what headless Mesa offers), EGL
  * device (EGL_EXT_platform_device, what an NVIDIA server offers), and OSMesa (GL 4.5 core
- * with ARB_ES3_1_compatibility, so the same `#version 310 es` shaders run). OSMesa and EGL
- * share one GL dispatch table in this process: pick one backend at start-up and never switch
- * (a second create of a different kind is refused with ALVIS_E_UNSUPPORTED). Rendering goes
- * to framebuffer objects: there is no default framebuffer. */
+ * with ARB_ES3_1_compatibility, so the same `#version 310 es` shaders run). OSMesa is not
+ * linked: libOSMesa.so.8 is dlopened by the first OSMesa create, and since the program's gl*
+ * calls go through libGLESv2 (glvnd), which reaches Mesa's dispatch only while a Mesa EGL
+ * context is current, an OSMesa context also holds a surfaceless EGL context current beneath
+ * it. OSMesa and EGL share one GL dispatch table in this process: pick one backend at start-up
+ * and never switch (a second create of a different kind is refused with ALVIS_E_UNSUPPORTED).
+ * Rendering goes to framebuffer objects: there is no default framebuffer. */
 #ifndef ALVIS_CONTEXT_H
 #define ALVIS_CONTEXT_H
 

@@ -1,4 +1,5 @@
 /* alvis platform: EGL (surfaceless, device) and OSMesa contexts. See alvis_context.h. */
+#include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <stdint.h>
@@ -20,6 +21,50 @@ struct alvis_context {
     unsigned char osmesa_buffer[4 * 4 * 4];
     char describe[256];
 };
+
+/* OSMesa is loaded only when an OSMesa context is asked for: linked, its ~1300 exported gl*
+ * symbols would come first in every program's symbol lookup, and on a vendor's GLES driver the
+ * app's GL calls could bind to OSMesa. Loaded once, never unloaded (Mesa does not unload
+ * cleanly). */
+typedef OSMesaContext (*osmesa_create_fn)(const int *attribs, OSMesaContext share);
+typedef GLboolean (*osmesa_make_current_fn)(OSMesaContext, void *, GLenum, GLsizei, GLsizei);
+typedef void (*osmesa_destroy_fn)(OSMesaContext);
+typedef const GLubyte *(*osmesa_get_string_fn)(GLenum);
+static struct {
+    void *lib;
+    osmesa_create_fn create;
+    osmesa_make_current_fn make_current;
+    osmesa_destroy_fn destroy;
+    osmesa_get_string_fn get_string; /* OSMesa's own glGetString, not the linked libGLESv2's */
+} osm;
+
+/* dlsym's object pointer to a function pointer without the cast ISO C leaves undefined */
+static int osmesa_sym(const char *name, void *fn_dest, size_t fn_size) {
+    void *p = dlsym(osm.lib, name);
+    if (p) memcpy(fn_dest, &p, fn_size);
+    return p != NULL;
+}
+
+static alvis_status osmesa_load(char *err, size_t errlen) {
+    static const char *const names[] = {"libOSMesa.so.8", "libOSMesa.so.6", "libOSMesa.so"};
+    if (osm.lib) return ALVIS_OK;
+    for (size_t i = 0; i < sizeof names / sizeof names[0] && !osm.lib; i++)
+        osm.lib = dlopen(names[i], RTLD_NOW | RTLD_LOCAL);
+    if (!osm.lib) {
+        snprintf(err, errlen, "OSMesa: cannot load libOSMesa.so.8: %s", dlerror());
+        return ALVIS_E_UNSUPPORTED;
+    }
+    if (!osmesa_sym("OSMesaCreateContextAttribs", &osm.create, sizeof osm.create) ||
+        !osmesa_sym("OSMesaMakeCurrent", &osm.make_current, sizeof osm.make_current) ||
+        !osmesa_sym("OSMesaDestroyContext", &osm.destroy, sizeof osm.destroy) ||
+        !osmesa_sym("glGetString", &osm.get_string, sizeof osm.get_string)) {
+        snprintf(err, errlen, "OSMesa: libOSMesa lacks OSMesaCreateContextAttribs");
+        dlclose(osm.lib);
+        memset(&osm, 0, sizeof osm);
+        return ALVIS_E_UNSUPPORTED;
+    }
+    return ALVIS_OK;
+}
 
 /* One backend per process (shared GL dispatch): the first kind created wins. */
 static alvis_context_kind process_kind = ALVIS_CONTEXT_AUTO;
@@ -145,16 +190,42 @@ static alvis_status make_egl_surfaceless(alvis_context *c, char *err, size_t err
     return egl_context(c, d, err, errlen);
 }
 
+/* Whether the program's gl* calls (libGLESv2) reach the current OSMesa context. */
+static int gl_reaches_osmesa(void) {
+    const char *mine = (const char *)glGetString(GL_VERSION);
+    const char *its = (const char *)osm.get_string(GL_VERSION);
+    return mine && its && !strcmp(mine, its);
+}
+
 static alvis_status make_osmesa(alvis_context *c, char *err, size_t errlen) {
     const int attr[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                         OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
-    c->osmesa = OSMesaCreateContextAttribs(attr, NULL);
+    alvis_status st = osmesa_load(err, errlen);
+    if (st != ALVIS_OK) return st;
+    c->osmesa = osm.create(attr, NULL);
     if (!c->osmesa) {
         snprintf(err, errlen, "OSMesa: cannot create a GL 4.5 core context");
         return ALVIS_E_UNSUPPORTED;
     }
-    if (!OSMesaMakeCurrent(c->osmesa, c->osmesa_buffer, GL_UNSIGNED_BYTE, 4, 4)) {
+    if (!osm.make_current(c->osmesa, c->osmesa_buffer, GL_UNSIGNED_BYTE, 4, 4)) {
         snprintf(err, errlen, "OSMesa: make current failed");
+        return ALVIS_E_UNSUPPORTED;
+    }
+    if (gl_reaches_osmesa()) return ALVIS_OK; /* a program that links OSMesa itself */
+    /* libGLESv2 (glvnd) forwards to Mesa's GL dispatch only while a Mesa EGL context is
+     * current, and OSMesa shares that dispatch: so a surfaceless (Mesa-only) EGL context made
+     * current first, then OSMesa made current, routes every gl* call to the OSMesa context.
+     * The EGL context only carries the routing; nothing renders through it. */
+    st = make_egl_surfaceless(c, err, errlen);
+    if (st != ALVIS_OK) {
+        char why[200];
+        snprintf(why, sizeof why, "%s", err);
+        snprintf(err, errlen, "OSMesa: GL calls reach OSMesa only through Mesa's EGL: %s", why);
+        return st;
+    }
+    if (!osm.make_current(c->osmesa, c->osmesa_buffer, GL_UNSIGNED_BYTE, 4, 4) ||
+        !gl_reaches_osmesa()) {
+        snprintf(err, errlen, "OSMesa: the program's GL calls do not reach the OSMesa context");
         return ALVIS_E_UNSUPPORTED;
     }
     return ALVIS_OK;
@@ -236,8 +307,8 @@ alvis_context_kind alvis_context_get_kind(const alvis_context *c) {
 void alvis_context_destroy(alvis_context *c) {
     if (!c) return;
     if (c->osmesa) {
-        OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
-        OSMesaDestroyContext(c->osmesa);
+        osm.make_current(NULL, NULL, 0, 0, 0);
+        osm.destroy(c->osmesa);
     }
     if (c->display) {
         eglMakeCurrent(c->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);

@@ -1,5 +1,7 @@
-/* alvis install test: a tiny out-of-tree embedder, built as C and as C++ against the staged
- * install with only `pkg-config --cflags --libs alvis`. Creates a surfaceless context, renders
+/* alvis install test: a tiny out-of-tree program on both libraries, built as C and as C++
+ * against the staged install with only `pkg-config --cflags --libs alvis-platform` (which
+ * brings alvis). Imports SCENE and creates an alvis surfaceless context (libalvis-platform;
+ * tests/install/embed.c does without both, on libalvis alone), renders
  * one frame of SCENE (quad_light.gltf: a square light over a floor) and checks the pixels near
  * the image centre against Lambert's polygon formula (the floor there is unoccluded).
  * Prints "hello: centre X expected Y" and exits 0 when they agree within 10%. */

@@ -82,6 +82,12 @@ for p in "$stage/bin/alvis" "$stage/bin/alvis-play" $(find "$build/tests" "$buil
   needed "$p" | grep -qi osmesa && x="$x ${p#$root/}"
 done
 check "no program has OSMesa in NEEDED ($n programs: alvis, alvis-play, tests, data tools)${x:+ (has it:$x)}" "[ -z '$x' ] && [ $n -ge 3 ]"
+# where the installed alvis's GL calls bind at run time (glibc's loader says): libGLESv2, never
+# an OSMesa linked ahead of it (which used to capture them, EGL backend included)
+b=$(LD_DEBUG=bindings "$stage/bin/alvis" render data/scenes/quad_light.gltf --size 32x18 --out "$work/egl.pfm" 2>&1 |
+    sed -n "s|.*binding file [^ ]*/bin/alvis \[0\] to \([^ ]*\) \[0\]: normal symbol \`glDrawArrays'.*|\1|p")
+if [ -z "$b" ]; then echo "SKIP GL binding check: no LD_DEBUG=bindings output"; skip=$((skip+1))
+else check "installed alvis binds glDrawArrays to libGLESv2 ($b)" "echo '$b' | grep -q 'libGLESv2\.so'"; fi
 out=$("$stage/bin/alvis" render data/scenes/quad_light.gltf --size 32x18 --backend osmesa --out "$work/osmesa.pfm" 2>&1); rc=$?
 check "installed alvis renders with --backend osmesa (dlopened): exit $rc" "[ $rc -eq 0 ] && [ -s '$work/osmesa.pfm' ] && echo '$out' | grep -q '^alvis render: OSMesa: 4'"
 

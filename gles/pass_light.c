@@ -130,6 +130,7 @@ static alvis_status upload_merged(alvis_renderer *r) {
     }
     free(merged);
     r->vpl.f_chunks = chunks;
+    r->vpl.merged_bytes = (uint64_t)chunks * ALVIS_GLES_COMPACT_VEC4 * 16;
     if (!r->vpl.ubo_merged) glGenBuffers(1, &r->vpl.ubo_merged);
     glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_merged);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)chunks * ALVIS_GLES_COMPACT_VEC4 * 16, cmp,
@@ -215,7 +216,8 @@ static alvis_status upload_records(alvis_renderer *r) {
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.ranges);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(lights * (size_t)subsets * 16), rg,
                  GL_DYNAMIC_DRAW);
-    r->vpl.bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 + (uint64_t)lights * (uint64_t)subsets * 16;
+    r->vpl.bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 + (uint64_t)lights * (uint64_t)subsets * 16 +
+                   (uint64_t)ALVIS_GLES_COMPACT_VEC4 * 16; /* and the powers' block */
     record_facts(r, rec, total);
     free(rec);
     free(rg);
@@ -306,6 +308,7 @@ void alvis_gles__vpls_free(alvis_renderer *r) {
     glDeleteBuffers(1, &r->vpl.ubo_merged);
     glDeleteBuffers(1, &r->vpl.ubo_power);
     r->vpl.ssbo = r->vpl.ranges = r->vpl.ubo_merged = r->vpl.ubo_power = 0;
+    r->vpl.bytes = r->vpl.merged_bytes = 0;
     for (uint32_t i = 0; i < r->sc.light_count; i++) {
         alvis_gles_light *l = &r->sc.lights[i];
         glDeleteTextures(1, &l->small_tex);

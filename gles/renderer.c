@@ -146,6 +146,7 @@ const char *alvis_renderer_last_error(const alvis_renderer *r) { return r ? r->e
 uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     if (!r) return 0;
     uint64_t b = r->sc.geometry_bytes + r->vox.bytes + r->vox.class_bytes + r->vpl.bytes +
+                 r->vpl.merged_bytes +
                  4 * (uint64_t)(r->ga.kcache_cap + r->ga.fcache_cap);
     /* G-buffer (3 + depth), S, U, visibility bits, output, F samples (a quarter), the list of
      * pixels whose F is evaluated (room for every pixel) */

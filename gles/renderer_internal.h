@@ -143,7 +143,8 @@ typedef struct alvis_gles_vpls {
     GLuint ubo_power;     /* VPL powers for the cached gather */
     int power_ok;         /* ubo_power holds every VPL */
     int f_chunks;
-    uint64_t bytes;
+    uint64_t bytes;       /* records, ranges, powers */
+    uint64_t merged_bytes;
     int total;
     int dark;             /* VPLs of zero power this frame (fixed positions keep dark strata) */
     uint64_t hash;        /* of the VPL positions and subsets, after selection */

@@ -1,5 +1,6 @@
-/* alvis gles: the renderer's private state, shared by renderer.c (objects), scene.c (uploads)
- * and frame.c (the passes). */
+/* alvis gles: the renderer's private state: the parameters, the program table, the scene and
+ * one small struct per pass (each created, updated and deleted by its pass_*.c file), the
+ * planner's state (planner.h), and the functions the passes offer frame.c. */
 #ifndef ALVIS_RENDERER_INTERNAL_H
 #define ALVIS_RENDERER_INTERNAL_H
 
@@ -236,7 +237,7 @@ void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program 
 void alvis_gles__vpls_free(alvis_renderer *r);
 
 /* pass_voxels.c */
-/* mode NONE is not called; *count: triangles voxelized */
+/* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */
 alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
 int alvis_gles__voxels_static_match(const alvis_renderer *r);
 alvis_status alvis_gles__classify(alvis_renderer *r);

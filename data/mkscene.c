@@ -2,6 +2,8 @@
  *
  *   build/data/mkscene DIR     ->  DIR/demo.gltf + demo.bin + demo_testcard.png + demo_checker.png
  *                                  DIR/quad_light.gltf + .bin, DIR/box_shadow.gltf + .bin
+ *                                  DIR/demo_anim.gltf + .bin (the demo with a rolling ball and a
+ *                                  sliding box), DIR/anim_occluder.gltf, DIR/anim_light.gltf (+ .bin)
  *
  * Everything is generated from the numbers in this file (no randomness), so the output is the
  * same on every run. Solids are closed, wound counter-clockwise seen from outside, and carry
@@ -171,22 +173,25 @@ static void mesh_sphere(mesh *m, const float c[3], float r, int slices, int stac
 /* ---- glTF document under construction ---- */
 typedef struct doc {
     strbuf bin, accessors, views, meshes, nodes, materials, images, textures;
-    int n_acc, n_view, n_mesh, n_node, n_mat, n_img;
+    strbuf samplers, channels; /* animations[0] */
+    int n_acc, n_view, n_mesh, n_node, n_mat, n_img, n_chan;
     int roots[64], n_roots;
     int total_tris;
 } doc;
 
 static void doc_reset(doc *d) {
-    strbuf *all[8];
-    strbuf keep[8];
+    strbuf *all[10];
+    strbuf keep[10];
     int i;
     all[0] = &d->bin; all[1] = &d->accessors; all[2] = &d->views; all[3] = &d->meshes;
     all[4] = &d->nodes; all[5] = &d->materials; all[6] = &d->images; all[7] = &d->textures;
-    for (i = 0; i < 8; i++) keep[i] = *all[i];
+    all[8] = &d->samplers; all[9] = &d->channels;
+    for (i = 0; i < 10; i++) keep[i] = *all[i];
     memset(d, 0, sizeof *d);
     all[0] = &d->bin; all[1] = &d->accessors; all[2] = &d->views; all[3] = &d->meshes;
     all[4] = &d->nodes; all[5] = &d->materials; all[6] = &d->images; all[7] = &d->textures;
-    for (i = 0; i < 8; i++) {
+    all[8] = &d->samplers; all[9] = &d->channels;
+    for (i = 0; i < 10; i++) {
         *all[i] = keep[i];
         all[i]->n = 0;
         sb_printf(all[i], "%s", ""); /* never a NULL string */
@@ -198,8 +203,12 @@ static int doc_view(doc *d, const void *p, size_t n, int target) {
     static const char zero[4] = {0, 0, 0, 0};
     sb_bytes(&d->bin, p, n);
     if (d->bin.n % 4) sb_bytes(&d->bin, zero, 4 - d->bin.n % 4);
-    sb_printf(&d->views, "%s\n    {\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu,\"target\":%d}",
-              d->n_view ? "," : "", off, n, target);
+    if (target)
+        sb_printf(&d->views, "%s\n    {\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu,\"target\":%d}",
+                  d->n_view ? "," : "", off, n, target);
+    else /* animation data: no buffer target */
+        sb_printf(&d->views, "%s\n    {\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}",
+                  d->n_view ? "," : "", off, n);
     return d->n_view++;
 }
 
@@ -262,6 +271,25 @@ static int doc_node(doc *d, const char *name, int mesh_i, int camera, const floa
     return d->n_node++;
 }
 
+/* An animation channel on node `node`: path "translation" / "rotation" / "scale", interpolation
+ * "LINEAR" / "STEP" / "CUBICSPLINE", n key times and their values (CUBICSPLINE: in-tangent,
+ * value, out-tangent per key). Goes into the file's animations[0]. */
+static void doc_anim(doc *d, int node, const char *path, const char *interp, int n,
+                     const float *times, const float *values) {
+    int comps = !strcmp(path, "rotation") ? 4 : 3, per = !strcmp(interp, "CUBICSPLINE") ? 3 : 1;
+    char mm[128];
+    int in, out;
+    snprintf(mm, sizeof mm, ",\"min\":[%.9g],\"max\":[%.9g]", times[0], times[n - 1]);
+    in = doc_accessor(d, doc_view(d, times, (size_t)n * 4, 0), 5126, (uint32_t)n, "SCALAR", mm);
+    out = doc_accessor(d, doc_view(d, values, (size_t)n * (size_t)(per * comps) * 4, 0), 5126,
+                       (uint32_t)(n * per), comps == 4 ? "VEC4" : "VEC3", NULL);
+    sb_printf(&d->samplers, "%s\n      {\"input\":%d,\"output\":%d,\"interpolation\":\"%s\"}",
+              d->n_chan ? "," : "", in, out, interp);
+    sb_printf(&d->channels, "%s\n      {\"sampler\":%d,\"target\":{\"node\":%d,\"path\":\"%s\"}}",
+              d->n_chan ? "," : "", d->n_chan, node, path);
+    d->n_chan++;
+}
+
 /* Material: base colour, optional base colour texture (image index), emissive factor, emissive
  * texture, emissive strength (1: no extension). */
 static int doc_material(doc *d, const char *name, const float base[3], int base_tex,
@@ -322,6 +350,9 @@ static int doc_write(doc *d, const char *dir, const char *name, double yfov, dou
                   yfov, aspect);
     sb_printf(&j, "  \"meshes\":[%s\n  ],\n", d->meshes.p);
     sb_printf(&j, "  \"materials\":[%s\n  ],\n", d->materials.p);
+    if (d->n_chan)
+        sb_printf(&j, "  \"animations\":[{\"name\":\"%s\",\"samplers\":[%s\n    ],\"channels\":[%s\n    ]}],\n",
+                  name, d->samplers.p, d->channels.p);
     if (d->n_img)
         sb_printf(&j,
                   "  \"samplers\":[{\"magFilter\":9728,\"minFilter\":9728,\"wrapS\":33071,\"wrapT\":33071}],\n"
@@ -413,7 +444,30 @@ static void make_checker(unsigned char *px) {
 
 /* ---- the scenes ---- */
 
-static int demo(doc *d, mesh *m, const char *dir) {
+/* The animated demo (demo_anim.gltf): over a 4 s loop the sphere rolls 1.6 m along x and back
+ * (LINEAR translation, rotation about -Z by the distance over the radius, keys every 0.25 s),
+ * while the small box slides 0.8 m towards the middle and back (CUBICSPLINE, eased). */
+static void demo_animation(doc *d, int sphere, int box) {
+    float times[17], tv[17 * 3], rv[17 * 4], bt[3] = {0.0f, 2.0f, 4.0f}, bv[3 * 9];
+    int k;
+    for (k = 0; k < 17; k++) {
+        float t = 0.25f * (float)k, x = t <= 2.0f ? -0.6f + 0.8f * t : 1.0f - 0.8f * (t - 2.0f);
+        float th = (x + 0.6f) / 0.45f; /* rolled distance over the radius */
+        times[k] = t;
+        tv[k * 3] = x; tv[k * 3 + 1] = 0.45f; tv[k * 3 + 2] = 0.2f;
+        rv[k * 4] = 0; rv[k * 4 + 1] = 0; rv[k * 4 + 2] = -sinf(0.5f * th); rv[k * 4 + 3] = cosf(0.5f * th);
+    }
+    doc_anim(d, sphere, "translation", "LINEAR", 17, times, tv);
+    doc_anim(d, sphere, "rotation", "LINEAR", 17, times, rv);
+    memset(bv, 0, sizeof bv);
+    for (k = 0; k < 3; k++) { /* zero tangents: eased in and out at each key */
+        bv[k * 9 + 3] = k == 1 ? 0.3f : 1.1f;
+        bv[k * 9 + 5] = -1.4f;
+    }
+    doc_anim(d, box, "translation", "CUBICSPLINE", 3, bt, bv);
+}
+
+static int demo(doc *d, mesh *m, const char *dir, int animated) {
     static const float floor_c[3] = {0.6f, 0.6f, 0.6f}, wall_c[3] = {0.7f, 0.67f, 0.6f},
                        ceil_c[3] = {0.75f, 0.75f, 0.75f}, red_c[3] = {0.7f, 0.25f, 0.2f},
                        white_c[3] = {1, 1, 1}, blue_c[3] = {0.3f, 0.45f, 0.75f},
@@ -425,7 +479,7 @@ static int demo(doc *d, mesh *m, const char *dir) {
     char path[4096];
     double mean, strength, G;
     int mat_floor, mat_wall, mat_ceil, mat_screen, mat_red, mat_check, mat_blue, mat_pole, mat_wood;
-    int me, kids[8], leg_mesh, i;
+    int me, kids[8], leg_mesh, i, box_node, sphere_node;
     float t[3];
 
     mean = make_testcard(card);
@@ -518,7 +572,7 @@ static int demo(doc *d, mesh *m, const char *dir) {
         mesh_box(m, lo, hi);
         me = doc_mesh(d, "box_small", m, mat_red);
         t[0] = 1.1f; t[1] = 0; t[2] = -1.4f;
-        doc_node(d, "box_small", me, -1, t, 0, 0, NULL, 0, 1);
+        box_node = doc_node(d, "box_small", me, -1, t, 0, 0, NULL, 0, 1);
     }
     /* sphere, 24 x 16 */
     {
@@ -527,7 +581,7 @@ static int demo(doc *d, mesh *m, const char *dir) {
         mesh_sphere(m, c, 0.45f, 24, 16);
         me = doc_mesh(d, "sphere", m, mat_blue);
         t[0] = 0.1f; t[1] = 0.45f; t[2] = 0.2f;
-        doc_node(d, "sphere", me, -1, t, 0, 0, NULL, 0, 1);
+        sphere_node = doc_node(d, "sphere", me, -1, t, 0, 0, NULL, 0, 1);
     }
     /* a thin pole, 5 cm square, 2.2 m tall */
     {
@@ -566,7 +620,8 @@ static int demo(doc *d, mesh *m, const char *dir) {
         double pitch = atan2(target[1] - eye[1], eye[2] - target[2]) * 180.0 / PI;
         doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
     }
-    return doc_write(d, dir, "demo", 55.0 * PI / 180.0, 16.0 / 9.0);
+    if (animated) demo_animation(d, sphere_node, box_node);
+    return doc_write(d, dir, animated ? "demo_anim" : "demo", 55.0 * PI / 180.0, 16.0 / 9.0);
 }
 
 /* Floor 4 x 4 m (albedo 0.8) under a 1 x 1 m light 2 m up facing down (radiance 4), camera
@@ -604,6 +659,66 @@ static int small_scene(doc *d, mesh *m, const char *dir, const char *name, int w
     {
         const float eye[3] = {0, 3.0f, 4.5f};
         double pitch = atan2(-3.0, 4.5) * 180.0 / PI; /* at the origin */
+        doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
+    }
+    return doc_write(d, dir, name, 50.0 * PI / 180.0, 1.0);
+}
+
+/* Closed-form animated scenes on the quad_light set-up (4 x 4 m floor of albedo 0.8, 1 x 1 m
+ * light of radiance 4 facing down 2 m up, the same camera), 2 s of animation:
+ *   anim_occluder: a 0.5 x 0.5 m plate at y = 1 (facing up) slides from x = -0.8 to +0.8
+ *                  (LINEAR translation, keys at 0 and 2 s);
+ *   anim_light:    the light's node moves from x = -0.8 to +0.8 (CUBICSPLINE, zero tangents:
+ *                  x = -0.8 + 1.6 (3 s^2 - 2 s^3), s = t / 2) and tilts 20 degrees about +X
+ *                  at t = 1 s (STEP rotation about the node's origin, the floor's centre).
+ * tests/accuracy/test_anim_closed_form.c works out every frame from these numbers. */
+static int anim_scene(doc *d, mesh *m, const char *dir, const char *name, int moving_light) {
+    static const float grey[3] = {0.8f, 0.8f, 0.8f}, plate_c[3] = {0.5f, 0.5f, 0.5f},
+                       black[3] = {0, 0, 0}, one[3] = {1, 1, 1};
+    const float times[2] = {0.0f, 2.0f};
+    int mf, ml, me, node;
+    doc_reset(d);
+    mf = doc_material(d, "floor", grey, -1, NULL, -1, 1.0);
+    ml = doc_material(d, "light", black, -1, one, -1, 4.0);
+    {
+        const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+        mesh_reset(m);
+        mesh_quad(m, f0, f1, f3, 1.0f);
+        me = doc_mesh(d, "floor", m, mf);
+        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    {
+        const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
+        mesh_reset(m);
+        mesh_quad(m, l0, l1, l3, 1.0f);
+        me = doc_mesh(d, "light", m, ml);
+        node = doc_node(d, "light", me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
+    if (moving_light) {
+        float tv[2 * 9], rv[2 * 4], h = (float)(10.0 * PI / 180.0);
+        memset(tv, 0, sizeof tv);
+        tv[3] = -0.8f; /* key 0 value; tangents stay 0 */
+        tv[9 + 3] = 0.8f;
+        doc_anim(d, node, "translation", "CUBICSPLINE", 2, times, tv);
+        {
+            const float rt[2] = {0.0f, 1.0f};
+            rv[0] = rv[1] = rv[2] = 0; rv[3] = 1;
+            rv[4] = sinf(h); rv[5] = rv[6] = 0; rv[7] = cosf(h);
+            doc_anim(d, node, "rotation", "STEP", 2, rt, rv);
+        }
+    } else {
+        const float p0[3] = {-0.25f, 1, 0.25f}, p1[3] = {0.25f, 1, 0.25f}, p3[3] = {-0.25f, 1, -0.25f};
+        float tv[6] = {-0.8f, 0, 0, 0.8f, 0, 0};
+        int mp = doc_material(d, "plate", plate_c, -1, NULL, -1, 1.0);
+        mesh_reset(m);
+        mesh_quad(m, p0, p1, p3, 1.0f);
+        me = doc_mesh(d, "plate", m, mp);
+        node = doc_node(d, "plate", me, -1, NULL, 0, 0, NULL, 0, 1);
+        doc_anim(d, node, "translation", "LINEAR", 2, times, tv);
+    }
+    {
+        const float eye[3] = {0, 3.0f, 4.5f};
+        double pitch = atan2(-3.0, 4.5) * 180.0 / PI;
         doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
     }
     return doc_write(d, dir, name, 50.0 * PI / 180.0, 1.0);
@@ -659,7 +774,8 @@ int main(int argc, char **argv) {
     mesh m;
     int ok;
     if (argc != 2 && !(argc == 4 && !strcmp(argv[1], "--highpoly"))) {
-        fprintf(stderr, "usage: mkscene DIR   (writes demo.gltf, quad_light.gltf, box_shadow.gltf)\n"
+        fprintf(stderr, "usage: mkscene DIR   (writes demo.gltf, quad_light.gltf, box_shadow.gltf, demo_anim.gltf,\n"
+                        "                      anim_occluder.gltf, anim_light.gltf)\n"
                         "       mkscene --highpoly DIR SLICES   (writes DIR/highpoly_SLICES.gltf)\n");
         return 2;
     }
@@ -673,11 +789,12 @@ int main(int argc, char **argv) {
         }
         ok = highpoly(&d, &m, argv[2], slices);
     } else {
-    ok = demo(&d, &m, argv[1]) && small_scene(&d, &m, argv[1], "quad_light", 0) &&
-         small_scene(&d, &m, argv[1], "box_shadow", 1);
+    ok = demo(&d, &m, argv[1], 0) && small_scene(&d, &m, argv[1], "quad_light", 0) &&
+         small_scene(&d, &m, argv[1], "box_shadow", 1) && demo(&d, &m, argv[1], 1) &&
+         anim_scene(&d, &m, argv[1], "anim_occluder", 0) && anim_scene(&d, &m, argv[1], "anim_light", 1);
     }
     free(m.pos); free(m.nrm); free(m.uv); free(m.idx);
     free(d.bin.p); free(d.accessors.p); free(d.views.p); free(d.meshes.p); free(d.nodes.p);
-    free(d.materials.p); free(d.images.p); free(d.textures.p);
+    free(d.materials.p); free(d.images.p); free(d.textures.p); free(d.samplers.p); free(d.channels.p);
     return ok ? 0 : 1;
 }

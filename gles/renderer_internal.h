@@ -33,6 +33,7 @@ typedef struct alvis_gles_mesh {
 
 typedef struct alvis_gles_light {
     alvis_light light;          /* geometry and factors; light.image points at `image` */
+    alvis_light rest_light;     /* h-anim: the imported rectangle (set_mesh_transform moves it) */
     alvis_image image;          /* CPU content (pixels owned here), or the small readback */
     float *pixels;
     GLuint tex, tex_back;       /* own textures of the CPU content (double-buffered) */

@@ -137,6 +137,7 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
         alvis_gles_light *gl = &r->lights[l];
         gl->light = s->lights[l];
         gl->light.image = NULL;
+        gl->rest_light = gl->light; /* h-anim: moving lights */
         if (s->lights[l].mesh < s->mesh_count) r->meshes[s->lights[l].mesh].light = (int)l;
         light_dual(gl);
         const alvis_image *img = s->lights[l].image;
@@ -264,6 +265,41 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     return alvis_gles__check("gles: set_scene", r->err, sizeof r->err);
 }
 
+/* BEGIN h-anim: moving lights. The light of a moved emissive mesh is its imported rectangle
+ * under the transform (as the G-buffer and the voxelizer place its triangles; a mirroring
+ * transform flips the front as it flips the winding). Its VPLs are reselected at the next frame
+ * (content_serial), and the new VPL positions change the VPL hash, so the visibility cache is
+ * invalidated; geometry_serial (set by the caller) invalidates the rest. */
+static alvis_status move_light(alvis_renderer *r, alvis_gles_light *gl, const float *m) {
+    const alvis_light *R = &gl->rest_light;
+    alvis_light *L = &gl->light;
+    float c[3], rc[3], len, side;
+    for (int k = 0; k < 3; k++) {
+        L->origin[k] = m[k] * R->origin[0] + m[4 + k] * R->origin[1] + m[8 + k] * R->origin[2] + m[12 + k];
+        L->edge_s[k] = m[k] * R->edge_s[0] + m[4 + k] * R->edge_s[1] + m[8 + k] * R->edge_s[2];
+        L->edge_t[k] = m[k] * R->edge_t[0] + m[4 + k] * R->edge_t[1] + m[8 + k] * R->edge_t[2];
+    }
+    c[0] = L->edge_s[1] * L->edge_t[2] - L->edge_s[2] * L->edge_t[1];
+    c[1] = L->edge_s[2] * L->edge_t[0] - L->edge_s[0] * L->edge_t[2];
+    c[2] = L->edge_s[0] * L->edge_t[1] - L->edge_s[1] * L->edge_t[0];
+    rc[0] = R->edge_s[1] * R->edge_t[2] - R->edge_s[2] * R->edge_t[1];
+    rc[1] = R->edge_s[2] * R->edge_t[0] - R->edge_s[0] * R->edge_t[2];
+    rc[2] = R->edge_s[0] * R->edge_t[1] - R->edge_s[1] * R->edge_t[0];
+    side = rc[0] * R->normal[0] + rc[1] * R->normal[1] + rc[2] * R->normal[2] < 0.0f ? -1.0f : 1.0f;
+    len = sqrtf(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    if (!(len > 0.0f) || !isfinite(len)) {
+        *L = *R;
+        return alvis_gles__fail(r, ALVIS_E_DEGENERATE, "gles: light '%s': the transform collapses it", R->name);
+    }
+    for (int k = 0; k < 3; k++) L->normal[k] = side * c[k] / len;
+    L->area = len;
+    light_dual(gl);
+    gl->content_serial++;
+    r->light_serial++;
+    return ALVIS_OK;
+}
+/* END h-anim */
+
 alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
                                                const float transform[16]) {
     if (!r || !transform) return ALVIS_E_ARGUMENT;
@@ -273,11 +309,13 @@ alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
         if (!isfinite(transform[i]))
             return alvis_gles__fail(r, ALVIS_E_NON_FINITE, "gles: mesh %u: non-finite transform",
                                     (unsigned)mesh);
-    if (r->meshes[mesh].light >= 0)
-        return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
-                                "gles: mesh %u is a light; moving lights is not supported",
-                                (unsigned)mesh);
     if (!memcmp(r->meshes[mesh].transform, transform, 64)) return ALVIS_OK;
+    /* BEGIN h-anim: moving lights */
+    if (r->meshes[mesh].light >= 0) {
+        alvis_status st = move_light(r, &r->lights[r->meshes[mesh].light], transform);
+        if (st != ALVIS_OK) return st;
+    }
+    /* END h-anim */
     memcpy(r->meshes[mesh].transform, transform, 64);
     if (!r->meshes[mesh].dynamic) r->static_serial++; /* the static voxels change too */
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ssbo_mesh_xf);

@@ -20,6 +20,37 @@ extern "C" {
 alvis_status alvis_scene_import(const char *path, alvis_scene *dest, char *err, size_t errlen);
 void alvis_scene_free(alvis_scene *s);
 
+/* ---- animation (platform/import.c reads it, platform/scene_anim.c plays it) ----
+ * alvis_scene_import plus the glTF's first animation (node translation / rotation / scale
+ * channels, LINEAR, STEP or CUBICSPLINE; read from the glTF's own accessors, see
+ * core/alvis_anim.h). *anim is NULL when the file has none (or only morph weights). Meshes
+ * the animation moves get alvis_mesh.dynamic set. Bad animation data (a sampler or accessor
+ * index out of range, times not increasing, NaN keys, an output count that does not match the
+ * key times) is ALVIS_E_PARSE with one line naming the file. Free with alvis_scene_anim_free
+ * (the scene separately, with alvis_scene_free). */
+typedef struct alvis_scene_anim alvis_scene_anim;
+alvis_status alvis_scene_import_animated(const char *path, alvis_scene *dest,
+                                         alvis_scene_anim **anim, char *err, size_t errlen);
+void alvis_scene_anim_free(alvis_scene_anim *a);
+/* Seconds until the last key (the loop period). */
+double alvis_scene_anim_duration(const alvis_scene_anim *a);
+/* Moves the scene to animation time `seconds` (looped over the duration): positions, normals,
+ * mesh transforms, moved lights' rectangles, bounds and an animated camera. A light that the
+ * pose makes degenerate is an error naming the file and the mesh. */
+alvis_status alvis_scene_anim_apply(alvis_scene *s, alvis_scene_anim *a, double seconds,
+                                    char *err, size_t errlen);
+/* After alvis_scene_anim_apply: the transform that takes mesh's imported positions to the
+ * current ones (column-major), or NULL when the animation never moves that mesh. */
+const float *alvis_scene_anim_mesh_delta(const alvis_scene_anim *a, uint32_t mesh);
+
+/* The per-frame hook of `alvis render` and `alvis-play`: alvis_scene_anim_apply, then, when
+ * renderer is not NULL, the moved meshes' transforms (alvis_renderer_set_mesh_transform; only
+ * the ones that changed) and the camera (alvis_renderer_set_camera) handed to it. a NULL: does
+ * nothing. */
+struct alvis_renderer;
+alvis_status alvis_scene_animate(alvis_scene *s, alvis_scene_anim *a, double seconds,
+                                 struct alvis_renderer *renderer, char *err, size_t errlen);
+
 /* ---- image decode (platform/image_decode.c) ----
  * Any still image libav decodes (PNG, JPEG, ...), from a file or from memory (`what` names the
  * source in messages). srgb != 0 applies the sRGB-to-linear transfer (colour textures); the

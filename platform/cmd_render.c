@@ -361,7 +361,8 @@ int alvis_cmd_render(int argc, char **argv) {
     if (cpu && o.refine) return bad("--refine", "needs a gles backend (cpu renders every frame in full)");
 
     alvis_scene scene;
-    alvis_status st = alvis_scene_import(o.scene, &scene, err, sizeof err);
+    alvis_scene_anim *anim = NULL; /* h-anim: the scene's animation, NULL if none */
+    alvis_status st = alvis_scene_import_animated(o.scene, &scene, &anim, err, sizeof err);
     if (st != ALVIS_OK) {
         fprintf(stderr, "alvis render: %s\n", err[0] ? err : alvis_status_message(st));
         return st == ALVIS_E_NO_MEMORY ? 1 : 2;
@@ -431,6 +432,9 @@ int alvis_cmd_render(int argc, char **argv) {
         a = o.start;
         /* the whole video at the output rate, or one frame */
         int64_t n = o.light_args ? (int64_t)floor(video_frames / (o.lights[0].info.fps > 0 ? o.lights[0].info.fps : fps) * fps + 1e-6) : 1;
+        /* h-anim: an animation plays once through (frame n would show its first pose again) */
+        if (anim && n < (int64_t)floor(alvis_scene_anim_duration(anim) * fps + 0.5))
+            n = (int64_t)floor(alvis_scene_anim_duration(anim) * fps + 0.5);
         if (n < 1) n = 1;
         b = a + (is_image ? 1 : n);
         if (b <= a) b = a + 1;
@@ -506,6 +510,13 @@ int alvis_cmd_render(int argc, char **argv) {
     for (int64_t k = a; k < b; k++) {
         frame_times *ft = &times[k - a];
         double tw = now_s();
+        /* h-anim: output frame k shows animation time k / fps (looped), as the video does */
+        st = alvis_scene_animate(&scene, anim, (double)k / fps, ren, err, sizeof err);
+        if (st != ALVIS_OK) {
+            fprintf(stderr, "alvis render: %s\n", err);
+            exit_code = st == ALVIS_E_NO_MEMORY || st == ALVIS_E_GL ? 1 : 2;
+            goto done;
+        }
         for (int i = 0; i < o.light_args; i++) {
             light_arg *la = &o.lights[i];
             int64_t src = alvis_video_source_frame(k, fps, la->info.fps, la->info.frame_count, 1);
@@ -673,6 +684,7 @@ done:
     alvis_renderer_destroy(ren);
     alvis_context_destroy(ctx);
     alvis_scene_free(&scene);
+    alvis_scene_anim_free(anim);
     free(rgb);
     free(times);
     return exit_code;

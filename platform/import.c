@@ -748,20 +748,79 @@ static alvis_status alvis__bind_anim(alvis__import *im, alvis__node_map *mp, alv
     return ALVIS_OK;
 }
 
+/* Channels of animations[0] into sa (nodes mapped by mp), validated. */
+static alvis_status alvis__read_channels(alvis__import *im, alvis__gltf_bufs *b, alvis__node_map *mp,
+                                         alvis_scene_anim *sa) {
+    const cJSON *jan = cJSON_GetArrayItem(alvis__item(im->json, "animations"), 0);
+    int nch = cJSON_GetArraySize(alvis__item(jan, "channels")), i;
+    alvis_status st = ALVIS_OK;
+    uint32_t bad;
+    sa->anim.channels = sa->channels;
+    for (i = 0; i < nch && st == ALVIS_OK; i++) st = alvis__read_channel(im, b, mp, jan, i, sa);
+    if (st != ALVIS_OK) return st;
+    st = alvis_anim_validate(&sa->anim, &bad);
+    return st == ALVIS_OK ? st : alvis__channel_problem(im, st, bad);
+}
+
+static int alvis__channel_count(const cJSON *json) {
+    const cJSON *anims = alvis__item(json, "animations"), *ch;
+    if (!cJSON_IsArray(anims) || cJSON_GetArraySize(anims) == 0) return 0;
+    ch = alvis__item(cJSON_GetArrayItem(anims, 0), "channels");
+    return cJSON_IsArray(ch) ? cJSON_GetArraySize(ch) : 0;
+}
+
+/* Bad animation data is refused before assimp sees it (its validation would reject some of it
+ * with messages about its own structures, and accept the rest): animations[0] read against the
+ * glTF's own nodes, each a root. */
+static alvis_status alvis__check_animation(alvis__import *im) {
+    const cJSON *nodes = alvis__item(im->json, "nodes"), *jn;
+    int nch = alvis__channel_count(im->json), i = 0;
+    alvis__node_map mp;
+    alvis__gltf_bufs bufs;
+    alvis_scene_anim sa;
+    alvis_status st;
+    if (nch == 0) return ALVIS_OK;
+    memset(&mp, 0, sizeof mp);
+    memset(&bufs, 0, sizeof bufs);
+    memset(&sa, 0, sizeof sa);
+    mp.gltf_count = cJSON_IsArray(nodes) ? cJSON_GetArraySize(nodes) : 0;
+    mp.nodes = (alvis_anim_node *)calloc((size_t)mp.gltf_count + 1, sizeof *mp.nodes);
+    mp.dfs_of_gltf = (int32_t *)malloc(((size_t)mp.gltf_count + 1) * sizeof(int32_t));
+    sa.channels = (alvis_anim_channel *)calloc((size_t)nch, sizeof *sa.channels);
+    sa.keys = (float **)calloc((size_t)nch, sizeof *sa.keys);
+    if (!mp.nodes || !mp.dfs_of_gltf || !sa.channels || !sa.keys) {
+        st = alvis__err(im, ALVIS_E_NO_MEMORY, "out of memory");
+    } else {
+        cJSON_ArrayForEach(jn, nodes) {
+            mp.nodes[i].parent = -1;
+            alvis__rest_node(jn, &mp.nodes[i]);
+            mp.dfs_of_gltf[i] = i;
+            i++;
+        }
+        sa.anim.nodes = mp.nodes;
+        sa.anim.node_count = (uint32_t)mp.gltf_count;
+        st = alvis__read_channels(im, &bufs, &mp, &sa);
+    }
+    if (sa.keys)
+        for (i = 0; i < (int)sa.anim.channel_count; i++) free(sa.keys[i]);
+    free(sa.keys);
+    free(sa.channels);
+    free(mp.nodes);
+    free(mp.dfs_of_gltf);
+    alvis__bufs_free(&bufs);
+    return st;
+}
+
 /* animations[0] of the glTF, bound to the imported scene; *dest NULL when there is none. */
 static alvis_status alvis__animation(alvis__import *im, alvis_scene_anim **dest) {
-    const cJSON *anims = alvis__item(im->json, "animations"), *jan, *scenes, *jscene, *roots;
+    const cJSON *scenes, *jscene, *roots;
     const cJSON *nodes = alvis__item(im->json, "nodes");
     alvis__node_map mp;
     alvis__gltf_bufs bufs;
     alvis_scene_anim *sa = NULL;
     alvis_status st = ALVIS_OK;
-    int nch, i;
-    uint32_t bad;
+    int nch = alvis__channel_count(im->json), i;
     *dest = NULL;
-    if (!cJSON_IsArray(anims) || cJSON_GetArraySize(anims) == 0) return ALVIS_OK;
-    jan = cJSON_GetArrayItem(anims, 0);
-    nch = cJSON_IsArray(alvis__item(jan, "channels")) ? cJSON_GetArraySize(alvis__item(jan, "channels")) : 0;
     if (nch == 0) return ALVIS_OK;
     memset(&mp, 0, sizeof mp);
     memset(&bufs, 0, sizeof bufs);
@@ -797,14 +856,8 @@ static alvis_status alvis__animation(alvis__import *im, alvis_scene_anim **dest)
     mp.nodes = NULL;
     sa->anim.nodes = sa->nodes;
     sa->anim.node_count = mp.count;
-    sa->anim.channels = sa->channels;
-    for (i = 0; i < nch && st == ALVIS_OK; i++) st = alvis__read_channel(im, &bufs, &mp, jan, i, sa);
+    st = alvis__read_channels(im, &bufs, &mp, sa);
     if (st != ALVIS_OK) goto out;
-    st = alvis_anim_validate(&sa->anim, &bad);
-    if (st != ALVIS_OK) {
-        st = alvis__channel_problem(im, st, bad);
-        goto out;
-    }
     if (sa->anim.channel_count == 0) goto out; /* only morph weights: nothing moves */
     st = alvis__bind_anim(im, &mp, sa);
     if (st != ALVIS_OK) goto out;
@@ -1060,6 +1113,7 @@ static alvis_status alvis__import_file(const char *path, alvis_scene *dest, alvi
         if (!im.json) return alvis__err(&im, ALVIS_E_PARSE, "not a glTF 2.0 file (bad JSON or GLB header)");
         st = alvis__check_buffers(&im);
         if (st == ALVIS_OK) st = alvis__check_node_tree(&im);
+        if (st == ALVIS_OK) st = alvis__check_animation(&im);
         if (st != ALVIS_OK) {
             cJSON_Delete(im.json);
             return st;

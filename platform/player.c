@@ -461,6 +461,7 @@ typedef struct app {
     SDL_GLContext gl;
     alvis_scene scene;
     int scene_loaded;
+    alvis_scene_anim *anim; /* h-anim: the scene's animation, NULL if none */
     alvis_renderer *r;
     decoder dec;
     int dec_open, thread_started;
@@ -475,7 +476,7 @@ static int run(app *a) {
     options *o = &a->o;
     int rc;
 
-    alvis_status st = alvis_scene_import(o->scene, &a->scene, err, sizeof err);
+    alvis_status st = alvis_scene_import_animated(o->scene, &a->scene, &a->anim, err, sizeof err);
     if (st != ALVIS_OK) {
         fprintf(stderr, "%s\n", err);
         return st == ALVIS_E_NO_MEMORY ? 1 : 2;
@@ -656,6 +657,12 @@ static int run(app *a) {
             SDL_Delay(10);
             continue;
         }
+        /* h-anim: the animation on the wall clock, looping (an animated camera overrides the
+         * arrow keys' orbit) */
+        if ((st = alvis_scene_animate(&a->scene, a->anim, t - t0, a->r, err, sizeof err)) != ALVIS_OK) {
+            fprintf(stderr, "alvis-play: %s\n", err);
+            return st == ALVIS_E_NO_MEMORY || st == ALVIS_E_GL ? 1 : 2;
+        }
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         if ((st = alvis_renderer_render(a->r, 0, 0, 0, fw, fh, &stats)) != ALVIS_OK) {
             fprintf(stderr, "alvis-play: render: %s\n", alvis_renderer_last_error(a->r));
@@ -741,6 +748,7 @@ int main(int argc, char **argv) {
     if (a->win || a->gl) SDL_Quit();
     if (a->dec_open) decoder_free(&a->dec);
     if (a->scene_loaded) alvis_scene_free(&a->scene);
+    alvis_scene_anim_free(a->anim);
     free(a);
     return rc;
 }

@@ -123,7 +123,8 @@ const char *alvis_renderer_last_error(const alvis_renderer *r);
  * move; the others are voxelized once. */
 alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *scene);
 /* Moves a mesh: `transform` (column-major 4x4) is applied on top of the imported world
- * positions. Marks the voxel grid dirty. */
+ * positions. Marks the voxel grid dirty. An emissive mesh moves its light with it (the
+ * imported rectangle under the transform; its VPLs and the visibility cache follow). */
 alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
                                                const float transform[16]);
 alvis_status alvis_renderer_set_camera(alvis_renderer *r, const alvis_camera *camera);

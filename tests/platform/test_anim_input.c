@@ -60,6 +60,7 @@ typedef struct anim_opts {
     int sampler;            /* the channel's sampler index */
     int input;              /* the sampler's input accessor (6 normally) */
     float nan_value;        /* 1: a NaN among the values */
+    int target;             /* the animated node: 2 the lamp, 1 its parent "rig", 3 the camera */
 } anim_opts;
 
 static unsigned char buf[360];
@@ -113,7 +114,7 @@ static int scene_json(char *dest, size_t cap, const anim_opts *o, const char *bu
         "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1},\"indices\":2,\"material\":0}]},"
         "{\"primitives\":[{\"attributes\":{\"POSITION\":3,\"NORMAL\":4},\"indices\":5,\"material\":1}]}],"
         "\"animations\":[{\"samplers\":[{\"input\":%d,\"output\":7,\"interpolation\":\"%s\"}],"
-        "\"channels\":[{\"sampler\":%d,\"target\":{\"node\":2,\"path\":\"translation\"}}]}],"
+        "\"channels\":[{\"sampler\":%d,\"target\":{\"node\":%d,\"path\":\"translation\"}}]}],"
         "\"buffers\":[{%s\"byteLength\":%zu}],"
         "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":120},"
         "{\"buffer\":0,\"byteOffset\":120,\"byteLength\":120},"
@@ -128,7 +129,7 @@ static int scene_json(char *dest, size_t cap, const anim_opts *o, const char *bu
         "{\"bufferView\":1,\"byteOffset\":96,\"componentType\":5125,\"count\":6,\"type\":\"SCALAR\"},"
         "{\"bufferView\":2,\"componentType\":5126,\"count\":3,\"type\":\"SCALAR\",\"min\":[0],\"max\":[2]},"
         "{\"bufferView\":3,\"componentType\":5126,\"count\":%d,\"type\":\"VEC3\"}]}",
-        o->input, o->interp, o->sampler, uri, buf_len, o->out_count);
+        o->input, o->interp, o->sampler, o->target, uri, buf_len, o->out_count);
 }
 
 static anim_opts good(const char *interp) {
@@ -138,6 +139,7 @@ static anim_opts good(const char *interp) {
     o.times[0] = 0.0f; o.times[1] = 1.0f; o.times[2] = 2.0f;
     o.out_count = strcmp(interp, "CUBICSPLINE") ? 3 : 9;
     o.input = 6;
+    o.target = 2;
     return o;
 }
 
@@ -233,6 +235,64 @@ static void test_import_interpolations(void) {
         CHECK(a == NULL);
         alvis_scene_free(&sc);
     }
+}
+
+/* the parent "rig" animated moves the lamp under it (rig keys + the lamp's own (0, 2, 0)); an
+ * animated camera node moves the scene's camera; the demo's sphere and box are dynamic */
+static void test_hierarchy_camera_demo(void) {
+    anim_opts o = good("LINEAR");
+    alvis_scene sc;
+    alvis_scene_anim *a = NULL;
+    char err[512];
+    uint32_t m;
+    o.target = 1;
+    write_gltf("rig.gltf", &o);
+    {
+        float c[3] = {0, 0, 0};
+        int dyn = -1;
+        double dur = 0;
+        CHECK(lamp_centre("rig.gltf", 0.5, c, &dyn, &dur));
+        CHECK_NEAR(c[0], 0.5, 1e-5);
+        CHECK_NEAR(c[1], 4.0, 1e-5);
+        CHECK_NEAR(c[2], 0.0, 1e-5); /* the rig's rest offset 0.1 is replaced by the keys */
+        CHECK(dyn == 2);
+    }
+    o.target = 3;
+    write_gltf("cam.gltf", &o);
+    CHECK(alvis_scene_import_animated(in_dir("cam.gltf"), &sc, &a, err, sizeof err) == ALVIS_OK);
+    if (a) {
+        CHECK_NEAR(sc.camera.world[12], 0.0, 1e-6); /* at rest: the node's (0, 1, 5) */
+        CHECK_NEAR(sc.camera.world[14], 5.0, 1e-6);
+        CHECK(alvis_scene_anim_apply(&sc, a, 1.5, err, sizeof err) == ALVIS_OK);
+        CHECK_NEAR(sc.camera.world[12], 1.0, 1e-6);
+        CHECK_NEAR(sc.camera.world[13], 2.0, 1e-6);
+        CHECK_NEAR(sc.camera.world[14], 0.5, 1e-6);
+        CHECK(sc.meshes[0].dynamic == 0 && sc.meshes[1].dynamic == 0);
+        alvis_scene_anim_free(a);
+        alvis_scene_free(&sc);
+    }
+    a = NULL;
+    CHECK(alvis_scene_import_animated("data/scenes/demo_anim.gltf", &sc, &a, err, sizeof err) == ALVIS_OK);
+    CHECK(a != NULL);
+    if (!a) return;
+    CHECK_NEAR(alvis_scene_anim_duration(a), 4.0, 0);
+    CHECK(alvis_scene_anim_apply(&sc, a, 1.0, err, sizeof err) == ALVIS_OK);
+    for (m = 0; m < sc.mesh_count; m++) {
+        const alvis_mesh *me = &sc.meshes[m];
+        int moving = !strcmp(me->name, "sphere") || !strcmp(me->name, "box_small");
+        float lo = 1e30f, hi = -1e30f;
+        uint32_t v;
+        CHECK(me->dynamic == moving);
+        for (v = me->first_vertex; v < me->first_vertex + me->vertex_count; v++) {
+            if (sc.positions[v * 3] < lo) lo = sc.positions[v * 3];
+            if (sc.positions[v * 3] > hi) hi = sc.positions[v * 3];
+        }
+        /* t = 1: the sphere half way (x = -0.6 + 0.8), the box eased half way (1.1 -> 0.3) */
+        if (!strcmp(me->name, "sphere")) CHECK_NEAR(0.5 * (lo + hi), 0.2, 1e-3);
+        if (!strcmp(me->name, "box_small")) CHECK_NEAR(0.5 * (lo + hi), 0.7, 1e-4);
+    }
+    alvis_scene_anim_free(a);
+    alvis_scene_free(&sc);
 }
 
 static int out_files(void) {
@@ -370,6 +430,7 @@ int main(int argc, char **argv) {
     snprintf(cmd, sizeof cmd, "mkdir -p %s", outdir);
     if (system(cmd) != 0) return 1;
     RUN(test_import_interpolations);
+    RUN(test_hierarchy_camera_demo);
     RUN(test_bad_animation);
     RUN(test_deep_and_cyclic_nodes);
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);

@@ -8,7 +8,7 @@
  *     floor must be lit where the moved light's closed form says.
  * The key values are the ones data/mkscene.c writes, evaluated here by hand (Hermite with zero
  * tangents, a step), never through core/anim.c. Also: `--frames A:B` split jobs give the frames
- * of one run, byte for byte. */
+ * of one run, byte for byte; the Embree reference on the moved scene. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -19,6 +19,7 @@
 #include "alvis_analytic.h"
 #include "alvis_cpu.h"
 #include "alvis_io.h"
+#include "alvis_reference.h"
 #include "alvis_render.h"
 #include "harness.h"
 
@@ -255,6 +256,36 @@ static void test_moving_light(void) {
     }
 }
 
+/* The Embree reference on the scene moved by the API (alvis_scene_anim_apply at t = 1.5 s: the
+ * light slid and tilted): it reads the moved positions and light rectangle, so it too lights
+ * the floor where the closed form says. */
+static void test_reference_moved_light(void) {
+    alvis_scene sc;
+    alvis_scene_anim *a = NULL;
+    alvis_reference_desc d;
+    char err[512];
+    float light[4][3];
+    static float img[W * H * 3];
+    double e;
+    CHECK(alvis_scene_import_animated("data/scenes/anim_light.gltf", &sc, &a, err, sizeof err) == ALVIS_OK);
+    if (!a) return;
+    CHECK(alvis_scene_anim_apply(&sc, a, 1.5, err, sizeof err) == ALVIS_OK);
+    memset(&d, 0, sizeof d);
+    d.width = W;
+    d.height = H;
+    d.passes = 2;
+    d.strata = 16;
+    d.threads = 2;
+    CHECK(alvis_reference_render(&sc, &d, img, NULL, NULL, err, sizeof err) == ALVIS_OK);
+    light_at(1.5, light);
+    truth((const float(*)[3])light, NULL, expect, mask);
+    e = rel_rmse_masked(img, expect, mask);
+    fprintf(stderr, "  anim_light reference at t = 1.5 s: rel RMSE %.4f\n", e);
+    CHECK(e < LIGHT_BOUND);
+    alvis_scene_anim_free(a);
+    alvis_scene_free(&sc);
+}
+
 static int files_equal(const char *a, const char *b) {
     FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
     int eq = fa && fb;
@@ -309,6 +340,7 @@ int main(int argc, char **argv) {
     RUN(test_moving_occluder);
     RUN(test_moving_light);
     RUN(test_split_frames);
+    RUN(test_reference_moved_light);
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
     TEST_MAIN_END();

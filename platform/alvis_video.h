@@ -6,9 +6,14 @@
  * conversion that honours the frame's matrix and range), row 0 at the top, resampled to the
  * size the caller asks for.
  *
+ * Live sources: a FIFO, "-" (standard input), a character device (a capture device) or a URL
+ * ("proto://...") is opened once and decoded in order, without counting its frames first
+ * (info.live = 1, info.frame_count = 0). Only regular files are counted, seek and loop.
+ *
  * Encoder (platform/video_encode.c): linear float RGB frames to h264 (libx264; mpeg4 where
  * x264 is missing) in .mp4/.mkv/.mov, vp9/vp8 in .webm, rawvideo in .y4m, or to an image
- * sequence ("frames/%04d.png", one PNG per frame). Output appears whole or not at all.
+ * sequence ("frames/%04d.png" or "frames/%04d.pfm", one image per frame). Output appears whole
+ * or not at all: a failed or aborted writer leaves the destination as it found it.
  *
  * Every function that can fail returns an alvis_status and writes one line "FILE: problem" to
  * err (errlen bytes; err may be NULL when errlen is 0). Handles are not thread-safe: use one
@@ -35,7 +40,8 @@ typedef enum alvis_fit {
 typedef struct alvis_video_info {
     int width, height;      /* coded frame size in pixels */
     double fps;             /* avg_frame_rate (r_frame_rate if unset); 1 for a one-frame input */
-    int64_t frame_count;    /* exact, >= 1 (see alvis_video_open) */
+    int64_t frame_count;    /* exact, >= 1 (see alvis_video_open); 0 for a live source */
+    int live;               /* 1: a live source (FIFO, stdin, device, URL): decoded in order */
     double duration;        /* frame_count / fps, seconds */
     int colorspace;         /* AVCOL_SPC_* of the stream as tagged (2 = unspecified) */
     int full_range;         /* 1 if the stream is tagged full (JPEG) range, 0 limited/unknown */
@@ -45,12 +51,14 @@ typedef struct alvis_video_info {
 
 typedef struct alvis_video alvis_video; /* opaque decoder handle */
 
-/* Opens path for decoding. The frame count is exact: the packets of the video stream are
- * counted once at open (a few ms for the short clips this project uses; past 2 s or 2^20
- * frames it stops counting and estimates the rest from the container's duration). Errors:
+/* Opens path for decoding. For a regular file the frame count is exact: the packets of the
+ * video stream are counted once at open (a few ms for the short clips this project uses; past
+ * 2 s or 2^20 frames it stops counting and estimates the rest from the container's duration).
+ * A live source (see the top of this file; "-" is standard input) is not counted. Errors:
  * ALVIS_E_NOT_FOUND (no such file), ALVIS_E_PARSE (not a media file, no video stream, no
- * frames, a truncated mp4 whose index is missing), ALVIS_E_UNSUPPORTED (no decoder),
- * ALVIS_E_NO_MEMORY. A truncated mkv/webm/y4m opens with the frames that are whole. */
+ * frames, a truncated file: an mp4 whose index is missing, or an mkv/webm holding fewer frames
+ * than its header's duration announces), ALVIS_E_UNSUPPORTED (no decoder, a folder),
+ * ALVIS_E_NO_MEMORY. (A y4m carries no duration: a truncated one opens with its whole frames.) */
 alvis_status alvis_video_open(const char *path, alvis_video **dest, char *err, size_t errlen);
 void alvis_video_close(alvis_video *v); /* NULL is a no-op */
 
@@ -63,7 +71,9 @@ void alvis_video_get_info(const alvis_video *v, alvis_video_info *dest);
  * index through the table built at open). Resampling is an exact area average in linear
  * light; pixels outside the fitted frame are 0. Errors: ALVIS_E_ARGUMENT (index outside
  * [0, frame_count), out_w or out_h < 1, NULL buffer), ALVIS_E_PARSE (the stream is damaged
- * at that frame), ALVIS_E_NO_MEMORY. */
+ * at that frame), ALVIS_E_NO_MEMORY. A live source only goes forward: an index below the
+ * current frame is ALVIS_E_ARGUMENT, frames in between are decoded and dropped, and an index
+ * past the source's end is ALVIS_E_NOT_FOUND ("ended after N frames"). */
 alvis_status alvis_video_read(alvis_video *v, int64_t frame_index, int out_w, int out_h,
                               alvis_fit fit, float *rgb_dest, char *err, size_t errlen);
 
@@ -96,8 +106,10 @@ typedef struct alvis_video_writer alvis_video_writer; /* opaque encoder handle *
 /* Opens a writer for width x height frames at fps (finite, > 0). desc may be NULL.
  * A video path is written to a temporary ".NAME.partXXXXXX.EXT" in the same folder (the
  * extension kept so libav picks the muxer) and renamed to path by close. A path with one %d
- * conversion (alvis_frame_path) is an image sequence of PNGs, each written whole by its write
- * call. Video: sRGB 8-bit converted to yuv420p BT.709 limited range, tagged as such (matrix
+ * conversion (alvis_frame_path) ending in .png or .pfm is an image sequence: its frames are
+ * written to a hidden staging folder ".alvis-seq.partXXXXXX" next to the first frame and
+ * renamed into place by close, so a failed run neither leaves new frames behind nor touches
+ * (or removes) the frames of an earlier run. Video: sRGB 8-bit converted to yuv420p BT.709 limited range, tagged as such (matrix
  * BT.709, primaries BT.709, transfer sRGB, range limited); width and height must be even.
  * (.y4m cannot carry a matrix: there frames under 720 lines use BT.601, the matrix readers
  * assume for untagged SD video, and are tagged SMPTE170M.)
@@ -108,7 +120,7 @@ alvis_status alvis_video_writer_open(const char *path, int width, int height, do
                                      alvis_video_writer **dest, char *err, size_t errlen);
 
 /* Appends one frame: width * height * 3 linear floats, row 0 top (clamped to [0,1] after the
- * sRGB OETF; NaN reads as 0). */
+ * sRGB OETF; NaN reads as 0; a PFM sequence keeps the floats as they are). */
 alvis_status alvis_video_writer_write(alvis_video_writer *w, const float *rgb, char *err,
                                       size_t errlen);
 
@@ -118,8 +130,13 @@ alvis_status alvis_video_writer_write(alvis_video_writer *w, const float *rgb, c
 alvis_status alvis_video_writer_close(alvis_video_writer *w, char *err, size_t errlen);
 
 /* Stops writing and deletes what this writer created (the temporary video, or the sequence's
- * frames written so far); frees w. NULL is a no-op. */
+ * staged frames); frees w. Files that were there before the writer opened are untouched.
+ * NULL is a no-op. */
 void alvis_video_writer_abort(alvis_video_writer *w);
+
+/* For a signal handler that then calls _exit: deletes what the writer created with
+ * async-signal-safe calls only (unlink, rmdir) and frees nothing. NULL is a no-op. */
+void alvis_video_writer_abort_signal_safe(alvis_video_writer *w);
 
 /* Frames written so far. */
 int64_t alvis_video_writer_frames(const alvis_video_writer *w);

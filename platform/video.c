@@ -5,7 +5,8 @@
  * and records their timestamps; sorted, the table maps index -> pts exactly (B-frames and
  * timestamp gaps included), so a seek can land on the preceding keyframe and decode forward to
  * the exact frame. Inputs without timestamps fall back to counting decoded frames from the
- * start. */
+ * start. A live source (FIFO, stdin, device, URL) is opened once and never counted or seeked:
+ * frames are numbered as they come out of the decoder. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -13,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include <libavcodec/avcodec.h>
@@ -37,6 +39,7 @@ struct alvis_video {
     AVPacket *pkt;
     AVFrame *frame; /* the decoded frame whose index is cur_index */
     int draining;   /* the decoder was sent the end-of-stream packet */
+    int ended;      /* live: the source ended (v->frame is gone) */
 
     int64_t *pts; /* sorted presentation timestamps of the counted frames */
     int64_t pts_count;
@@ -134,6 +137,18 @@ static alvis_status alvis__count(alvis_video *v, char *err, size_t errlen) {
             if (v->pts[i] == v->pts[i - 1]) v->have_pts = 0;
     }
     v->info.frame_count = v->pts_count;
+    /* a file cut short: the header's duration (matroska and webm write it at the end of a
+     * run) announces more frames than the file holds. Durations estimated from the bit rate
+     * are not a header's word; one frame and 2% of slack cover rounding. */
+    if (complete && v->fmt->duration > 0 && v->info.fps > 0 && v->pts_count > 1 &&
+        v->fmt->duration_estimation_method != AVFMT_DURATION_FROM_BITRATE) {
+        double want = (double)v->fmt->duration / AV_TIME_BASE * v->info.fps;
+        if ((double)v->pts_count + 1.0 < 0.98 * want) {
+            alvis__err(err, errlen, v->path, "truncated: holds %lld of the %.0f frames its header announces",
+                       (long long)v->pts_count, want);
+            return ALVIS_E_PARSE;
+        }
+    }
     if (!complete && v->fmt->duration > 0 && v->info.fps > 0) {
         int64_t est = (int64_t)floor((double)v->fmt->duration / AV_TIME_BASE * v->info.fps + 0.5);
         if (est > v->info.frame_count) v->info.frame_count = est;
@@ -160,7 +175,23 @@ alvis_status alvis_video_open(const char *path, alvis_video **dest, char *err, s
     v->cur_index = v->last_index = -1;
     alvis_status st = ALVIS_OK;
 
-    int r = avformat_open_input(&v->fmt, path, NULL, NULL);
+    /* regular files are counted and seek; anything else is a live source, read once */
+    struct stat sb;
+    const char *url = path;
+    if (!strcmp(path, "-")) {
+        url = "pipe:0";
+        v->info.live = 1;
+    } else if (stat(path, &sb) == 0) {
+        if (S_ISDIR(sb.st_mode)) {
+            alvis__err(err, errlen, path, "is a folder, not a video or image");
+            st = ALVIS_E_UNSUPPORTED;
+            goto fail;
+        }
+        v->info.live = !S_ISREG(sb.st_mode);
+    } else {
+        v->info.live = strstr(path, "://") != NULL;
+    }
+    int r = avformat_open_input(&v->fmt, url, NULL, NULL);
     if (r < 0) {
         if (r == AVERROR(ENOENT)) {
             alvis__err(err, errlen, path, "no such file");
@@ -239,15 +270,20 @@ alvis_status alvis_video_open(const char *path, alvis_video **dest, char *err, s
                          cp->format == AV_PIX_FMT_YUVJ444P;
     snprintf(v->info.codec, sizeof v->info.codec, "%s", codec->name);
 
-    st = alvis__count(v, err, errlen);
-    if (st != ALVIS_OK) goto fail;
-    if (v->info.frame_count < 1) {
-        alvis__err(err, errlen, path, "video stream has no frames");
-        st = ALVIS_E_PARSE;
-        goto fail;
+    if (v->info.live) {
+        v->info.frame_count = 0;
+        v->info.duration = 0.0;
+    } else {
+        st = alvis__count(v, err, errlen);
+        if (st != ALVIS_OK) goto fail;
+        if (v->info.frame_count < 1) {
+            alvis__err(err, errlen, path, "video stream has no frames");
+            st = ALVIS_E_PARSE;
+            goto fail;
+        }
+        if (v->info.frame_count == 1) v->info.fps = 1.0; /* a still image */
+        v->info.duration = (double)v->info.frame_count / v->info.fps;
     }
-    if (v->info.frame_count == 1) v->info.fps = 1.0; /* a still image */
-    v->info.duration = (double)v->info.frame_count / v->info.fps;
 
     for (int i = 0; i < 65536; i++) {
         double c = i / 65535.0;
@@ -399,6 +435,35 @@ static alvis_status alvis__decode_to(alvis_video *v, int64_t index, char *err, s
                (long long)index, (long long)v->info.frame_count);
     v->cur_index = -1;
     return ALVIS_E_PARSE;
+}
+
+/* A live source: decode forward to `index`, dropping the frames in between. */
+static alvis_status alvis__decode_live(alvis_video *v, int64_t index, char *err, size_t errlen) {
+    if (v->ended) {
+        alvis__err(err, errlen, v->path, "ended after %lld frames", (long long)v->dec_next);
+        return ALVIS_E_NOT_FOUND;
+    }
+    if (index < v->cur_index) {
+        alvis__err(err, errlen, v->path, "a live source cannot go back (frame %lld after %lld)",
+                   (long long)index, (long long)v->cur_index);
+        return ALVIS_E_ARGUMENT;
+    }
+    while (v->cur_index < index) {
+        int r = alvis__decode_next(v);
+        if (r == AVERROR_EOF) {
+            v->ended = 1;
+            v->cur_index = -1;
+            alvis__err(err, errlen, v->path, "ended after %lld frames", (long long)v->dec_next);
+            return ALVIS_E_NOT_FOUND;
+        }
+        if (r < 0) {
+            char eb[128];
+            alvis__err(err, errlen, v->path, "frame %lld: decode error: %s", (long long)v->dec_next,
+                       alvis__averr(r, eb, sizeof eb));
+            return ALVIS_E_PARSE;
+        }
+    }
+    return ALVIS_OK;
 }
 
 /* ---- conversion ---- */
@@ -604,12 +669,13 @@ alvis_status alvis_video_read(alvis_video *v, int64_t frame_index, int out_w, in
         alvis__err(err, errlen, v->path, "invalid read arguments (%dx%d)", out_w, out_h);
         return ALVIS_E_ARGUMENT;
     }
-    if (frame_index < 0 || frame_index >= v->info.frame_count) {
+    if (frame_index < 0 || (!v->info.live && frame_index >= v->info.frame_count)) {
         alvis__err(err, errlen, v->path, "frame %lld is outside 0..%lld", (long long)frame_index,
                    (long long)v->info.frame_count - 1);
         return ALVIS_E_ARGUMENT;
     }
-    alvis_status st = alvis__decode_to(v, frame_index, err, errlen);
+    alvis_status st = v->info.live ? alvis__decode_live(v, frame_index, err, errlen)
+                                   : alvis__decode_to(v, frame_index, err, errlen);
     if (st == ALVIS_OK) st = alvis__to_linear(v, err, errlen);
     if (st == ALVIS_OK) st = alvis__fit(v, out_w, out_h, fit, rgb_dest, err, errlen);
     if (st == ALVIS_OK) v->last_index = frame_index;

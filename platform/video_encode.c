@@ -1,8 +1,10 @@
 /* alvis platform: video and PNG-sequence output through libavcodec/libavformat/libswscale
  * (see alvis_video.h). Linear float RGB -> sRGB 8-bit -> yuv420p BT.709 limited range.
  * Whole-or-nothing output: a video goes to a temporary file in the destination folder (same
- * extension, so the muxer is guessed the same way) and is renamed by close; each PNG of a
- * sequence is written to its own temporary file and renamed when complete. */
+ * extension, so the muxer is guessed the same way) and is renamed by close; the frames of a
+ * PNG or PFM sequence are written to a hidden staging folder next to the first frame and
+ * renamed into place by close. Abort (and the signal-safe abort) delete only what the writer
+ * created: the frames of an earlier run at the same paths stay as they were. */
 #define _DEFAULT_SOURCE /* mkstemps */
 #include <errno.h>
 #include <math.h>
@@ -19,6 +21,7 @@
 #include <libswscale/swscale.h>
 
 #include "alvis_av.h"
+#include "alvis_io.h"
 #include "alvis_video.h"
 
 #define ALVIS__PATH_MAX 4096
@@ -26,7 +29,9 @@
 struct alvis_video_writer {
     char path[ALVIS__PATH_MAX];
     char tmp[ALVIS__PATH_MAX]; /* video: the temporary file, "" once renamed or removed */
-    int seq;                   /* 1: PNG image sequence, path is the pattern */
+    int seq;                   /* 1: image sequence, path is the pattern */
+    int pfm;                   /* sequence of PFM (linear float) rather than PNG frames */
+    char stage[ALVIS__PATH_MAX]; /* sequence: the staging folder, "" once removed */
     int width, height;
     double fps;
     int64_t frames;
@@ -172,6 +177,53 @@ static alvis_status alvis__make_tmp(const char *path, char *tmp, size_t cap, cha
     return ALVIS_OK;
 }
 
+/* Appends the decimal v to dest at *o (async-signal-safe: no stdio). */
+static void alvis__put_num(char *dest, size_t cap, size_t *o, long long v) {
+    char d[24];
+    int n = 0;
+    if (v < 0) v = 0;
+    do {
+        d[n++] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v && n < (int)sizeof d);
+    while (n && *o + 1 < cap) dest[(*o)++] = d[--n];
+    dest[*o] = 0;
+}
+
+static void alvis__put_str(char *dest, size_t cap, size_t *o, const char *s) {
+    while (*s && *o + 1 < cap) dest[(*o)++] = *s++;
+    dest[*o] = 0;
+}
+
+/* The staged file of sequence frame i: "STAGE/i.png" (tmp_pid > 0: the PFM writer's
+ * "STAGE/i.pfm.tmpPID"). Async-signal-safe. */
+static void alvis__staged(const alvis_video_writer *w, int64_t i, long tmp_pid, char *dest, size_t cap) {
+    size_t o = 0;
+    dest[0] = 0;
+    alvis__put_str(dest, cap, &o, w->stage);
+    alvis__put_str(dest, cap, &o, "/");
+    alvis__put_num(dest, cap, &o, (long long)i);
+    alvis__put_str(dest, cap, &o, w->pfm ? ".pfm" : ".png");
+    if (tmp_pid > 0) {
+        alvis__put_str(dest, cap, &o, ".tmp");
+        alvis__put_num(dest, cap, &o, tmp_pid);
+    }
+}
+
+/* Removes the staged frames 0..frames (the last one may be partial) and the staging folder.
+ * Async-signal-safe (unlink, rmdir, getpid). */
+static void alvis__unstage(alvis_video_writer *w) {
+    char name[ALVIS__PATH_MAX];
+    if (!w->stage[0]) return;
+    for (int64_t i = 0; i <= w->frames; i++) {
+        alvis__staged(w, i, 0, name, sizeof name);
+        unlink(name);
+    }
+    alvis__staged(w, w->frames, (long)getpid(), name, sizeof name);
+    unlink(name);
+    rmdir(w->stage);
+}
+
 static void alvis__rgb8(alvis_video_writer *w, const float *rgb) {
     size_t n = (size_t)w->width * (size_t)w->height * 3;
     for (size_t i = 0; i < n; i++) {
@@ -234,17 +286,30 @@ static int alvis__encode(alvis_video_writer *w, AVFrame *frame) {
 
 static alvis_status alvis__open_seq(alvis_video_writer *w, char *err, size_t errlen) {
     const char *dot = strrchr(w->path, '.');
-    if (!dot || strcmp(dot, ".png")) {
-        alvis__werr(err, errlen, w->path, "image sequences are written as .png");
+    if (!dot || (strcmp(dot, ".png") && strcmp(dot, ".pfm"))) {
+        alvis__werr(err, errlen, w->path, "image sequences are written as .png or .pfm");
         return ALVIS_E_UNSUPPORTED;
     }
-    char dir[ALVIS__PATH_MAX];
+    w->pfm = !strcmp(dot, ".pfm");
+    char dir[ALVIS__PATH_MAX], first[ALVIS__PATH_MAX];
     const char *base;
-    alvis__split(w->path, dir, sizeof dir, &base);
+    if (alvis_frame_path(w->path, w->first_index, first, sizeof first) != ALVIS_OK) {
+        alvis__werr(err, errlen, w->path, "frame path too long");
+        return ALVIS_E_ARGUMENT;
+    }
+    alvis__split(first, dir, sizeof dir, &base);
     if (access(dir, W_OK) != 0) {
         alvis__werr(err, errlen, w->path, "cannot write to folder %s: %s", dir, strerror(errno));
         return ALVIS_E_IO;
     }
+    int n = snprintf(w->stage, sizeof w->stage, "%s/.alvis-seq.partXXXXXX", dir);
+    if (n < 0 || (size_t)n >= sizeof w->stage - 64 || !mkdtemp(w->stage)) {
+        alvis__werr(err, errlen, w->path, "cannot create a staging folder in %s: %s", dir,
+                    n < 0 || (size_t)n >= sizeof w->stage - 64 ? "path too long" : strerror(errno));
+        w->stage[0] = 0;
+        return ALVIS_E_IO;
+    }
+    if (w->pfm) return ALVIS_OK;
     const AVCodec *c = avcodec_find_encoder(AV_CODEC_ID_PNG);
     if (!c || !(w->enc = avcodec_alloc_context3(c))) {
         alvis__werr(err, errlen, w->path, "no PNG encoder in libavcodec");
@@ -427,6 +492,7 @@ static alvis_status alvis__write_png(alvis_video_writer *w, char *err, size_t er
         alvis__werr(err, errlen, w->path, "frame path too long");
         return ALVIS_E_ARGUMENT;
     }
+    alvis__staged(w, w->frames, 0, tmp, sizeof tmp);
     AVFrame *f = w->frame;
     av_frame_unref(f);
     f->format = AV_PIX_FMT_RGB24;
@@ -442,16 +508,11 @@ static alvis_status alvis__write_png(alvis_video_writer *w, char *err, size_t er
         alvis__werr(err, errlen, name, "PNG encode failed: %s", alvis__weav(r, eb, sizeof eb));
         return ALVIS_E_IO;
     }
-    alvis_status st = alvis__make_tmp(name, tmp, sizeof tmp, err, errlen);
-    if (st != ALVIS_OK) {
-        av_packet_unref(w->pkt);
-        return st;
-    }
     FILE *fp = fopen(tmp, "wb");
     int ok = fp && fwrite(w->pkt->data, 1, (size_t)w->pkt->size, fp) == (size_t)w->pkt->size;
     if (fp && fclose(fp) != 0) ok = 0;
     av_packet_unref(w->pkt);
-    if (!ok || rename(tmp, name) != 0) {
+    if (!ok) {
         alvis__werr(err, errlen, name, "cannot write: %s", strerror(errno));
         remove(tmp);
         return ALVIS_E_IO;
@@ -465,6 +526,13 @@ alvis_status alvis_video_writer_write(alvis_video_writer *w, const float *rgb, c
     if (!w || !rgb) {
         alvis__werr(err, errlen, w ? w->path : NULL, "invalid argument");
         return ALVIS_E_ARGUMENT;
+    }
+    if (w->seq && w->pfm) {
+        char name[ALVIS__PATH_MAX];
+        alvis__staged(w, w->frames, 0, name, sizeof name);
+        alvis_status st = alvis_pfm_write(name, rgb, w->width, w->height, err, errlen);
+        if (st == ALVIS_OK) w->frames++;
+        return st;
     }
     alvis__rgb8(w, rgb);
     if (w->seq) {
@@ -505,6 +573,17 @@ alvis_status alvis_video_writer_close(alvis_video_writer *w, char *err, size_t e
             alvis__werr(err, errlen, w->path, "no frames written");
             st = ALVIS_E_ARGUMENT;
         }
+        char from[ALVIS__PATH_MAX], to[ALVIS__PATH_MAX];
+        int64_t i = 0;
+        for (; st == ALVIS_OK && i < w->frames; i++) {
+            alvis__staged(w, i, 0, from, sizeof from);
+            if (alvis_frame_path(w->path, w->first_index + i, to, sizeof to) != ALVIS_OK ||
+                rename(from, to) != 0) {
+                alvis__werr(err, errlen, to, "cannot put the frame in place: %s", strerror(errno));
+                st = ALVIS_E_IO;
+            }
+        }
+        alvis__unstage(w); /* what was not put in place */
         alvis__free(w);
         return st;
     }
@@ -541,12 +620,14 @@ void alvis_video_writer_abort(alvis_video_writer *w) {
     if (!w) return;
     if (w->oc && w->oc->pb && !(w->oc->oformat->flags & AVFMT_NOFILE)) avio_closep(&w->oc->pb);
     if (w->tmp[0]) remove(w->tmp);
-    if (w->seq) {
-        char name[ALVIS__PATH_MAX];
-        for (int64_t i = 0; i < w->frames; i++)
-            if (alvis_frame_path(w->path, w->first_index + i, name, sizeof name) == ALVIS_OK) remove(name);
-    }
+    alvis__unstage(w);
     alvis__free(w);
+}
+
+void alvis_video_writer_abort_signal_safe(alvis_video_writer *w) {
+    if (!w) return;
+    if (w->tmp[0]) unlink(w->tmp);
+    alvis__unstage(w);
 }
 
 alvis_status alvis_video_encode(const char *path, int width, int height, double fps,

@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "alvis_io.h"
 #include "alvis_video.h"
 #include "harness.h"
 
@@ -295,13 +296,9 @@ static void test_mkv_mpeg4_and_truncated(void) {
 
     const char *half = tpath("half.mkv");
     copy_half(p, half);
-    CHECK(alvis_video_open(half, &v, errbuf, sizeof errbuf) == ALVIS_OK);
-    alvis_video_get_info(v, &in);
-    CHECK(in.frame_count > 5 && in.frame_count < 40);
-    int64_t last = in.frame_count - 1;
-    CHECK(alvis_video_read(v, last, SW, SH, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
-    CHECK(frame_err(rgb, SW, SH, last) <= 0.03);
-    alvis_video_close(v);
+    /* a truncated mkv is refused like a truncated mp4 (its header announces 40 frames) */
+    CHECK(alvis_video_open(half, &v, errbuf, sizeof errbuf) == ALVIS_E_PARSE && !v);
+    CHECK(strstr(errbuf, half) && strstr(errbuf, "truncated"));
 }
 
 /* webm with vp8 or vp9 where the encoders exist */
@@ -441,16 +438,39 @@ static void test_png_sequence(void) {
         CHECK(frame_err(rgb, 6, 4, k) <= 1e-5);
     }
     alvis_video_close(v);
-    /* abort of a sequence removes the frames it wrote */
+    /* frames are staged until close: abort of a sequence leaves nothing of it */
     char pat2[320];
     snprintf(pat2, sizeof pat2, "%s/b%%d.png", dir);
     alvis_video_writer *w;
     CHECK(alvis_video_writer_open(pat2, 6, 4, 24.0, NULL, &w, errbuf, sizeof errbuf) == ALVIS_OK);
     solid_gen(0, 6, 4, rgb, NULL);
     CHECK(alvis_video_writer_write(w, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
-    CHECK(file_exists(tpath("seq/b0.png")));
+    CHECK(!file_exists(tpath("seq/b0.png")) && dir_entries(dir) == 4); /* + the staging folder */
     alvis_video_writer_abort(w);
     CHECK(!file_exists(tpath("seq/b0.png")) && dir_entries(dir) == 3);
+    /* an aborted rerun over an existing sequence keeps the earlier frames as they were */
+    CHECK(alvis_video_writer_open(pat, 6, 4, 24.0, &d, &w, errbuf, sizeof errbuf) == ALVIS_OK);
+    solid_gen(7, 6, 4, rgb, NULL);
+    CHECK(alvis_video_writer_write(w, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
+    alvis_video_writer_abort(w);
+    CHECK(alvis_video_open(pat, &v, errbuf, sizeof errbuf) == ALVIS_OK);
+    if (!v) return;
+    CHECK(alvis_video_read(v, 0, 6, 4, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
+    CHECK(frame_err(rgb, 6, 4, 0) <= 1e-5);
+    alvis_video_close(v);
+    CHECK(dir_entries(dir) == 3);
+    /* a PFM sequence: the same staging, the floats kept */
+    snprintf(pat2, sizeof pat2, "%s/f%%d.pfm", dir);
+    CHECK(alvis_video_encode(pat2, 6, 4, 24.0, 2, NULL, solid_gen, NULL, errbuf, sizeof errbuf) == ALVIS_OK);
+    alvis_image img;
+    CHECK(alvis_pfm_read(tpath("seq/f1.pfm"), &img, errbuf, sizeof errbuf) == ALVIS_OK);
+    if (img.rgb) {
+        float want[6 * 4 * 3];
+        solid_gen(1, 6, 4, want, NULL);
+        CHECK(img.width == 6 && img.height == 4 && !memcmp(img.rgb, want, sizeof want));
+        alvis_image_free(&img);
+    }
+    CHECK(dir_entries(dir) == 5);
 }
 
 /* the demo generator through the same encoder path: decoded frames match the generator */

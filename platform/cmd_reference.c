@@ -2,6 +2,7 @@
  * (error metrics of one image against another). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <getopt.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -66,6 +67,24 @@ static int bad_usage(const char *cmd, const char *what, const char *arg) {
     return 2;
 }
 
+/* long options; the val is the case label in the parsers below (no short options but -h) */
+static const struct option reference_opts[] = {
+    {"help", no_argument, NULL, 'h'},         {"quiet", no_argument, NULL, 'q'},
+    {"size", required_argument, NULL, 's'},   {"out", required_argument, NULL, 'o'},
+    {"spp", required_argument, NULL, 'p'},    {"strata", required_argument, NULL, 'S'},
+    {"threads", required_argument, NULL, 't'}, {"seed", required_argument, NULL, 'e'},
+    {NULL, 0, NULL, 0},
+};
+
+static const struct option compare_opts[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"mask", required_argument, NULL, 'm'},
+    {NULL, 0, NULL, 0},
+};
+
+/* getopt_long's '?' for "--flag=value" of a known flag (optopt set) vs an unknown option */
+static int takes_no_value(const char *arg) { return optopt && !strncmp(arg, "--", 2) && strchr(arg, '='); }
+
 static int input_status_exit(alvis_status st) {
     return (st == ALVIS_E_NO_MEMORY || st == ALVIS_E_UNSUPPORTED) ? 1 : 2;
 }
@@ -78,47 +97,37 @@ int alvis_cmd_reference(int argc, char **argv) {
     alvis_status st;
     char err[512] = "";
     float *rgb;
-    int i, quiet = 0, seed = 0, rc = 0;
+    int c, quiet = 0, seed = 0, rc = 0;
 
     memset(&desc, 0, sizeof desc);
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
+    opterr = 0;
+    optind = 0; /* a full re-initialisation of GNU getopt */
+    while ((c = getopt_long(argc, argv, "-:h", reference_opts, NULL)) != -1) {
+        const char *a = argv[optind - 1];
         int *target = NULL;
         long lo = 0, hi = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            fputs(reference_usage, stdout);
-            return 0;
-        } else if (!strcmp(a, "--quiet")) {
-            quiet = 1;
+        switch (c) {
+        case 'h': fputs(reference_usage, stdout); return 0;
+        case 'q': quiet = 1; continue;
+        case 'o': out = optarg; continue;
+        case 's':
+            if (!parse_size(optarg, &desc.width, &desc.height))
+                return bad_usage("reference", "bad --size (WxH, 1..16384 each)", optarg);
             continue;
-        } else if (!strcmp(a, "--size")) {
-            if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
-            if (!parse_size(argv[++i], &desc.width, &desc.height))
-                return bad_usage("reference", "bad --size (WxH, 1..16384 each)", argv[i]);
+        case 'p': target = &desc.passes; lo = 1; hi = 1 << 20; break;
+        case 'S': target = &desc.strata; lo = 1; hi = ALVIS_REFERENCE_MAX_STRATA; break;
+        case 't': target = &desc.threads; lo = 1; hi = 256; break;
+        case 'e': target = &seed; lo = 0; hi = INT_MAX; break;
+        case 1:
+            if (optarg[0] == '-' && optarg[1]) return bad_usage("reference", "unknown option", optarg);
+            if (scene_path) return bad_usage("reference", "unexpected argument", optarg);
+            scene_path = optarg;
             continue;
-        } else if (!strcmp(a, "--out")) {
-            if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
-            out = argv[++i];
-            continue;
-        } else if (!strcmp(a, "--spp")) {
-            target = &desc.passes; lo = 1; hi = 1 << 20;
-        } else if (!strcmp(a, "--strata")) {
-            target = &desc.strata; lo = 1; hi = ALVIS_REFERENCE_MAX_STRATA;
-        } else if (!strcmp(a, "--threads")) {
-            target = &desc.threads; lo = 1; hi = 256;
-        } else if (!strcmp(a, "--seed")) {
-            target = &seed; lo = 0; hi = INT_MAX;
-        } else if (a[0] == '-' && a[1]) {
-            return bad_usage("reference", "unknown option", a);
-        } else if (!scene_path) {
-            scene_path = a;
-            continue;
-        } else {
-            return bad_usage("reference", "unexpected argument", a);
+        case ':': return bad_usage("reference", "missing value for", a);
+        default:
+            return bad_usage("reference", takes_no_value(a) ? "takes no value" : "unknown option", a);
         }
-        if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
-        if (!parse_int(argv[i + 1], lo, hi, target)) return bad_usage("reference", "bad value", argv[i + 1]);
-        i++;
+        if (!parse_int(optarg, lo, hi, target)) return bad_usage("reference", "bad value", optarg);
     }
     desc.seed = (uint32_t)seed;
     if (!scene_path) return bad_usage("reference", "missing SCENE", NULL);
@@ -174,24 +183,29 @@ int alvis_cmd_compare(int argc, char **argv) {
     alvis_compare_result r;
     alvis_status st;
     char err[512] = "";
-    int i, rc = 0;
+    int c, rc = 0;
 
-    for (i = 1; i < argc; i++) {
-        const char *s = argv[i];
-        if (!strcmp(s, "--help") || !strcmp(s, "-h")) {
+    opterr = 0;
+    optind = 0;
+    while ((c = getopt_long(argc, argv, "-:h", compare_opts, NULL)) != -1) {
+        const char *s = argv[optind - 1];
+        if (c == 'h') {
             fputs(compare_usage, stdout);
             return 0;
-        } else if (!strcmp(s, "--mask")) {
-            if (i + 1 >= argc) return bad_usage("compare", "missing value for", s);
-            pm = argv[++i];
-        } else if (s[0] == '-' && s[1]) {
-            return bad_usage("compare", "unknown option", s);
+        } else if (c == 'm') {
+            pm = optarg;
+        } else if (c == ':') {
+            return bad_usage("compare", "missing value for", s);
+        } else if (c != 1) {
+            return bad_usage("compare", takes_no_value(s) ? "takes no value" : "unknown option", s);
+        } else if (optarg[0] == '-' && optarg[1]) {
+            return bad_usage("compare", "unknown option", optarg);
         } else if (!pa) {
-            pa = s;
+            pa = optarg;
         } else if (!pb) {
-            pb = s;
+            pb = optarg;
         } else {
-            return bad_usage("compare", "unexpected argument", s);
+            return bad_usage("compare", "unexpected argument", optarg);
         }
     }
     if (!pa || !pb) return bad_usage("compare", "needs two images A B", NULL);

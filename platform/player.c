@@ -16,12 +16,14 @@
  * title. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include <GLES3/gl31.h>
@@ -56,8 +58,10 @@ static void help(FILE *f) {
             "Plays VIDEO on the area light of SCENE (glTF/OBJ) in a window, lighting the scene\n"
             "in real time with soft shadows (OpenGL ES 3.1 through SDL2).\n"
             "\n"
-            "options (default in brackets):\n"
-            "  --light VIDEO          video or image shown on the light (required); loops\n"
+            "options (default in brackets; --opt VALUE or --opt=VALUE):\n"
+            "  --light VIDEO          video or image shown on the light (required); a file\n"
+            "                         loops; a FIFO, - (stdin), capture device or URL is a live\n"
+            "                         source, shown as it comes (its last frame stays at its end)\n"
             "  --fullscreen           desktop-sized borderless fullscreen window [off]\n"
             "  --size WxH             window size in pixels [1280x720]\n"
             "  --quality Q            fast | default | high [default]\n"
@@ -82,81 +86,106 @@ static int usage_error(const char *what) {
     return 2;
 }
 
-/* Returns 0 ok, 1 --help printed, 2 error (printed). */
+enum { OPT_LIGHT = 256, OPT_FULLSCREEN, OPT_SIZE, OPT_QUALITY, OPT_STATS, OPT_REFINE,
+       OPT_SHOT_AT, OPT_SHOT_PREFIX, OPT_QUIT_AFTER };
+
+static const struct option long_opts[] = {
+    {"help", no_argument, NULL, 'h'},
+    {"light", required_argument, NULL, OPT_LIGHT},
+    {"fullscreen", no_argument, NULL, OPT_FULLSCREEN},
+    {"size", required_argument, NULL, OPT_SIZE},
+    {"quality", required_argument, NULL, OPT_QUALITY},
+    {"stats", no_argument, NULL, OPT_STATS},
+    {"refine", required_argument, NULL, OPT_REFINE},
+    {"screenshot-at", required_argument, NULL, OPT_SHOT_AT},
+    {"screenshot-prefix", required_argument, NULL, OPT_SHOT_PREFIX},
+    {"quit-after", required_argument, NULL, OPT_QUIT_AFTER},
+    {NULL, 0, NULL, 0},
+};
+
+/* One option with its value v; returns 0 or 2 (printed). */
+static int set_option(options *o, int c, const char *v) {
+    char *end;
+    switch (c) {
+    case OPT_FULLSCREEN: o->fullscreen = 1; return 0;
+    case OPT_STATS: o->overlay = 1; return 0;
+    case OPT_LIGHT: o->light = v; return 0;
+    case OPT_SHOT_PREFIX: o->shot_prefix = v; return 0;
+    case OPT_SIZE: {
+        char x;
+        int w, h;
+        if (sscanf(v, "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 1 || h < 1 || w > 16384 ||
+            h > 16384)
+            return usage_error("--size must be WxH, e.g. 1280x720");
+        o->width = w;
+        o->height = h;
+        return 0;
+    }
+    case OPT_QUALITY:
+        if (!strcmp(v, "fast")) o->quality = ALVIS_QUALITY_FAST;
+        else if (!strcmp(v, "default")) o->quality = ALVIS_QUALITY_DEFAULT;
+        else if (!strcmp(v, "high")) o->quality = ALVIS_QUALITY_HIGH;
+        else return usage_error("--quality must be fast, default or high");
+        return 0;
+    case OPT_SHOT_AT: {
+        const char *p = v;
+        o->shot_count = 0;
+        while (*p) {
+            double t = strtod(p, &end);
+            if (end == p || !(t >= 0.0) || o->shot_count == 8 || (*end && *end != ','))
+                return usage_error("--screenshot-at must be up to 8 times T1,T2,... >= 0");
+            o->shot_at[o->shot_count++] = t;
+            p = *end ? end + 1 : end;
+        }
+        return o->shot_count ? 0 : usage_error("--screenshot-at needs a time");
+    }
+    case OPT_REFINE: {
+        long k = strtol(v, &end, 10);
+        if (end == v || *end || k < 2 || k > 32) return usage_error("--refine must be 2..32");
+        o->refine = (int)k;
+        return 0;
+    }
+    case OPT_QUIT_AFTER:
+        o->quit_after = strtod(v, &end);
+        if (end == v || *end || !(o->quit_after >= 0.0))
+            return usage_error("--quit-after must be a number of seconds >= 0");
+        return 0;
+    default: return usage_error("internal: unhandled option");
+    }
+}
+
+/* Returns 0 ok, 1 --help printed, 2 error (printed). getopt_long: --opt VALUE or --opt=VALUE. */
 static int parse_options(int argc, char **argv, options *o) {
     memset(o, 0, sizeof *o);
     o->width = 1280;
     o->height = 720;
     o->quality = ALVIS_QUALITY_DEFAULT;
     o->shot_prefix = "shot";
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+    opterr = 0;
+    optind = 0; /* a full re-initialisation of GNU getopt */
+    int c;
+    while ((c = getopt_long(argc, argv, "-:h", long_opts, NULL)) != -1) {
+        const char *a = argv[optind - 1];
+        char m[96];
+        if (c == 'h') {
             help(stdout);
             return 1;
-        } else if (!strcmp(a, "--fullscreen")) {
-            o->fullscreen = 1;
-        } else if (!strcmp(a, "--stats")) {
-            o->overlay = 1;
-        } else if (!strcmp(a, "--light") || !strcmp(a, "--size") || !strcmp(a, "--quality") ||
-                   !strcmp(a, "--screenshot-at") || !strcmp(a, "--screenshot-prefix") ||
-                   !strcmp(a, "--quit-after") || !strcmp(a, "--refine")) {
-            if (!v) {
-                char m[96];
-                snprintf(m, sizeof m, "%s needs a value", a);
+        } else if (c == ':') {
+            snprintf(m, sizeof m, "%.60s needs a value", a);
+            return usage_error(m);
+        } else if (c == '?') {
+            int flag = optopt && !strncmp(a, "--", 2) && strchr(a, '=');
+            snprintf(m, sizeof m, flag ? "'%.60s': the option takes no value" : "unknown option '%.60s'", a);
+            return usage_error(m);
+        } else if (c == 1) {
+            if (optarg[0] == '-' && optarg[1]) {
+                snprintf(m, sizeof m, "unknown option '%.60s'", optarg);
                 return usage_error(m);
             }
-            i++;
-            if (!strcmp(a, "--light")) {
-                o->light = v;
-            } else if (!strcmp(a, "--size")) {
-                char x;
-                int w, h;
-                if (sscanf(v, "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 1 || h < 1 ||
-                    w > 16384 || h > 16384)
-                    return usage_error("--size must be WxH, e.g. 1280x720");
-                o->width = w;
-                o->height = h;
-            } else if (!strcmp(a, "--quality")) {
-                if (!strcmp(v, "fast")) o->quality = ALVIS_QUALITY_FAST;
-                else if (!strcmp(v, "default")) o->quality = ALVIS_QUALITY_DEFAULT;
-                else if (!strcmp(v, "high")) o->quality = ALVIS_QUALITY_HIGH;
-                else return usage_error("--quality must be fast, default or high");
-            } else if (!strcmp(a, "--screenshot-at")) {
-                const char *p = v;
-                o->shot_count = 0;
-                while (*p) {
-                    char *end;
-                    double t = strtod(p, &end);
-                    if (end == p || !(t >= 0.0) || o->shot_count == 8 || (*end && *end != ','))
-                        return usage_error("--screenshot-at must be up to 8 times T1,T2,... >= 0");
-                    o->shot_at[o->shot_count++] = t;
-                    p = *end ? end + 1 : end;
-                }
-                if (!o->shot_count) return usage_error("--screenshot-at needs a time");
-            } else if (!strcmp(a, "--screenshot-prefix")) {
-                o->shot_prefix = v;
-            } else if (!strcmp(a, "--refine")) {
-                char *end;
-                long k = strtol(v, &end, 10);
-                if (end == v || *end || k < 2 || k > 32)
-                    return usage_error("--refine must be 2..32");
-                o->refine = (int)k;
-            } else {
-                char *end;
-                o->quit_after = strtod(v, &end);
-                if (end == v || *end || !(o->quit_after >= 0.0))
-                    return usage_error("--quit-after must be a number of seconds >= 0");
-            }
-        } else if (a[0] == '-') {
-            char m[96];
-            snprintf(m, sizeof m, "unknown option '%.60s'", a);
-            return usage_error(m);
-        } else if (!o->scene) {
-            o->scene = a;
-        } else {
-            return usage_error("more than one SCENE");
+            if (o->scene) return usage_error("more than one SCENE");
+            o->scene = optarg;
+        } else if (set_option(o, c, optarg)) {
+            return 2;
         }
     }
     if (!o->scene) return usage_error("missing SCENE");
@@ -186,6 +215,7 @@ typedef struct decoder {
     int64_t next;        /* unwrapped frame number the decoder reads next */
     int64_t wanted;      /* what the display clock shows now (written by the render thread) */
     int quit, failed;
+    int ended; /* a live source ended: the last frame stays on the light */
     char err[256];
     pthread_mutex_t mu;
     pthread_cond_t cv;
@@ -214,7 +244,8 @@ static void *decode_main(void *arg) {
         d->state[s] = SLOT_BUSY;
         pthread_mutex_unlock(&d->mu);
 
-        int64_t src = k % d->info.frame_count;
+        /* only regular files loop; a live source goes on in order until it ends */
+        int64_t src = d->info.live ? k : k % d->info.frame_count;
         char err[256];
         alvis_status st = alvis_video_read(d->video, src, d->w, d->h, ALVIS_FIT_STRETCH, d->rgb,
                                            err, sizeof err);
@@ -229,6 +260,11 @@ static void *decode_main(void *arg) {
             }
         }
         pthread_mutex_lock(&d->mu);
+        if (st == ALVIS_E_NOT_FOUND && d->info.live) {
+            d->ended = 1;
+            d->state[s] = SLOT_FREE;
+            break;
+        }
         if (st != ALVIS_OK) {
             snprintf(d->err, sizeof d->err, "%s", err);
             d->failed = 1;
@@ -470,12 +506,15 @@ typedef struct app {
     overlay ov;
 } app;
 
-static int run(app *a) {
-    char err[512] = "";
+/* The scene (a regular file) and the light's decoder. */
+static int load_inputs(app *a, char *err, size_t errlen) {
     options *o = &a->o;
-    int rc;
-
-    alvis_status st = alvis_scene_import(o->scene, &a->scene, err, sizeof err);
+    struct stat sb;
+    if (stat(o->scene, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+        fprintf(stderr, "%s: not a regular file (a scene is read from a file)\n", o->scene);
+        return 2;
+    }
+    alvis_status st = alvis_scene_import(o->scene, &a->scene, err, errlen);
     if (st != ALVIS_OK) {
         fprintf(stderr, "%s\n", err);
         return st == ALVIS_E_NO_MEMORY ? 1 : 2;
@@ -488,13 +527,15 @@ static int run(app *a) {
     }
     if (!a->scene.has_camera)
         alvis_camera_fit(a->scene.bounds_min, a->scene.bounds_max, &a->scene.camera);
-    rc = decoder_open(&a->dec, o->light, err, sizeof err);
+    int rc = decoder_open(&a->dec, o->light, err, errlen);
     a->dec_open = a->dec.video != NULL;
-    if (rc) {
-        fprintf(stderr, "%s\n", err);
-        return rc;
-    }
+    if (rc) fprintf(stderr, "%s\n", err);
+    return rc;
+}
 
+/* The SDL window and its GLES 3.1 context. */
+static int open_window(app *a) {
+    options *o = &a->o;
     SDL_SetHint(SDL_HINT_VIDEO_X11_FORCE_EGL, "1"); /* GLES through EGL, as libGLESv2 expects */
     if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_EVENTS) != 0) {
         fprintf(stderr, "alvis-play: SDL_Init: %s\n", SDL_GetError());
@@ -531,8 +572,14 @@ static int run(app *a) {
                 minor, (const char *)glGetString(GL_VERSION));
         return 1;
     }
+    return 0;
+}
 
+/* The renderer, the light textures, the overlay and the decoder thread. */
+static int start_renderer(app *a) {
+    options *o = &a->o;
     alvis_renderer_desc desc;
+    alvis_status st;
     memset(&desc, 0, sizeof desc);
     desc.quality = o->quality;
     desc.refine_steps = o->refine;
@@ -545,7 +592,6 @@ static int run(app *a) {
         fprintf(stderr, "%s: %s\n", o->scene, alvis_renderer_last_error(a->r));
         return st == ALVIS_E_NO_MEMORY || st == ALVIS_E_GL ? 1 : 2;
     }
-
     glGenTextures(2, a->light_tex);
     for (int i = 0; i < 2; i++) {
         glBindTexture(GL_TEXTURE_2D, a->light_tex[i]);
@@ -561,160 +607,205 @@ static int run(app *a) {
         return 1;
     }
     a->thread_started = 1;
-
-    float centre[3];
-    for (int i = 0; i < 3; i++) centre[i] = 0.5f * (a->scene.bounds_min[i] + a->scene.bounds_max[i]);
-    const alvis_camera base = a->scene.camera;
-    float yaw = 0.0f, pitch = 0.0f;
-    int camera_dirty = 1, paused = 0, overlay_on = o->overlay, shots_done = 0, have_light = 0;
-    double t0 = now_s(), video_clock = 0.0, last = t0, fps = 0.0, fps_t = t0;
-    int64_t frames = 0, reused = 0, fps_frames = 0, shown_seq = -1;
-    double busy_s = 0.0; /* time in loop iterations that rendered (not reused) */
-    double title_t = -1.0;
-    int title_reused = -1;
-    alvis_frame_stats stats;
-    memset(&stats, 0, sizeof stats);
-    char line[OVERLAY_MAX + 1] = "";
-
-    for (;;) {
-        SDL_Event ev;
-        int quit = 0;
-        while (SDL_PollEvent(&ev)) {
-            if (ev.type == SDL_QUIT) quit = 1;
-            if (ev.type != SDL_KEYDOWN) continue;
-            switch (ev.key.keysym.sym) {
-            case SDLK_ESCAPE:
-            case SDLK_q: quit = 1; break;
-            case SDLK_SPACE: paused = !paused; break;
-            case SDLK_s: overlay_on = !overlay_on; break;
-            case SDLK_LEFT: yaw -= 0.0872665f; camera_dirty = 1; break;
-            case SDLK_RIGHT: yaw += 0.0872665f; camera_dirty = 1; break;
-            case SDLK_UP: pitch -= 0.0872665f; camera_dirty = 1; break;
-            case SDLK_DOWN: pitch += 0.0872665f; camera_dirty = 1; break;
-            default: break;
-            }
-            if (pitch > 1.4f) pitch = 1.4f;
-            if (pitch < -1.4f) pitch = -1.4f;
-        }
-        double t = now_s();
-        if (quit || (o->quit_after > 0.0 && t - t0 >= o->quit_after)) break;
-        if (!paused) video_clock += t - last;
-        last = t;
-
-        if (camera_dirty) {
-            alvis_camera cam;
-            orbit_camera(&base, centre, yaw, pitch, &cam);
-            if ((st = alvis_renderer_set_camera(a->r, &cam)) != ALVIS_OK) {
-                fprintf(stderr, "alvis-play: camera: %s\n", alvis_renderer_last_error(a->r));
-                return 1;
-            }
-            camera_dirty = 0;
-        }
-
-        /* the frame the display clock shows; the first one is waited for (nothing to show) */
-        int64_t wanted = (int64_t)floor(video_clock * a->dec.info.fps + 1e-6);
-        int slot;
-        do {
-            slot = take_frame(&a->dec, wanted);
-            if (slot < 0 && !have_light) {
-                pthread_mutex_lock(&a->dec.mu);
-                int failed = a->dec.failed;
-                pthread_mutex_unlock(&a->dec.mu);
-                if (failed) break;
-                SDL_Delay(1);
-            }
-        } while (slot < 0 && !have_light);
-        if (slot >= 0 && a->dec.seq[slot] != shown_seq) {
-            int next = a->light_cur ^ 1; /* not the texture the previous frame read */
-            glBindTexture(GL_TEXTURE_2D, a->light_tex[next]);
-            glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, a->dec.w, a->dec.h, GL_RGBA, GL_UNSIGNED_BYTE,
-                            a->dec.pixels[slot]);
-            shown_seq = a->dec.seq[slot];
-            a->light_cur = next;
-            st = alvis_renderer_set_light_texture(a->r, 0, a->light_tex[next], a->dec.w, a->dec.h,
-                                                  ALVIS_TEXTURE_SRGB);
-            if (st != ALVIS_OK) {
-                fprintf(stderr, "alvis-play: light: %s\n", alvis_renderer_last_error(a->r));
-                return 1;
-            }
-            have_light = 1;
-        }
-        if (slot >= 0) release_slot(&a->dec, slot);
-        pthread_mutex_lock(&a->dec.mu);
-        int failed = a->dec.failed;
-        if (failed) memcpy(err, a->dec.err, sizeof a->dec.err);
-        pthread_mutex_unlock(&a->dec.mu);
-        if (failed) {
-            fprintf(stderr, "%s\n", err);
-            return 2;
-        }
-
-        int fw = 0, fh = 0;
-        SDL_GL_GetDrawableSize(a->win, &fw, &fh);
-        if (fw < 1 || fh < 1) {
-            SDL_Delay(10);
-            continue;
-        }
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        if ((st = alvis_renderer_render(a->r, 0, 0, 0, fw, fh, &stats)) != ALVIS_OK) {
-            fprintf(stderr, "alvis-play: render: %s\n", alvis_renderer_last_error(a->r));
-            return 1;
-        }
-        frames++;
-        fps_frames++;
-        reused += stats.frame_reused;
-        if (t - fps_t >= 0.5) {
-            fps = (double)fps_frames / (t - fps_t);
-            fps_frames = 0;
-            fps_t = t;
-        }
-        snprintf(line, sizeof line,
-                 "%.1f fps  light %.1f vox %.1f coarse %.1f gbuf %.1f gather %.1f filter %.1f "
-                 "total %.1f ms  vpls %u%s%s%s",
-                 fps, stats.ms_light, stats.ms_voxelize, stats.ms_coarse, stats.ms_gbuffer,
-                 stats.ms_gather, stats.ms_filter, stats.ms_total, (unsigned)stats.vpls,
-                 stats.frame_reused ? "  reused" : "", paused ? "  paused" : "",
-                 stats.refine_done < stats.refine_steps ? "  refining" : "");
-        if (overlay_on) {
-            int scale = fh >= 720 ? 3 : 2;
-            overlay_draw(&a->ov, line, fw, fh, scale);
-        }
-        /* the title carries the same line: at most 4 updates a second, and at once when the
-         * frame starts or stops being reused */
-        if (t - title_t >= 0.25 || stats.frame_reused != title_reused) {
-            char title[OVERLAY_MAX + 16];
-            snprintf(title, sizeof title, "alvis-play  %s", line);
-            SDL_SetWindowTitle(a->win, title);
-            title_t = t;
-            title_reused = stats.frame_reused;
-        }
-        while (shots_done < o->shot_count && t - t0 >= o->shot_at[shots_done]) {
-            char path[1024];
-            snprintf(path, sizeof path, "%s%d.png", o->shot_prefix, shots_done);
-            if (screenshot(path, fw, fh, err, sizeof err)) {
-                fprintf(stderr, "%s\n", err);
-                return 1;
-            }
-            printf("alvis-play: screenshot %s at %.2f s, video frame %lld, %dx%d\n", path, t - t0,
-                   (long long)(shown_seq % a->dec.info.frame_count), fw, fh);
-            fflush(stdout);
-            shots_done++;
-        }
-        GLenum e = glGetError();
-        if (e != GL_NO_ERROR) {
-            fprintf(stderr, "alvis-play: GL error 0x%x\n", (unsigned)e);
-            return 1;
-        }
-        SDL_GL_SwapWindow(a->win);
-        if (!stats.frame_reused) busy_s += now_s() - t;
-        else SDL_Delay(5); /* nothing changed: don't spin */
-    }
-    double secs = now_s() - t0;
-    printf("alvis-play: %lld frames in %.2f s, %.2f fps, %lld reused, %.2f fps while playing\n",
-           (long long)frames, secs, secs > 0.0 ? (double)frames / secs : 0.0, (long long)reused,
-           busy_s > 0.0 ? (double)(frames - reused) / busy_s : 0.0);
     return 0;
+}
+
+/* What the main loop carries from frame to frame. */
+typedef struct loop_state {
+    float centre[3];
+    alvis_camera base;
+    float yaw, pitch;
+    int camera_dirty, paused, overlay_on, shots_done, have_light, quit;
+    double t0, t, video_clock, last, fps, fps_t, busy_s, title_t;
+    int64_t frames, reused, fps_frames, shown_seq;
+    int title_reused;
+    alvis_frame_stats stats;
+    char line[OVERLAY_MAX + 1];
+} loop_state;
+
+static void handle_events(loop_state *ls) {
+    SDL_Event ev;
+    while (SDL_PollEvent(&ev)) {
+        if (ev.type == SDL_QUIT) ls->quit = 1;
+        if (ev.type != SDL_KEYDOWN) continue;
+        switch (ev.key.keysym.sym) {
+        case SDLK_ESCAPE:
+        case SDLK_q: ls->quit = 1; break;
+        case SDLK_SPACE: ls->paused = !ls->paused; break;
+        case SDLK_s: ls->overlay_on = !ls->overlay_on; break;
+        case SDLK_LEFT: ls->yaw -= 0.0872665f; ls->camera_dirty = 1; break;
+        case SDLK_RIGHT: ls->yaw += 0.0872665f; ls->camera_dirty = 1; break;
+        case SDLK_UP: ls->pitch -= 0.0872665f; ls->camera_dirty = 1; break;
+        case SDLK_DOWN: ls->pitch += 0.0872665f; ls->camera_dirty = 1; break;
+        default: break;
+        }
+        if (ls->pitch > 1.4f) ls->pitch = 1.4f;
+        if (ls->pitch < -1.4f) ls->pitch = -1.4f;
+    }
+}
+
+/* Hands the newest decoded frame the display clock shows to the light (the first one is
+ * waited for: nothing to show before). Returns 0, or the exit status of a printed error. */
+static int update_light(app *a, loop_state *ls) {
+    int64_t wanted = (int64_t)floor(ls->video_clock * a->dec.info.fps + 1e-6);
+    int slot, failed, ended;
+    do {
+        slot = take_frame(&a->dec, wanted);
+        pthread_mutex_lock(&a->dec.mu);
+        failed = a->dec.failed;
+        ended = a->dec.ended;
+        pthread_mutex_unlock(&a->dec.mu);
+        if (slot < 0 && !ls->have_light && !failed && !ended) SDL_Delay(1);
+    } while (slot < 0 && !ls->have_light && !failed && !ended);
+    if (slot >= 0 && a->dec.seq[slot] != ls->shown_seq) {
+        int next = a->light_cur ^ 1; /* not the texture the previous frame read */
+        glBindTexture(GL_TEXTURE_2D, a->light_tex[next]);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, a->dec.w, a->dec.h, GL_RGBA, GL_UNSIGNED_BYTE,
+                        a->dec.pixels[slot]);
+        ls->shown_seq = a->dec.seq[slot];
+        a->light_cur = next;
+        alvis_status st = alvis_renderer_set_light_texture(a->r, 0, a->light_tex[next], a->dec.w,
+                                                           a->dec.h, ALVIS_TEXTURE_SRGB);
+        if (st != ALVIS_OK) {
+            fprintf(stderr, "alvis-play: light: %s\n", alvis_renderer_last_error(a->r));
+            return 1;
+        }
+        ls->have_light = 1;
+    }
+    if (slot >= 0) release_slot(&a->dec, slot);
+    pthread_mutex_lock(&a->dec.mu);
+    failed = a->dec.failed;
+    ended = a->dec.ended && !ls->have_light;
+    pthread_mutex_unlock(&a->dec.mu);
+    if (failed) {
+        fprintf(stderr, "%s\n", a->dec.err);
+        return 2;
+    }
+    if (ended) {
+        fprintf(stderr, "%s: ended before its first frame\n", a->o.light);
+        return 2;
+    }
+    return 0;
+}
+
+/* The overlay line, the window title (at most 4 updates a second, and at once when the frame
+ * starts or stops being reused) and the screenshots due. */
+static int present_extras(app *a, loop_state *ls, int fw, int fh) {
+    const alvis_frame_stats *s = &ls->stats;
+    char err[512];
+    snprintf(ls->line, sizeof ls->line,
+             "%.1f fps  light %.1f vox %.1f coarse %.1f gbuf %.1f gather %.1f filter %.1f "
+             "total %.1f ms  vpls %u%s%s%s",
+             ls->fps, s->ms_light, s->ms_voxelize, s->ms_coarse, s->ms_gbuffer, s->ms_gather,
+             s->ms_filter, s->ms_total, (unsigned)s->vpls, s->frame_reused ? "  reused" : "",
+             ls->paused ? "  paused" : "", s->refine_done < s->refine_steps ? "  refining" : "");
+    if (ls->overlay_on) overlay_draw(&a->ov, ls->line, fw, fh, fh >= 720 ? 3 : 2);
+    if (ls->t - ls->title_t >= 0.25 || s->frame_reused != ls->title_reused) {
+        char title[OVERLAY_MAX + 16];
+        snprintf(title, sizeof title, "alvis-play  %s", ls->line);
+        SDL_SetWindowTitle(a->win, title);
+        ls->title_t = ls->t;
+        ls->title_reused = s->frame_reused;
+    }
+    const options *o = &a->o;
+    while (ls->shots_done < o->shot_count && ls->t - ls->t0 >= o->shot_at[ls->shots_done]) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s%d.png", o->shot_prefix, ls->shots_done);
+        if (screenshot(path, fw, fh, err, sizeof err)) {
+            fprintf(stderr, "%s\n", err);
+            return 1;
+        }
+        int64_t shown = a->dec.info.live ? ls->shown_seq : ls->shown_seq % a->dec.info.frame_count;
+        printf("alvis-play: screenshot %s at %.2f s, video frame %lld, %dx%d\n", path,
+               ls->t - ls->t0, (long long)shown, fw, fh);
+        fflush(stdout);
+        ls->shots_done++;
+    }
+    return 0;
+}
+
+/* One iteration of the main loop: events, camera, light, render, extras, swap. Returns 0 to
+ * go on, -1 to quit, or an exit status. */
+static int loop_step(app *a, loop_state *ls) {
+    alvis_status st;
+    handle_events(ls);
+    ls->t = now_s();
+    if (ls->quit || (a->o.quit_after > 0.0 && ls->t - ls->t0 >= a->o.quit_after)) return -1;
+    if (!ls->paused) ls->video_clock += ls->t - ls->last;
+    ls->last = ls->t;
+    if (ls->camera_dirty) {
+        alvis_camera cam;
+        orbit_camera(&ls->base, ls->centre, ls->yaw, ls->pitch, &cam);
+        if ((st = alvis_renderer_set_camera(a->r, &cam)) != ALVIS_OK) {
+            fprintf(stderr, "alvis-play: camera: %s\n", alvis_renderer_last_error(a->r));
+            return 1;
+        }
+        ls->camera_dirty = 0;
+    }
+    int rc = update_light(a, ls);
+    if (rc) return rc;
+    int fw = 0, fh = 0;
+    SDL_GL_GetDrawableSize(a->win, &fw, &fh);
+    if (fw < 1 || fh < 1) {
+        SDL_Delay(10);
+        return 0;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if ((st = alvis_renderer_render(a->r, 0, 0, 0, fw, fh, &ls->stats)) != ALVIS_OK) {
+        fprintf(stderr, "alvis-play: render: %s\n", alvis_renderer_last_error(a->r));
+        return 1;
+    }
+    ls->frames++;
+    ls->fps_frames++;
+    ls->reused += ls->stats.frame_reused;
+    if (ls->t - ls->fps_t >= 0.5) {
+        ls->fps = (double)ls->fps_frames / (ls->t - ls->fps_t);
+        ls->fps_frames = 0;
+        ls->fps_t = ls->t;
+    }
+    if ((rc = present_extras(a, ls, fw, fh))) return rc;
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR) {
+        fprintf(stderr, "alvis-play: GL error 0x%x\n", (unsigned)e);
+        return 1;
+    }
+    SDL_GL_SwapWindow(a->win);
+    if (!ls->stats.frame_reused) ls->busy_s += now_s() - ls->t;
+    else SDL_Delay(5); /* nothing changed: don't spin */
+    return 0;
+}
+
+static int run(app *a) {
+    char err[512] = "";
+    int rc;
+    if ((rc = load_inputs(a, err, sizeof err)) || (rc = open_window(a)) || (rc = start_renderer(a)))
+        return rc;
+    loop_state *ls = calloc(1, sizeof *ls);
+    if (!ls) {
+        fprintf(stderr, "alvis-play: out of memory\n");
+        return 1;
+    }
+    for (int i = 0; i < 3; i++) ls->centre[i] = 0.5f * (a->scene.bounds_min[i] + a->scene.bounds_max[i]);
+    ls->base = a->scene.camera;
+    ls->camera_dirty = 1;
+    ls->overlay_on = a->o.overlay;
+    ls->t0 = ls->last = ls->fps_t = now_s();
+    ls->shown_seq = -1;
+    ls->title_t = -1.0;
+    ls->title_reused = -1;
+    while ((rc = loop_step(a, ls)) == 0) {
+    }
+    if (rc < 0) {
+        double secs = now_s() - ls->t0;
+        printf("alvis-play: %lld frames in %.2f s, %.2f fps, %lld reused, %.2f fps while playing\n",
+               (long long)ls->frames, secs, secs > 0.0 ? (double)ls->frames / secs : 0.0,
+               (long long)ls->reused,
+               ls->busy_s > 0.0 ? (double)(ls->frames - ls->reused) / ls->busy_s : 0.0);
+        rc = 0;
+    }
+    free(ls);
+    return rc;
 }
 
 int main(int argc, char **argv) {

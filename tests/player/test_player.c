@@ -127,8 +127,11 @@ static int session(void) {
         int lf = open(logpath, O_WRONLY | O_CREAT | O_TRUNC, 0644);
         dup2(lf, 1);
         dup2(lf, 2);
-        execl(player, player, SCENE, "--light", VIDEO, "--size", "320x180", "--quality", "fast",
-              "--screenshot-at", "1.0,2.5", "--screenshot-prefix", prefix, (char *)NULL);
+        /* GNU --opt=value and --opt value mixed: both are the same to getopt_long */
+        char prefix_opt[1200];
+        snprintf(prefix_opt, sizeof prefix_opt, "--screenshot-prefix=%s", prefix);
+        execl(player, player, SCENE, "--light", VIDEO, "--size=320x180", "--quality", "fast",
+              "--screenshot-at=1.0,2.5", prefix_opt, (char *)NULL);
         _exit(127);
     }
     /* both screenshots (or the player's death), at most 40 s */
@@ -296,6 +299,34 @@ static void test_help_and_usage(void) {
     CHECK(strstr(out, "no_such_video.mp4") != NULL);
     CHECK(run_capture("no_such_scene.gltf --light " VIDEO, out, sizeof out) == 2);
     CHECK(strstr(out, "no_such_scene.gltf") != NULL);
+    /* --opt=value: the same one-line errors as --opt value */
+    char out2[8192];
+    CHECK(run_capture(SCENE " --light " VIDEO " --size 12", out, sizeof out) == 2);
+    CHECK(run_capture(SCENE " --light=" VIDEO " --size=12", out2, sizeof out2) == 2);
+    CHECK(!strcmp(out, out2) && strchr(out, '\n') == out + strlen(out) - 1);
+    CHECK(run_capture(SCENE " --light=" VIDEO " --refine=1", out2, sizeof out2) == 2);
+    CHECK(strstr(out2, "--refine") != NULL);
+    CHECK(run_capture(SCENE " --light=" VIDEO " --stats=1", out2, sizeof out2) == 2);
+    CHECK(strstr(out2, "--stats=1") != NULL);
+    /* a scene that is not a regular file (a FIFO would block an importer): exit 2 at once */
+    CHECK(run_capture("/dev/null --light " VIDEO, out2, sizeof out2) == 2);
+    CHECK(strstr(out2, "/dev/null") != NULL);
+}
+
+/* a live light (the video through stdin): it plays, and a screenshot shows its frame */
+static void test_live_light(void) {
+    if (xvfb_pid <= 0) SKIP("no Xvfb");
+    char out[8192], args[2048], path[1100];
+    snprintf(path, sizeof path, "%s/live0.png", outdir);
+    unlink(path);
+    snprintf(args, sizeof args, SCENE " --light - --size=160x90 --quality=fast --screenshot-at=1.0 "
+             "--quit-after=2.5 --screenshot-prefix=%s/live < " VIDEO, outdir);
+    CHECK(run_capture(args, out, sizeof out) == 0);
+    long long fr = -1;
+    const char *p = strstr(out, "video frame ");
+    if (p) fr = atoll(p + 12);
+    CHECK(file_exists(path) && fr >= 0);
+    if (fr < 0) fprintf(stderr, "player said: %s", out);
 }
 
 static void test_screenshots_written(void) {
@@ -413,6 +444,7 @@ int main(int argc, char **argv) {
     RUN(test_screen_shows_video);
     RUN(test_frames_differ);
     RUN(test_keys_pause_and_quit);
+    RUN(test_live_light);
     if (player_fps >= 0) printf("player fps while playing: %.2f at %dx%d fast (%lld frames reused)\n", player_fps, W, H, player_reused);
     if (xvfb_pid > 0) {
         kill(xvfb_pid, SIGTERM);

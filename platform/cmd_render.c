@@ -68,7 +68,7 @@ typedef struct options {
 static int usage(FILE *f) {
     fprintf(f,
             "usage: alvis render SCENE --size WxH --out FILE [options]\n"
-            "  (every --opt VALUE may also be written --opt=VALUE)\n"
+            "  (a value may also follow an = sign: --size=640x360)\n"
             "  SCENE              glTF (.gltf/.glb) or OBJ scene\n"
             "  --out FILE         .pfm (linear) or .png (sRGB) image; frames/%%04d.png|.pfm for\n"
             "                     a numbered sequence; .mp4/.mkv/.webm for a video\n"

@@ -58,7 +58,7 @@ static void help(FILE *f) {
             "Plays VIDEO on the area light of SCENE (glTF/OBJ) in a window, lighting the scene\n"
             "in real time with soft shadows (OpenGL ES 3.1 through SDL2).\n"
             "\n"
-            "options (default in brackets; --opt VALUE or --opt=VALUE):\n"
+            "options (default in brackets; a value may also follow an = sign: --size=1280x720):\n"
             "  --light VIDEO          video or image shown on the light (required); a file\n"
             "                         loops; a FIFO, - (stdin), capture device or URL is a live\n"
             "                         source, shown as it comes (its last frame stays at its end)\n"

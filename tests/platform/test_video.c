@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "alvis_io.h"
@@ -627,6 +628,56 @@ static void test_writer_errors(void) {
     CHECK(dir_entries(sub) == 1);
 }
 
+/* a live source through the API: a FIFO with a writer process is opened once, not counted
+ * (live, frame_count 0), read forward with skips, never backward, and its end is
+ * ALVIS_E_NOT_FOUND; the frames are the file's */
+static void test_live_fifo(void) {
+    const char *file = tpath("live.mkv"), *fifo = tpath("live.fifo");
+    alarm(60); /* a reader that opens the FIFO twice blocks forever: fail instead */
+    CHECK(alvis_video_encode(file, SW, SH, 10.0, 6, NULL, solid_gen, NULL, errbuf, sizeof errbuf) == ALVIS_OK);
+    CHECK(mkfifo(fifo, 0644) == 0);
+    pid_t pid = fork();
+    if (pid == 0) {
+        FILE *in = fopen(file, "rb"), *out = fopen(fifo, "wb");
+        char buf[4096];
+        size_t n;
+        while (in && out && (n = fread(buf, 1, sizeof buf, in)) > 0) fwrite(buf, 1, n, out);
+        if (out) fclose(out);
+        if (in) fclose(in);
+        _exit(0);
+    }
+    alvis_video *v = NULL;
+    CHECK(alvis_video_open(fifo, &v, errbuf, sizeof errbuf) == ALVIS_OK);
+    if (!v) fprintf(stderr, "  %s\n", errbuf);
+    if (v) {
+        alvis_video_info in;
+        alvis_video_get_info(v, &in);
+        CHECK(in.live == 1 && in.frame_count == 0 && in.width == SW);
+        static float rgb[SW * SH * 3];
+        CHECK(alvis_video_read(v, 0, SW, SH, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
+        CHECK(frame_err(rgb, SW, SH, 0) <= 0.02);
+        CHECK(alvis_video_read(v, 3, SW, SH, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
+        CHECK(frame_err(rgb, SW, SH, 3) <= 0.02);
+        CHECK(alvis_video_read(v, 1, SW, SH, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_E_ARGUMENT);
+        CHECK(alvis_video_read(v, 5, SW, SH, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
+        CHECK(frame_err(rgb, SW, SH, 5) <= 0.02);
+        CHECK(alvis_video_read(v, 6, SW, SH, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_E_NOT_FOUND);
+        CHECK(strstr(errbuf, "ended after 6 frames") != NULL);
+        alvis_video_close(v);
+    }
+    int st;
+    waitpid(pid, &st, 0);
+    /* a regular file is still counted and not live */
+    CHECK(alvis_video_open(file, &v, errbuf, sizeof errbuf) == ALVIS_OK);
+    if (v) {
+        alvis_video_info in;
+        alvis_video_get_info(v, &in);
+        CHECK(in.live == 0 && in.frame_count == 6);
+        alvis_video_close(v);
+    }
+    alarm(0);
+}
+
 int main(void) {
     snprintf(tdir, sizeof tdir, "/tmp/alvis_video_XXXXXX");
     if (!mkdtemp(tdir)) {
@@ -641,6 +692,7 @@ int main(void) {
     RUN(test_y4m);
     RUN(test_png_still_and_fit);
     RUN(test_png_sequence);
+    RUN(test_live_fifo);
     RUN(test_demo_content);
     RUN(test_shipped_demo);
     RUN(test_bad_inputs);

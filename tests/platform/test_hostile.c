@@ -6,7 +6,8 @@
  * byte for byte as it was; a truncated mkv exits 2 like a truncated mp4; a light video through
  * a FIFO and through stdin gives the same frames as from the file; a scene FIFO exits 2.
  * Every run goes through `timeout`, so a hang fails instead of blocking the suite. Runs from
- * the repository root (tests/run.sh does); the binary is $ALVIS_BIN or build/alvis. */
+ * the repository root (tests/run.sh does); the binary is $ALVIS_BIN, else BUILD/alvis next to
+ * this program's BUILD/tests/platform/ (so check-asan runs its own build), else build/alvis. */
 #define _DEFAULT_SOURCE /* usleep */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
@@ -312,9 +313,12 @@ static void test_scene_fifo(void) {
     sh("timeout 5 cat %s > /dev/null 2>&1 || true", in_dir("scene.gltf")); /* unblocks the writer */
 }
 
-int main(void) {
+int main(int argc, char **argv) {
     const char *b = getenv("ALVIS_BIN");
+    (void)argc;
     snprintf(bin, sizeof bin, "%s", b ? b : "build/alvis");
+    char *p = b ? NULL : strstr(argv[0], "/tests/platform/");
+    if (p) snprintf(bin, sizeof bin, "%.*s/alvis", (int)(p - argv[0]), argv[0]);
     if (!exists(bin) || !exists(SCENE)) {
         printf("SKIP no %s or not run from the repository root\n0 passed, 0 failed\n", bin);
         return 0;

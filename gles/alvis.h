@@ -7,18 +7,41 @@
  * Typical use (a kiosk app with a video texture):
  *     alvis_renderer_desc d = {0};            // 0 = default everywhere
  *     alvis_renderer *r;
- *     alvis_renderer_create(&d, &r);
+ *     if (alvis_renderer_create(&d, &r) != ALVIS_OK)   // r is NULL then
+ *         fail(alvis_renderer_last_error(NULL));
  *     alvis_renderer_set_scene(r, &scene);    // a core scene (alvis_scene_import fills one)
  *     per frame:
  *         alvis_renderer_set_light_texture(r, 0, video_tex, w, h, ALVIS_TEXTURE_SRGB);
  *         alvis_renderer_render(r, fbo, 0, 0, width, height, &stats);
  *     alvis_renderer_destroy(r);
  *
- * All calls must come from the thread whose GL context was current at create time. Compiles
+ * Contract of every call (what the library checks, and what it cannot):
+ * - Context. The GL context current at create is the renderer's: every later call, destroy
+ *   included, must find it current, on the thread that created the renderer. A call that
+ *   finds no context current returns ALVIS_E_GL and does nothing. Where the process has EGL
+ *   or OSMesa (looked up at run time with dlsym: libalvis links no EGL), a call that finds
+ *   *another* context current returns ALVIS_E_GL and does nothing too: its GL objects would
+ *   be the other context's (a destroy there would delete the app's own textures).
+ * - The app's GL errors. GL has one error flag per kind and no way to set one, so alvis sets
+ *   aside what the app left pending, checks only its own calls, and raises the app's errors
+ *   again before returning (with a side-effect-free call of the same kind: glEnable(0) for
+ *   GL_INVALID_ENUM, glLineWidth(-1) for GL_INVALID_VALUE, glEndQuery of an idle target for
+ *   GL_INVALID_OPERATION, a glClear of an empty framebuffer for
+ *   GL_INVALID_FRAMEBUFFER_OPERATION). So glGetError after a call returns what it would have
+ *   returned before it, and an ALVIS_E_GL status is always alvis's own error. The exception:
+ *   GL_OUT_OF_MEMORY, GL_CONTEXT_LOST and unknown codes cannot be raised again, and leave the
+ *   context state undefined; a call that finds one pending consumes it, does nothing and
+ *   returns ALVIS_E_GL with a message naming it.
+ * - Renderer pointers. NULL is refused (ALVIS_E_ARGUMENT; destroy(NULL) is a no-op). Using a
+ *   destroyed renderer is undefined behaviour in C; alvis keeps a registry of live renderers
+ *   and refuses (ALVIS_E_ARGUMENT, without reading the pointer) a destroyed one, a second
+ *   destroy included, unless a new renderer has since been given the same address.
+ * Calls on different renderers, each on its own thread and context, are independent. Compiles
  * as C99 and as C++. */
 #ifndef ALVIS_H
 #define ALVIS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "alvis_base.h"
@@ -39,7 +62,7 @@ typedef enum alvis_voxelizer {
 /* desc.flags */
 #define ALVIS_FLAG_NO_SHADOWS 0x1u   /* visibility off ("unshadowed") */
 #define ALVIS_FLAG_NO_COARSE 0x2u    /* fine march for every pair (no coarse classes) */
-#define ALVIS_FLAG_NO_FILTER 0x4u    /* interleaved result without the geometry-aware filter */
+#define ALVIS_FLAG_NO_FILTER 0x4u    /* deprecated: desc.filter = ALVIS_FILTER_NONE */
 #define ALVIS_FLAG_NO_NEAR_FIELD 0x8u /* point-VPL term everywhere (unbounded near the light) */
 #define ALVIS_FLAG_LINEAR_OUTPUT 0x10u /* write linear radiance instead of sRGB to the target */
 #define ALVIS_FLAG_NO_SKIP 0x20u     /* recompute everything every frame (for tests) */
@@ -49,19 +72,33 @@ typedef enum alvis_voxelizer {
                                         per pixel while geometry, camera and VPL positions stay
                                         (needs <= 32 VPLs per subset): frames then skip all
                                         marching. */
-#define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone */
-#define ALVIS_FLAG_RATIO 0x100u      /* the ratio estimator (see alvis_render.h; the high preset
-                                        uses it by default) */
+#define ALVIS_FLAG_NO_RATIO 0x40u    /* deprecated: desc.filter = ALVIS_FILTER_PAPER */
+#define ALVIS_FLAG_RATIO 0x100u      /* deprecated: desc.filter = ALVIS_FILTER_RATIO */
+#define ALVIS_FLAG_PROFILE 0x200u    /* per-pass times in alvis_frame_stats (see there); without
+                                        it render() never waits for the GPU */
+/* The deprecated filter flags are refused (ALVIS_E_ARGUMENT) in contradictory pairs (RATIO with
+ * NO_RATIO or NO_FILTER) and together with a desc.filter other than ALVIS_FILTER_DEFAULT.
+ * Unknown flag bits are refused. */
 
-/* Zero-initialise, set what you need; 0 means the quality preset's value. */
+/* What combines the interleaved subsets (see alvis_render.h). */
+typedef enum alvis_filter_mode {
+    ALVIS_FILTER_DEFAULT = 0, /* the preset's: PAPER for fast, RATIO for default and high */
+    ALVIS_FILTER_PAPER,       /* the paper's geometry-aware filter of the shadowed sums */
+    ALVIS_FILTER_RATIO,       /* the ratio estimator: E = F * sum w S / sum w U */
+    ALVIS_FILTER_NONE         /* the interleaved result unfiltered (a tile pattern) */
+} alvis_filter_mode;
+
+/* Zero-initialise, set what you need; 0 means the quality preset's value. create checks every
+ * field and refuses the first one out of range with ALVIS_E_ARGUMENT and a message naming it
+ * ("gles: desc.tile_w 9 outside 1..8"); the ranges are the CPU renderer's and the CLI's. */
 typedef struct alvis_renderer_desc {
-    alvis_quality quality;
-    int vpls;          /* VPL budget per light */
-    int tile_w, tile_h; /* interleave tile; 1x1 = every VPL at every pixel */
-    int voxel_res;     /* voxels along the scene's longest axis */
-    int coarse_factor; /* fine voxels per coarse cell per axis */
+    alvis_quality quality; /* ALVIS_QUALITY_DEFAULT, _FAST or _HIGH */
+    int vpls;          /* VPL budget per light: 1..65536 */
+    int tile_w, tile_h; /* interleave tile, 1..8 each; 1x1 = every VPL at every pixel */
+    int voxel_res;     /* voxels along the scene's longest axis: 32..512 */
+    int coarse_factor; /* fine voxels per coarse cell per axis: 2, 4 or 8 */
     alvis_voxelizer voxelizer;
-    unsigned flags;
+    unsigned flags;    /* ALVIS_FLAG_* */
     void (*log)(void *user, const char *line);
     void *log_user;
     /* Progressive refinement (0 or 1: off, every frame at full quality). K >= 2: a frame whose
@@ -69,12 +106,16 @@ typedef struct alvis_renderer_desc {
      * subset (the others' visibility estimated from those); each following frame marches the
      * next 1/K and reads the earlier ones from the visibility cache, so K frames after the
      * last change the image equals the full-quality one bit for bit. A playing video does not
-     * restart it (fixed VPL positions; needs the visibility cache). */
+     * restart it (fixed VPL positions; needs the visibility cache). 0..32. */
     int refine_steps;
+    alvis_filter_mode filter;
 } alvis_renderer_desc;
 
-/* Per-frame timings (milliseconds; GPU timer queries where the driver has them, otherwise
- * glFinish-bracketed CPU times) and the counts that explain them. */
+/* Per-frame counts, and with ALVIS_FLAG_PROFILE the time of each pass in milliseconds:
+ * GPU time from GL_TIME_ELAPSED queries where the driver has GL_EXT_disjoint_timer_query
+ * (gpu_timers 1; render waits for the results once, at its end; a disjoint frame reports 0),
+ * else CPU time with a glFinish after every pass (gpu_timers 0). Without the flag every ms_
+ * field is 0 and render() adds no glFinish: asking for stats alone costs nothing. */
 typedef struct alvis_frame_stats {
     double ms_light;     /* light content: upload/downsample, readback, VPL selection */
     double ms_voxelize;  /* voxel grid (0 when skipped: static geometry) */
@@ -108,14 +149,24 @@ typedef enum alvis_texture_encoding {
     ALVIS_TEXTURE_SRGB        /* texel values are sRGB-encoded (decoded in the shaders) */
 } alvis_texture_encoding;
 
+/* Checks the desc (see alvis_renderer_desc), that a context is current and that it has what
+ * alvis needs (OpenGL ES 3.1, GL_EXT_color_buffer_float for RGBA32F targets, GL_EXT_float_blend,
+ * a 64 KB uniform block, 5 shader storage blocks in fragment shaders: ALVIS_E_UNSUPPORTED with
+ * the missing extension or limit named), then builds the programs. On any failure *dest is
+ * NULL and alvis_renderer_last_error(NULL) says why. desc NULL = all defaults. */
 alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_renderer **dest);
 /* The method parameters a desc stands for (its preset with the desc's fields and flags on
  * top), width x height: what the core CPU renderer needs to render the same image
  * (alvis_cpu_render_mt). No GL; desc NULL = all defaults. */
 void alvis_desc_params(const alvis_renderer_desc *desc, int width, int height,
                        alvis_render_params *dest);
-void alvis_renderer_destroy(alvis_renderer *r);
-/* Message of the last failure (one line; empty if none). */
+/* Deletes the renderer's GL objects (in its context, which must be current: else
+ * ALVIS_E_GL and nothing is freed, so destroy can be called again with the context current)
+ * and frees it. NULL: ALVIS_OK, nothing done. A renderer already destroyed: ALVIS_E_ARGUMENT
+ * (see the contract above). Destroy renderers before their context. */
+alvis_status alvis_renderer_destroy(alvis_renderer *r);
+/* Message of r's last failure (one line; empty if none). r NULL: the calling thread's last
+ * failure message of any call (thread-local; the only one a failed create leaves). */
 const char *alvis_renderer_last_error(const alvis_renderer *r);
 
 /* Uploads the scene's geometry, materials, textures and lights (copied; the scene may be
@@ -137,14 +188,22 @@ alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
                                               unsigned int texture, int width, int height,
                                               alvis_texture_encoding encoding);
 /* Renders one frame into `framebuffer` (0 = the default one) at the viewport (x, y, w, h).
- * stats may be NULL. GL state: whatever the app left of scissor, blend, depth, stencil, cull,
+ * stats may be NULL. A framebuffer name that is no framebuffer object, or an incomplete one:
+ * ALVIS_E_ARGUMENT before anything is drawn. Framebuffer 0 without a default framebuffer (a
+ * surfaceless context) renders offscreen only (read it with alvis_renderer_read_linear). The
+ * output is sRGB-encoded (ALVIS_FLAG_LINEAR_OUTPUT: linear) unless the target's draw buffer
+ * is an sRGB attachment (GL_FRAMEBUFFER_ATTACHMENT_COLOR_ENCODING GL_SRGB, with
+ * GL_FRAMEBUFFER_SRGB_EXT on where GL_EXT_sRGB_write_control has it): GL encodes there, so
+ * linear values are written and the stored texels are encoded once. GL state: whatever the app left of scissor, blend, depth, stencil, cull,
  * polygon offset, rasterizer discard, sample coverage and the write masks is reset first, and
  * render() returns with those disabled (write masks all on); it also changes the bound
  * framebuffer, program, vertex array, buffers, textures, image unit 0 and the viewport. */
 alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
                                    int width, int height, alvis_frame_stats *stats);
-/* The last rendered frame's linear radiance, width * height * 3 floats, row 0 top. */
-alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest);
+/* The last rendered frame's linear radiance, width * height * 3 floats, row 0 top, into
+ * rgb_dest of `capacity` floats: fewer than width * height * 3 is ALVIS_E_CAPACITY and
+ * nothing is written. */
+alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest, size_t capacity);
 /* GPU memory held by the renderer's buffers and textures, in bytes (an estimate from sizes). */
 uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r);
 

@@ -13,21 +13,7 @@
 #include "gl_util.h"
 #include "renderer_internal.h"
 
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
-
-/* Pass timing: glFinish-bracketed CPU time (llvmpipe has no timer queries). Only when the
- * caller asked for stats, so a kiosk frame is not serialized. */
-static double mark(int timing, double *t) {
-    if (!timing) return 0.0;
-    glFinish();
-    double n = now_ms(), d = n - *t;
-    *t = n;
-    return d;
-}
+/* Pass timing: alvis_gles__mark (gles/api.c), only with ALVIS_FLAG_PROFILE. */
 
 static GLint U(GLuint p, const char *name) { return glGetUniformLocation(p, name); }
 
@@ -215,7 +201,10 @@ static alvis_status update_vpls(alvis_renderer *r, int *reselected, uint32_t *sk
         gl->vpl_count = 0;
         alvis_status st = alvis_vpl_select(&gl->light, &o, gl->vpls, cap, &gl->vpl_count, &gl->vstats);
         if (st != ALVIS_OK) gl->vpl_count = 0; /* a degenerate light contributes nothing */
-        alvis_interleave_init(r->p.tile_w, r->p.tile_h, &gl->ilv);
+        st = alvis_interleave_init(r->p.tile_w, r->p.tile_h, &gl->ilv); /* API hook: checked */
+        if (st != ALVIS_OK)
+            return alvis_gles__fail(r, st, "gles: interleave %dx%d: %s", r->p.tile_w, r->p.tile_h,
+                                    alvis_status_message(st));
         int *scratch = malloc((size_t)(2 * (gl->vpl_count + 1)) * sizeof(int));
         if (!scratch) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
         alvis_interleave_assign(gl->vpls, gl->vpl_count, scratch, &gl->ilv);
@@ -909,13 +898,16 @@ static void present(alvis_renderer *r, unsigned fb, int x, int y, int w, int h) 
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, r->tex_out);
     glUniform1i(U(p, "u_img"), 0);
-    glUniform1i(U(p, "u_linear"), (r->desc.flags & ALVIS_FLAG_LINEAR_OUTPUT) != 0);
+    /* API hook: an sRGB target encodes itself (gles/api.c check_target) */
+    glUniform1i(U(p, "u_linear"), (r->desc.flags & ALVIS_FLAG_LINEAR_OUTPUT) != 0 ||
+                                      r->guard.target_srgb);
     glUniform4i(U(p, "u_viewport"), x, y, w, h);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
 
-alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
+/* API hook: the public alvis_renderer_render (gles/api.c) checks the target, then calls this */
+alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
                                    int w, int h, alvis_frame_stats *stats) {
     alvis_frame_stats s;
     memset(&s, 0, sizeof s);
@@ -941,8 +933,11 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     glStencilMask(0xFFu);
     alvis_status st = ensure_targets(r, w, h);
     if (st != ALVIS_OK) return st;
-    int timing = stats != NULL;
-    double t = timing ? (glFinish(), now_ms()) : 0.0, t_start = t;
+    /* API hook: times only with ALVIS_FLAG_PROFILE (timer queries or glFinish, gles/api.c) */
+    int timing = stats != NULL && (r->desc.flags & ALVIS_FLAG_PROFILE) != 0;
+    double t, t_start;
+    alvis_gles__timing_begin(r, timing, &t);
+    t_start = t;
     int skip = !(r->desc.flags & ALVIS_FLAG_NO_SKIP);
     if (skip && r->frame_valid && r->frame_full && r->frame_w == w && r->frame_h == h &&
         r->frame_camera_serial == r->camera_serial && r->frame_geometry_serial == r->geometry_serial &&
@@ -951,8 +946,9 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         present(r, framebuffer, x, y, w, h);
         s.frame_reused = 1;
         s.refine_done = s.refine_steps = r->frame_refine_steps; /* converged */
-        s.ms_filter = mark(timing, &t);
+        alvis_gles__mark(r, timing, &t, &s.ms_filter);
         s.ms_total = s.ms_filter;
+        alvis_gles__timing_end(r, timing, &s); /* API hook: GPU times */
         s.vpls = (uint32_t)r->vpl_total;
         memcpy(s.voxel_res, r->grid.res, sizeof s.voxel_res);
         if (stats) *stats = s;
@@ -961,7 +957,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     st = update_vpls(r, &s.vpls_reselected, &s.strata_skipped);
     if (st != ALVIS_OK) return st;
     s.vpls = (uint32_t)r->vpl_total;
-    s.ms_light = mark(timing, &t);
+    alvis_gles__mark(r, timing, &t, &s.ms_light);
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL;
     if (vis && (r->geometry_dirty || !skip)) {
         st = voxelize(r, skip, &s.triangles_voxelized);
@@ -971,7 +967,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         s.voxelized = 1;
         r->march_work = 0.0;
     }
-    s.ms_voxelize = mark(timing, &t);
+    alvis_gles__mark(r, timing, &t, &s.ms_voxelize);
     /* the G-buffer depends on camera and geometry, and at the lights' pixels on light content */
     int gbuf_keep = skip && r->gbuf_valid && r->gbuf_camera_serial == r->camera_serial &&
                     r->gbuf_geometry_serial == r->geometry_serial &&
@@ -981,7 +977,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     r->gbuf_valid = 1;
     r->gbuf_camera_serial = r->camera_serial;
     r->gbuf_geometry_serial = r->geometry_serial;
-    s.ms_gbuffer = mark(timing, &t);
+    alvis_gles__mark(r, timing, &t, &s.ms_gbuffer);
     int cache = 0, most = 1, per_pass = 1;
     int passes = gather_passes(r, &most, &per_pass); /* most: VPLs per subset */
     if (r->vis_cache) {
@@ -1034,7 +1030,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
      * 1/K; the ones before march without them): a frame served by the visibility cache, a
      * single-frame render or geometry moving every frame never pays for them. */
     double work = !vis ? 0.0 : cache == 2 ? 0.0 : cache == 3 ? 1.0 / (double)refine : 1.0;
-    double ms_setup = mark(timing, &t); /* the caches' buffers: counted with the gather */
+    alvis_gles__mark(r, timing, &t, &s.ms_gather); /* the caches' buffers: counted with the gather */
     if (vis && r->p.coarse_visibility && (r->classes_dirty || !skip)) {
         if (!skip || (work > 0.0 && r->march_work + work >= ALVIS_GLES_CLASSIFY_AFTER - 1e-9)) {
             st = classify(r);
@@ -1047,7 +1043,7 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     }
     r->march_work += work;
     s.coarse_unoccluded_fraction = r->unoccluded_fraction;
-    s.ms_coarse = mark(timing, &t);
+    alvis_gles__mark(r, timing, &t, &s.ms_coarse);
     draw_gather(r, w, h, cache, refine_done, refine);
     /* the factor cache written now is read by later frames' draws */
     if (cache == 1 || cache == 3) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
@@ -1061,15 +1057,16 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         r->vis_geometry_serial = r->geometry_serial;
         r->vis_vpl_hash = r->vpl_hash;
     }
-    s.ms_gather = mark(timing, &t) + ms_setup;
+    alvis_gles__mark(r, timing, &t, &s.ms_gather);
     if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) {
         draw_unshadowed(r, w, h, fcache);
         if (fcache == 1) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     }
     draw_filter(r, w, h);
     present(r, framebuffer, x, y, w, h);
-    s.ms_filter = mark(timing, &t);
+    alvis_gles__mark(r, timing, &t, &s.ms_filter);
     s.ms_total = timing ? t - t_start : 0.0;
+    alvis_gles__timing_end(r, timing, &s); /* API hook: GPU times */
     memcpy(s.voxel_res, r->grid.res, sizeof s.voxel_res);
     st = alvis_gles__check("gles: render", r->err, sizeof r->err);
     if (st != ALVIS_OK) return st;
@@ -1085,7 +1082,8 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     return ALVIS_OK;
 }
 
-alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest) {
+/* API hook: the public alvis_renderer_read_linear (gles/api.c) checks the capacity */
+alvis_status alvis_gles__read_linear(alvis_renderer *r, float *rgb_dest) {
     if (!r || !rgb_dest) return ALVIS_E_ARGUMENT;
     if (!r->frame_valid) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: nothing rendered yet");
     int w = r->target_w, h = r->target_h;

@@ -34,6 +34,7 @@ alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fm
     va_start(ap, fmt);
     vsnprintf(r->err, sizeof r->err, fmt, ap);
     va_end(ap);
+    alvis_gles__set_thread_error(r->err); /* API hook: alvis_renderer_last_error(NULL) */
     if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
     return st;
 }
@@ -68,10 +69,8 @@ void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
     if (d->coarse_factor > 0) p.coarse_factor = d->coarse_factor;
     if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VISIBILITY_NONE;
     if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
-    if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
-    if (d->flags & ALVIS_FLAG_RATIO) p.ratio = 1;
-    if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
+    alvis_gles__apply_filter(d, &p); /* API hook: desc.filter or the deprecated flags */
     if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
     *dest = p;
 }
@@ -184,13 +183,15 @@ static alvis_status build_programs(alvis_renderer *r) {
         free(lib);
         if (st != ALVIS_OK) {
             if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
+            alvis_gles__set_thread_error(r->err); /* API hook: create's message survives */
             return st;
         }
     }
     return ALVIS_OK;
 }
 
-alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_renderer **dest) {
+/* API hook: the public alvis_renderer_create (gles/api.c) validates, then calls this. */
+alvis_status alvis_gles__create(const alvis_renderer_desc *desc, alvis_renderer **dest) {
     if (!dest) return ALVIS_E_ARGUMENT;
     *dest = NULL;
     alvis_renderer *r = calloc(1, sizeof *r);
@@ -223,7 +224,7 @@ alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_render
     alvis_status st = build_programs(r);
     if (st != ALVIS_OK) {
         /* keep the message reachable for the caller through the log; free everything */
-        alvis_renderer_destroy(r);
+        alvis_gles__destroy(r);
         return st;
     }
     glGenVertexArrays(1, &r->empty_vao);
@@ -293,7 +294,7 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     r->has_scene = 0;
 }
 
-void alvis_renderer_destroy(alvis_renderer *r) {
+void alvis_gles__destroy(alvis_renderer *r) { /* API hook: wrapped in gles/api.c */
     if (!r) return;
     alvis_gles__free_scene(r);
     alvis_gles__free_targets(r);
@@ -311,9 +312,7 @@ void alvis_renderer_destroy(alvis_renderer *r) {
     free(r);
 }
 
-const char *alvis_renderer_last_error(const alvis_renderer *r) { return r ? r->err : ""; }
-
-uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
+uint64_t alvis_gles__gpu_bytes(const alvis_renderer *r) { /* API hook: wrapped in gles/api.c */
     if (!r) return 0;
     uint64_t b = r->geometry_bytes + r->vox_bytes + r->class_bytes + r->vpl_bytes +
                  4 * (uint64_t)(r->kcache_cap + r->fcache_cap);

@@ -9,6 +9,7 @@
 #include "alvis_render.h"
 #include "alvis_voxel.h"
 #include "alvis_vpl.h"
+#include "validate.h" /* API checks (gles/api.c): the guard field, the alvis_gles__ names */
 
 #define ALVIS_GLES_MAX_LIGHTS 4
 /* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
@@ -52,6 +53,7 @@ typedef struct alvis_gles_light {
 } alvis_gles_light;
 
 struct alvis_renderer {
+    alvis_gles_guard guard; /* API checks' state (gles/validate.h) */
     alvis_renderer_desc desc;
     alvis_render_params p;
     char err[512];

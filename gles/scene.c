@@ -98,7 +98,8 @@ static alvis_status set_light_image(alvis_renderer *r, alvis_gles_light *gl, con
     return ALVIS_OK;
 }
 
-alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
+/* API hook: wrapped by alvis_renderer_set_scene (gles/api.c) */
+alvis_status alvis_gles__set_scene(alvis_renderer *r, const alvis_scene *s) {
     if (!r || !s) return ALVIS_E_ARGUMENT;
     r->err[0] = '\0';
     /* free the old scene (GL objects and copies) */
@@ -264,7 +265,8 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     return alvis_gles__check("gles: set_scene", r->err, sizeof r->err);
 }
 
-alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
+/* API hook: wrapped by alvis_renderer_set_mesh_transform (gles/api.c) */
+alvis_status alvis_gles__set_mesh_transform(alvis_renderer *r, uint32_t mesh,
                                                const float transform[16]) {
     if (!r || !transform) return ALVIS_E_ARGUMENT;
     if (!r->has_scene || mesh >= r->mesh_count)
@@ -288,7 +290,8 @@ alvis_status alvis_renderer_set_mesh_transform(alvis_renderer *r, uint32_t mesh,
     return ALVIS_OK;
 }
 
-alvis_status alvis_renderer_set_camera(alvis_renderer *r, const alvis_camera *c) {
+/* API hook: wrapped by alvis_renderer_set_camera (gles/api.c) */
+alvis_status alvis_gles__set_camera(alvis_renderer *r, const alvis_camera *c) {
     if (!r || !c) return ALVIS_E_ARGUMENT;
     for (int i = 0; i < 16; i++)
         if (!isfinite(c->world[i]))
@@ -302,7 +305,8 @@ alvis_status alvis_renderer_set_camera(alvis_renderer *r, const alvis_camera *c)
     return ALVIS_OK;
 }
 
-alvis_status alvis_renderer_set_light_pixels(alvis_renderer *r, uint32_t light, const float *rgb,
+/* API hook: wrapped by alvis_renderer_set_light_pixels (gles/api.c) */
+alvis_status alvis_gles__set_light_pixels(alvis_renderer *r, uint32_t light, const float *rgb,
                                              int width, int height) {
     if (!r || !rgb || width <= 0 || height <= 0 || width > 16384 || height > 16384)
         return ALVIS_E_ARGUMENT;
@@ -316,7 +320,8 @@ alvis_status alvis_renderer_set_light_pixels(alvis_renderer *r, uint32_t light, 
     return set_light_image(r, gl, rgb, width, height);
 }
 
-alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
+/* API hook: wrapped by alvis_renderer_set_light_texture (gles/api.c) */
+alvis_status alvis_gles__set_light_texture(alvis_renderer *r, uint32_t light,
                                               unsigned int texture, int width, int height,
                                               alvis_texture_encoding encoding) {
     if (!r) return ALVIS_E_ARGUMENT;

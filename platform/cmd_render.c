@@ -458,7 +458,7 @@ int alvis_cmd_render(int argc, char **argv) {
     desc.flags = (o.no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o.no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o.no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o.no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
                  (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.ratio > 0 ? ALVIS_FLAG_RATIO : 0) |
-                 (o.vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0);
+                 (o.vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0) | (o.stats ? ALVIS_FLAG_PROFILE : 0);
     desc.log = log_cb;
     alvis_render_params params;
     if (cpu) {
@@ -471,7 +471,7 @@ int alvis_cmd_render(int argc, char **argv) {
         }
         st = alvis_renderer_create(&desc, &ren);
         if (st != ALVIS_OK) {
-            fprintf(stderr, "alvis render: %s\n", alvis_status_message(st));
+            fprintf(stderr, "alvis render: %s\n", alvis_renderer_last_error(NULL));
             goto done;
         }
         st = alvis_renderer_set_scene(ren, &scene);
@@ -542,7 +542,7 @@ int alvis_cmd_render(int argc, char **argv) {
             alvis_frame_stats fs;
             st = alvis_renderer_render(ren, 0, 0, 0, o.width, o.height, o.stats ? &fs : NULL);
             if (st != ALVIS_OK) goto gl_fail;
-            st = alvis_renderer_read_linear(ren, rgb);
+            st = alvis_renderer_read_linear(ren, rgb, (size_t)o.width * (size_t)o.height * 3);
             if (st != ALVIS_OK) goto gl_fail;
             if (o.stats) {
                 ft->light = fs.ms_light;

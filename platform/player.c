@@ -536,6 +536,7 @@ static int run(app *a) {
     memset(&desc, 0, sizeof desc);
     desc.quality = o->quality;
     desc.refine_steps = o->refine;
+    desc.flags = o->overlay ? ALVIS_FLAG_PROFILE : 0; /* pass times for --stats (s later: 0 ms) */
     if ((st = alvis_renderer_create(&desc, &a->r)) != ALVIS_OK) {
         fprintf(stderr, "alvis-play: renderer: %s\n",
                 a->r ? alvis_renderer_last_error(a->r) : alvis_status_message(st));

@@ -65,6 +65,7 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
         d->flags = ALVIS_FLAG_NO_SHADOWS;
     } else
         return 0;
+    d->flags |= ALVIS_FLAG_PROFILE; /* the tables are pass times */
     return 1;
 }
 
@@ -330,7 +331,7 @@ static int measure_set(mjob *jobs, int n, int w, int h, int first, int warmup, i
         }
     for (int j = 0; ok && j < n; j++) {
         run *dest = jobs[j].dest;
-        if (jobs[j].img && alvis_renderer_read_linear(r[j], jobs[j].img) != ALVIS_OK) {
+        if (jobs[j].img && alvis_renderer_read_linear(r[j], jobs[j].img, (size_t)w * (size_t)h * 3) != ALVIS_OK) {
             snprintf(err, en, "renderer: %s", alvis_renderer_last_error(r[j]));
             ok = 0;
             break;
@@ -802,8 +803,8 @@ int main(int argc, char **argv) {
                      apply_state(demo, rq, fno, err, sizeof err) == ALVIS_OK &&
                      alvis_renderer_render(rr, 0, 0, 0, w, h, &sr) == ALVIS_OK &&
                      alvis_renderer_render(rq, 0, 0, 0, w, h, &sq) == ALVIS_OK &&
-                     alvis_renderer_read_linear(rr, img2) == ALVIS_OK &&
-                     alvis_renderer_read_linear(rq, imgs[0]) == ALVIS_OK;
+                     alvis_renderer_read_linear(rr, img2, np * 3) == ALVIS_OK &&
+                     alvis_renderer_read_linear(rq, imgs[0], np * 3) == ALVIS_OK;
                 if (!ok || rep < 0) continue;
                 alvis_compare_result cr;
                 alvis_image_compare(img2, imgs[0], NULL, w, h, &cr);
@@ -883,7 +884,7 @@ int main(int argc, char **argv) {
                     alvis_frame_stats fs;
                     ok = alvis_renderer_set_mesh_transform(rv[k], (uint32_t)floor_mesh, xf) == ALVIS_OK &&
                          alvis_renderer_render(rv[k], 0, 0, 0, 320, 180, &fs) == ALVIS_OK &&
-                         alvis_renderer_read_linear(rv[k], im[k]) == ALVIS_OK;
+                         alvis_renderer_read_linear(rv[k], im[k], (size_t)320 * 180 * 3) == ALVIS_OK;
                     if (!ok || f == 0) continue;
                     vt[k][f - 1] = fs.ms_total;
                     vv[k][f - 1] = fs.ms_voxelize;

@@ -59,7 +59,7 @@ static inline alvis_renderer *make(const alvis_scene *s, alvis_renderer_desc *d)
 static inline float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *st) {
     float *rgb = malloc((size_t)w * (size_t)h * 12);
     if (alvis_renderer_render(r, 0, 0, 0, w, h, st) != ALVIS_OK ||
-        alvis_renderer_read_linear(r, rgb) != ALVIS_OK) {
+        alvis_renderer_read_linear(r, rgb, (size_t)w * (size_t)h * 3) != ALVIS_OK) {
         fprintf(stderr, "render: %s\n", alvis_renderer_last_error(r));
         free(rgb);
         return NULL;

@@ -34,7 +34,7 @@ static void test_present(void) {
     CHECK(alvis_renderer_render(r, 0, ox, oy, w, h, NULL) == ALVIS_OK);
     float *lin = malloc((size_t)w * h * 12);
     unsigned char *px = malloc(64 * 48 * 4);
-    CHECK(alvis_renderer_read_linear(r, lin) == ALVIS_OK);
+    CHECK(alvis_renderer_read_linear(r, lin, (size_t)w * h * 3) == ALVIS_OK);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glReadPixels(0, 0, 64, 48, GL_RGBA, GL_UNSIGNED_BYTE, px);
     int bad = 0, lit = 0;

@@ -36,7 +36,7 @@ int main(int argc, char **argv) {
     if (alvis_renderer_create(&desc, &r) != ALVIS_OK || alvis_renderer_set_scene(r, &scene) != ALVIS_OK ||
         alvis_renderer_set_camera(r, &scene.camera) != ALVIS_OK ||
         alvis_renderer_render(r, 0, 0, 0, N, N, NULL) != ALVIS_OK ||
-        alvis_renderer_read_linear(r, rgb) != ALVIS_OK) {
+        alvis_renderer_read_linear(r, rgb, (size_t)N * N * 3) != ALVIS_OK) {
         fprintf(stderr, "hello: render: %s\n", r ? alvis_renderer_last_error(r) : "create failed");
         return 1;
     }

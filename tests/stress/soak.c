@@ -113,7 +113,7 @@ int main(int argc, char **argv) {
         }
         reselected += fs.vpls_reselected;
         if (k == FRAME_N || k == frames - 1) {
-            if (alvis_renderer_read_linear(r, k == FRAME_N ? first : img) != ALVIS_OK) return 1;
+            if (alvis_renderer_read_linear(r, k == FRAME_N ? first : img, (size_t)w * (size_t)h * 3) != ALVIS_OK) return 1;
         }
         if (k == WARMUP) {
             rss_warm = rss_kib();

@@ -103,7 +103,7 @@ static inline int st_gles_desc(const alvis_scene *sc, const alvis_renderer_desc 
     if ((s = alvis_renderer_set_scene(r, sc)) == ALVIS_OK &&
         (s = alvis_renderer_set_camera(r, &sc->camera)) == ALVIS_OK &&
         (s = alvis_renderer_render(r, 0, 0, 0, SW, SH, NULL)) == ALVIS_OK &&
-        (s = alvis_renderer_read_linear(r, dest)) == ALVIS_OK)
+        (s = alvis_renderer_read_linear(r, dest, (size_t)SW * SH * 3)) == ALVIS_OK)
         ok = 1;
     if (!ok) fprintf(stderr, "gles: %s (%s)\n", alvis_renderer_last_error(r), alvis_status_message(s));
     alvis_renderer_destroy(r);

@@ -382,7 +382,7 @@ static void test_black_frame(void) {
     memset(black, 0, sizeof black);
     CHECK(alvis_renderer_set_light_pixels(r, 0, black, 8, 8) == ALVIS_OK);
     CHECK(alvis_renderer_render(r, 0, 0, 0, SW, SH, NULL) == ALVIS_OK);
-    CHECK(alvis_renderer_read_linear(r, st_gl) == ALVIS_OK);
+    CHECK(alvis_renderer_read_linear(r, st_gl, (size_t)SW * SH * 3) == ALVIS_OK);
     nz = 0;
     for (i = 0; i < SN; i++) nz += st_gl[i] != 0.0f;
     CHECK(nz == 0);

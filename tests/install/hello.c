@@ -2,7 +2,8 @@
  * install with only `pkg-config --cflags --libs alvis`. Creates a surfaceless context, renders
  * one frame of SCENE (quad_light.gltf: a square light over a floor) and checks the pixels near
  * the image centre against Lambert's polygon formula (the floor there is unoccluded).
- * Prints "hello: centre X expected Y" and exits 0 when they agree within 10%. */
+ * Prints "hello: centre X expected Y" and exits 0 when they agree within 10%. First, two bad
+ * descs must be refused with no renderer handed back. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,13 +32,27 @@ int main(int argc, char **argv) {
         fprintf(stderr, "hello: no context: %s\n", err);
         return 77; /* no GL here: the script counts it as skipped */
     }
+    /* bad descs (tile 9x4; contradictory filter flags): a status naming the field, no renderer */
+    for (int k = 0; k < 2; k++) {
+        memset(&desc, 0, sizeof desc);
+        desc.tile_w = k ? 0 : 9;
+        desc.tile_h = k ? 0 : 4;
+        desc.flags = k ? ALVIS_FLAG_RATIO | ALVIS_FLAG_NO_RATIO : 0;
+        r = (alvis_renderer *)&desc; /* create must clear it */
+        if (alvis_renderer_create(&desc, &r) != ALVIS_E_ARGUMENT || r ||
+            !strstr(alvis_renderer_last_error(NULL), k ? "NO_RATIO" : "desc.tile_w")) {
+            fprintf(stderr, "hello: bad desc %d: renderer %p, \"%s\"\n", k, (void *)r,
+                    alvis_renderer_last_error(NULL));
+            return 1;
+        }
+    }
     memset(&desc, 0, sizeof desc); /* 0 = default everywhere */
     desc.flags = ALVIS_FLAG_LINEAR_OUTPUT;
     if (alvis_renderer_create(&desc, &r) != ALVIS_OK || alvis_renderer_set_scene(r, &scene) != ALVIS_OK ||
         alvis_renderer_set_camera(r, &scene.camera) != ALVIS_OK ||
         alvis_renderer_render(r, 0, 0, 0, N, N, NULL) != ALVIS_OK ||
         alvis_renderer_read_linear(r, rgb, (size_t)N * N * 3) != ALVIS_OK) {
-        fprintf(stderr, "hello: render: %s\n", r ? alvis_renderer_last_error(r) : "create failed");
+        fprintf(stderr, "hello: render: %s\n", alvis_renderer_last_error(r)); /* NULL: why create failed */
         return 1;
     }
     /* the pixel at the centre: its ray hits the floor (y = 0) */

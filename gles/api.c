@@ -126,8 +126,10 @@ static void raise_error(GLenum e) {
 }
 
 static void restore_errors(const app_errors *a) {
-    while (glGetError() != GL_NO_ERROR) {
-    } /* ours were reported already: the app must see its own */
+    /* ours were reported already: the app must see its own (bounded: a lost context may
+     * report forever) */
+    for (int i = 0; i < 8 && glGetError() != GL_NO_ERROR; i++) {
+    }
     for (int i = 0; i < a->n; i++) raise_error(a->e[i]);
 }
 
@@ -357,6 +359,10 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     if (st != ALVIS_OK) return st;
     st = check_target(r, framebuffer);
     if (st == ALVIS_OK) st = alvis_gles__render(r, framebuffer, x, y, width, height, stats);
+    if (r->guard.query_open) { /* a profiled frame that failed midway: close its timer */
+        glEndQuery(GL_TIME_ELAPSED_EXT);
+        r->guard.query_open = 0;
+    }
     return finish(r, st, "render", &a);
 }
 

@@ -460,6 +460,19 @@ static void test_profile(int expect_gpu) {
            s.ms_coarse, s.ms_gbuffer, s.ms_gather, s.ms_filter, s.ms_total);
     CHECK(s.gpu_timers == expect_gpu);
     CHECK(s.ms_gather > 0.0 && s.ms_total > 0.0 && pass_sum(&s) <= s.ms_total * 1.001 + 1e-3);
+    if (expect_gpu) {
+        /* the app's own GL_TIME_ELAPSED query running: CPU times, the app's query untouched */
+        GLuint q;
+        GLint cur = 0;
+        glGenQueries(1, &q);
+        glBeginQuery(0x88BF /* GL_TIME_ELAPSED_EXT */, q);
+        CHECK(alvis_renderer_render(r, 0, 0, 0, 32, 24, &s) == ALVIS_OK);
+        glGetQueryiv(0x88BF, GL_CURRENT_QUERY, &cur);
+        CHECK(s.gpu_timers == 0 && s.ms_gather > 0.0 && cur == (GLint)q);
+        glEndQuery(0x88BF);
+        glDeleteQueries(1, &q);
+        CHECK(glGetError() == GL_NO_ERROR);
+    }
     alvis_renderer_destroy(r);
 }
 static void test_profile_timer_queries(void) { test_profile(1); }

@@ -75,7 +75,7 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_NO_RATIO 0x40u    /* deprecated: desc.filter = ALVIS_FILTER_PAPER */
 #define ALVIS_FLAG_RATIO 0x100u      /* deprecated: desc.filter = ALVIS_FILTER_RATIO */
 #define ALVIS_FLAG_PROFILE 0x200u    /* per-pass times in alvis_frame_stats (see there); without
-                                        it render() never waits for the GPU */
+                                        it render() adds no glFinish and no timer query */
 /* The deprecated filter flags are refused (ALVIS_E_ARGUMENT) in contradictory pairs (RATIO with
  * NO_RATIO or NO_FILTER) and together with a desc.filter other than ALVIS_FILTER_DEFAULT.
  * Unknown flag bits are refused. */
@@ -112,10 +112,13 @@ typedef struct alvis_renderer_desc {
 } alvis_renderer_desc;
 
 /* Per-frame counts, and with ALVIS_FLAG_PROFILE the time of each pass in milliseconds:
- * GPU time from GL_TIME_ELAPSED queries where the driver has GL_EXT_disjoint_timer_query
- * (gpu_timers 1; render waits for the results once, at its end; a disjoint frame reports 0),
- * else CPU time with a glFinish after every pass (gpu_timers 0). Without the flag every ms_
- * field is 0 and render() adds no glFinish: asking for stats alone costs nothing. */
+ * - where the driver has GL_EXT_disjoint_timer_query (and the app runs no GL_TIME_ELAPSED
+ *   query of its own): one GL_TIME_ELAPSED query per pass, GPU-timeline time from the pass's
+ *   start to its end; render waits for the results once, at its end; ms_total is the call's
+ *   wall time; gpu_timers 1 (a disjoint frame reports 0 everywhere);
+ * - else CPU time with a glFinish after every pass (gpu_timers 0).
+ * Without the flag every ms_ field is 0 and render() adds no glFinish: asking for the counts
+ * costs nothing. */
 typedef struct alvis_frame_stats {
     double ms_light;     /* light content: upload/downsample, readback, VPL selection */
     double ms_voxelize;  /* voxel grid (0 when skipped: static geometry) */

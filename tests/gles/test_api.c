@@ -401,6 +401,8 @@ static void test_wrong_context(void) {
     alvis_scene *s = build_scene(0, 4.0f);
     CHECK(alvis_renderer_set_scene(r, s) == ALVIS_E_GL);
     CHECK(strstr(alvis_renderer_last_error(r), "no GL context") != NULL);
+    CHECK(alvis_renderer_render(r, 0, 0, 0, 16, 12, NULL) == ALVIS_E_GL);
+    CHECK(alvis_renderer_destroy(r) == ALVIS_E_GL); /* nothing freed: called again below */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     alvis_renderer *z = (alvis_renderer *)&d;

@@ -85,7 +85,10 @@ static alvis_status select_light(alvis_renderer *r, uint32_t l) {
     gl->vpl_count = 0;
     alvis_status st = alvis_vpl_select(&gl->light, &o, gl->vpls, cap, &gl->vpl_count, &gl->vstats);
     if (st != ALVIS_OK) gl->vpl_count = 0; /* a degenerate light contributes nothing */
-    alvis_interleave_init(r->p.tile_w, r->p.tile_h, &gl->ilv);
+    st = alvis_interleave_init(r->p.tile_w, r->p.tile_h, &gl->ilv); /* API hook: checked */
+    if (st != ALVIS_OK)
+        return alvis_gles__fail(r, st, "gles: interleave %dx%d: %s", r->p.tile_w, r->p.tile_h,
+                                alvis_status_message(st));
     int *scratch = malloc((size_t)(2 * (gl->vpl_count + 1)) * sizeof(int));
     if (!scratch) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     alvis_interleave_assign(gl->vpls, gl->vpl_count, scratch, &gl->ilv);

@@ -10,7 +10,8 @@
  *   - every pixel whose primary ray hits the open floor (away from its edges) must be within
  *     10% of Lambert's polygon formula (nothing occludes the light there), and every pixel whose
  *     ray hits nothing must be black;
- *   - it hands create two bad descs and wants a non-OK status with *dest set to NULL.
+ *   - it hands create two bad descs and wants a non-OK status with *dest set to NULL and
+ *     alvis_renderer_last_error(NULL) naming the bad field.
  * Prints one line per check ("ok ..." / "FAIL ..."); the bad-desc lines are "desc-ok NAME" or
  * "desc-fail NAME ..." (the script decides how they count). Exit 0 when the render checks
  * pass, 1 when one fails, 77 when there is no EGL/GLES 3.1 here (skipped). */
@@ -201,7 +202,7 @@ static int render_and_check(const alvis_scene *s) {
     if (alvis_renderer_create(&desc, &r) != ALVIS_OK || alvis_renderer_set_scene(r, s) != ALVIS_OK ||
         alvis_renderer_set_camera(r, &s->camera) != ALVIS_OK ||
         alvis_renderer_render(r, fbo, 0, 0, N, N, NULL) != ALVIS_OK) {
-        printf("FAIL render: %s\n", r ? alvis_renderer_last_error(r) : "create failed");
+        printf("FAIL render: %s\n", alvis_renderer_last_error(r)); /* r NULL: why create failed */
         return 0;
     }
     static unsigned char px[N * N * 4];
@@ -230,24 +231,30 @@ static int render_and_check(const alvis_scene *s) {
         }
     printf("%s %d floor pixels within %.1f%% of Lambert (10%% allowed), %d background pixels "
            "black\n", bad || lit < N * N / 8 || dark < N ? "FAIL" : "ok  ", lit, 100.0 * worst, dark);
-    alvis_renderer_destroy(r);
+    if (alvis_renderer_destroy(r) != ALVIS_OK) {
+        printf("FAIL destroy: %s\n", alvis_renderer_last_error(r));
+        bad++;
+    }
     glDeleteFramebuffers(1, &fbo);
     glDeleteTextures(1, &tex);
     return !bad && lit >= N * N / 8 && dark >= N;
 }
 
-/* A bad desc must give a non-OK status and leave *dest NULL (poisoned first, so a create that
- * never writes it shows). */
-static void bad_desc(const char *what, const alvis_renderer_desc *d) {
+/* A bad desc must give ALVIS_E_ARGUMENT, leave *dest NULL (poisoned first, so a create that
+ * never writes it shows) and leave the thread's last error naming the field (`field`). */
+static void bad_desc(const char *what, const char *field, const alvis_renderer_desc *d) {
     static int poison;
     alvis_renderer *r = (alvis_renderer *)(void *)&poison;
     alvis_status st = alvis_renderer_create(d, &r);
-    if (st != ALVIS_OK && r == NULL) {
-        printf("desc-ok %s: %s\n", what, alvis_status_message(st));
+    const char *msg = alvis_renderer_last_error(NULL);
+    if (st == ALVIS_E_ARGUMENT && r == NULL && strstr(msg, field)) {
+        printf("desc-ok %s: %s (%s)\n", what, alvis_status_message(st), msg);
         return;
     }
-    printf("desc-fail %s: status %s, renderer %s\n", what, alvis_status_message(st),
-           r == NULL ? "NULL" : r == (alvis_renderer *)(void *)&poison ? "left unset" : "handed back");
+    printf("desc-fail %s: status %s, renderer %s, last error \"%s\" (wanted it to name %s)\n",
+           what, alvis_status_message(st),
+           r == NULL ? "NULL" : r == (alvis_renderer *)(void *)&poison ? "left unset" : "handed back",
+           msg, field);
     if (st == ALVIS_OK && r && r != (alvis_renderer *)(void *)&poison) alvis_renderer_destroy(r);
 }
 
@@ -270,9 +277,9 @@ int main(void) {
     memset(&d, 0, sizeof d);
     d.tile_w = 9; /* the CPU path refuses it; the interleave tile caps each axis */
     d.tile_h = 4;
-    bad_desc("tile_w 9", &d);
+    bad_desc("tile_w 9", "desc.tile_w", &d);
     memset(&d, 0, sizeof d);
     d.flags = ALVIS_FLAG_RATIO | ALVIS_FLAG_NO_RATIO; /* contradictory filter flags */
-    bad_desc("RATIO|NO_RATIO", &d);
+    bad_desc("RATIO|NO_RATIO", "NO_RATIO", &d);
     return ok ? 0 : 1;
 }

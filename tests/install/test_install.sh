@@ -114,11 +114,8 @@ x=$(extra "$n" "libalvis.so.0 libGLESv2.so.2 libEGL.so.1 libm.so.6 libc.so.6 lib
 check "embed_c NEEDED: libalvis.so.0, GLES, EGL, libm, libc only ($n)" "[ -z '$x' ] && echo '$n' | grep -q libalvis.so.0"
 check "embed_static does not need libalvis.so" "[ -x embed_static ] && ! needed embed_static | grep -q libalvis"
 
-# PENDING h-api (issue 16 section 3, desc validation at create). Until that branch merges,
-# alvis_renderer_create accepts tile_w 9 and RATIO|NO_RATIO and hands back a renderer, so
-# embed's two "desc-" lines fail; they count as skipped (XFAIL) unless
-# ALVIS_REQUIRE_DESC_VALIDATION=1. Once merged: delete this default (always require them).
-require_desc=${ALVIS_REQUIRE_DESC_VALIDATION:-0}
+# embed's two "desc-" lines (issue 16 section 3, desc validation at create): each bad desc must
+# be refused with ALVIS_E_ARGUMENT, no renderer, and a last error naming the field.
 for p in embed_c embed_cpp embed_static hello_c hello_cpp; do
   [ -x "$p" ] || { bad "$p renders a lit frame (not built)"; continue; }
   case $p in hello_*) out=$("./$p" "$root/data/scenes/quad_light.gltf" 2>&1);; *) out=$("./$p" 2>&1);; esac
@@ -132,8 +129,7 @@ for p in embed_c embed_cpp embed_static hello_c hello_cpp; do
        for d in "tile_w 9" "RATIO|NO_RATIO"; do
          line=$(echo "$out" | grep -F "desc-ok $d:")
          if [ -n "$line" ]; then ok "create refuses bad desc ${line#desc-ok } with no renderer"
-         elif [ "$require_desc" = 1 ]; then bad "create refuses bad desc: $(echo "$out" | grep -F "desc-fail $d")"
-         else echo "XFAIL (pending h-api desc validation) $(echo "$out" | grep -F "desc-fail $d")"; skip=$((skip+1)); fi
+         else bad "create refuses bad desc $d: $(echo "$out" | grep -F "desc-fail $d")"; fi
        done;;
   esac
 done

@@ -144,6 +144,7 @@ void alvis_gles__destroy(alvis_renderer *r) { /* API hook: wrapped in gles/api.c
 uint64_t alvis_gles__gpu_bytes(const alvis_renderer *r) { /* API hook: wrapped in gles/api.c */
     if (!r) return 0;
     uint64_t b = r->sc.geometry_bytes + r->vox.bytes + r->vox.class_bytes + r->vpl.bytes +
+                 r->vpl.merged_bytes +
                  4 * (uint64_t)(r->ga.kcache_cap + r->ga.fcache_cap);
     /* G-buffer (3 + depth), S, U, visibility bits, output, F samples (a quarter), the list of
      * pixels whose F is evaluated (room for every pixel) */

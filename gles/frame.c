@@ -1,28 +1,13 @@
 /* alvis gles: one frame (alvis_renderer_render): the planner says what it does, the passes do it. */
-#define _POSIX_C_SOURCE 200809L
 #include <string.h>
-#include <time.h>
 
 #include <GLES3/gl31.h>
 
 #include "gl_util.h"
 #include "renderer_internal.h"
 
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
-
-/* Pass timing: glFinish-bracketed CPU time (llvmpipe has no timer queries). Only when the
- * caller asked for stats, so a kiosk frame is not serialized. */
-static double mark(int timing, double *t) {
-    if (!timing) return 0.0;
-    glFinish();
-    double n = now_ms(), d = n - *t;
-    *t = n;
-    return d;
-}
+/* Pass timing: alvis_gles__mark (gles/api.c), only with ALVIS_FLAG_PROFILE: GPU timer queries
+ * where the driver has them, else glFinish-bracketed CPU time. */
 
 /* The app's fixed-function state must not reach the passes (a scissor left on would clip
  * them, a colour mask would drop writes); render() leaves these at their defaults. */
@@ -83,8 +68,9 @@ static alvis_status reuse_frame(alvis_renderer *r, unsigned fb, int x, int y, in
     alvis_gles__present(r, fb, x, y, w, h);
     s->frame_reused = 1;
     s->refine_done = s->refine_steps = r->st.frame_refine_steps; /* converged */
-    s->ms_filter = mark(timing, t);
+    alvis_gles__mark(r, timing, t, &s->ms_filter);
     s->ms_total = s->ms_filter;
+    alvis_gles__timing_end(r, timing, s); /* API hook: GPU times */
     s->vpls = (uint32_t)r->vpl.total;
     memcpy(s->voxel_res, r->vox.grid.res, sizeof s->voxel_res);
     return alvis_gles__check("gles: render", r->err, sizeof r->err);
@@ -96,7 +82,7 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
                                alvis_frame_stats *s) {
     r->st.gbuf_emitters = alvis_gles__gbuffer_draw(r, w, h, plan->keep_gbuffer);
     s->gbuffer_reused = plan->keep_gbuffer;
-    s->ms_gbuffer = mark(timing, t);
+    alvis_gles__mark(r, timing, t, &s->ms_gbuffer);
     if (plan->classify) {
         alvis_status st = alvis_gles__classify(r);
         if (st != ALVIS_OK) return st;
@@ -104,7 +90,7 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     s->classified = plan->classify;
     s->classify_deferred = plan->classify_deferred;
     s->coarse_unoccluded_fraction = r->vox.unoccluded_fraction;
-    s->ms_coarse = mark(timing, t);
+    alvis_gles__mark(r, timing, t, &s->ms_coarse);
     alvis_gles__gather_draw(r, w, h, plan);
     /* the factor cache written now is read by later frames' draws */
     if (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_REFINE)
@@ -112,19 +98,20 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     s->vis_cached = plan->cache == ALVIS_GLES_CACHE_CACHED;
     s->refine_steps = plan->refine_total;
     s->refine_done = plan->refine_done;
-    s->ms_gather = mark(timing, t);
+    alvis_gles__mark(r, timing, t, &s->ms_gather);
     if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) {
         alvis_gles__filter_f(r, w, h, plan->fcache);
         if (plan->fcache == ALVIS_GLES_CACHE_MARCH_WRITE) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     }
     alvis_gles__filter_draw(r, w, h);
     alvis_gles__present(r, fb, x, y, w, h);
-    s->ms_filter = mark(timing, t);
+    alvis_gles__mark(r, timing, t, &s->ms_filter);
     return ALVIS_OK;
 }
 
-alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
-                                   int w, int h, alvis_frame_stats *stats) {
+/* API hook: the public alvis_renderer_render (gles/api.c) checks the target, then calls this */
+alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
+                                int w, int h, alvis_frame_stats *stats) {
     alvis_frame_stats s;
     memset(&s, 0, sizeof s);
     if (!r) return ALVIS_E_ARGUMENT;
@@ -137,8 +124,11 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     int targets_new = 0;
     alvis_status st = alvis_gles__targets_ensure(r, w, h, &targets_new);
     if (st != ALVIS_OK) return st;
-    int timing = stats != NULL;
-    double t = timing ? (glFinish(), now_ms()) : 0.0, t_start = t;
+    /* API hook: times only with ALVIS_FLAG_PROFILE (timer queries or glFinish, gles/api.c) */
+    int timing = stats != NULL && (r->desc.flags & ALVIS_FLAG_PROFILE) != 0;
+    double t, t_start;
+    alvis_gles__timing_begin(r, timing, &t);
+    t_start = t;
     alvis_gles_plan_input in;
     alvis_gles_plan plan;
     plan_input(r, w, h, targets_new, &in);
@@ -151,21 +141,21 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     st = alvis_gles__vpls_update(r, plan.reselect, &s.vpls_reselected, &s.strata_skipped);
     if (st != ALVIS_OK) return st;
     s.vpls = (uint32_t)r->vpl.total;
-    s.ms_light = mark(timing, &t);
+    alvis_gles__mark(r, timing, &t, &s.ms_light);
     if (plan.voxelize != ALVIS_GLES_VOX_NONE) {
         st = alvis_gles__voxelize(r, plan.voxelize, &s.triangles_voxelized);
         if (st != ALVIS_OK) return st;
         s.voxelized = 1;
     }
-    s.ms_voxelize = mark(timing, &t);
+    alvis_gles__mark(r, timing, &t, &s.ms_voxelize);
     alvis_gles_plan_vpls v;
     plan_vpls(r, w, h, &v);
     alvis_gles_plan_gather(&r->st, &in, &v, &plan);
-    double ms_setup = mark(timing, &t); /* the caches' buffers: counted with the gather */
+    alvis_gles__mark(r, timing, &t, &s.ms_gather); /* the caches' buffers: counted with the gather */
     st = run_passes(r, &plan, framebuffer, x, y, w, h, timing, &t, &s);
     if (st != ALVIS_OK) return st;
-    s.ms_gather += ms_setup;
     s.ms_total = timing ? t - t_start : 0.0;
+    alvis_gles__timing_end(r, timing, &s); /* API hook: GPU times */
     memcpy(s.voxel_res, r->vox.grid.res, sizeof s.voxel_res);
     st = alvis_gles__check("gles: render", r->err, sizeof r->err);
     if (st != ALVIS_OK) return st;

@@ -17,13 +17,16 @@ void alvis_gles__present(alvis_renderer *r, unsigned fb, int x, int y, int w, in
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, r->tg.tex_out);
     glUniform1i(ALVIS_UNI(p, u_img), 0);
-    glUniform1i(ALVIS_UNI(p, u_linear), (r->desc.flags & ALVIS_FLAG_LINEAR_OUTPUT) != 0);
+    /* API hook: an sRGB target encodes itself (gles/api.c check_target) */
+    glUniform1i(ALVIS_UNI(p, u_linear), (r->desc.flags & ALVIS_FLAG_LINEAR_OUTPUT) != 0 ||
+                                            r->guard.target_srgb);
     glUniform4i(ALVIS_UNI(p, u_viewport), x, y, w, h);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }
 
-alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest) {
+/* API hook: the public alvis_renderer_read_linear (gles/api.c) checks the capacity */
+alvis_status alvis_gles__read_linear(alvis_renderer *r, float *rgb_dest) {
     if (!r || !rgb_dest) return ALVIS_E_ARGUMENT;
     if (!r->st.frame_valid) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: nothing rendered yet");
     int w = r->tg.w, h = r->tg.h;

@@ -114,6 +114,7 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
         free(lib);
         if (st != ALVIS_OK) {
             if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
+            alvis_gles__set_thread_error(r->err); /* API hook: create's message survives */
             return st;
         }
         resolve(&r->prog[i]);

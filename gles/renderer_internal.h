@@ -11,6 +11,7 @@
 #include "alvis_voxel.h"
 #include "alvis_vpl.h"
 #include "planner.h"
+#include "validate.h" /* API checks (gles/api.c): the guard field, the alvis_gles__ names */
 
 #define ALVIS_GLES_MAX_LIGHTS 4
 #define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
@@ -191,6 +192,7 @@ typedef struct alvis_gles_filter {
 } alvis_gles_filter;
 
 struct alvis_renderer {
+    alvis_gles_guard guard; /* API checks' state (gles/validate.h) */
     alvis_renderer_desc desc;
     alvis_render_params p;
     char err[512];

@@ -662,7 +662,9 @@ static void log_cb(void *user, const char *line) {
 }
 
 static int gl_failure(job *j, alvis_status st) {
-    say("%s", j->ren ? alvis_renderer_last_error(j->ren) : alvis_status_message(st));
+    /* a failed create hands back no renderer: the thread's last error says why */
+    const char *m = alvis_renderer_last_error(j->ren);
+    say("%s", m && m[0] ? m : alvis_status_message(st));
     return st == ALVIS_E_LIMIT || st == ALVIS_E_ARGUMENT ? 2 : 1;
 }
 
@@ -681,7 +683,8 @@ static int create_renderer(job *j) {
     desc.flags = (o->no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o->no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o->no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o->no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
                  (o->no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o->ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) |
-                 (o->ratio > 0 ? ALVIS_FLAG_RATIO : 0) | (o->vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0);
+                 (o->ratio > 0 ? ALVIS_FLAG_RATIO : 0) | (o->vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0) |
+                 (o->stats ? ALVIS_FLAG_PROFILE : 0);
     desc.log = log_cb;
     j->rgb = malloc((size_t)o->width * (size_t)o->height * 3 * sizeof(float));
     if (!j->rgb) {
@@ -822,7 +825,7 @@ static int render_frame(job *j, frame_times *ft) {
     }
     alvis_frame_stats fs;
     st = alvis_renderer_render(j->ren, 0, 0, 0, o->width, o->height, ft ? &fs : NULL);
-    if (st == ALVIS_OK) st = alvis_renderer_read_linear(j->ren, j->rgb);
+    if (st == ALVIS_OK) st = alvis_renderer_read_linear(j->ren, j->rgb, (size_t)o->width * (size_t)o->height * 3);
     if (st != ALVIS_OK) return gl_failure(j, st);
     if (ft) {
         record_stats(ft, &fs);

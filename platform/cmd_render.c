@@ -1066,7 +1066,8 @@ int alvis_cmd_render(int argc, char **argv) {
     if (!(rc = check_outputs(j)) && !(rc = open_device(j)) && !(rc = load_scene(j)) &&
         !(rc = open_lights(j, &video_frames, &src_fps)) && !(rc = frame_range(j, video_frames, src_fps)) &&
         !(rc = create_renderer(j)) && !(rc = open_output(j))) {
-        if (!j->o.quiet && j->ctx && isatty(2)) say("%s", alvis_context_describe(j->ctx));
+        /* the context line: on a terminal, or with --stats (the run's diagnostics name the driver) */
+        if (!j->o.quiet && j->ctx && (isatty(2) || j->o.stats)) say("%s", alvis_context_describe(j->ctx));
         rc = render_all(j);
         if (!rc) rc = finish(j);
     }

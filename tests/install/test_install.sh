@@ -88,7 +88,7 @@ b=$(LD_DEBUG=bindings "$stage/bin/alvis" render data/scenes/quad_light.gltf --si
     sed -n "s|.*binding file [^ ]*/bin/alvis \[0\] to \([^ ]*\) \[0\]: normal symbol \`glDrawArrays'.*|\1|p")
 if [ -z "$b" ]; then echo "SKIP GL binding check: no LD_DEBUG=bindings output"; skip=$((skip+1))
 else check "installed alvis binds glDrawArrays to libGLESv2 ($b)" "echo '$b' | grep -q 'libGLESv2\.so'"; fi
-out=$("$stage/bin/alvis" render data/scenes/quad_light.gltf --size 32x18 --backend osmesa --out "$work/osmesa.pfm" 2>&1); rc=$?
+out=$("$stage/bin/alvis" render data/scenes/quad_light.gltf --size 32x18 --backend osmesa --stats --out "$work/osmesa.pfm" 2>&1); rc=$?
 check "installed alvis renders with --backend osmesa (dlopened): exit $rc" "[ $rc -eq 0 ] && [ -s '$work/osmesa.pfm' ] && echo '$out' | grep -q '^alvis render: OSMesa: 4'"
 
 aflags=$(pkg-config --cflags --libs alvis)

@@ -124,6 +124,10 @@ $(PLAYER): $(BUILD)/player/player.o $(ALVIS_AR)
 $(BUILD)/tests/unit/test_planner: tests/unit/test_planner.c gles/planner.c gles/planner.h tests/harness.h
 	@mkdir -p $(@D)
 	$(CC) $(CORE_CFLAGS) -Igles -Itests $< gles/planner.c -o $@ $(SAN)
+# the memory plan is GL-free: its unit test links gles/memplan.c with core only
+$(BUILD)/tests/unit/test_memplan: tests/unit/test_memplan.c gles/memplan.c gles/memplan.h gles/alvis.h $(CORELIB) tests/harness.h
+	@mkdir -p $(@D)
+	$(CC) $(CORE_CFLAGS) -Igles -Itests $< gles/memplan.c -o $@ $(CORELIB) -lm $(SAN)
 $(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
 	@mkdir -p $(@D)
 	$(CC) $(CORE_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(CORELIB) -lm $(SAN)

@@ -30,6 +30,13 @@ extern "C" {
 
 typedef struct alvis_renderer alvis_renderer;
 
+/* desc.targets: the formats of the renderer's float render targets (see alvis_memory_plan) */
+typedef enum alvis_targets {
+    ALVIS_TARGETS_AUTO = 0, /* RGBA32F where the driver renders and blends it, else RGBA16F */
+    ALVIS_TARGETS_FLOAT,    /* RGBA32F (EXT_color_buffer_float + EXT_float_blend, or 3.2) */
+    ALVIS_TARGETS_HALF      /* RGBA16F (EXT_color_buffer_half_float or color_buffer_float) */
+} alvis_targets;
+
 typedef enum alvis_voxelizer {
     ALVIS_VOXELIZER_AUTO = 0, /* fragment-stage SSBO atomics when the driver has them */
     ALVIS_VOXELIZER_FRAGMENT,
@@ -71,6 +78,13 @@ typedef struct alvis_renderer_desc {
      * last change the image equals the full-quality one bit for bit. A playing video does not
      * restart it (fixed VPL positions; needs the visibility cache). */
     int refine_steps;
+    /* ---- GPU memory and target formats (alvis_renderer_plan_bytes) ---- */
+    /* Most bytes the renderer may hold on the GPU (alvis_renderer_gpu_bytes; 0: no limit).
+     * Over it, render() drops the optional caches, the most expensive first (the F samples'
+     * factors, then the visibility cache: the image stays the same, frames cost more); if the
+     * rest still does not fit it returns ALVIS_E_LIMIT before allocating anything. */
+    uint64_t gpu_budget;
+    alvis_targets targets;
 } alvis_renderer_desc;
 
 /* Per-frame timings (milliseconds; GPU timer queries where the driver has them, otherwise
@@ -101,6 +115,7 @@ typedef struct alvis_frame_stats {
                                       refine_steps (equal: full quality); 1, 1 without */
     double coarse_unoccluded_fraction; /* of classified (cell, cluster) pairs */
     int voxel_res[3];
+    unsigned memory_dropped; /* ALVIS_MEMORY_DROPPED_* bits: caches left out for desc.gpu_budget */
 } alvis_frame_stats;
 
 typedef enum alvis_texture_encoding {
@@ -147,6 +162,59 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
 alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest);
 /* GPU memory held by the renderer's buffers and textures, in bytes (an estimate from sizes). */
 uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r);
+
+/* ---- the memory plan: what the renderer allocates for a size (GL-free, gles/memplan.c) ---- */
+typedef enum alvis_memory_item_id {
+    ALVIS_MEMORY_GBUFFER = 0, /* position + normal, colour + distance (two integer targets) */
+    ALVIS_MEMORY_DEPTH,       /* depth + stencil */
+    ALVIS_MEMORY_GATHER,      /* S and U, the gather's shadowed and unshadowed sums */
+    ALVIS_MEMORY_VIS_BITS,    /* the visibility cache's bits (written by every gather) */
+    ALVIS_MEMORY_VIS_BITS2,   /* progressive refinement's second copy of the bits */
+    ALVIS_MEMORY_OUTPUT,      /* linear radiance */
+    ALVIS_MEMORY_F_SAMPLES,   /* F at the even pixels (a quarter of the pixels) */
+    ALVIS_MEMORY_F_LIST,      /* pixels whose F is evaluated (+ partial sums over F chunks) */
+    ALVIS_MEMORY_VIS_FACTORS, /* optional: the visibility cache's geometric factors */
+    ALVIS_MEMORY_F_FACTORS,   /* optional: the F samples' merged-VPL factors */
+    ALVIS_MEMORY_ITEM_COUNT
+} alvis_memory_item_id;
+
+#define ALVIS_MEMORY_DROPPED_F_FACTORS 0x1u  /* F over every merged VPL each frame */
+#define ALVIS_MEMORY_DROPPED_VIS_CACHE 0x2u  /* no visibility cache: every frame marches */
+
+typedef struct alvis_memory_item {
+    const char *name;
+    unsigned format;  /* GL internal format of a texture, 0 for a buffer */
+    uint64_t bytes;   /* 0 when not allocated (feature off, or dropped) */
+    int optional;     /* a cache the budget may drop */
+    int dropped;
+} alvis_memory_item;
+
+typedef struct alvis_memory_plan {
+    int width, height;
+    alvis_targets targets;  /* the formats planned: FLOAT or HALF */
+    uint64_t bytes;         /* the items (per-size state), what is kept */
+    uint64_t required;      /* the items the budget cannot drop */
+    uint64_t scene_bytes;   /* the scene's buffers (geometry, images, light textures, VPLs,
+                               voxels, coarse classes); 0 in the pre-create query */
+    uint64_t budget;        /* desc.gpu_budget */
+    double bytes_per_pixel; /* bytes / (width * height) */
+    unsigned dropped;       /* ALVIS_MEMORY_DROPPED_* */
+    int fits;               /* bytes + scene_bytes <= budget (or no budget) */
+    alvis_memory_item item[ALVIS_MEMORY_ITEM_COUNT];
+} alvis_memory_plan;
+
+/* The plan for a desc at width x height, before create and without GL: the bytes of every
+ * per-size buffer, by the formulas the allocation uses, and what desc.gpu_budget would drop.
+ * Assumes `lights` lights (0: one) of square aspect at the full VPL budget (the F factors
+ * follow the merged-VPL count, which the light's aspect changes slightly). targets AUTO is
+ * planned as FLOAT. ALVIS_E_ARGUMENT on a size < 1. */
+alvis_status alvis_renderer_plan_bytes(const alvis_renderer_desc *desc, int width, int height,
+                                       int lights, alvis_memory_plan *dest);
+/* The plan the last render() followed (exact counts, what was dropped), with the scene's
+ * bytes as held now: alvis_renderer_gpu_bytes = bytes + scene_bytes. The budget decision
+ * counts the scene as held after the frame's voxelization; the coarse classes, built a few
+ * frames later (a few KB), count from the frame after. ALVIS_E_NOT_FOUND before a frame. */
+alvis_status alvis_renderer_memory_plan(const alvis_renderer *r, alvis_memory_plan *dest);
 
 #ifdef __cplusplus
 }

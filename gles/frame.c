@@ -70,7 +70,8 @@ static void plan_vpls(alvis_renderer *r, int w, int h, alvis_gles_plan_vpls *v) 
     memset(v, 0, sizeof *v);
     v->most = 1;
     v->passes = alvis_gles__gather_passes(r, &v->most, &per_pass); /* most: VPLs per subset */
-    if (r->ga.vis_cache) v->storage_new = alvis_gles__gather_caches(r, w, h, v->most);
+    if (r->ga.vis_cache && !(r->mem.dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE))
+        v->storage_new = alvis_gles__gather_caches(r, w, h, v->most);
     v->power_ok = r->vpl.power_ok;
     v->total = r->vpl.total;
     v->dark = r->vpl.dark;
@@ -82,6 +83,7 @@ static alvis_status reuse_frame(alvis_renderer *r, unsigned fb, int x, int y, in
                                 int timing, double *t, alvis_frame_stats *s) {
     alvis_gles__present(r, fb, x, y, w, h);
     s->frame_reused = 1;
+    s->memory_dropped = r->mem.dropped;
     s->refine_done = s->refine_steps = r->st.frame_refine_steps; /* converged */
     s->ms_filter = mark(timing, t);
     s->ms_total = s->ms_filter;
@@ -134,9 +136,10 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     if (w < 1 || h < 1 || w > maxdim || h > maxdim)
         return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: size %dx%d outside 1..%d", w, h, maxdim);
     default_state();
-    int targets_new = 0;
-    alvis_status st = alvis_gles__targets_ensure(r, w, h, &targets_new);
-    if (st != ALVIS_OK) return st;
+    /* the targets are made (or remade) after the VPL selection, when the memory plan knows
+     * this frame's counts: a budget it cannot meet refuses before anything is allocated */
+    int targets_new = alvis_gles__targets_stale(r, w, h);
+    alvis_status st;
     int timing = stats != NULL;
     double t = timing ? (glFinish(), now_ms()) : 0.0, t_start = t;
     alvis_gles_plan_input in;
@@ -158,9 +161,18 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         s.voxelized = 1;
     }
     s.ms_voxelize = mark(timing, &t);
+    /* the size's plan with this frame's counts and the scene's buffers (voxels included) */
+    st = alvis_gles__memory_decide(r, w, h);
+    if (st != ALVIS_OK) return st;
+    int created = 0;
+    st = alvis_gles__targets_ensure(r, w, h, &created);
+    if (st != ALVIS_OK) return st;
+    if (r->mem.dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE) in.vis_cache = in.refine_steps = 0;
+    s.memory_dropped = r->mem.dropped;
     alvis_gles_plan_vpls v;
     plan_vpls(r, w, h, &v);
     alvis_gles_plan_gather(&r->st, &in, &v, &plan);
+    if (r->mem.dropped & ALVIS_MEMORY_DROPPED_F_FACTORS) plan.fcache = ALVIS_GLES_CACHE_MARCH;
     double ms_setup = mark(timing, &t); /* the caches' buffers: counted with the gather */
     st = run_passes(r, &plan, framebuffer, x, y, w, h, timing, &t, &s);
     if (st != ALVIS_OK) return st;

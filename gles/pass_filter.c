@@ -75,7 +75,8 @@ void alvis_gles__filter_draw(alvis_renderer *r, int w, int h) {
     alvis_gles__bind_gbuffer(p, r);
     alvis_gles__bind_vpls(r, p);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->tg.ssbo_flist);
-    glBindImageTexture(0, r->tg.tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    glBindImageTexture(0, r->tg.tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY,
+                       (GLenum)r->mem.item[ALVIS_MEMORY_OUTPUT].format);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, r->tg.ssbo_flist);
     /* F chunk by chunk: the partial sums wait in the list's second half, the last chunk
      * composites */

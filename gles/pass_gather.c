@@ -10,8 +10,13 @@
 /* A storage buffer of at least n floats for a geometric-factor cache; 1 when it is new (the
  * caches' content is gone). */
 static int cache_buffer(GLuint *buf, size_t *cap, size_t n) {
-    if (n < 1) n = 1;
-    if (*buf && *cap >= n) return 0;
+    if (n < 1) { /* not planned (the ratio estimator off) or dropped for the GPU budget */
+        glDeleteBuffers(1, buf);
+        *buf = 0;
+        *cap = 0;
+        return 0;
+    }
+    if (*buf && *cap == n) return 0;
     if (!*buf) glGenBuffers(1, buf);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(n * sizeof(float)), NULL, GL_DYNAMIC_COPY);
@@ -27,10 +32,12 @@ int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most) {
     if (r->ga.kper != most || r->ga.fper != merged) fresh = 1;
     r->ga.kper = most;
     r->ga.fper = merged > 0 ? merged : 1;
+    (void)w;
+    (void)h; /* the sizes are the memory plan's (memplan.c) */
     fresh |= cache_buffer(&r->ga.kcache, &r->ga.kcache_cap,
-                          (size_t)w * (size_t)h * r->sc.light_count * (size_t)most);
+                          (size_t)(alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_FACTORS) / 4));
     fresh |= cache_buffer(&r->ga.fcache, &r->ga.fcache_cap,
-                          (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->ga.fper);
+                          (size_t)(alvis_gles__mem_kept(r, ALVIS_MEMORY_F_FACTORS) / 4));
     return fresh;
 }
 

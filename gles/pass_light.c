@@ -25,7 +25,7 @@ static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
         free(gl->small_rgb);
         glGenFramebuffers(1, &gl->small_fbo);
         glBindFramebuffer(GL_FRAMEBUFFER, gl->small_fbo);
-        gl->small_tex = alvis_gles__attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+        gl->small_tex = alvis_gles__attach_tex(r->tg.half ? GL_RGBA16F : GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
         gl->small_w = w;
         gl->small_h = h;
         gl->small_rgb = malloc((size_t)w * (size_t)h * 4 * sizeof(float));

@@ -1,11 +1,120 @@
 /* alvis gles: the render targets of one size (G-buffer, gather outputs S and U, the
- * visibility-cache bits, F samples, the output, the F list): created, resized and deleted here. */
+ * visibility-cache bits, F samples, the output, the F list), in the formats and sizes of the
+ * memory plan (memplan.c): the budget decision, creation, resizing and deletion are here. */
+#include <stdio.h>
 #include <string.h>
 
 #include <GLES3/gl31.h>
 
 #include "gl_util.h"
 #include "renderer_internal.h"
+
+static int has_extension(const char *name) {
+    GLint n = 0;
+    glGetIntegerv(GL_NUM_EXTENSIONS, &n);
+    for (GLint i = 0; i < n; i++) {
+        const char *e = (const char *)glGetStringi(GL_EXTENSIONS, (GLuint)i);
+        if (e && !strcmp(e, name)) return 1;
+    }
+    return 0;
+}
+
+void alvis_gles__target_features(alvis_gles_target_features *f) {
+    memset(f, 0, sizeof *f);
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    int es32 = major > 3 || (major == 3 && minor >= 2);
+    f->color_float = es32 || has_extension("GL_EXT_color_buffer_float");
+    f->float_blend = has_extension("GL_EXT_float_blend");
+    /* 3.2 renders and blends 16-bit floats; so does EXT_color_buffer_half_float, and
+     * EXT_color_buffer_float renders them (blending 16-bit floats needs no extension there) */
+    f->color_half = f->color_float || has_extension("GL_EXT_color_buffer_half_float");
+}
+
+/* desc.targets at create: RGBA32F where the driver renders and blends it (the gather's passes
+ * and F's chunks add by blending), else RGBA16F. */
+alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
+    alvis_gles_target_features f;
+    alvis_gles__target_features(&f);
+    int full = f.color_float && f.float_blend;
+    switch (r->desc.targets) {
+    case ALVIS_TARGETS_AUTO:
+        if (!full && !f.color_half)
+            return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
+                                    "gles: no float render targets (needs EXT_color_buffer_float "
+                                    "or EXT_color_buffer_half_float)");
+        r->tg.half = !full;
+        return ALVIS_OK;
+    case ALVIS_TARGETS_FLOAT:
+        if (!full)
+            return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
+                                    "gles: RGBA32F targets with blending are not supported (%s "
+                                    "missing); use targets half or auto",
+                                    f.color_float ? "EXT_float_blend" : "EXT_color_buffer_float");
+        r->tg.half = 0;
+        return ALVIS_OK;
+    case ALVIS_TARGETS_HALF:
+        if (!f.color_half)
+            return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
+                                    "gles: RGBA16F targets are not supported (needs "
+                                    "EXT_color_buffer_half_float)");
+        r->tg.half = 1;
+        return ALVIS_OK;
+    default:
+        return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: desc.targets %d unknown",
+                                (int)r->desc.targets);
+    }
+}
+
+static uint64_t scene_bytes(const alvis_renderer *r) {
+    uint64_t b = r->sc.geometry_bytes + r->vox.bytes + r->vox.class_bytes + r->vpl.bytes;
+    uint64_t small = r->tg.half ? 8 : 16;
+    for (uint32_t i = 0; i < r->sc.light_count; i++) {
+        const alvis_gles_light *l = &r->sc.lights[i];
+        b += (l->tex_back ? 2u : 1u) * (uint64_t)l->tex_w * (uint64_t)l->tex_h * 16u +
+             (uint64_t)l->small_w * (uint64_t)l->small_h * small;
+    }
+    for (uint32_t i = 0; i < r->sc.image_count; i++) b += r->sc.image_bytes[i];
+    return b;
+}
+
+/* This frame's plan (the VPLs are selected: exact counts) against desc.gpu_budget: what to
+ * drop, or ALVIS_E_LIMIT before anything of the size is allocated. */
+alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
+    alvis_gles_mem_input in;
+    memset(&in, 0, sizeof in);
+    in.p = r->p;
+    in.w = w;
+    in.h = h;
+    in.half = r->tg.half;
+    in.lights = (int)r->sc.light_count;
+    int per_pass = 1, merged = 0;
+    alvis_gles__gather_passes(r, &in.most, &per_pass);
+    for (uint32_t l = 0; l < r->sc.light_count; l++) merged += r->sc.lights[l].fvpl_count;
+    in.merged = merged;
+    in.f_chunks = r->vpl.f_chunks;
+    in.vis_cache = r->ga.vis_cache;
+    in.refine = r->ga.refine_steps > 0;
+    in.list = r->prog[ALVIS_GLES_P_FILTER_LIST].id != 0;
+    in.scene_bytes = scene_bytes(r);
+    in.budget = r->desc.gpu_budget;
+    alvis_gles__memplan(&in, &r->mem);
+    if (!r->mem.fits)
+        return alvis_gles__fail(r, ALVIS_E_LIMIT,
+                                "gles: %dx%d needs %llu bytes of GPU memory (%llu for the size "
+                                "with every cache dropped, %llu for the scene), over the GPU "
+                                "budget of %llu",
+                                w, h, (unsigned long long)(r->mem.required + in.scene_bytes),
+                                (unsigned long long)r->mem.required,
+                                (unsigned long long)in.scene_bytes, (unsigned long long)in.budget);
+    if (r->mem.dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE) alvis_gles__gather_free(r);
+    return ALVIS_OK;
+}
+
+uint64_t alvis_gles__mem_kept(const alvis_renderer *r, alvis_memory_item_id id) {
+    return r->mem.item[id].dropped ? 0 : r->mem.item[id].bytes;
+}
 
 /* The render targets of the passes (freed by alvis_gles__free_targets). */
 void alvis_gles__free_targets(alvis_renderer *r) {
@@ -24,45 +133,84 @@ void alvis_gles__free_targets(alvis_renderer *r) {
     r->tg.tex_f = r->tg.fbo_f = 0;
     glDeleteBuffers(1, &r->tg.ssbo_flist);
     r->tg.ssbo_flist = 0;
-    r->tg.flist_bytes = 0;
+    r->tg.flist_bytes = r->tg.vis2_bytes = r->tg.bytes = 0;
     glDeleteRenderbuffers(1, &r->tg.rb_depth);
     r->tg.fbo_g = r->tg.fbo_e = r->tg.fbo_out = r->tg.tex_e = r->tg.tex_u = r->tg.tex_out = r->tg.rb_depth = 0;
     memset(r->tg.tex_g, 0, sizeof r->tg.tex_g);
     r->tg.w = r->tg.h = 0;
 }
 
+static GLuint plan_tex(const alvis_renderer *r, alvis_memory_item_id id, int w, int h, GLenum att) {
+    return alvis_gles__attach_tex((GLenum)r->mem.item[id].format, w, h, att);
+}
+
+/* The buffers whose size follows more than the image size (the F list's partial sums, the
+ * refinement's second bits), without touching the others. */
+static void aux_ensure(alvis_renderer *r, int w, int h) {
+    uint64_t fl = alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST);
+    if (fl != r->tg.flist_bytes) {
+        glDeleteBuffers(1, &r->tg.ssbo_flist);
+        r->tg.ssbo_flist = 0;
+        if (fl) {
+            glGenBuffers(1, &r->tg.ssbo_flist);
+            glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
+            glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)fl, NULL, GL_DYNAMIC_COPY);
+        }
+        r->tg.flist_bytes = fl;
+    }
+    uint64_t v2 = alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_BITS2);
+    if (v2 != r->tg.vis2_bytes) {
+        /* refinement reads the bits of one and writes them with the new step's to the other */
+        if (r->tg.vis_cur == 1) {
+            GLuint t = r->tg.tex_vis[0];
+            r->tg.tex_vis[0] = r->tg.tex_vis[1];
+            r->tg.tex_vis[1] = t;
+            r->tg.vis_cur = 0;
+        }
+        glDeleteTextures(1, &r->tg.tex_vis[1]);
+        r->tg.tex_vis[1] = 0;
+        if (v2) {
+            glGenTextures(1, &r->tg.tex_vis[1]);
+            glBindTexture(GL_TEXTURE_2D, r->tg.tex_vis[1]);
+            glTexStorage2D(GL_TEXTURE_2D, 1, (GLenum)r->mem.item[ALVIS_MEMORY_VIS_BITS2].format, w, h);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        }
+        r->tg.vis2_bytes = v2;
+    }
+}
+
+int alvis_gles__targets_stale(const alvis_renderer *r, int w, int h) {
+    return !(r->tg.w == w && r->tg.h == h && r->tg.fbo_g);
+}
+
 alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *created) {
     *created = 0;
-    if (r->tg.w == w && r->tg.h == h && r->tg.fbo_g) return ALVIS_OK;
+    if (!alvis_gles__targets_stale(r, w, h)) {
+        aux_ensure(r, w, h);
+        return alvis_gles__check("gles: render targets", r->err, sizeof r->err);
+    }
     *created = 1; /* nothing drawn into them yet: no G-buffer, no visibility cache */
     alvis_gles__free_targets(r);
     glGenFramebuffers(1, &r->tg.fbo_g);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_g);
     for (int i = 0; i < 3; i++)
-        r->tg.tex_g[i] = alvis_gles__attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0 + (GLenum)i);
+        r->tg.tex_g[i] = plan_tex(r, ALVIS_MEMORY_GBUFFER, w, h, GL_COLOR_ATTACHMENT0 + (GLenum)i);
     glGenRenderbuffers(1, &r->tg.rb_depth);
     glBindRenderbuffer(GL_RENDERBUFFER, r->tg.rb_depth);
     /* stencil: which emissive mesh won each pixel, so a new light frame redraws only those */
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+    glRenderbufferStorage(GL_RENDERBUFFER, (GLenum)r->mem.item[ALVIS_MEMORY_DEPTH].format, w, h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, r->tg.rb_depth);
     const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, bufs);
     GLenum s1 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glGenFramebuffers(1, &r->tg.fbo_e);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e);
-    r->tg.tex_e = alvis_gles__attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
-    r->tg.tex_u = alvis_gles__attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT1);
-    r->tg.tex_vis[0] = alvis_gles__attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
+    r->tg.tex_e = plan_tex(r, ALVIS_MEMORY_GATHER, w, h, GL_COLOR_ATTACHMENT0);
+    r->tg.tex_u = plan_tex(r, ALVIS_MEMORY_GATHER, w, h, GL_COLOR_ATTACHMENT1);
+    r->tg.tex_vis[0] = plan_tex(r, ALVIS_MEMORY_VIS_BITS, w, h, GL_COLOR_ATTACHMENT2);
     glDrawBuffers(3, bufs);
     GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (r->ga.refine_steps) {
-        /* refinement reads the bits of one and writes them with the new step's to the other */
-        glGenTextures(1, &r->tg.tex_vis[1]);
-        glBindTexture(GL_TEXTURE_2D, r->tg.tex_vis[1]);
-        glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32UI, w, h);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    }
     r->tg.vis_cur = 0;
     /* the same targets without the cache texture, for frames that read it */
     glGenFramebuffers(1, &r->tg.fbo_e_read);
@@ -71,32 +219,39 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tg.tex_u, 0);
     glDrawBuffers(2, bufs);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
-    glGenFramebuffers(1, &r->tg.fbo_f);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_f);
-    r->tg.tex_f = alvis_gles__attach_tex(GL_RGBA32F, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
+    if (r->mem.item[ALVIS_MEMORY_F_SAMPLES].bytes) {
+        glGenFramebuffers(1, &r->tg.fbo_f);
+        glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_f);
+        r->tg.tex_f = plan_tex(r, ALVIS_MEMORY_F_SAMPLES, (w + 1) / 2, (h + 1) / 2, GL_COLOR_ATTACHMENT0);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) s2 = 0;
+    }
     glGenFramebuffers(1, &r->tg.fbo_out);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_out);
-    r->tg.tex_out = alvis_gles__attach_tex(GL_RGBA32F, w, h, GL_COLOR_ATTACHMENT0);
+    r->tg.tex_out = plan_tex(r, ALVIS_MEMORY_OUTPUT, w, h, GL_COLOR_ATTACHMENT0);
     GLenum s3 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (r->prog[ALVIS_GLES_P_FILTER_LIST].id) {
-        /* 16 bytes for the count and the dispatch size, then 16 a pixel (room for all), then
-         * 16 a pixel for F's partial sums over the merged-VPL chunks */
-        r->tg.flist_bytes = 16 + 32 * (uint64_t)w * (uint64_t)h;
-        glGenBuffers(1, &r->tg.ssbo_flist);
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->tg.flist_bytes, NULL, GL_DYNAMIC_COPY);
-    }
+    r->tg.bytes = 0;
+    for (int i = ALVIS_MEMORY_GBUFFER; i <= ALVIS_MEMORY_F_SAMPLES; i++)
+        if (i != ALVIS_MEMORY_VIS_BITS2) r->tg.bytes += r->mem.item[i].bytes;
     r->tg.w = w;
     r->tg.h = h;
+    aux_ensure(r, w, h);
     if (s1 != GL_FRAMEBUFFER_COMPLETE || s2 != GL_FRAMEBUFFER_COMPLETE ||
         s3 != GL_FRAMEBUFFER_COMPLETE) {
-        r->tg.w = r->tg.h = 0;
+        alvis_gles__free_targets(r);
         return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
-                                "gles: float render targets (RGBA32F) are not supported");
+                                "gles: %s render targets are not supported",
+                                r->tg.half ? "half-float (RGBA16F)" : "float (RGBA32F)");
     }
     return alvis_gles__check("gles: render targets", r->err, sizeof r->err);
 }
+
+/* Per-size bytes held now (the plan's items as allocated). */
+uint64_t alvis_gles__targets_bytes(const alvis_renderer *r) {
+    return r->tg.bytes + r->tg.flist_bytes + r->tg.vis2_bytes +
+           4 * (uint64_t)(r->ga.kcache_cap + r->ga.fcache_cap);
+}
+
+uint64_t alvis_gles__scene_bytes(const alvis_renderer *r) { return scene_bytes(r); }
 
 void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer *r) {
     const GLint loc[3] = {ALVIS_UNI(p, g_pos), ALVIS_UNI(p, g_nrm), ALVIS_UNI(p, g_col)};

@@ -73,12 +73,12 @@ static const char *const uniform_names[ALVIS_GLES_U_COUNT] = {
 
 /* The text every shader of a program starts with: constants, the variant's defines, core's
  * ported routines (common.glsl) and optionally the VPL/light library. */
-static char *shader_lib(const char *variant, const char *extra, int vpl_lib) {
+static char *shader_lib(const char *variant, const char *extra, int vpl_lib, int half) {
     char defs_text[256];
     snprintf(defs_text, sizeof defs_text,
              "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n"
-             "#define ALVIS_GLES_COMPACT_VEC4 %d\n",
-             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4);
+             "#define ALVIS_GLES_COMPACT_VEC4 %d\n#define ALVIS_HALF_TARGETS %d\n",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4, half);
     const char *vl = vpl_lib ? alvis_shader_unshadowed_lib : "";
     size_t n = strlen(defs_text) + strlen(variant) + strlen(extra) + strlen(alvis_shader_common) +
                strlen(vl) + 1;
@@ -107,7 +107,7 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
             extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";
             if (!refine_ratio) name = "gather_refine_plain";
         }
-        char *lib = shader_lib(d->variant, extra, d->vpl_lib);
+        char *lib = shader_lib(d->variant, extra, d->vpl_lib, r->tg.half);
         if (!lib) return ALVIS_E_NO_MEMORY;
         alvis_status st = alvis_gles__program(name, lib, d->ka, d->a, d->kb, d->b, &r->prog[i].id,
                                               r->err, sizeof r->err);

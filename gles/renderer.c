@@ -47,42 +47,17 @@ static void log_line(alvis_renderer *r, const char *fmt, ...) {
     r->desc.log(r->desc.log_user, line);
 }
 
-static uint64_t tex_bytes(int w, int h, int bpp) { return (uint64_t)w * (uint64_t)h * (uint64_t)bpp; }
 
 /* ------------------------------------------------------------------ create / destroy */
 
-void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
-                       alvis_render_params *dest) {
-    alvis_render_params p;
-    alvis_renderer_desc zero;
-    if (!d) {
-        memset(&zero, 0, sizeof zero);
-        d = &zero;
-    }
-    alvis_quality_preset(d->quality, width, height, &p);
-    if (d->vpls > 0) p.vpl_budget = d->vpls;
-    if (d->tile_w > 0) p.tile_w = d->tile_w;
-    if (d->tile_h > 0) p.tile_h = d->tile_h;
-    if (d->voxel_res > 0) p.voxel_res = d->voxel_res;
-    if (d->coarse_factor > 0) p.coarse_factor = d->coarse_factor;
-    if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VISIBILITY_NONE;
-    if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
-    if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
-    if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
-    if (d->flags & ALVIS_FLAG_RATIO) p.ratio = 1;
-    if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
-    if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
-    *dest = p;
-}
+/* alvis_desc_params: memplan.c (GL-free) */
 
 static void resolve_params(alvis_renderer *r) {
     alvis_render_params p;
     alvis_desc_params(&r->desc, 1, 1, &p);
     /* fixed VPL positions (stratum centres): visibility does not depend on the video, so it
      * is cached per pixel */
-    r->ga.vis_cache = p.vpl_position_mode == ALVIS_VPL_FIXED &&
-                   p.visibility == ALVIS_VISIBILITY_VOXEL && !(r->desc.flags & ALVIS_FLAG_NO_SKIP) &&
-                   (p.vpl_budget + p.tile_w * p.tile_h - 1) / (p.tile_w * p.tile_h) <= 32;
+    r->ga.vis_cache = alvis_gles__vis_cache_enabled(&r->desc, &p);
     if (p.tile_w * p.tile_h <= 1) p.filter = 0;
     r->p = p;
     r->ga.refine_steps = r->ga.vis_cache && r->desc.refine_steps >= 2 ? r->desc.refine_steps : 0;
@@ -118,7 +93,8 @@ alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_render
     r->use_fragment_voxelizer = r->desc.voxelizer == ALVIS_VOXELIZER_FRAGMENT ||
                                 (r->desc.voxelizer == ALVIS_VOXELIZER_AUTO && r->fragment_ssbo);
     resolve_params(r);
-    alvis_status st = alvis_gles__build_programs(r);
+    alvis_status st = alvis_gles__targets_choose(r);
+    if (st == ALVIS_OK) st = alvis_gles__build_programs(r);
     if (st != ALVIS_OK) {
         /* keep the message reachable for the caller through the log; free everything */
         alvis_renderer_destroy(r);
@@ -145,17 +121,13 @@ const char *alvis_renderer_last_error(const alvis_renderer *r) { return r ? r->e
 
 uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     if (!r) return 0;
-    uint64_t b = r->sc.geometry_bytes + r->vox.bytes + r->vox.class_bytes + r->vpl.bytes +
-                 4 * (uint64_t)(r->ga.kcache_cap + r->ga.fcache_cap);
-    /* G-buffer (3 + depth), S, U, visibility bits, output, F samples (a quarter), the list of
-     * pixels whose F is evaluated (room for every pixel) */
-    int w = r->tg.w, h = r->tg.h;
-    b += 7 * tex_bytes(w, h, 16) + tex_bytes(w, h, 4) + tex_bytes((w + 1) / 2, (h + 1) / 2, 16);
-    b += r->tg.flist_bytes;
-    if (r->tg.tex_vis[1]) b += tex_bytes(w, h, 16); /* refinement's second visibility texture */
-    for (uint32_t i = 0; i < r->sc.light_count; i++)
-        b += (r->sc.lights[i].tex_back ? 2 : 1) * tex_bytes(r->sc.lights[i].tex_w, r->sc.lights[i].tex_h, 16) +
-             tex_bytes(r->sc.lights[i].small_w, r->sc.lights[i].small_h, 16);
-    for (uint32_t i = 0; i < r->sc.image_count; i++) b += r->sc.image_bytes[i];
-    return b;
+    /* the scene's buffers, and the size's targets and caches as the memory plan allocated */
+    return alvis_gles__scene_bytes(r) + alvis_gles__targets_bytes(r);
+}
+
+alvis_status alvis_renderer_memory_plan(const alvis_renderer *r, alvis_memory_plan *dest) {
+    if (!r || !dest) return ALVIS_E_ARGUMENT;
+    *dest = r->mem;
+    dest->scene_bytes = alvis_gles__scene_bytes(r); /* now (the coarse classes come later) */
+    return r->mem.width > 0 ? ALVIS_OK : ALVIS_E_NOT_FOUND;
 }

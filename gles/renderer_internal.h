@@ -9,18 +9,13 @@
 #include "alvis_render.h"
 #include "alvis_voxel.h"
 #include "alvis_vpl.h"
+#include "memplan.h"
 #include "planner.h"
 
 #define ALVIS_GLES_MAX_LIGHTS 4
 #define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
-/* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
- * driver with less gets a shader error at create) */
-#define ALVIS_GLES_COMPACT_VEC4 4096
-/* merged VPLs one binding of that block holds: F sums more chunk by chunk (one draw or
- * dispatch each), which also keeps each invocation's loop well under llvmpipe's 65535
- * iterations (a merged VPL: at most 13 with the near-field integral) */
-#define ALVIS_GLES_F_CHUNK (ALVIS_GLES_COMPACT_VEC4 / 3)
+/* ALVIS_GLES_COMPACT_VEC4, ALVIS_GLES_F_CHUNK: memplan.h */
 
 typedef struct alvis_gles_mesh {
     uint32_t first_triangle, triangle_count;
@@ -134,7 +129,17 @@ typedef struct alvis_gles_targets {
     GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
     GLuint ssbo_flist;   /* count, dispatch size, the pixels whose F is evaluated, F's sums */
     uint64_t flist_bytes;
+    uint64_t vis2_bytes; /* of tex_vis[1] */
+    uint64_t bytes;      /* of the targets made at the size (the memory plan's) */
+    int half;            /* RGBA16F float targets (alvis_gles__targets_choose) */
 } alvis_gles_targets;
+
+/* What the driver renders and blends (alvis_gles__target_features). */
+typedef struct alvis_gles_target_features {
+    int color_float; /* RGBA32F colour-renderable (EXT_color_buffer_float or 3.2) */
+    int float_blend; /* RGBA32F blending (EXT_float_blend) */
+    int color_half;  /* RGBA16F colour-renderable and blendable */
+} alvis_gles_target_features;
 
 /* The VPLs on the GPU (pass_light.c). */
 typedef struct alvis_gles_vpls {
@@ -204,6 +209,7 @@ struct alvis_renderer {
 
     alvis_gles_plan_state st; /* what the last frames left (planner.h) */
     alvis_gles_targets tg;
+    alvis_memory_plan mem; /* this size's plan (memplan.c), decided each frame */
     alvis_gles_vpls vpl;
     alvis_gles_voxels vox;
     alvis_gles_gather ga;
@@ -220,8 +226,16 @@ void alvis_gles__delete_programs(alvis_renderer *r);
 void alvis_gles__free_scene(alvis_renderer *r);
 
 /* pass_targets.c */
+void alvis_gles__target_features(alvis_gles_target_features *f);
+alvis_status alvis_gles__targets_choose(alvis_renderer *r); /* desc.targets, at create */
+/* the plan against the budget after the VPL selection; ALVIS_E_LIMIT before any allocation */
+alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h);
+uint64_t alvis_gles__mem_kept(const alvis_renderer *r, alvis_memory_item_id id);
+int alvis_gles__targets_stale(const alvis_renderer *r, int w, int h);
 /* *created: the targets are new (resized) */
 alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *created);
+uint64_t alvis_gles__targets_bytes(const alvis_renderer *r);
+uint64_t alvis_gles__scene_bytes(const alvis_renderer *r);
 void alvis_gles__free_targets(alvis_renderer *r);
 void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer *r);
 

@@ -9,5 +9,6 @@ int alvis_cmd_render(int argc, char **argv);    /* platform/cmd_render.c */
 int alvis_cmd_reference(int argc, char **argv); /* platform/cmd_reference.c */
 int alvis_cmd_compare(int argc, char **argv);   /* platform/cmd_reference.c */
 int alvis_cmd_montage(int argc, char **argv);   /* platform/cmd_montage.c */
+int alvis_cmd_info(int argc, char **argv);      /* platform/cmd_info.c */
 
 #endif

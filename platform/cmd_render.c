@@ -36,6 +36,7 @@ typedef struct options {
     const char *backend;
     int vpls, tile_w, tile_h, voxels, coarse, threads;
     alvis_quality quality;
+    double gpu_budget_mb; int targets; /* --gpu-budget MB, --targets (alvis_targets) */
     int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, vpl_centroid, ratio /* 1 --ratio, -1 --no-ratio */;
     alvis_voxelizer voxelizer;
     light_arg lights[MAX_LIGHT_ARGS];
@@ -87,6 +88,8 @@ static int usage(FILE *f) {
             "  --threads N        cpu backend threads (default: all cores)\n"
             "  --stats [F.json]   per-pass times and counts on stderr; F.json: per frame\n"
             "  --no-skip          recompute everything every frame\n"
+            "  --gpu-budget MB    most GPU memory (MB = 1e6 bytes); over it caches are dropped\n"
+            "  --targets T        auto | float (RGBA32F) | half (RGBA16F) render targets\n"
             "  --quiet            no progress output\n");
     return f == stdout ? 0 : 2;
 }
@@ -227,6 +230,13 @@ static int parse_args(int argc, char **argv, options *o) {
             if (!parse_int(v, 2, 32, &o->refine)) return bad(v, "--refine wants 2..32");
         }
         else if (!strcmp(a, "--quiet")) o->quiet = 1;
+        else if (!strcmp(a, "--gpu-budget")) {
+            NEED(); char *e; o->gpu_budget_mb = strtod(v, &e);
+            if (e == v || *e || !(o->gpu_budget_mb > 0 && o->gpu_budget_mb < 1e9)) return bad(v, "--gpu-budget wants MB > 0");
+        } else if (!strcmp(a, "--targets")) {
+            NEED(); o->targets = !strcmp(v, "auto") ? 0 : !strcmp(v, "float") ? 1 : !strcmp(v, "half") ? 2 : -1;
+            if (o->targets < 0) return bad(v, "--targets wants auto, float or half");
+        }
         else if (a[0] == '-' && a[1]) return bad(a, "unknown option (alvis render --help)");
         else if (!o->scene) o->scene = a;
         else return bad(a, "unexpected argument");
@@ -460,6 +470,8 @@ int alvis_cmd_render(int argc, char **argv) {
                  (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.ratio > 0 ? ALVIS_FLAG_RATIO : 0) |
                  (o.vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0);
     desc.log = log_cb;
+    desc.gpu_budget = (uint64_t)(o.gpu_budget_mb * 1e6);
+    desc.targets = (alvis_targets)o.targets;
     alvis_render_params params;
     if (cpu) {
         alvis_desc_params(&desc, o.width, o.height, &params);

@@ -15,6 +15,7 @@ static const command commands[] = {
     {"render", alvis_cmd_render, "render SCENE --size WxH --out FILE [--backend gles|osmesa|cpu] [--light FILE] ..."},
     {"reference", alvis_cmd_reference, "reference SCENE --size WxH --out FILE.pfm|.png [--spp N] [--threads N]"},
     {"compare", alvis_cmd_compare, "compare A B [--mask M]   (prints rmse, rel_rmse, relmse, psnr, max_abs, nonfinite, pixels)"},
+    {"info", alvis_cmd_info, "info [--backend B]   (GL context, features beyond GLES 3.1 and their fallbacks, GPU memory per preset)"},
     {"montage", alvis_cmd_montage, "montage OUT.png IMAGE... [--columns N]   (contact sheet)"},
     {NULL, NULL, NULL},
 };

@@ -12,7 +12,11 @@ layout(std430, binding = 5) buffer FallbackList { uint f_count; uint f_args[3]; 
 uniform highp sampler2D g_pos;
 uniform highp sampler2D g_nrm;
 uniform highp sampler2D g_col;
+#if ALVIS_HALF_TARGETS
+layout(rgba16f, binding = 0) writeonly uniform highp image2D u_out;
+#else
 layout(rgba32f, binding = 0) writeonly uniform highp image2D u_out;
+#endif
 uniform int u_chunk, u_chunks, u_acc;
 #endif
 

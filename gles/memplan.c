@@ -1,0 +1,187 @@
+/* alvis gles: the memory plan (memplan.h). One table of what each size costs: pass_targets.c
+ * and pass_gather.c allocate from it, alvis_renderer_gpu_bytes adds it up and the budget
+ * decides on it, so the query before create and the allocation cannot disagree. GL-free. */
+#include <string.h>
+
+#include "alvis_vpl.h"
+#include "memplan.h"
+
+int alvis_gles__format_bytes(unsigned format) {
+    switch (format) {
+    case ALVIS_GLES_FMT_RGBA32F:
+    case ALVIS_GLES_FMT_RGBA32UI: return 16;
+    case ALVIS_GLES_FMT_RGBA16F:
+    case ALVIS_GLES_FMT_RG32UI: return 8;
+    case ALVIS_GLES_FMT_DEPTH24_STENCIL8: return 4;
+    default: return 0;
+    }
+}
+
+void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
+                       alvis_render_params *dest) {
+    alvis_render_params p;
+    alvis_renderer_desc zero;
+    if (!d) {
+        memset(&zero, 0, sizeof zero);
+        d = &zero;
+    }
+    alvis_quality_preset(d->quality, width, height, &p);
+    if (d->vpls > 0) p.vpl_budget = d->vpls;
+    if (d->tile_w > 0) p.tile_w = d->tile_w;
+    if (d->tile_h > 0) p.tile_h = d->tile_h;
+    if (d->voxel_res > 0) p.voxel_res = d->voxel_res;
+    if (d->coarse_factor > 0) p.coarse_factor = d->coarse_factor;
+    if (d->flags & ALVIS_FLAG_NO_SHADOWS) p.visibility = ALVIS_VISIBILITY_NONE;
+    if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
+    if (d->flags & ALVIS_FLAG_NO_FILTER) p.filter = 0;
+    if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
+    if (d->flags & ALVIS_FLAG_RATIO) p.ratio = 1;
+    if (d->flags & ALVIS_FLAG_NO_RATIO) p.ratio = 0;
+    if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
+    *dest = p;
+}
+
+static uint64_t texels(int w, int h) { return (uint64_t)w * (uint64_t)h; }
+
+static void item(alvis_memory_plan *m, alvis_memory_item_id id, const char *name,
+                 unsigned format, uint64_t bytes, int optional) {
+    alvis_memory_item *it = &m->item[id];
+    it->name = name;
+    it->format = format;
+    it->bytes = bytes;
+    it->optional = optional;
+    it->dropped = 0;
+}
+
+static uint64_t sum(const alvis_memory_plan *m, int optional_too) {
+    uint64_t b = 0;
+    for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++)
+        if (!m->item[i].dropped && (optional_too || !m->item[i].optional)) b += m->item[i].bytes;
+    return b;
+}
+
+static void drop(alvis_memory_plan *m, alvis_memory_item_id id) {
+    if (m->item[id].bytes) m->item[id].dropped = 1;
+}
+
+void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
+    memset(m, 0, sizeof *m);
+    const int w = in->w, h = in->h, fw = (w + 1) / 2, fh = (h + 1) / 2;
+    const unsigned ff = in->half ? ALVIS_GLES_FMT_RGBA16F : ALVIS_GLES_FMT_RGBA32F;
+    const uint64_t fb = (uint64_t)alvis_gles__format_bytes(ff);
+    const int ratio = in->p.ratio && in->p.filter && in->p.tile_w * in->p.tile_h > 1;
+    const int lights = in->lights > 0 ? in->lights : 1;
+    m->width = w;
+    m->height = h;
+    m->targets = in->half ? ALVIS_TARGETS_HALF : ALVIS_TARGETS_FLOAT;
+    m->budget = in->budget;
+    m->scene_bytes = in->scene_bytes;
+    item(m, ALVIS_MEMORY_GBUFFER, "gbuffer", ALVIS_GLES_FMT_RGBA32F, 3 * 16 * texels(w, h), 0);
+    item(m, ALVIS_MEMORY_DEPTH, "depth_stencil", ALVIS_GLES_FMT_DEPTH24_STENCIL8, 4 * texels(w, h), 0);
+    item(m, ALVIS_MEMORY_GATHER, "gather_s_u", ff, 2 * fb * texels(w, h), 0);
+    item(m, ALVIS_MEMORY_VIS_BITS, "vis_bits", ALVIS_GLES_FMT_RGBA32UI, 16 * texels(w, h), 0);
+    item(m, ALVIS_MEMORY_VIS_BITS2, "vis_bits_refine", ALVIS_GLES_FMT_RGBA32UI,
+         in->vis_cache && in->refine ? 16 * texels(w, h) : 0, 1);
+    item(m, ALVIS_MEMORY_OUTPUT, "output", ff, fb * texels(w, h), 0);
+    item(m, ALVIS_MEMORY_F_SAMPLES, "f_samples", ff, ratio ? fb * texels(fw, fh) : 0, 0);
+    /* 16 bytes of count and dispatch size, 16 a pixel (room for all), and with more than one
+     * merged-VPL chunk 16 a pixel of F's partial sums */
+    item(m, ALVIS_MEMORY_F_LIST, "f_list", 0,
+         ratio && in->list ? 16 + 16 * texels(w, h) * (in->f_chunks > 1 ? 2u : 1u) : 0, 0);
+    uint64_t kf = (uint64_t)lights * (uint64_t)(in->most > 0 ? in->most : 1);
+    item(m, ALVIS_MEMORY_VIS_FACTORS, "vis_factors", 0,
+         in->vis_cache ? 4 * texels(w, h) * kf : 0, 1);
+    item(m, ALVIS_MEMORY_F_FACTORS, "f_factors", 0,
+         in->vis_cache && ratio ? 4 * texels(fw, fh) * (uint64_t)(in->merged > 0 ? in->merged : 1) : 0, 1);
+    /* over the budget: the F factors first (F is then summed every frame), then the whole
+     * visibility cache (every frame marches); the image is the same either way */
+    if (in->budget && sum(m, 1) + in->scene_bytes > in->budget) {
+        drop(m, ALVIS_MEMORY_F_FACTORS);
+        if (m->item[ALVIS_MEMORY_F_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_FACTORS;
+    }
+    if (in->budget && sum(m, 1) + in->scene_bytes > in->budget) {
+        drop(m, ALVIS_MEMORY_VIS_FACTORS);
+        drop(m, ALVIS_MEMORY_VIS_BITS2);
+        drop(m, ALVIS_MEMORY_F_FACTORS);
+        if (m->item[ALVIS_MEMORY_VIS_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_VIS_CACHE;
+        if (m->item[ALVIS_MEMORY_F_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_FACTORS;
+    }
+    m->bytes = sum(m, 1);
+    m->required = sum(m, 0);
+    m->bytes_per_pixel = (double)m->bytes / (double)texels(w, h);
+    m->fits = !in->budget || m->bytes + in->scene_bytes <= in->budget;
+}
+
+/* The VPL stratification of a light of sides ls x lt: the same search as core/vpl.c's
+ * alvis__base_grid (the largest cluster-aligned grid within the budget, cells closest to
+ * square), for the merged-VPL count of the pre-create plan. */
+static void base_grid(float ls, float lt, int budget, int kx, int ky, int *nx, int *ny) {
+    int bx = 1, by = 1;
+    float best = -1.0f;
+    int aligned = budget >= kx * ky;
+    for (int x = 1; x <= budget; x++) {
+        int y = budget / x;
+        if (aligned) {
+            if (x % kx) continue;
+            y -= y % ky;
+            if (y < ky) continue;
+        }
+        if (y < 1) continue;
+        float q = (ls / (float)x) / (lt / (float)y);
+        if (q > 1.0f) q = 1.0f / q;
+        float score = (float)(x * y) * q;
+        if (score > best) {
+            best = score;
+            bx = x;
+            by = y;
+        }
+    }
+    *nx = bx;
+    *ny = by;
+}
+
+void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h, int lights,
+                                     alvis_gles_mem_input *in) {
+    alvis_renderer_desc zero;
+    if (!d) {
+        memset(&zero, 0, sizeof zero);
+        d = &zero;
+    }
+    memset(in, 0, sizeof *in);
+    alvis_desc_params(d, w, h, &in->p);
+    const alvis_render_params *p = &in->p;
+    int subsets = p->tile_w * p->tile_h > 0 ? p->tile_w * p->tile_h : 1;
+    in->w = w;
+    in->h = h;
+    in->half = d->targets == ALVIS_TARGETS_HALF;
+    in->lights = lights > 0 ? lights : 1;
+    in->most = (p->vpl_budget + subsets - 1) / subsets;
+    int nx = 1, ny = 1;
+    base_grid(1.0f, 1.0f, p->vpl_budget, p->cluster_x > 0 ? p->cluster_x : 1,
+              p->cluster_y > 0 ? p->cluster_y : 1, &nx, &ny);
+    in->merged = in->lights * ((nx + 1) / 2) * ((ny + 1) / 2); /* alvis_vpl_merge's groups */
+    in->f_chunks = (in->merged + ALVIS_GLES_F_CHUNK - 1) / ALVIS_GLES_F_CHUNK;
+    in->vis_cache = alvis_gles__vis_cache_enabled(d, p);
+    in->refine = in->vis_cache && d->refine_steps >= 2;
+    in->list = 1; /* a driver without fragment storage buffers evaluates F in the filter */
+    in->budget = d->gpu_budget;
+}
+
+int alvis_gles__vis_cache_enabled(const alvis_renderer_desc *d, const alvis_render_params *p) {
+    /* fixed VPL positions (stratum centres): visibility does not depend on the video, so it
+     * is cached per pixel */
+    int subsets = p->tile_w * p->tile_h > 0 ? p->tile_w * p->tile_h : 1;
+    return p->vpl_position_mode == ALVIS_VPL_FIXED && p->visibility == ALVIS_VISIBILITY_VOXEL &&
+           !(d->flags & ALVIS_FLAG_NO_SKIP) && (p->vpl_budget + subsets - 1) / subsets <= 32;
+}
+
+alvis_status alvis_renderer_plan_bytes(const alvis_renderer_desc *d, int w, int h, int lights,
+                                       alvis_memory_plan *dest) {
+    if (!dest) return ALVIS_E_ARGUMENT;
+    memset(dest, 0, sizeof *dest);
+    if (w < 1 || h < 1 || lights < 0) return ALVIS_E_ARGUMENT;
+    alvis_gles_mem_input in;
+    alvis_gles__mem_input_from_desc(d, w, h, lights, &in);
+    alvis_gles__memplan(&in, dest);
+    return ALVIS_OK;
+}

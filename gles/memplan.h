@@ -1,0 +1,56 @@
+/* alvis gles: the memory plan (memplan.c), GL-free: the formats and bytes of every per-size
+ * buffer the renderer allocates, and what a GPU budget drops. pass_targets.c and pass_gather.c
+ * allocate exactly what the plan lists; alvis_renderer_gpu_bytes reports it. */
+#ifndef ALVIS_GLES_MEMPLAN_H
+#define ALVIS_GLES_MEMPLAN_H
+
+#include "alvis.h"
+#include "alvis_render.h"
+
+/* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
+ * driver with less gets a shader error at create) */
+#define ALVIS_GLES_COMPACT_VEC4 4096
+/* merged VPLs one binding of that block holds: F sums more chunk by chunk (one draw or
+ * dispatch each), which also keeps each invocation's loop well under llvmpipe's 65535
+ * iterations (a merged VPL: at most 13 with the near-field integral) */
+#define ALVIS_GLES_F_CHUNK (ALVIS_GLES_COMPACT_VEC4 / 3)
+
+/* GL internal formats by value (this file includes no GL header) */
+#define ALVIS_GLES_FMT_RGBA32F 0x8814u
+#define ALVIS_GLES_FMT_RGBA16F 0x881Au
+#define ALVIS_GLES_FMT_RGBA32UI 0x8D70u
+#define ALVIS_GLES_FMT_RG32UI 0x823Cu
+#define ALVIS_GLES_FMT_DEPTH24_STENCIL8 0x88F0u
+
+typedef struct alvis_gles_mem_input {
+    alvis_render_params p; /* the resolved parameters (alvis_desc_params) */
+    int w, h;
+    int half;          /* RGBA16F float targets */
+    int lights;        /* the scene's lights (>= 1) */
+    int most;          /* VPLs of the largest subset (the visibility factors per pixel) */
+    int merged;        /* merged VPLs over all lights (the F factors per sample) */
+    int f_chunks;      /* merged-VPL chunks of F (> 1: the list keeps partial sums) */
+    int vis_cache;     /* the visibility cache is enabled (fixed VPLs, <= 32 a subset) */
+    int refine;        /* progressive refinement (a second copy of the bits) */
+    int list;          /* the F list exists (fragment storage buffers, ratio estimator) */
+    uint64_t scene_bytes;
+    uint64_t budget;   /* 0: none */
+} alvis_gles_mem_input;
+
+/* Fills *out: the items and their bytes, then drops the optional caches while over the
+ * budget (F factors, then the visibility cache); out->fits 0 when the rest is still over. */
+void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *out);
+
+/* The input of the pre-create query (alvis_renderer_plan_bytes): lights square lights at the
+ * full budget. */
+void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h, int lights,
+                                     alvis_gles_mem_input *in);
+
+/* The visibility cache's condition: fixed VPLs, voxel visibility, skipping on, <= 32 VPLs a
+ * subset (renderer.c resolves it from here). */
+int alvis_gles__vis_cache_enabled(const alvis_renderer_desc *d, const alvis_render_params *p);
+
+/* Bytes per texel of a format of the table above (0 for an unknown one). */
+int alvis_gles__format_bytes(unsigned format);
+
+#endif

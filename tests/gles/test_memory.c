@@ -1,0 +1,269 @@
+/* GPU memory (issue 18) and the half-float targets (issue 17.3) on llvmpipe: the memory plan
+ * against what GL says was allocated (texture formats and sizes read back with
+ * glGetTexLevelParameteriv, buffer sizes with glGetBufferParameteri64v), the pre-create query
+ * against the renderer's plan and alvis_renderer_gpu_bytes, a GPU budget that drops caches and
+ * still renders the CPU path's image, a budget that refuses before allocating, and the half
+ * targets and a strict GLES 3.1 context (MESA_GLES_VERSION_OVERRIDE=3.1, a child process)
+ * against the CPU path. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <GLES3/gl31.h>
+
+#include "alvis.h"
+#include "alvis_context.h"
+#include "gles_vs_cpu.h"
+#include "harness.h"
+#include "renderer_internal.h"
+
+#define W 64
+#define H 48
+
+static alvis_context *ctx;
+
+/* bytes of a texture as GL reports it (the formats the renderer uses) */
+static uint64_t gl_tex_bytes(GLuint tex, GLenum *format) {
+    if (!tex) return 0;
+    GLint w = 0, h = 0, f = 0;
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_WIDTH, &w);
+    glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_HEIGHT, &h);
+    glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_INTERNAL_FORMAT, &f);
+    int bpp = f == GL_RGBA32F || f == GL_RGBA32UI ? 16 : f == GL_RGBA16F || f == GL_RG32UI ? 8
+            : f == GL_R32UI ? 4 : -1000000;
+    if (format) *format = (GLenum)f;
+    return (uint64_t)w * (uint64_t)h * (uint64_t)bpp;
+}
+
+static uint64_t gl_buf_bytes(GLuint buf) {
+    if (!buf) return 0;
+    GLint64 n = 0;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf);
+    glGetBufferParameteri64v(GL_SHADER_STORAGE_BUFFER, GL_BUFFER_SIZE, &n);
+    return (uint64_t)n;
+}
+
+/* Every per-size object against its plan item: the formats GL holds and their bytes. */
+static void plan_matches_gl(alvis_renderer *r, const alvis_memory_plan *m) {
+    GLenum f = 0;
+    uint64_t g = 0;
+    for (int i = 0; i < 3; i++) g += gl_tex_bytes(r->tg.tex_g[i], &f);
+    CHECK(g == m->item[ALVIS_MEMORY_GBUFFER].bytes);
+    CHECK(f == m->item[ALVIS_MEMORY_GBUFFER].format);
+    GLint rw = 0, rh = 0;
+    glBindRenderbuffer(GL_RENDERBUFFER, r->tg.rb_depth);
+    glGetRenderbufferParameteriv(GL_RENDERBUFFER, GL_RENDERBUFFER_WIDTH, &rw);
+    glGetRenderbufferParameteriv(GL_RENDERBUFFER, GL_RENDERBUFFER_HEIGHT, &rh);
+    CHECK((uint64_t)rw * (uint64_t)rh * 4 == m->item[ALVIS_MEMORY_DEPTH].bytes);
+    uint64_t su = gl_tex_bytes(r->tg.tex_e, &f) + gl_tex_bytes(r->tg.tex_u, NULL);
+    CHECK(su == m->item[ALVIS_MEMORY_GATHER].bytes);
+    CHECK(f == m->item[ALVIS_MEMORY_GATHER].format);
+    CHECK(gl_tex_bytes(r->tg.tex_out, &f) == m->item[ALVIS_MEMORY_OUTPUT].bytes);
+    CHECK(f == m->item[ALVIS_MEMORY_OUTPUT].format);
+    CHECK(gl_tex_bytes(r->tg.tex_f, NULL) == m->item[ALVIS_MEMORY_F_SAMPLES].bytes);
+    CHECK(gl_tex_bytes(r->tg.tex_vis[0], &f) == m->item[ALVIS_MEMORY_VIS_BITS].bytes);
+    CHECK(f == m->item[ALVIS_MEMORY_VIS_BITS].format);
+    CHECK(gl_tex_bytes(r->tg.tex_vis[1], NULL) == alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_BITS2));
+    CHECK(gl_buf_bytes(r->tg.ssbo_flist) == alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST));
+    CHECK(gl_buf_bytes(r->ga.kcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_FACTORS));
+    CHECK(gl_buf_bytes(r->ga.fcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_F_FACTORS));
+    uint64_t sum = 0;
+    for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++)
+        if (!m->item[i].dropped) sum += m->item[i].bytes;
+    CHECK(sum == m->bytes);
+}
+
+/* The pre-create query, the renderer's plan after a frame, GL's objects and gpu_bytes agree. */
+static void test_plan_is_allocation(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.refine_steps = 4; /* every item present */
+    alvis_memory_plan pre, m;
+    CHECK(alvis_renderer_plan_bytes(&d, W, H, 1, &pre) == ALVIS_OK);
+    CHECK(alvis_renderer_plan_bytes(&d, 0, H, 1, &m) == ALVIS_E_ARGUMENT);
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_E_NOT_FOUND); /* no frame yet */
+    alvis_frame_stats st;
+    float *img = render(r, W, H, &st);
+    CHECK(img != NULL);
+    CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
+    plan_matches_gl(r, &m);
+    for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) {
+        if (pre.item[i].bytes != m.item[i].bytes)
+            fprintf(stderr, "     %s: pre-create %llu, renderer %llu\n", m.item[i].name,
+                    (unsigned long long)pre.item[i].bytes, (unsigned long long)m.item[i].bytes);
+        CHECK(pre.item[i].bytes == m.item[i].bytes); /* a square light at the full budget */
+        CHECK(m.item[i].bytes > 0);                  /* every item is in use here */
+    }
+    CHECK(m.bytes == pre.bytes && !m.dropped && st.memory_dropped == 0 && m.fits);
+    CHECK(m.scene_bytes > 0);
+    CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
+    printf("     %dx%d: %llu bytes (%.1f a pixel) + scene %llu = gpu_bytes %llu\n", W, H,
+           (unsigned long long)m.bytes, m.bytes_per_pixel, (unsigned long long)m.scene_bytes,
+           (unsigned long long)alvis_renderer_gpu_bytes(r));
+    /* a new size: the plan and the objects follow */
+    free(img);
+    img = render(r, W / 2, H / 2, NULL);
+    CHECK(img != NULL);
+    CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK && m.width == W / 2);
+    plan_matches_gl(r, &m);
+    CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+/* Renders two frames at a budget (the light's content set before each: the second is one the
+ * visibility cache serves) and checks the images against the CPU path; returns the dropped
+ * bits (-1 on a failure) and the plan. */
+static int budget_render(const alvis_scene *s, uint64_t budget, alvis_memory_plan *m) {
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.gpu_budget = budget;
+    alvis_renderer *r = make(s, &d);
+    if (!r) return -1;
+    alvis_frame_stats st;
+    int dropped = -1;
+    /* the scene's own light (no image): 1 x 1, then 2 x 2 texels of 1 */
+    float one[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+    for (int f = 0; f < 2; f++) {
+        CHECK(alvis_renderer_set_light_pixels(r, 0, one, 1 + f, 1 + f) == ALVIS_OK);
+        float *img = render(r, W, H, &st);
+        CHECK(img != NULL);
+        if (!img) break;
+        CHECK(gles_vs_cpu(s, &d, img, W, H, f ? "budget, second frame" : "budget, first frame"));
+        free(img);
+        dropped = (int)st.memory_dropped;
+        if (f) CHECK(st.vis_cached == !(st.memory_dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE));
+    }
+    CHECK(alvis_renderer_memory_plan(r, m) == ALVIS_OK);
+    CHECK(alvis_renderer_gpu_bytes(r) == m->bytes + m->scene_bytes && m->fits);
+    CHECK(!budget || alvis_renderer_gpu_bytes(r) <= budget);
+    printf("     budget %llu: dropped %d, gpu_bytes %llu\n", (unsigned long long)budget, dropped,
+           (unsigned long long)alvis_renderer_gpu_bytes(r));
+    alvis_renderer_destroy(r);
+    return dropped;
+}
+
+static void test_budget(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_memory_plan m, b;
+    CHECK(budget_render(s, 0, &m) == 0);
+    uint64_t all = m.bytes + m.scene_bytes, scene = m.scene_bytes;
+    uint64_t ff = m.item[ALVIS_MEMORY_F_FACTORS].bytes, vf = m.item[ALVIS_MEMORY_VIS_FACTORS].bytes;
+    CHECK(ff > 0 && vf > 0);
+    /* room for everything: nothing dropped */
+    CHECK(budget_render(s, all, &b) == 0 && b.bytes == m.bytes);
+    /* one byte short: the F factors go, the visibility cache stays */
+    CHECK(budget_render(s, all - 1, &b) == (int)ALVIS_MEMORY_DROPPED_F_FACTORS);
+    CHECK(b.bytes == m.bytes - ff);
+    /* short of the visibility factors as well: both go */
+    CHECK(budget_render(s, all - ff - 1, &b) ==
+          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
+    CHECK(b.bytes == m.bytes - ff - vf && b.bytes == m.required);
+    /* under what the size needs without caches: refused, and nothing of the size allocated */
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.gpu_budget = m.required + scene - 1;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (r) {
+        float one[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1}; /* the light textures as above */
+        CHECK(alvis_renderer_set_light_pixels(r, 0, one, 1, 1) == ALVIS_OK);
+        CHECK(alvis_renderer_set_light_pixels(r, 0, one, 2, 2) == ALVIS_OK);
+        alvis_frame_stats st;
+        CHECK(alvis_renderer_render(r, 0, 0, 0, W, H, &st) == ALVIS_E_LIMIT);
+        const char *e = alvis_renderer_last_error(r);
+        printf("     refused: %s\n", e);
+        CHECK(strstr(e, "budget") != NULL && strstr(e, "64x48") != NULL);
+        CHECK(r->tg.fbo_g == 0 && r->tg.ssbo_flist == 0 && r->ga.kcache == 0);
+        CHECK(alvis_renderer_gpu_bytes(r) == alvis_gles__scene_bytes(r));
+        CHECK(glGetError() == GL_NO_ERROR);
+        alvis_renderer_destroy(r);
+    }
+}
+
+/* RGBA16F targets: the CPU path's image within the GLES-vs-CPU tolerance, in those formats. */
+static void test_half_targets(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    for (int q = 0; q < 2; q++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.targets = ALVIS_TARGETS_HALF;
+        d.quality = q ? ALVIS_QUALITY_FAST : ALVIS_QUALITY_DEFAULT;
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) continue;
+        float *img = render(r, W, H, NULL);
+        CHECK(img && gles_vs_cpu(s, &d, img, W, H, q ? "half targets, fast" : "half targets"));
+        alvis_memory_plan m;
+        CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK && m.targets == ALVIS_TARGETS_HALF);
+        CHECK(m.item[ALVIS_MEMORY_GATHER].format == GL_RGBA16F);
+        plan_matches_gl(r, &m);
+        free(img);
+        alvis_renderer_destroy(r);
+    }
+}
+
+/* The strict 3.1 child: auto and half targets against the CPU path. */
+static void test_strict_child(void) {
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    printf("     strict context: %s\n", (const char *)glGetString(GL_VERSION));
+    CHECK(major == 3 && minor == 1);
+    alvis_scene *s = build_scene(1, 4.0f);
+    for (int t = 0; t < 2; t++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.targets = t ? ALVIS_TARGETS_HALF : ALVIS_TARGETS_AUTO;
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) continue;
+        float *img = render(r, W, H, NULL);
+        CHECK(img && gles_vs_cpu(s, &d, img, W, H, t ? "3.1, half targets" : "3.1, auto targets"));
+        free(img);
+        alvis_renderer_destroy(r);
+    }
+}
+
+static const char *self;
+
+static void test_strict_31(void) {
+    pid_t pid = fork();
+    if (pid == 0) {
+        setenv("MESA_GLES_VERSION_OVERRIDE", "3.1", 1);
+        execl(self, self, "--strict", (char *)NULL);
+        _exit(127);
+    }
+    int status = 0;
+    CHECK(pid > 0 && waitpid(pid, &status, 0) == pid);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
+int main(int argc, char **argv) {
+    char err[256];
+    self = argv[0];
+    int strict = argc > 1 && !strcmp(argv[1], "--strict");
+    if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
+        printf("SKIP gles: %s\n", err);
+        TEST_MAIN_END();
+    }
+    if (strict) {
+        RUN(test_strict_child);
+    } else {
+        RUN(test_plan_is_allocation);
+        RUN(test_budget);
+        RUN(test_half_targets);
+        fflush(stdout);
+        RUN(test_strict_31);
+    }
+    alvis_context_destroy(ctx);
+    TEST_MAIN_END();
+}

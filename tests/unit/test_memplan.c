@@ -1,0 +1,83 @@
+/* The GL-free memory plan (gles/memplan.c): the bytes of each per-size buffer at 1920x1080
+ * against the layout written out by hand (bytes a pixel of each target, the factor caches'
+ * floats), the drop order under a budget and the refusal. */
+#include <string.h>
+
+#include "harness.h"
+#include "memplan.h"
+
+#define PX (1920ull * 1080ull)
+#define FPX (960ull * 540ull) /* the F samples: the even pixels */
+
+static void test_default_layout(void) {
+    alvis_memory_plan m;
+    CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &m) == ALVIS_OK);
+    /* default: 256 VPLs, tile 4 x 4 (16 a subset), ratio estimator, a 16 x 16 VPL grid merged
+     * 2 x 2 (64 merged VPLs) */
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER].bytes == 48 * PX);
+    CHECK(m.item[ALVIS_MEMORY_DEPTH].bytes == 4 * PX);
+    CHECK(m.item[ALVIS_MEMORY_GATHER].bytes == 32 * PX);
+    CHECK(m.item[ALVIS_MEMORY_VIS_BITS].bytes == 16 * PX);
+    CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].bytes == 0); /* no refinement */
+    CHECK(m.item[ALVIS_MEMORY_OUTPUT].bytes == 16 * PX);
+    CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 16 * FPX);
+    CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 16 + 16 * PX);
+    CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 16 * 4 * PX);
+    CHECK(m.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 4 * FPX);
+    uint64_t sum = 0;
+    for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
+    CHECK(m.bytes == sum && m.dropped == 0 && m.fits);
+    CHECK(m.required == sum - m.item[ALVIS_MEMORY_VIS_FACTORS].bytes - m.item[ALVIS_MEMORY_F_FACTORS].bytes);
+    printf("     default 1080p: %.1f bytes a pixel, %.1f MB\n", m.bytes_per_pixel, m.bytes / 1e6);
+    /* half targets: S, U, the output and F in 8 bytes a texel */
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.targets = ALVIS_TARGETS_HALF;
+    alvis_memory_plan h;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_GATHER].bytes == 16 * PX && h.item[ALVIS_MEMORY_OUTPUT].bytes == 8 * PX);
+    CHECK(h.item[ALVIS_MEMORY_F_SAMPLES].bytes == 8 * FPX);
+    CHECK(h.targets == ALVIS_TARGETS_HALF && m.targets == ALVIS_TARGETS_FLOAT);
+    /* refinement: a second copy of the bits; two lights: twice the factors */
+    d.targets = ALVIS_TARGETS_AUTO;
+    d.refine_steps = 4;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 2, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 16 * PX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 2 * 16 * 4 * PX);
+    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 2 * 64 * 4 * FPX);
+    /* the paper filter (fast): no F, no list, no F factors */
+    memset(&d, 0, sizeof d);
+    d.quality = ALVIS_QUALITY_FAST;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(!h.item[ALVIS_MEMORY_F_SAMPLES].bytes && !h.item[ALVIS_MEMORY_F_LIST].bytes &&
+          !h.item[ALVIS_MEMORY_F_FACTORS].bytes && h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 8 * 4 * PX);
+    CHECK(alvis_renderer_plan_bytes(NULL, 0, 1, 1, &h) == ALVIS_E_ARGUMENT);
+}
+
+static void test_budget_order(void) {
+    alvis_memory_plan all, m;
+    CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &all) == ALVIS_OK);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    uint64_t ff = all.item[ALVIS_MEMORY_F_FACTORS].bytes;
+    d.gpu_budget = all.bytes;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.dropped == 0 && m.fits && m.bytes == all.bytes);
+    d.gpu_budget = all.bytes - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.dropped == ALVIS_MEMORY_DROPPED_F_FACTORS && m.fits && m.bytes == all.bytes - ff);
+    CHECK(m.item[ALVIS_MEMORY_F_FACTORS].dropped && !m.item[ALVIS_MEMORY_VIS_FACTORS].dropped);
+    d.gpu_budget = all.bytes - ff - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
+    CHECK(m.fits && m.bytes == all.required);
+    d.gpu_budget = all.required - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(!m.fits);
+}
+
+int main(void) {
+    RUN(test_default_layout);
+    RUN(test_budget_order);
+    TEST_MAIN_END();
+}

@@ -76,7 +76,9 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
     m->targets = in->half ? ALVIS_TARGETS_HALF : ALVIS_TARGETS_FLOAT;
     m->budget = in->budget;
     m->scene_bytes = in->scene_bytes;
-    item(m, ALVIS_MEMORY_GBUFFER, "gbuffer", ALVIS_GLES_FMT_RGBA32F, 3 * 16 * texels(w, h), 0);
+    item(m, ALVIS_MEMORY_GBUFFER, "gbuffer", ALVIS_GLES_GBUF_FMT0,
+         (uint64_t)(alvis_gles__format_bytes(ALVIS_GLES_GBUF_FMT0) +
+                    alvis_gles__format_bytes(ALVIS_GLES_GBUF_FMT1)) * texels(w, h), 0);
     item(m, ALVIS_MEMORY_DEPTH, "depth_stencil", ALVIS_GLES_FMT_DEPTH24_STENCIL8, 4 * texels(w, h), 0);
     item(m, ALVIS_MEMORY_GATHER, "gather_s_u", ff, 2 * fb * texels(w, h), 0);
     item(m, ALVIS_MEMORY_VIS_BITS, "vis_bits", ALVIS_GLES_FMT_RGBA32UI, 16 * texels(w, h), 0);

@@ -21,6 +21,10 @@
 #define ALVIS_GLES_FMT_RGBA32UI 0x8D70u
 #define ALVIS_GLES_FMT_RG32UI 0x823Cu
 #define ALVIS_GLES_FMT_DEPTH24_STENCIL8 0x88F0u
+/* the G-buffer's two targets (layout: shaders/common.glsl): position + octahedral normal,
+ * colour + distance */
+#define ALVIS_GLES_GBUF_FMT0 ALVIS_GLES_FMT_RGBA32UI
+#define ALVIS_GLES_GBUF_FMT1 ALVIS_GLES_FMT_RG32UI
 
 typedef struct alvis_gles_mem_input {
     alvis_render_params p; /* the resolved parameters (alvis_desc_params) */

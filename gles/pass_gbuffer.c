@@ -42,8 +42,8 @@ int alvis_gles__gbuffer_draw(alvis_renderer *r, int w, int h, int lights_only) {
     glDepthMask(GL_TRUE);
     glStencilMask(0xFFu);
     if (!lights_only) {
-        const float zero[4] = {0, 0, 0, 0};
-        for (int i = 0; i < 3; i++) glClearBufferfv(GL_COLOR, i, zero);
+        const GLuint zero[4] = {0, 0, 0, 0}; /* background (common.glsl: the G-buffer) */
+        for (int i = 0; i < 2; i++) glClearBufferuiv(GL_COLOR, i, zero);
         glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
     }
     glEnable(GL_DEPTH_TEST);

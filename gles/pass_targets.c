@@ -194,15 +194,15 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
     alvis_gles__free_targets(r);
     glGenFramebuffers(1, &r->tg.fbo_g);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_g);
-    for (int i = 0; i < 3; i++)
-        r->tg.tex_g[i] = plan_tex(r, ALVIS_MEMORY_GBUFFER, w, h, GL_COLOR_ATTACHMENT0 + (GLenum)i);
+    r->tg.tex_g[0] = alvis_gles__attach_tex(ALVIS_GLES_GBUF_FMT0, w, h, GL_COLOR_ATTACHMENT0);
+    r->tg.tex_g[1] = alvis_gles__attach_tex(ALVIS_GLES_GBUF_FMT1, w, h, GL_COLOR_ATTACHMENT1);
     glGenRenderbuffers(1, &r->tg.rb_depth);
     glBindRenderbuffer(GL_RENDERBUFFER, r->tg.rb_depth);
     /* stencil: which emissive mesh won each pixel, so a new light frame redraws only those */
     glRenderbufferStorage(GL_RENDERBUFFER, (GLenum)r->mem.item[ALVIS_MEMORY_DEPTH].format, w, h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, r->tg.rb_depth);
     const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-    glDrawBuffers(3, bufs);
+    glDrawBuffers(2, bufs);
     GLenum s1 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glGenFramebuffers(1, &r->tg.fbo_e);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e);
@@ -253,11 +253,12 @@ uint64_t alvis_gles__targets_bytes(const alvis_renderer *r) {
 
 uint64_t alvis_gles__scene_bytes(const alvis_renderer *r) { return scene_bytes(r); }
 
+/* The G-buffer's two targets (common.glsl: g_pos, g_col) on units 0 and 2. */
 void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer *r) {
-    const GLint loc[3] = {ALVIS_UNI(p, g_pos), ALVIS_UNI(p, g_nrm), ALVIS_UNI(p, g_col)};
-    for (int i = 0; i < 3; i++) {
-        glActiveTexture(GL_TEXTURE0 + (GLenum)i);
-        glBindTexture(GL_TEXTURE_2D, r->tg.tex_g[i]);
-        glUniform1i(loc[i], i);
-    }
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, r->tg.tex_g[0]);
+    glUniform1i(ALVIS_UNI(p, g_pos), 0);
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_2D, r->tg.tex_g[1]);
+    glUniform1i(ALVIS_UNI(p, g_col), 2);
 }

@@ -217,3 +217,42 @@ vec3 ratio_irradiance(vec3 frac, uint plain, vec3 F) {
         if ((plain & (1u << uint(c))) == 0u) E[c] = F[c] * frac[c];
     return E;
 }
+
+// ---- the G-buffer (gbuffer_fs.glsl writes it, pass_targets.c makes it): two integer targets,
+// which every GLES 3.x renders (no float-target extension needed) ----
+//   g_pos RGBA32UI: xyz the world position's float bits, w the unit normal facing the viewer
+//                   (octahedral, two snorm16)
+//   g_col RG32UI:   x the colour's r, g and y its b as halves (albedo on a lit surface, emitted
+//                   radiance on an emissive one), y's high half the distance to the camera,
+//                   negative on an emissive surface; 0 (the clear value) on background
+uniform highp usampler2D g_pos;
+uniform highp usampler2D g_col;
+
+uint gb_pack_normal(vec3 n) {
+    n /= abs(n.x) + abs(n.y) + abs(n.z);
+    vec2 e = n.xy;
+    if (n.z < 0.0) e = (1.0 - abs(n.yx)) * vec2(n.x >= 0.0 ? 1.0 : -1.0, n.y >= 0.0 ? 1.0 : -1.0);
+    return packSnorm2x16(e);
+}
+
+vec3 gb_unpack_normal(uint u) {
+    vec2 e = unpackSnorm2x16(u);
+    vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    float t = max(-n.z, 0.0);
+    n.x += n.x >= 0.0 ? -t : t;
+    n.y += n.y >= 0.0 ? -t : t;
+    return normalize(n);
+}
+
+// P: position, w the kind (0 background, 1 lit surface, 2 emissive); N: normal, w distance
+void gb_read(ivec2 p, out vec4 P, out vec4 N) {
+    uvec4 a = texelFetch(g_pos, p, 0);
+    float d = unpackHalf2x16(texelFetch(g_col, p, 0).y).y;
+    P = vec4(uintBitsToFloat(a.xyz), d > 0.0 ? 1.0 : d < 0.0 ? 2.0 : 0.0);
+    N = vec4(gb_unpack_normal(a.w), abs(d));
+}
+
+vec3 gb_col(ivec2 p) {
+    uvec2 c = texelFetch(g_col, p, 0).xy;
+    return vec3(unpackHalf2x16(c.x), unpackHalf2x16(c.y).x);
+}

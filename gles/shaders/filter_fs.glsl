@@ -6,9 +6,7 @@
 // unshadowed sum over every VPL at this pixel (no marching, so cheap) and U each subset's
 // unshadowed sum: the unshadowed part is then exact at every pixel (no filter blur of the
 // lighting gradient, no tile pattern), and only the shadow is filtered.
-uniform sampler2D g_pos;
-uniform sampler2D g_nrm;
-uniform sampler2D g_col;
+// g_pos, g_col: the G-buffer (common.glsl)
 uniform sampler2D u_e;
 uniform sampler2D u_u;
 uniform sampler2D u_f; // F at the even pixels (unshadowed_fs)
@@ -52,9 +50,12 @@ bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
             if (q.x >= sz.x || q.y >= sz.y) return false;
             vec4 fs = texelFetch(u_f, q / 2, 0);
             if (fs.w != 1.0) return false;
-            float w = q == p ? 1.0
-                             : filter_weight(xp, np, depth, texelFetch(g_pos, q, 0).xyz,
-                                             texelFetch(g_nrm, q, 0).xyz);
+            float w = 1.0;
+            if (q != p) {
+                vec4 Pq, Nq;
+                gb_read(q, Pq, Nq);
+                w = filter_weight(xp, np, depth, Pq.xyz, Nq.xyz);
+            }
             if (!(w > ALVIS_F_INTERP_MIN_WEIGHT)) return false;
             w *= bx * by;
             acc += w * fs.rgb;
@@ -72,8 +73,9 @@ bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
-    vec4 P = texelFetch(g_pos, px, 0);
-    vec3 col = texelFetch(g_col, px, 0).rgb;
+    vec4 P, N;
+    gb_read(px, P, N);
+    vec3 col = gb_col(px);
     if (P.w == 0.0) { o_col = vec4(0.0, 0.0, 0.0, 1.0); return; }
     if (P.w == 2.0) {
         o_col = vec4(finite_or_zero(col), 1.0);
@@ -81,7 +83,6 @@ void main() {
     }
     vec3 E = texelFetch(u_e, px, 0).rgb;
     if (u_filter != 0) {
-        vec4 N = texelFetch(g_nrm, px, 0);
         ivec2 sz = textureSize(u_e, 0);
         vec3 acc = E, uacc = texelFetch(u_u, px, 0).rgb;
         float wsum = 1.0;
@@ -94,9 +95,10 @@ void main() {
             for (int i = 0; i < u_tile_w; i++) {
                 ivec2 q = ivec2(x0 + i, y0 + j);
                 if (q == px || any(greaterThanEqual(q, sz))) continue;
-                vec4 Pq = texelFetch(g_pos, q, 0);
+                vec4 Pq, Nq;
+                gb_read(q, Pq, Nq);
                 if (Pq.w != 1.0) continue;
-                float w = filter_weight(P.xyz, N.xyz, N.w, Pq.xyz, texelFetch(g_nrm, q, 0).xyz);
+                float w = filter_weight(P.xyz, N.xyz, N.w, Pq.xyz, Nq.xyz);
                 if (w > 0.0) {
                     acc += w * texelFetch(u_e, q, 0).rgb;
                     uacc += w * texelFetch(u_u, q, 0).rgb;

@@ -4,8 +4,7 @@
 // ratio estimator). Mirrors core/render_cpu.c.
 layout(std430, binding = 1) readonly buffer Ranges { ivec4 ranges[]; }; // first, count, scale bits
 layout(std430, binding = 3) readonly buffer Classes { uint classes[]; };
-uniform sampler2D g_pos;
-uniform sampler2D g_nrm;
+// g_pos, g_col: the G-buffer (common.glsl)
 uniform int u_tile_w, u_tile_h, u_subsets;
 uniform int u_subset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
 uniform int u_offset_of[ALVIS_TILE_MAX * ALVIS_TILE_MAX];
@@ -93,7 +92,8 @@ bool vpl_visible(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, float clf, vec
 
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
-    vec4 P = texelFetch(g_pos, px, 0);
+    vec4 P, N;
+    gb_read(px, P, N);
     if (P.w != 1.0) { // background or emissive: no gather
         o_e = vec4(0.0);
         o_u = vec4(0.0);
@@ -101,7 +101,7 @@ void main() {
         return;
     }
     vec3 x = P.xyz;
-    vec3 n = texelFetch(g_nrm, px, 0).xyz;
+    vec3 n = N.xyz;
     int k = (px.y % u_tile_h) * u_tile_w + (px.x % u_tile_w);
     int subset = u_subset_of[k];
     int o = u_offset_of[k];

@@ -1,15 +1,13 @@
-// G-buffer targets (all RGBA32F):
-//   0: world position, w = 1 lit surface, 2 emissive surface (0 = background, the clear value)
-//   1: unit shading normal facing the viewer, w = distance to the camera
-//   2: albedo (lit surface) or emitted radiance (emissive surface)
+// The G-buffer (layout: common.glsl, "the G-buffer"): the world position, the unit shading
+// normal facing the viewer, the distance to the camera (negative: emissive surface; 0 is left
+// on background by the clear) and the albedo (lit surface) or emitted radiance (emissive).
 // Conventions as core/render_cpu.c: interpolated normal flipped to face the viewer, nearest
 // texel lookups with clamp, emission only towards an emitting side.
 in vec3 v_pos;
 in vec3 v_nrm;
 in vec2 v_uv;
-layout(location = 0) out vec4 o_pos;
-layout(location = 1) out vec4 o_nrm;
-layout(location = 2) out vec4 o_col;
+layout(location = 0) out uvec4 o_pos;
+layout(location = 1) out uvec2 o_col;
 uniform vec3 u_cam;
 uniform vec3 u_base;
 uniform int u_has_tex;
@@ -53,14 +51,12 @@ void main() {
         }
         bool front = dot(u_l_normal, to_cam) > 0.0;
         if (!front && u_l_two_sided == 0) L = vec3(0.0);
-        o_pos = vec4(v_pos, 2.0);
-        o_nrm = vec4(n, dist);
-        o_col = vec4(L, 1.0);
+        o_pos = uvec4(floatBitsToUint(v_pos), gb_pack_normal(n));
+        o_col = uvec2(packHalf2x16(L.rg), packHalf2x16(vec2(L.b, -dist)));
         return;
     }
     vec3 albedo = u_base;
     if (u_has_tex != 0) albedo *= fetch_clamped(u_tex, v_uv);
-    o_pos = vec4(v_pos, 1.0);
-    o_nrm = vec4(n, dist);
-    o_col = vec4(albedo, 1.0);
+    o_pos = uvec4(floatBitsToUint(v_pos), gb_pack_normal(n));
+    o_col = uvec2(packHalf2x16(albedo.rg), packHalf2x16(vec2(albedo.b, dist)));
 }

@@ -9,9 +9,7 @@ layout(local_size_x = 64) in;
 #endif
 layout(std430, binding = 5) buffer FallbackList { uint f_count; uint f_args[3]; uvec4 f_item[]; };
 #if !ALVIS_VARIANT_ARGS
-uniform highp sampler2D g_pos;
-uniform highp sampler2D g_nrm;
-uniform highp sampler2D g_col;
+// g_pos, g_col: the G-buffer (common.glsl)
 #if ALVIS_HALF_TARGETS
 layout(rgba16f, binding = 0) writeonly uniform highp image2D u_out;
 #else
@@ -32,7 +30,9 @@ void main() {
     ivec2 p = ivec2(int(it.x & 0x3FFFu), int((it.x >> 14) & 0x3FFFu));
     uint plain = it.x >> 28;
     vec3 frac = uintBitsToFloat(it.yzw);
-    vec3 F = unshadowed_all(texelFetch(g_pos, p, 0).xyz, texelFetch(g_nrm, p, 0).xyz);
+    vec4 P, N;
+    gb_read(p, P, N);
+    vec3 F = unshadowed_all(P.xyz, N.xyz);
     // F over more merged VPLs than one uniform block holds: one dispatch a chunk, the partial
     // sums kept at f_item[u_acc + i] until the last chunk composites
     if (u_chunk > 0) F += uintBitsToFloat(f_item[uint(u_acc) + i].xyz);
@@ -41,6 +41,6 @@ void main() {
         return;
     }
     vec3 E = ratio_irradiance(frac, plain, F);
-    imageStore(u_out, p, vec4(finite_or_zero(texelFetch(g_col, p, 0).rgb / 3.14159265358979 * E), 1.0));
+    imageStore(u_out, p, vec4(finite_or_zero(gb_col(p) / 3.14159265358979 * E), 1.0));
 #endif
 }

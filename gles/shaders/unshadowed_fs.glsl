@@ -1,8 +1,7 @@
 // F of the ratio estimator at the even pixels (2i, 2j) only: a half-resolution pass, so every
 // SIMD lane does useful work (core: the gather stores the same samples). w = 1 marks a sample
 // on a lit surface.
-uniform sampler2D g_pos;
-uniform sampler2D g_nrm;
+// g_pos, g_col: the G-buffer (common.glsl)
 layout(location = 0) out vec4 o_f;
 // the geometric factors of the merged VPLs at this sample (u_fcache 1 write, 2 read; u_fper
 // floats per sample), cached like the gather's while geometry and camera stay
@@ -13,16 +12,17 @@ void main() {
     ivec2 q = 2 * ivec2(gl_FragCoord.xy);
     ivec2 sz = textureSize(g_pos, 0);
     if (any(greaterThanEqual(q, sz))) { o_f = vec4(0.0); return; }
-    vec4 P = texelFetch(g_pos, q, 0);
+    vec4 P, N;
+    gb_read(q, P, N);
     if (P.w != 1.0) { o_f = vec4(0.0); return; }
 #if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 2
     if (u_fcache == 0) {
-        o_f = vec4(unshadowed_all(P.xyz, texelFetch(g_nrm, q, 0).xyz), 1.0);
+        o_f = vec4(unshadowed_all(P.xyz, N.xyz), 1.0);
         return;
     }
 #endif
     int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * u_fper + u_f_base;
-    vec3 x = P.xyz, n = texelFetch(g_nrm, q, 0).xyz, F = vec3(0.0);
+    vec3 x = P.xyz, n = N.xyz, F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
         for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
             vec4 q2 = vplc[3 * i + 1];

@@ -51,7 +51,7 @@ static uint64_t gl_buf_bytes(GLuint buf) {
 static void plan_matches_gl(alvis_renderer *r, const alvis_memory_plan *m) {
     GLenum f = 0;
     uint64_t g = 0;
-    for (int i = 0; i < 3; i++) g += gl_tex_bytes(r->tg.tex_g[i], &f);
+    for (int i = 2; i >= 0; i--) g += gl_tex_bytes(r->tg.tex_g[i], i ? NULL : &f);
     CHECK(g == m->item[ALVIS_MEMORY_GBUFFER].bytes);
     CHECK(f == m->item[ALVIS_MEMORY_GBUFFER].format);
     GLint rw = 0, rh = 0;

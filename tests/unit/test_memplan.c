@@ -14,7 +14,7 @@ static void test_default_layout(void) {
     CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &m) == ALVIS_OK);
     /* default: 256 VPLs, tile 4 x 4 (16 a subset), ratio estimator, a 16 x 16 VPL grid merged
      * 2 x 2 (64 merged VPLs) */
-    CHECK(m.item[ALVIS_MEMORY_GBUFFER].bytes == 48 * PX);
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER].bytes == (16 + 8) * PX); /* RGBA32UI + RG32UI */
     CHECK(m.item[ALVIS_MEMORY_DEPTH].bytes == 4 * PX);
     CHECK(m.item[ALVIS_MEMORY_GATHER].bytes == 32 * PX);
     CHECK(m.item[ALVIS_MEMORY_VIS_BITS].bytes == 16 * PX);

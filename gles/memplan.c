@@ -13,8 +13,26 @@ int alvis_gles__format_bytes(unsigned format) {
     case ALVIS_GLES_FMT_RGBA16F:
     case ALVIS_GLES_FMT_RG32UI: return 8;
     case ALVIS_GLES_FMT_DEPTH24_STENCIL8: return 4;
+    case ALVIS_GLES_FMT_R8UI: return 1;
+    case ALVIS_GLES_FMT_RG8UI:
+    case ALVIS_GLES_FMT_R16UI: return 2;
+    case ALVIS_GLES_FMT_RGBA8UI:
+    case ALVIS_GLES_FMT_RG16UI:
+    case ALVIS_GLES_FMT_R32UI: return 4;
+    case ALVIS_GLES_FMT_RGBA16UI: return 8;
     default: return 0;
     }
+}
+
+unsigned alvis_gles__vis_bits_format(int vis_cache, int lights, int most_bound) {
+    static const unsigned f[3][3] = {
+        {ALVIS_GLES_FMT_R8UI, ALVIS_GLES_FMT_RG8UI, ALVIS_GLES_FMT_RGBA8UI},
+        {ALVIS_GLES_FMT_R16UI, ALVIS_GLES_FMT_RG16UI, ALVIS_GLES_FMT_RGBA16UI},
+        {ALVIS_GLES_FMT_R32UI, ALVIS_GLES_FMT_RG32UI, ALVIS_GLES_FMT_RGBA32UI}};
+    if (!vis_cache) return ALVIS_GLES_FMT_R8UI;
+    int b = most_bound <= 8 ? 0 : most_bound <= 16 ? 1 : 2;
+    int c = lights <= 1 ? 0 : lights == 2 ? 1 : 2;
+    return f[b][c];
 }
 
 void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
@@ -81,9 +99,11 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
                     alvis_gles__format_bytes(ALVIS_GLES_GBUF_FMT1)) * texels(w, h), 0);
     item(m, ALVIS_MEMORY_DEPTH, "depth_stencil", ALVIS_GLES_FMT_DEPTH24_STENCIL8, 4 * texels(w, h), 0);
     item(m, ALVIS_MEMORY_GATHER, "gather_s_u", ff, 2 * fb * texels(w, h), 0);
-    item(m, ALVIS_MEMORY_VIS_BITS, "vis_bits", ALVIS_GLES_FMT_RGBA32UI, 16 * texels(w, h), 0);
-    item(m, ALVIS_MEMORY_VIS_BITS2, "vis_bits_refine", ALVIS_GLES_FMT_RGBA32UI,
-         in->vis_cache && in->refine ? 16 * texels(w, h) : 0, 1);
+    const unsigned vf = alvis_gles__vis_bits_format(in->vis_cache, lights, in->most_bound);
+    const uint64_t vb = (uint64_t)alvis_gles__format_bytes(vf);
+    item(m, ALVIS_MEMORY_VIS_BITS, "vis_bits", vf, vb * texels(w, h), 0);
+    item(m, ALVIS_MEMORY_VIS_BITS2, "vis_bits_refine", vf,
+         in->vis_cache && in->refine ? vb * texels(w, h) : 0, 1);
     item(m, ALVIS_MEMORY_OUTPUT, "output", ff, fb * texels(w, h), 0);
     item(m, ALVIS_MEMORY_F_SAMPLES, "f_samples", ff, ratio ? fb * texels(fw, fh) : 0, 0);
     /* 16 bytes of count and dispatch size, 16 a pixel (room for all), and with more than one
@@ -157,7 +177,7 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     in->h = h;
     in->half = d->targets == ALVIS_TARGETS_HALF;
     in->lights = lights > 0 ? lights : 1;
-    in->most = (p->vpl_budget + subsets - 1) / subsets;
+    in->most = in->most_bound = (p->vpl_budget + subsets - 1) / subsets;
     int nx = 1, ny = 1;
     base_grid(1.0f, 1.0f, p->vpl_budget, p->cluster_x > 0 ? p->cluster_x : 1,
               p->cluster_y > 0 ? p->cluster_y : 1, &nx, &ny);

@@ -21,6 +21,13 @@
 #define ALVIS_GLES_FMT_RGBA32UI 0x8D70u
 #define ALVIS_GLES_FMT_RG32UI 0x823Cu
 #define ALVIS_GLES_FMT_DEPTH24_STENCIL8 0x88F0u
+#define ALVIS_GLES_FMT_R8UI 0x8232u
+#define ALVIS_GLES_FMT_RG8UI 0x8238u
+#define ALVIS_GLES_FMT_RGBA8UI 0x8D7Cu
+#define ALVIS_GLES_FMT_R16UI 0x8234u
+#define ALVIS_GLES_FMT_RG16UI 0x823Au
+#define ALVIS_GLES_FMT_RGBA16UI 0x8D76u
+#define ALVIS_GLES_FMT_R32UI 0x8236u
 /* the G-buffer's two targets (layout: shaders/common.glsl): position + octahedral normal,
  * colour + distance */
 #define ALVIS_GLES_GBUF_FMT0 ALVIS_GLES_FMT_RGBA32UI
@@ -32,6 +39,7 @@ typedef struct alvis_gles_mem_input {
     int half;          /* RGBA16F float targets */
     int lights;        /* the scene's lights (>= 1) */
     int most;          /* VPLs of the largest subset (the visibility factors per pixel) */
+    int most_bound;    /* the most a subset can hold at the VPL budget (the bits' format) */
     int merged;        /* merged VPLs over all lights (the F factors per sample) */
     int f_chunks;      /* merged-VPL chunks of F (> 1: the list keeps partial sums) */
     int vis_cache;     /* the visibility cache is enabled (fixed VPLs, <= 32 a subset) */
@@ -53,6 +61,11 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
 /* The visibility cache's condition: fixed VPLs, voxel visibility, skipping on, <= 32 VPLs a
  * subset (renderer.c resolves it from here). */
 int alvis_gles__vis_cache_enabled(const alvis_renderer_desc *d, const alvis_render_params *p);
+
+/* The visibility bits' format: one channel per light (1, 2 or 4), of 8, 16 or 32 bits for
+ * subsets of up to 8, 16 or 32 VPLs (the gather writes bit j of subset VPL j); R8UI when the
+ * cache is off (the gather writes them, nothing reads them). */
+unsigned alvis_gles__vis_bits_format(int vis_cache, int lights, int most_bound);
 
 /* Bytes per texel of a format of the table above (0 for an unknown one). */
 int alvis_gles__format_bytes(unsigned format);

@@ -79,6 +79,16 @@ static uint64_t scene_bytes(const alvis_renderer *r) {
     return b;
 }
 
+/* The most VPLs a subset can hold (the visibility bits' width) */
+static int vis_most_bound(const alvis_renderer *r) {
+    int subsets = r->p.tile_w * r->p.tile_h;
+    return (r->p.vpl_budget + subsets - 1) / subsets;
+}
+
+static unsigned vis_format(const alvis_renderer *r) {
+    return alvis_gles__vis_bits_format(r->ga.vis_cache, (int)r->sc.light_count, vis_most_bound(r));
+}
+
 /* This frame's plan (the VPLs are selected: exact counts) against desc.gpu_budget: what to
  * drop, or ALVIS_E_LIMIT before anything of the size is allocated. */
 alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
@@ -94,6 +104,7 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     for (uint32_t l = 0; l < r->sc.light_count; l++) merged += r->sc.lights[l].fvpl_count;
     in.merged = merged;
     in.f_chunks = r->vpl.f_chunks;
+    in.most_bound = vis_most_bound(r);
     in.vis_cache = r->ga.vis_cache;
     in.refine = r->ga.refine_steps > 0;
     in.list = r->prog[ALVIS_GLES_P_FILTER_LIST].id != 0;
@@ -181,7 +192,8 @@ static void aux_ensure(alvis_renderer *r, int w, int h) {
 }
 
 int alvis_gles__targets_stale(const alvis_renderer *r, int w, int h) {
-    return !(r->tg.w == w && r->tg.h == h && r->tg.fbo_g);
+    /* the bits' format follows the scene's light count */
+    return !(r->tg.w == w && r->tg.h == h && r->tg.fbo_g && r->tg.vis_format == vis_format(r));
 }
 
 alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *created) {
@@ -234,6 +246,7 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
         if (i != ALVIS_MEMORY_VIS_BITS2) r->tg.bytes += r->mem.item[i].bytes;
     r->tg.w = w;
     r->tg.h = h;
+    r->tg.vis_format = r->mem.item[ALVIS_MEMORY_VIS_BITS].format;
     aux_ensure(r, w, h);
     if (s1 != GL_FRAMEBUFFER_COMPLETE || s2 != GL_FRAMEBUFFER_COMPLETE ||
         s3 != GL_FRAMEBUFFER_COMPLETE) {

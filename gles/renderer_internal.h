@@ -132,6 +132,7 @@ typedef struct alvis_gles_targets {
     uint64_t vis2_bytes; /* of tex_vis[1] */
     uint64_t bytes;      /* of the targets made at the size (the memory plan's) */
     int half;            /* RGBA16F float targets (alvis_gles__targets_choose) */
+    unsigned vis_format; /* of tex_vis (memplan.c: alvis_gles__vis_bits_format) */
 } alvis_gles_targets;
 
 /* What the driver renders and blends (alvis_gles__target_features). */

@@ -33,8 +33,10 @@ static uint64_t gl_tex_bytes(GLuint tex, GLenum *format) {
     glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_WIDTH, &w);
     glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_HEIGHT, &h);
     glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_INTERNAL_FORMAT, &f);
-    int bpp = f == GL_RGBA32F || f == GL_RGBA32UI ? 16 : f == GL_RGBA16F || f == GL_RG32UI ? 8
-            : f == GL_R32UI ? 4 : -1000000;
+    int bpp = f == GL_RGBA32F || f == GL_RGBA32UI ? 16
+            : f == GL_RGBA16F || f == GL_RG32UI || f == GL_RGBA16UI ? 8
+            : f == GL_R32UI || f == GL_RG16UI || f == GL_RGBA8UI ? 4
+            : f == GL_R16UI || f == GL_RG8UI ? 2 : f == GL_R8UI ? 1 : -1000000;
     if (format) *format = (GLenum)f;
     return (uint64_t)w * (uint64_t)h * (uint64_t)bpp;
 }

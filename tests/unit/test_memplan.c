@@ -17,7 +17,7 @@ static void test_default_layout(void) {
     CHECK(m.item[ALVIS_MEMORY_GBUFFER].bytes == (16 + 8) * PX); /* RGBA32UI + RG32UI */
     CHECK(m.item[ALVIS_MEMORY_DEPTH].bytes == 4 * PX);
     CHECK(m.item[ALVIS_MEMORY_GATHER].bytes == 32 * PX);
-    CHECK(m.item[ALVIS_MEMORY_VIS_BITS].bytes == 16 * PX);
+    CHECK(m.item[ALVIS_MEMORY_VIS_BITS].bytes == 2 * PX); /* R16UI: 16 VPLs a subset */
     CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].bytes == 0); /* no refinement */
     CHECK(m.item[ALVIS_MEMORY_OUTPUT].bytes == 16 * PX);
     CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 16 * FPX);
@@ -42,7 +42,7 @@ static void test_default_layout(void) {
     d.targets = ALVIS_TARGETS_AUTO;
     d.refine_steps = 4;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 2, &h) == ALVIS_OK);
-    CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 16 * PX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 4 * PX); /* RG16UI: two lights */
     CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 2 * 16 * 4 * PX);
     CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 2 * 64 * 4 * FPX);
     /* the paper filter (fast): no F, no list, no F factors */
@@ -51,6 +51,17 @@ static void test_default_layout(void) {
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
     CHECK(!h.item[ALVIS_MEMORY_F_SAMPLES].bytes && !h.item[ALVIS_MEMORY_F_LIST].bytes &&
           !h.item[ALVIS_MEMORY_F_FACTORS].bytes && h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 8 * 4 * PX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX); /* R8UI: 8 VPLs a subset */
+    /* high: 32 VPLs a subset, R32UI; three lights RGBA32UI */
+    d.quality = ALVIS_QUALITY_HIGH;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 3, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 16 * PX);
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 4 * PX);
+    /* no visibility cache (VPL centroids): the bits only as the gather's write target */
+    d.flags = ALVIS_FLAG_VPL_CENTROID;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX && !h.item[ALVIS_MEMORY_VIS_FACTORS].bytes);
     CHECK(alvis_renderer_plan_bytes(NULL, 0, 1, 1, &h) == ALVIS_E_ARGUMENT);
 }
 

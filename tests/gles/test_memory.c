@@ -213,6 +213,29 @@ static void test_half_targets(void) {
     }
 }
 
+/* The passes that add by blending, in RGBA16F: the gather split into passes (1536 VPLs at
+ * every pixel) and F summed over merged-VPL chunks (16384 VPLs: 4096 merged, 4 chunks). */
+static void test_half_blending(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    for (int c = 0; c < 2; c++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.targets = ALVIS_TARGETS_HALF;
+        d.vpls = c ? 16384 : 1536;
+        if (!c) d.tile_w = d.tile_h = 1;
+        d.flags = ALVIS_FLAG_NO_SKIP;
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) continue;
+        float *img = render(r, 32, 24, NULL);
+        CHECK(img && gles_vs_cpu(s, &d, img, 32, 24, c ? "half, 16384 VPLs" : "half, 1536 VPLs a pixel"));
+        if (c) CHECK(r->vpl.f_chunks > 1);
+        else CHECK(r->ga.passes > 1);
+        free(img);
+        alvis_renderer_destroy(r);
+    }
+}
+
 /* The strict 3.1 child: auto and half targets against the CPU path. */
 static void test_strict_child(void) {
     GLint major = 0, minor = 0;
@@ -263,6 +286,7 @@ int main(int argc, char **argv) {
         RUN(test_plan_is_allocation);
         RUN(test_budget);
         RUN(test_half_targets);
+        RUN(test_half_blending);
         fflush(stdout);
         RUN(test_strict_31);
     }

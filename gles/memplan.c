@@ -113,8 +113,10 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
     uint64_t kf = (uint64_t)lights * (uint64_t)(in->most > 0 ? in->most : 1);
     item(m, ALVIS_MEMORY_VIS_FACTORS, "vis_factors", 0,
          in->vis_cache ? 4 * texels(w, h) * kf : 0, 1);
+    /* the F factors: halves, a sample's first in a word of its own (unshadowed_fs.glsl) */
+    uint64_t fper = (uint64_t)(in->merged > 0 ? in->merged : 1);
     item(m, ALVIS_MEMORY_F_FACTORS, "f_factors", 0,
-         in->vis_cache && ratio ? 4 * texels(fw, fh) * (uint64_t)(in->merged > 0 ? in->merged : 1) : 0, 1);
+         in->vis_cache && ratio ? 2 * texels(fw, fh) * (fper + (fper & 1)) : 0, 1);
     /* over the budget: the F factors first (F is then summed every frame), then the whole
      * visibility cache (every frame marches); the image is the same either way */
     if (in->budget && sum(m, 1) + in->scene_bytes > in->budget) {

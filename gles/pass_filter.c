@@ -21,7 +21,9 @@ void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode
     glBindVertexArray(r->empty_vao);
     for (int c = 0; c < r->vpl.f_chunks; c++) {
         if (c > 0) {
-            /* later chunks add their F; alpha (the lit-sample mark) stays */
+            /* later chunks add their F; alpha (the lit-sample mark) stays. A chunk writing the
+             * cache may share a word (two halves) with the chunk before. */
+            if (cache == ALVIS_GLES_CACHE_MARCH_WRITE) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
             alvis_gles__bind_f_chunk(r, p, c);
             glEnable(GL_BLEND);
             glBlendFuncSeparate(GL_ONE, GL_ONE, GL_ZERO, GL_ONE);

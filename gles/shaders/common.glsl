@@ -222,11 +222,20 @@ vec3 ratio_irradiance(vec3 frac, uint plain, vec3 F) {
 // which every GLES 3.x renders (no float-target extension needed) ----
 //   g_pos RGBA32UI: xyz the world position's float bits, w the unit normal facing the viewer
 //                   (octahedral, two snorm16)
-//   g_col RG32UI:   x the colour's r, g and y its b as halves (albedo on a lit surface, emitted
-//                   radiance on an emissive one), y's high half the distance to the camera,
-//                   negative on an emissive surface; 0 (the clear value) on background
+//   g_col RG32UI:   x the colour's r, g and y's low half its b: the albedo of a lit surface in
+//                   unorm16s, the emitted radiance of an emissive one in halves; y's high half
+//                   the distance to the camera as a half, negative on an emissive surface; 0
+//                   (the clear value) on background
 uniform highp usampler2D g_pos;
 uniform highp usampler2D g_col;
+
+// v as a half (low 16 bits), rounded to the nearest: packHalf2x16 may truncate (llvmpipe
+// does), which biases every stored value low by half a unit in the last place on average
+uint half_nearest(float v) {
+    uint h = packHalf2x16(vec2(v, 0.0)) & 0xFFFFu;
+    float a = unpackHalf2x16(h).x, b = unpackHalf2x16(h + 1u).x;
+    return abs(b - v) < abs(v - a) ? h + 1u : h;
+}
 
 uint gb_pack_normal(vec3 n) {
     n /= abs(n.x) + abs(n.y) + abs(n.z);
@@ -254,5 +263,6 @@ void gb_read(ivec2 p, out vec4 P, out vec4 N) {
 
 vec3 gb_col(ivec2 p) {
     uvec2 c = texelFetch(g_col, p, 0).xy;
-    return vec3(unpackHalf2x16(c.x), unpackHalf2x16(c.y).x);
+    if ((c.y & 0x80000000u) != 0u) return vec3(unpackHalf2x16(c.x), unpackHalf2x16(c.y).x);
+    return vec3(unpackUnorm2x16(c.x), unpackUnorm2x16(c.y & 0xFFFFu).x);
 }

@@ -52,11 +52,13 @@ void main() {
         bool front = dot(u_l_normal, to_cam) > 0.0;
         if (!front && u_l_two_sided == 0) L = vec3(0.0);
         o_pos = uvec4(floatBitsToUint(v_pos), gb_pack_normal(n));
-        o_col = uvec2(packHalf2x16(L.rg), packHalf2x16(vec2(L.b, -dist)));
+        o_col = uvec2(half_nearest(L.r) | half_nearest(L.g) << 16,
+                      half_nearest(L.b) | (packHalf2x16(vec2(0.0, -dist)) & 0xFFFF0000u));
         return;
     }
     vec3 albedo = u_base;
     if (u_has_tex != 0) albedo *= fetch_clamped(u_tex, v_uv);
     o_pos = uvec4(floatBitsToUint(v_pos), gb_pack_normal(n));
-    o_col = uvec2(packHalf2x16(albedo.rg), packHalf2x16(vec2(albedo.b, dist)));
+    o_col = uvec2(packUnorm2x16(albedo.rg),
+                  (packUnorm2x16(vec2(albedo.b, 0.0)) & 0xFFFFu) | (packHalf2x16(vec2(0.0, dist)) & 0xFFFF0000u));
 }

@@ -3,9 +3,18 @@
 // on a lit surface.
 // g_pos, g_col: the G-buffer (common.glsl)
 layout(location = 0) out vec4 o_f;
-// the geometric factors of the merged VPLs at this sample (u_fcache 1 write, 2 read; u_fper
-// floats per sample), cached like the gather's while geometry and camera stay
-layout(std430, binding = 4) buffer FCache { float fcache[]; };
+// the merged VPLs' factors at this sample (f_factor: halves, two a word; u_fcache 1 write,
+// 2 read; u_fper factors per sample, a sample's first in a word of its own), cached like the
+// gather's while geometry and camera stay
+layout(std430, binding = 4) buffer FCache { uint fcache[]; };
+float fc_load(int e) {
+    vec2 h = unpackHalf2x16(fcache[e >> 1]);
+    return (e & 1) == 0 ? h.x : h.y;
+}
+void fc_store(int e, float v) {
+    uint h = packHalf2x16(vec2(v, 0.0)), w = fcache[e >> 1]; // v is a half: exact
+    fcache[e >> 1] = (e & 1) == 0 ? (w & 0xFFFF0000u) | h : (w & 0xFFFFu) | (h << 16);
+}
 uniform int u_fcache, u_fper;
 uniform int u_f_base; // the merged-VPL chunk's first index (F sums chunk by chunk)
 void main() {
@@ -21,25 +30,24 @@ void main() {
         return;
     }
 #endif
-    int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * u_fper + u_f_base;
+    int stride = (u_fper + 1) & ~1;
+    int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * stride + u_f_base;
     vec3 x = P.xyz, n = N.xyz, F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
         for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
-            vec4 q2 = vplc[3 * i + 1];
+            vec4 q0 = vplc[3 * i], q2 = vplc[3 * i + 1];
             float k;
             if (u_fcache == 2) {
-                k = fcache[base + i];
+                k = fc_load(base + i);
             } else {
 #if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 2
-                vec4 q0 = vplc[3 * i];
-                /* as unshadowed_all: merged VPLs get twice the near-field radius */
-                if (!gather_k(l, x, n, q0.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, k)) k = 0.0;
-                fcache[base + i] = k;
+                k = f_factor(l, x, n, q0, vplc[3 * i + 2]);
+                fc_store(base + i, k);
 #else
                 k = 0.0;
 #endif
             }
-            F += q2.xyz * k;
+            F += f_term(q2.xyz, q0.w, k);
         }
     o_f = vec4(F, 1.0);
 }

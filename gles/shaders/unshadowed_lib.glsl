@@ -59,15 +59,28 @@ bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, vec4 q3, 
     return ok;
 }
 
+// F's factor of a merged VPL as the F samples' cache stores it (unshadowed_fs.glsl): k times
+// the VPL's area (bounded: at most the rectangle's cosine integral, or 1 / (4 near_k^2) beyond
+// the near field, so a half never overflows) rounded to the nearest half. Every path of F uses it, so
+// F is the same bit for bit whether its factors come from the cache or not.
+float f_factor(int l, vec3 x, vec3 n, vec4 q0, vec4 q3) {
+    float k;
+    if (!(q0.w > 0.0)) return 0.0;
+    // merged VPLs are twice the size: twice the near-field radius (as core)
+    if (!gather_k(l, x, n, q0.xyz, q0.w, q3, 2.0 * u_near_k, k)) return 0.0;
+    return unpackHalf2x16(half_nearest(k * q0.w)).x;
+}
+
+// a merged VPL's term of F: power / area * its f_factor
+vec3 f_term(vec3 power, float area, float f) { return f != 0.0 ? power / area * f : vec3(0.0); }
+
 // F: every (merged) VPL of every light, unshadowed
 vec3 unshadowed_all(vec3 x, vec3 n) {
     vec3 F = vec3(0.0);
     for (int l = 0; l < u_light_count; l++)
         for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
             vec4 q0 = vplc[3 * i], q2 = vplc[3 * i + 1];
-            vec3 c;
-            // merged VPLs are twice the size: twice the near-field radius (as core)
-            if (gather_vpl(l, x, n, q0.xyz, q2.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, c)) F += c;
+            F += f_term(q2.xyz, q0.w, f_factor(l, x, n, q0, vplc[3 * i + 2]));
         }
     return F;
 }

@@ -23,7 +23,7 @@ static void test_default_layout(void) {
     CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 16 * FPX);
     CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 16 + 16 * PX);
     CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 16 * 4 * PX);
-    CHECK(m.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 4 * FPX);
+    CHECK(m.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 2 * FPX); /* halves */
     uint64_t sum = 0;
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
     CHECK(m.bytes == sum && m.dropped == 0 && m.fits);
@@ -44,7 +44,7 @@ static void test_default_layout(void) {
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 2, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 4 * PX); /* RG16UI: two lights */
     CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 2 * 16 * 4 * PX);
-    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 2 * 64 * 4 * FPX);
+    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 2 * 64 * 2 * FPX);
     /* the paper filter (fast): no F, no list, no F factors */
     memset(&d, 0, sizeof d);
     d.quality = ALVIS_QUALITY_FAST;

@@ -80,9 +80,10 @@ typedef struct alvis_renderer_desc {
     int refine_steps;
     /* ---- GPU memory and target formats (alvis_renderer_plan_bytes) ---- */
     /* Most bytes the renderer may hold on the GPU (alvis_renderer_gpu_bytes; 0: no limit).
-     * Over it, render() drops the optional caches, the most expensive first (the F samples'
-     * factors, then the visibility cache: the image stays the same, frames cost more); if the
-     * rest still does not fit it returns ALVIS_E_LIMIT before allocating anything. */
+     * Over it, render() drops the optional caches (the F samples' factors, then the
+     * visibility cache, then the F list: the image stays the same, frames cost more), then
+     * takes RGBA16F targets (targets AUTO); if the rest still does not fit it returns
+     * ALVIS_E_LIMIT before allocating anything of the size. */
     uint64_t gpu_budget;
     alvis_targets targets;
 } alvis_renderer_desc;
@@ -172,7 +173,7 @@ typedef enum alvis_memory_item_id {
     ALVIS_MEMORY_VIS_BITS2,   /* progressive refinement's second copy of the bits */
     ALVIS_MEMORY_OUTPUT,      /* linear radiance */
     ALVIS_MEMORY_F_SAMPLES,   /* F at the even pixels (a quarter of the pixels) */
-    ALVIS_MEMORY_F_LIST,      /* pixels whose F is evaluated (+ partial sums over F chunks) */
+    ALVIS_MEMORY_F_LIST,      /* optional: pixels whose F is evaluated (+ partial sums) */
     ALVIS_MEMORY_VIS_FACTORS, /* optional: the visibility cache's geometric factors */
     ALVIS_MEMORY_F_FACTORS,   /* optional: the F samples' merged-VPL factors */
     ALVIS_MEMORY_ITEM_COUNT
@@ -180,6 +181,8 @@ typedef enum alvis_memory_item_id {
 
 #define ALVIS_MEMORY_DROPPED_F_FACTORS 0x1u  /* F over every merged VPL each frame */
 #define ALVIS_MEMORY_DROPPED_VIS_CACHE 0x2u  /* no visibility cache: every frame marches */
+#define ALVIS_MEMORY_DROPPED_F_LIST 0x4u     /* the filter evaluates F itself (slower) */
+#define ALVIS_MEMORY_DROPPED_FLOAT_TARGETS 0x8u /* RGBA16F instead of RGBA32F (targets auto) */
 
 typedef struct alvis_memory_item {
     const char *name;

@@ -167,6 +167,10 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     int created = 0;
     st = alvis_gles__targets_ensure(r, w, h, &created);
     if (st != ALVIS_OK) return st;
+    if (created && !in.targets_new) { /* the budget changed the formats: nothing kept */
+        in.targets_new = 1;
+        plan.keep_gbuffer = 0;
+    }
     if (r->mem.dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE) in.vis_cache = in.refine_steps = 0;
     s.memory_dropped = r->mem.dropped;
     alvis_gles_plan_vpls v;

@@ -82,16 +82,17 @@ static void drop(alvis_memory_plan *m, alvis_memory_item_id id) {
     if (m->item[id].bytes) m->item[id].dropped = 1;
 }
 
-void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
+/* The items at the input's counts, in half or float targets. */
+static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_plan *m) {
     memset(m, 0, sizeof *m);
     const int w = in->w, h = in->h, fw = (w + 1) / 2, fh = (h + 1) / 2;
-    const unsigned ff = in->half ? ALVIS_GLES_FMT_RGBA16F : ALVIS_GLES_FMT_RGBA32F;
+    const unsigned ff = half ? ALVIS_GLES_FMT_RGBA16F : ALVIS_GLES_FMT_RGBA32F;
     const uint64_t fb = (uint64_t)alvis_gles__format_bytes(ff);
     const int ratio = in->p.ratio && in->p.filter && in->p.tile_w * in->p.tile_h > 1;
     const int lights = in->lights > 0 ? in->lights : 1;
     m->width = w;
     m->height = h;
-    m->targets = in->half ? ALVIS_TARGETS_HALF : ALVIS_TARGETS_FLOAT;
+    m->targets = half ? ALVIS_TARGETS_HALF : ALVIS_TARGETS_FLOAT;
     m->budget = in->budget;
     m->scene_bytes = in->scene_bytes;
     item(m, ALVIS_MEMORY_GBUFFER, "gbuffer", ALVIS_GLES_GBUF_FMT0,
@@ -109,7 +110,7 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
     /* 16 bytes of count and dispatch size, 16 a pixel (room for all), and with more than one
      * merged-VPL chunk 16 a pixel of F's partial sums */
     item(m, ALVIS_MEMORY_F_LIST, "f_list", 0,
-         ratio && in->list ? 16 + 16 * texels(w, h) * (in->f_chunks > 1 ? 2u : 1u) : 0, 0);
+         ratio && in->list ? 16 + 16 * texels(w, h) * (in->f_chunks > 1 ? 2u : 1u) : 0, 1);
     uint64_t kf = (uint64_t)lights * (uint64_t)(in->most > 0 ? in->most : 1);
     item(m, ALVIS_MEMORY_VIS_FACTORS, "vis_factors", 0,
          in->vis_cache ? 4 * texels(w, h) * kf : 0, 1);
@@ -117,22 +118,37 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
     uint64_t fper = (uint64_t)(in->merged > 0 ? in->merged : 1);
     item(m, ALVIS_MEMORY_F_FACTORS, "f_factors", 0,
          in->vis_cache && ratio ? 2 * texels(fw, fh) * (fper + (fper & 1)) : 0, 1);
+}
+
+static int over(const alvis_gles_mem_input *in, const alvis_memory_plan *m) {
+    return in->budget && sum(m, 1) + in->scene_bytes > in->budget;
+}
+
+void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
+    plan_items(in, in->half, m);
     /* over the budget: the F factors first (F is then summed every frame), then the whole
-     * visibility cache (every frame marches); the image is the same either way */
-    if (in->budget && sum(m, 1) + in->scene_bytes > in->budget) {
-        drop(m, ALVIS_MEMORY_F_FACTORS);
-        if (m->item[ALVIS_MEMORY_F_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_FACTORS;
-    }
-    if (in->budget && sum(m, 1) + in->scene_bytes > in->budget) {
+     * visibility cache (every frame marches), then the F list (the filter evaluates F
+     * itself, slower), then the float targets for halves where the driver has them; the image
+     * is the same but for the halves' rounding */
+    if (over(in, m)) drop(m, ALVIS_MEMORY_F_FACTORS);
+    if (over(in, m)) {
         drop(m, ALVIS_MEMORY_VIS_FACTORS);
         drop(m, ALVIS_MEMORY_VIS_BITS2);
-        drop(m, ALVIS_MEMORY_F_FACTORS);
-        if (m->item[ALVIS_MEMORY_VIS_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_VIS_CACHE;
-        if (m->item[ALVIS_MEMORY_F_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_FACTORS;
     }
+    if (over(in, m)) drop(m, ALVIS_MEMORY_F_LIST);
+    if (over(in, m) && !in->half && in->half_ok) {
+        alvis_memory_plan f = *m;
+        plan_items(in, 1, m);
+        for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++)
+            if (f.item[i].dropped) drop(m, (alvis_memory_item_id)i);
+        m->dropped |= ALVIS_MEMORY_DROPPED_FLOAT_TARGETS;
+    }
+    if (m->item[ALVIS_MEMORY_F_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_FACTORS;
+    if (m->item[ALVIS_MEMORY_VIS_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_VIS_CACHE;
+    if (m->item[ALVIS_MEMORY_F_LIST].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_LIST;
     m->bytes = sum(m, 1);
     m->required = sum(m, 0);
-    m->bytes_per_pixel = (double)m->bytes / (double)texels(w, h);
+    m->bytes_per_pixel = (double)m->bytes / (double)texels(in->w, in->h);
     m->fits = !in->budget || m->bytes + in->scene_bytes <= in->budget;
 }
 
@@ -178,6 +194,7 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     in->w = w;
     in->h = h;
     in->half = d->targets == ALVIS_TARGETS_HALF;
+    in->half_ok = d->targets != ALVIS_TARGETS_FLOAT; /* assumed: a driver with float targets */
     in->lights = lights > 0 ? lights : 1;
     in->most = in->most_bound = (p->vpl_budget + subsets - 1) / subsets;
     int nx = 1, ny = 1;

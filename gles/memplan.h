@@ -37,6 +37,7 @@ typedef struct alvis_gles_mem_input {
     alvis_render_params p; /* the resolved parameters (alvis_desc_params) */
     int w, h;
     int half;          /* RGBA16F float targets */
+    int half_ok;       /* the budget may switch float targets to RGBA16F */
     int lights;        /* the scene's lights (>= 1) */
     int most;          /* VPLs of the largest subset (the visibility factors per pixel) */
     int most_bound;    /* the most a subset can hold at the VPL budget (the bits' format) */
@@ -49,8 +50,9 @@ typedef struct alvis_gles_mem_input {
     uint64_t budget;   /* 0: none */
 } alvis_gles_mem_input;
 
-/* Fills *out: the items and their bytes, then drops the optional caches while over the
- * budget (F factors, then the visibility cache); out->fits 0 when the rest is still over. */
+/* Fills *out: the items and their bytes, then while over the budget drops the F factors, the
+ * visibility cache, the F list, then plans half targets (half_ok); out->fits 0 when the rest
+ * is still over. */
 void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *out);
 
 /* The input of the pre-create query (alvis_renderer_plan_bytes): lights square lights at the

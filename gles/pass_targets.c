@@ -45,6 +45,7 @@ alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
                                     "gles: no float render targets (needs EXT_color_buffer_float "
                                     "or EXT_color_buffer_half_float)");
         r->tg.half = !full;
+        r->tg.half_ok = f.color_half; /* a budget may take halves */
         return ALVIS_OK;
     case ALVIS_TARGETS_FLOAT:
         if (!full)
@@ -98,6 +99,7 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     in.w = w;
     in.h = h;
     in.half = r->tg.half;
+    in.half_ok = r->tg.half_ok;
     in.lights = (int)r->sc.light_count;
     int per_pass = 1, merged = 0;
     alvis_gles__gather_passes(r, &in.most, &per_pass);
@@ -198,7 +200,8 @@ int alvis_gles__targets_stale(const alvis_renderer *r, int w, int h) {
 
 alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *created) {
     *created = 0;
-    if (!alvis_gles__targets_stale(r, w, h)) {
+    /* the budget took half targets (or gave them back): made again */
+    if (!alvis_gles__targets_stale(r, w, h) && r->tg.out_format == r->mem.item[ALVIS_MEMORY_OUTPUT].format) {
         aux_ensure(r, w, h);
         return alvis_gles__check("gles: render targets", r->err, sizeof r->err);
     }
@@ -247,6 +250,7 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
     r->tg.w = w;
     r->tg.h = h;
     r->tg.vis_format = r->mem.item[ALVIS_MEMORY_VIS_BITS].format;
+    r->tg.out_format = r->mem.item[ALVIS_MEMORY_OUTPUT].format;
     aux_ensure(r, w, h);
     if (s1 != GL_FRAMEBUFFER_COMPLETE || s2 != GL_FRAMEBUFFER_COMPLETE ||
         s3 != GL_FRAMEBUFFER_COMPLETE) {

@@ -133,6 +133,8 @@ typedef struct alvis_gles_targets {
     uint64_t bytes;      /* of the targets made at the size (the memory plan's) */
     int half;            /* RGBA16F float targets (alvis_gles__targets_choose) */
     unsigned vis_format; /* of tex_vis (memplan.c: alvis_gles__vis_bits_format) */
+    unsigned out_format; /* of the float targets made (the budget may take halves) */
+    int half_ok;         /* RGBA16F renders: a budget may take them (targets auto) */
 } alvis_gles_targets;
 
 /* What the driver renders and blends (alvis_gles__target_features). */

@@ -168,11 +168,21 @@ static void test_budget(void) {
     /* short of the visibility factors as well: both go */
     CHECK(budget_render(s, all - ff - 1, &b) ==
           (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
-    CHECK(b.bytes == m.bytes - ff - vf && b.bytes == m.required);
-    /* under what the size needs without caches: refused, and nothing of the size allocated */
+    uint64_t fl = m.item[ALVIS_MEMORY_F_LIST].bytes;
+    CHECK(b.bytes == m.bytes - ff - vf && b.bytes == m.required + fl && fl > 0);
+    /* then the F list: the filter evaluates F itself */
+    CHECK(budget_render(s, m.required + fl + scene - 1, &b) ==
+          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE | ALVIS_MEMORY_DROPPED_F_LIST));
+    CHECK(b.bytes == m.required && b.targets == ALVIS_TARGETS_FLOAT);
+    /* then half targets (the CPU path's image within the same tolerance) */
+    CHECK(budget_render(s, m.required + scene - 1, &b) ==
+          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE |
+                ALVIS_MEMORY_DROPPED_F_LIST | ALVIS_MEMORY_DROPPED_FLOAT_TARGETS));
+    CHECK(b.targets == ALVIS_TARGETS_HALF && b.bytes < m.required);
+    /* under what the size needs in halves without caches: refused, nothing of the size made */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    d.gpu_budget = m.required + scene - 1;
+    d.gpu_budget = b.bytes + scene - 1;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (r) {

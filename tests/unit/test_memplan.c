@@ -27,7 +27,8 @@ static void test_default_layout(void) {
     uint64_t sum = 0;
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
     CHECK(m.bytes == sum && m.dropped == 0 && m.fits);
-    CHECK(m.required == sum - m.item[ALVIS_MEMORY_VIS_FACTORS].bytes - m.item[ALVIS_MEMORY_F_FACTORS].bytes);
+    CHECK(m.required == sum - m.item[ALVIS_MEMORY_VIS_FACTORS].bytes -
+                            m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes);
     printf("     default 1080p: %.1f bytes a pixel, %.1f MB\n", m.bytes_per_pixel, m.bytes / 1e6);
     /* half targets: S, U, the output and F in 8 bytes a texel */
     alvis_renderer_desc d;
@@ -81,10 +82,30 @@ static void test_budget_order(void) {
     d.gpu_budget = all.bytes - ff - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
-    CHECK(m.fits && m.bytes == all.required);
+    CHECK(m.fits && m.bytes == all.required + all.item[ALVIS_MEMORY_F_LIST].bytes);
+    /* then the F list */
+    d.gpu_budget = all.required + all.item[ALVIS_MEMORY_F_LIST].bytes - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE |
+                        ALVIS_MEMORY_DROPPED_F_LIST));
+    CHECK(m.fits && m.bytes == all.required && m.targets == ALVIS_TARGETS_FLOAT);
+    /* then half targets: S, U and the output at 8 bytes, F at 8 a sample */
     d.gpu_budget = all.required - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
-    CHECK(!m.fits);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE |
+                        ALVIS_MEMORY_DROPPED_F_LIST | ALVIS_MEMORY_DROPPED_FLOAT_TARGETS));
+    CHECK(m.fits && m.targets == ALVIS_TARGETS_HALF && m.bytes == all.required - 24 * PX - 8 * FPX);
+    /* the kiosk case: default at 1080p in 128 MB (the scene's few MB on top) */
+    d.gpu_budget = 128000000;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    printf("     default 1080p in 128 MB: %.1f MB, %.1f bytes a pixel, dropped 0x%x\n",
+           m.bytes / 1e6, m.bytes_per_pixel, m.dropped);
+    CHECK(m.fits && m.bytes <= 120000000);
+    /* forced float targets stay float: refused */
+    d.targets = ALVIS_TARGETS_FLOAT;
+    d.gpu_budget = all.required - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(!m.fits && m.targets == ALVIS_TARGETS_FLOAT);
 }
 
 int main(void) {

@@ -41,7 +41,7 @@ static void print_features(void) {
     printf("features beyond core OpenGL ES 3.1 (present -> the path alvis takes):\n");
     feature("fragment shader storage blocks", frag_ssbo > 0,
             "fragment voxelizer; the filter lists F-fallback pixels for a compute pass",
-            "compute voxelizer; the filter evaluates F itself");
+            "unsupported: the gather reads storage buffers (create fails)");
     feature("RGBA32F colour buffers (EXT_color_buffer_float)", cbf, "float targets possible",
             "half targets (RGBA16F)");
     feature("RGBA32F blending (EXT_float_blend)", fb, "targets auto = float",

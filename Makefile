@@ -124,6 +124,11 @@ $(PLAYER): $(BUILD)/player/player.o $(ALVIS_AR)
 $(BUILD)/tests/unit/test_planner: tests/unit/test_planner.c gles/planner.c gles/planner.h tests/harness.h
 	@mkdir -p $(@D)
 	$(CC) $(CORE_CFLAGS) -Igles -Itests $< gles/planner.c -o $@ $(SAN)
+# the memory plan is GL-free: its unit test links gles/memplan.c (and the GL-free desc checks
+# of gles/validate.c it maps the filter mode with) with core only
+$(BUILD)/tests/unit/test_memplan: tests/unit/test_memplan.c gles/memplan.c gles/memplan.h gles/validate.c gles/validate.h gles/alvis.h $(CORELIB) tests/harness.h
+	@mkdir -p $(@D)
+	$(CC) $(CORE_CFLAGS) -Igles -Itests $< gles/memplan.c gles/validate.c -o $@ $(CORELIB) -lm -lpthread $(SAN)
 $(BUILD)/tests/unit/%: tests/unit/%.c $(CORELIB) tests/harness.h
 	@mkdir -p $(@D)
 	$(CC) $(CORE_CFLAGS) -Itests $(DEPFLAGS) $< -o $@ $(CORELIB) -lm $(SAN)

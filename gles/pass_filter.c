@@ -21,7 +21,9 @@ void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode
     glBindVertexArray(r->empty_vao);
     for (int c = 0; c < r->vpl.f_chunks; c++) {
         if (c > 0) {
-            /* later chunks add their F; alpha (the lit-sample mark) stays */
+            /* later chunks add their F; alpha (the lit-sample mark) stays. A chunk writing the
+             * cache may share a word (two halves) with the chunk before. */
+            if (cache == ALVIS_GLES_CACHE_MARCH_WRITE) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
             alvis_gles__bind_f_chunk(r, p, c);
             glEnable(GL_BLEND);
             glBlendFuncSeparate(GL_ONE, GL_ONE, GL_ZERO, GL_ONE);
@@ -75,7 +77,8 @@ void alvis_gles__filter_draw(alvis_renderer *r, int w, int h) {
     alvis_gles__bind_gbuffer(p, r);
     alvis_gles__bind_vpls(r, p);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->tg.ssbo_flist);
-    glBindImageTexture(0, r->tg.tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    glBindImageTexture(0, r->tg.tex_out, 0, GL_FALSE, 0, GL_WRITE_ONLY,
+                       (GLenum)r->mem.item[ALVIS_MEMORY_OUTPUT].format);
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, r->tg.ssbo_flist);
     /* F chunk by chunk: the partial sums wait in the list's second half, the last chunk
      * composites */

@@ -42,6 +42,10 @@ alvis_status alvis_gles__validate_desc(const alvis_renderer_desc *d, char *msg, 
                  d->coarse_factor);
         return ALVIS_E_ARGUMENT;
     }
+    if ((int)d->targets < ALVIS_TARGETS_AUTO || (int)d->targets > ALVIS_TARGETS_HALF) {
+        snprintf(msg, cap, "gles: desc.targets %d is not an alvis_targets", (int)d->targets);
+        return ALVIS_E_ARGUMENT;
+    }
     if ((int)d->voxelizer < ALVIS_VOXELIZER_AUTO || (int)d->voxelizer > ALVIS_VOXELIZER_COMPUTE) {
         snprintf(msg, cap, "gles: desc.voxelizer %d is not an alvis_voxelizer", (int)d->voxelizer);
         return ALVIS_E_ARGUMENT;

@@ -53,6 +53,7 @@ typedef struct options {
     const char *backend;
     int vpls, tile_w, tile_h, voxels, coarse, threads;
     alvis_quality quality;
+    double gpu_budget_mb; int targets; /* --gpu-budget MB, --targets (alvis_targets) */
     int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, vpl_centroid, ratio /* 1 --ratio, -1 --no-ratio */;
     alvis_voxelizer voxelizer;
     light_arg lights[MAX_LIGHT_ARGS];
@@ -106,6 +107,8 @@ static int usage(FILE *f) {
             "  --threads N        cpu backend threads (default: all cores)\n"
             "  --stats [F.json]   per-pass times and counts on stderr; F.json: per frame\n"
             "  --no-skip          recompute everything every frame\n"
+            "  --gpu-budget MB    most GPU memory (MB = 1e6 bytes); over it caches are dropped\n"
+            "  --targets T        auto | float (RGBA32F) | half (RGBA16F) render targets\n"
             "  --quiet            no progress output (progress is shown on a terminal only)\n",
             FRAMES_MAX);
     return f == stdout ? 0 : 2;
@@ -157,7 +160,8 @@ enum {
     OPT_OUT = 256, OPT_SIZE, OPT_BACKEND, OPT_QUALITY, OPT_VPLS, OPT_INTERLEAVE, OPT_VOXELS,
     OPT_COARSE, OPT_THREADS, OPT_VOXELIZER, OPT_LIGHT, OPT_FIT, OPT_LIGHT_SIZE, OPT_FPS,
     OPT_START, OPT_FRAMES, OPT_STATS, OPT_NO_SHADOWS, OPT_NO_COARSE, OPT_NO_FILTER,
-    OPT_NO_NEAR, OPT_NO_SKIP, OPT_NO_RATIO, OPT_RATIO, OPT_CENTROID, OPT_REFINE, OPT_QUIET
+    OPT_NO_NEAR, OPT_NO_SKIP, OPT_NO_RATIO, OPT_RATIO, OPT_CENTROID, OPT_REFINE, OPT_QUIET,
+    OPT_GPU_BUDGET, OPT_TARGETS
 };
 
 static const struct option long_opts[] = {
@@ -189,6 +193,8 @@ static const struct option long_opts[] = {
     {"vpl-centroid", no_argument, NULL, OPT_CENTROID},
     {"refine", required_argument, NULL, OPT_REFINE},
     {"quiet", no_argument, NULL, OPT_QUIET},
+    {"gpu-budget", required_argument, NULL, OPT_GPU_BUDGET},
+    {"targets", required_argument, NULL, OPT_TARGETS},
     {NULL, 0, NULL, 0},
 };
 
@@ -279,6 +285,14 @@ static int set_value(options *o, int id, const char *v) {
         else if (!strcmp(v, "stretch")) o->fit = ALVIS_FIT_STRETCH;
         else return bad(v, "--fit wants contain, cover or stretch");
         return 0;
+    case OPT_GPU_BUDGET: {
+        char *e;
+        o->gpu_budget_mb = strtod(v, &e);
+        return e != v && !*e && o->gpu_budget_mb > 0 && o->gpu_budget_mb < 1e9 ? 0 : bad(v, "--gpu-budget wants MB > 0");
+    }
+    case OPT_TARGETS:
+        o->targets = !strcmp(v, "auto") ? 0 : !strcmp(v, "float") ? 1 : !strcmp(v, "half") ? 2 : -1;
+        return o->targets >= 0 ? 0 : bad(v, "--targets wants auto, float or half");
     default: return bad("render", "internal: unhandled option");
     }
 }
@@ -686,6 +700,8 @@ static int create_renderer(job *j) {
                  (o->ratio > 0 ? ALVIS_FLAG_RATIO : 0) | (o->vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0) |
                  (o->stats ? ALVIS_FLAG_PROFILE : 0);
     desc.log = log_cb;
+    desc.gpu_budget = (uint64_t)(o->gpu_budget_mb * 1e6);
+    desc.targets = (alvis_targets)o->targets;
     j->rgb = malloc((size_t)o->width * (size_t)o->height * 3 * sizeof(float));
     if (!j->rgb) {
         say("%s: out of memory for a %dx%d frame", o->out, o->width, o->height);

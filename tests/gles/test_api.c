@@ -57,6 +57,7 @@ static void fill_bads(void) {
     bad("desc.coarse_factor")->coarse_factor = 16;
     bad("desc.coarse_factor")->coarse_factor = -2;
     bad("desc.voxelizer")->voxelizer = (alvis_voxelizer)3;
+    bad("desc.targets")->targets = (alvis_targets)3;
     bad("desc.refine_steps")->refine_steps = -1;
     bad("desc.refine_steps")->refine_steps = 33;
     bad("desc.filter")->filter = (alvis_filter_mode)4;

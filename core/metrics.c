@@ -1,4 +1,5 @@
-/* alvis core: image comparison metrics (see alvis_metrics.h). Sums in double. */
+/* alvis core: image comparison metrics and the receiver mask (see alvis_metrics.h). Sums in
+ * double. */
 #include <math.h>
 #include <string.h>
 
@@ -11,7 +12,8 @@ static int alvis__finite3f(const float *p) {
 alvis_status alvis_image_compare(const float *a, const float *b, const float *mask, int width,
                                  int height, alvis_compare_result *dest) {
     size_t i, n;
-    double se = 0.0, rel = 0.0, sum_b = 0.0, max_b = -HUGE_VAL, max_abs = 0.0, nv, mse;
+    double se = 0.0, rel = 0.0, sum_b = 0.0, sum_d = 0.0, max_b = -HUGE_VAL, max_abs = 0.0, nv,
+           mse;
     alvis_compare_result r;
     if (dest) memset(dest, 0, sizeof *dest);
     if (!a || !b || !dest || width < 1 || height < 1) return ALVIS_E_ARGUMENT;
@@ -35,6 +37,7 @@ alvis_status alvis_image_compare(const float *a, const float *b, const float *ma
         for (k = 0; k < 3; k++) {
             double d = (double)pa[k] - (double)pb[k], bb = pb[k];
             se += d * d;
+            sum_d += d;
             rel += d * d / (bb * bb + 0.01);
             sum_b += bb;
             if (bb > max_b) max_b = bb;
@@ -56,6 +59,38 @@ alvis_status alvis_image_compare(const float *a, const float *b, const float *ma
     r.peak = max_b > 0.0 ? max_b : 1.0;
     r.psnr = mse > 0.0 ? 10.0 * log10(r.peak * r.peak / mse) : HUGE_VAL;
     r.max_abs = max_abs;
+    r.bias = r.mean_b > 0.0 ? sum_d / nv / r.mean_b
+             : sum_d == 0.0 ? 0.0 : (sum_d > 0.0 ? HUGE_VAL : -HUGE_VAL);
     *dest = r;
+    return ALVIS_OK;
+}
+
+alvis_status alvis_receiver_mask(const alvis_bvh *bvh, const alvis_camera *camera, int width,
+                                 int height, float *mask_dest, alvis_pixel_counts *counts) {
+    alvis_pixel_counts c;
+    int i, j;
+    if (counts) memset(counts, 0, sizeof *counts);
+    if (!bvh || !bvh->scene || !camera || !mask_dest || width < 1 || height < 1)
+        return ALVIS_E_ARGUMENT;
+    memset(&c, 0, sizeof c);
+    for (j = 0; j < height; j++)
+        for (i = 0; i < width; i++) {
+            const alvis_scene *sc = bvh->scene;
+            float org[3], dir[3], m = 0.0f;
+            float *px = mask_dest + ((size_t)j * (size_t)width + (size_t)i) * 3;
+            alvis_hit h;
+            alvis_camera_ray(camera, width, height, (float)i + 0.5f, (float)j + 0.5f, org, dir);
+            if (!alvis_bvh_intersect(bvh, org, dir, 0.0f, INFINITY, &h)) {
+                c.background++;
+            } else if (alvis_material_is_emissive(
+                           &sc->materials[sc->meshes[sc->tri_mesh[h.tri]].material])) {
+                c.emitter++;
+            } else {
+                c.receiver++;
+                m = 1.0f;
+            }
+            px[0] = px[1] = px[2] = m;
+        }
+    if (counts) *counts = c;
     return ALVIS_OK;
 }

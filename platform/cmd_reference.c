@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alvis_bvh.h"
 #include "alvis_cmd.h"
 #include "alvis_io.h"
 #include "alvis_metrics.h"
@@ -15,17 +16,21 @@
 
 static const char *const reference_usage =
     "usage: alvis reference SCENE --size WxH --out FILE.pfm|.png [--spp N] [--strata N]\n"
-    "                       [--threads N] [--seed N] [--quiet]\n"
+    "                       [--threads N] [--seed N] [--mask-out M.pfm|.png] [--quiet]\n"
     "  --spp N      passes: one jittered sample per light stratum each (default 4)\n"
     "  --strata N   strata per light side (default: the light texture's resolution, 8..64)\n"
     "  --threads N  render threads (default: all cores)\n"
+    "  --mask-out M the receiver mask for `alvis compare --mask M`: 1 where the pixel shows a\n"
+    "               lit surface, 0 on background and on the lights' own pixels\n"
     "  prints rays_per_s=... rel_stderr=... on stderr unless --quiet\n";
 
 static const char *const compare_usage =
     "usage: alvis compare A B [--mask M]\n"
     "  A, B: PFM or PNG of one size; B is the reference. M: an image of that size whose\n"
-    "  non-zero pixels are the ones compared. Prints rmse, rel_rmse, relmse, psnr (peak = max\n"
-    "  of B, or 1 if B is all zero), max_abs, nonfinite (pixels of A), pixels.\n";
+    "  non-zero pixels are the ones compared (`alvis reference --mask-out M`: the receivers).\n"
+    "  Prints rmse, rel_rmse, relmse, psnr (peak = max of B, or 1 if B is all zero),\n"
+    "  max_abs, bias (mean(A - B) / mean(B)), nonfinite (pixels of A), pixels; with --mask\n"
+    "  also all_rel_rmse and all_bias over every pixel.\n";
 
 /* strict decimal int in [lo, hi] */
 static int parse_int(const char *s, long lo, long hi, int *dest) {
@@ -70,8 +75,33 @@ static int input_status_exit(alvis_status st) {
     return (st == ALVIS_E_NO_MEMORY || st == ALVIS_E_UNSUPPORTED) ? 1 : 2;
 }
 
+/* The receiver mask of the reference's view (its camera: the scene's, or the fitted one) into
+ * path; scratch: width * height * 3 floats (the rendered image is already written). */
+static int write_receiver_mask(const alvis_scene *scene, const alvis_reference_desc *desc,
+                               const char *path, float *scratch) {
+    alvis_camera cam;
+    alvis_bvh bvh;
+    char err[512] = "";
+    size_t size = alvis_bvh_size(scene->triangle_count);
+    void *mem = malloc(size ? size : 1);
+    int rc = 0;
+    if (scene->has_camera) cam = scene->camera;
+    else alvis_camera_fit(scene->bounds_min, scene->bounds_max, &cam);
+    if (!mem || alvis_bvh_build(scene, mem, size, &bvh) != ALVIS_OK ||
+        alvis_receiver_mask(&bvh, &cam, desc->width, desc->height, scratch, NULL) != ALVIS_OK) {
+        fprintf(stderr, "alvis reference: %s: out of memory for the receiver mask\n", path);
+        rc = 1;
+    } else if (alvis_image_write(path, scratch, desc->width, desc->height, err, sizeof err) !=
+               ALVIS_OK) {
+        fprintf(stderr, "%s\n", err);
+        rc = 1;
+    }
+    free(mem);
+    return rc;
+}
+
 int alvis_cmd_reference(int argc, char **argv) {
-    const char *scene_path = NULL, *out = NULL;
+    const char *scene_path = NULL, *out = NULL, *mask_out = NULL;
     alvis_reference_desc desc;
     alvis_reference_stats stats;
     alvis_scene scene;
@@ -100,6 +130,10 @@ int alvis_cmd_reference(int argc, char **argv) {
             if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
             out = argv[++i];
             continue;
+        } else if (!strcmp(a, "--mask-out")) {
+            if (i + 1 >= argc) return bad_usage("reference", "missing value for", a);
+            mask_out = argv[++i];
+            continue;
         } else if (!strcmp(a, "--spp")) {
             target = &desc.passes; lo = 1; hi = 1 << 20;
         } else if (!strcmp(a, "--strata")) {
@@ -126,6 +160,8 @@ int alvis_cmd_reference(int argc, char **argv) {
     if (!out) return bad_usage("reference", "missing --out FILE", NULL);
     if (!has_ext(out, ".pfm") && !has_ext(out, ".png"))
         return bad_usage("reference", "--out must end in .pfm or .png", out);
+    if (mask_out && !has_ext(mask_out, ".pfm") && !has_ext(mask_out, ".png"))
+        return bad_usage("reference", "--mask-out must end in .pfm or .png", mask_out);
 
     st = alvis_scene_import(scene_path, &scene, err, sizeof err);
     if (st != ALVIS_OK) {
@@ -148,7 +184,10 @@ int alvis_cmd_reference(int argc, char **argv) {
         if (st != ALVIS_OK) {
             fprintf(stderr, "%s\n", err);
             rc = 1;
-        } else if (!quiet) {
+        } else if (mask_out) {
+            rc = write_receiver_mask(&scene, &desc, mask_out, rgb);
+        }
+        if (!rc && !quiet) {
             if (stats.mean_rel_stderr < 0)
                 fprintf(stderr, "rays_per_s=%.4g rel_stderr=n/a rays=%llu seconds=%.3f\n",
                         stats.rays_per_second, (unsigned long long)stats.rays, stats.seconds);
@@ -171,7 +210,7 @@ static void print_metric(const char *name, double v) {
 int alvis_cmd_compare(int argc, char **argv) {
     const char *pa = NULL, *pb = NULL, *pm = NULL;
     alvis_image a, b, m;
-    alvis_compare_result r;
+    alvis_compare_result r, all;
     alvis_status st;
     char err[512] = "";
     int i, rc = 0;
@@ -214,7 +253,9 @@ int alvis_cmd_compare(int argc, char **argv) {
                 m.height, a.width, a.height);
         rc = 2;
     } else if (alvis_image_compare(a.rgb, b.rgb, pm ? m.rgb : NULL, a.width, a.height, &r) !=
-               ALVIS_OK) {
+                   ALVIS_OK ||
+               (pm && alvis_image_compare(a.rgb, b.rgb, NULL, a.width, a.height, &all) !=
+                          ALVIS_OK)) {
         fprintf(stderr, "%s: cannot compare\n", pa);
         rc = 1;
     } else {
@@ -223,6 +264,11 @@ int alvis_cmd_compare(int argc, char **argv) {
         print_metric("relmse", r.relmse);
         print_metric("psnr", r.psnr);
         print_metric("max_abs", r.max_abs);
+        print_metric("bias", r.bias);
+        if (pm) {
+            print_metric("all_rel_rmse", all.rel_rmse);
+            print_metric("all_bias", all.bias);
+        }
         printf("nonfinite=%llu\n", (unsigned long long)r.nonfinite);
         printf("pixels=%llu\n", (unsigned long long)r.pixels);
     }

@@ -1,6 +1,10 @@
 /* Tests core/metrics.c against values computed by hand (in the comments). */
+#include <stdlib.h>
+
+#include "alvis_bvh.h"
 #include "alvis_metrics.h"
 #include "harness.h"
+#include "scene_builder.h"
 
 /* a = [1,2,3 | 0,0,0], b = [1,1,1 | 0,0,2]: d = 0,1,2,0,0,-2, sum d^2 = 9, n = 6 */
 static const float A[6] = {1, 2, 3, 0, 0, 0}, B[6] = {1, 1, 1, 0, 0, 2};
@@ -17,6 +21,7 @@ static void test_compare_hand_values(void) {
     CHECK_NEAR(r.peak, 2.0, 0);
     CHECK_NEAR(r.psnr, 4.259687323, 1e-8);      /* 10 log10(4 / 1.5) */
     CHECK_NEAR(r.max_abs, 2.0, 0);
+    CHECK_NEAR(r.bias, 0.2, 1e-12);             /* (1/6) / (5/6) */
 }
 
 static void test_compare_mask_restricts_all(void) {
@@ -29,6 +34,7 @@ static void test_compare_mask_restricts_all(void) {
     CHECK_NEAR(r.relmse, 1.650165017, 1e-9);    /* 5 / 1.01 / 3 */
     CHECK_NEAR(r.psnr, -2.218487496, 1e-8);     /* peak 1: 10 log10(3/5) */
     CHECK_NEAR(r.max_abs, 2.0, 0);
+    CHECK_NEAR(r.bias, 1.0, 1e-12);             /* (3/3) / 1 */
     {
         const float nanmask[6] = {0, 0, 0, NAN, 0, 0}; /* NaN selects */
         CHECK(alvis_image_compare(A, B, nanmask, 2, 1, &r) == ALVIS_OK);
@@ -61,7 +67,10 @@ static void test_compare_edges(void) {
     CHECK(alvis_image_compare(one, z, NULL, 1, 1, &r) == ALVIS_OK);
     CHECK_NEAR(r.psnr, 0.0, 1e-12);
     CHECK(isinf(r.rel_rmse));
+    CHECK(isinf(r.bias) && r.bias > 0);
     CHECK_NEAR(r.relmse, 100.0, 1e-9);
+    CHECK(alvis_image_compare(z, one, NULL, 1, 1, &r) == ALVIS_OK); /* black against 1 */
+    CHECK_NEAR(r.bias, -1.0, 0);
     /* empty mask: nothing selected */
     CHECK(alvis_image_compare(one, z, m0, 1, 1, &r) == ALVIS_OK);
     CHECK(r.pixels == 0 && r.rmse == 0 && r.max_abs == 0 && isinf(r.psnr));
@@ -73,10 +82,86 @@ static void test_compare_edges(void) {
     CHECK(alvis_image_compare(z, z, NULL, 1, 1, NULL) == ALVIS_E_ARGUMENT);
 }
 
+/* The bias and rel_rmse of an all-black image over any selection: bias exactly -1 and
+ * rel_rmse = sqrt(mean b^2) / mean b >= 1, so a bound below 1 on rel_rmse or a bias bound of
+ * |bias| < 1 fails a black render. b = 1, 2, 3, 4 (one pixel per channel triple, grey):
+ * mean 2.5, mean b^2 7.5 -> rel_rmse sqrt(7.5) / 2.5. */
+static void test_black_image_scores(void) {
+    const float b[12] = {1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4};
+    float a[12] = {0};
+    alvis_compare_result r;
+    CHECK(alvis_image_compare(a, b, NULL, 4, 1, &r) == ALVIS_OK);
+    CHECK_NEAR(r.bias, -1.0, 1e-15);
+    CHECK_NEAR(r.rel_rmse, 1.095445115, 1e-9);
+    /* a uniform 10% over-estimate: bias 0.1, rel_rmse sqrt(mean (0.1 b)^2) / mean b */
+    for (int i = 0; i < 12; i++) a[i] = 1.1f * b[i];
+    CHECK(alvis_image_compare(a, b, NULL, 4, 1, &r) == ALVIS_OK);
+    CHECK_NEAR(r.bias, 0.1, 1e-6);
+    CHECK_NEAR(r.rel_rmse, 0.1095445115, 1e-6);
+}
+
+/* The receiver mask of a hand-made view. Camera at the origin looking down -Z, yfov 90 degrees,
+ * 8 x 8 pixels: pixel (i, j) looks through (x, y, -1) with x = (i + 0.5) / 4 - 1,
+ * y = 1 - (j + 0.5) / 4.
+ *   receiver quad, z = -1, x in [-1.5, 0], y in [-1.5, 1.5]        -> columns 0-3, all rows
+ *   light (emissive), z = -1, x in [0, 0.5], y in [-1.5, 1.5]      -> columns 4-5, all rows
+ *   wall, z = -2, x in [0, 4], y in [-4, 0] (seen at x/2, y/2)     -> behind the light in
+ *     columns 4-5 (the light is closer: emitter), columns 6-7 in rows 4-7; rows 0-3 of
+ *     columns 6-7 see nothing (background)
+ * receivers 32 + 8 = 40, emitter 16, background 8. */
+static void test_receiver_mask(void) {
+    static const float r0[3] = {-1.5f, -1.5f, -1}, r1[3] = {0, -1.5f, -1}, r3[3] = {-1.5f, 1.5f, -1};
+    static const float l0[3] = {0, -1.5f, -1}, l1[3] = {0.5f, -1.5f, -1}, l3[3] = {0, 1.5f, -1};
+    static const float w0[3] = {0, -4, -2}, w1[3] = {4, -4, -2}, w3[3] = {0, 0, -2};
+    static const float eye[3] = {0, 0, 0}, at[3] = {0, 0, -1};
+    static float mask[8 * 8 * 3];
+    alvis_pixel_counts n;
+    alvis_bvh bvh;
+    alvis_scene *sc;
+    void *mem;
+    tsb_reset();
+    tsb_quad(tsb_material(0.5f, 0.5f, 0.5f, 0, 0, 0, 0), r0, r1, r3);
+    tsb_quad(tsb_material(1, 1, 1, 2, 2, 2, 0), l0, l1, l3);
+    tsb_quad(tsb_material(0.5f, 0.5f, 0.5f, 0, 0, 0, 0), w0, w1, w3);
+    tsb_look_at(eye, at, 1.5707963f);
+    sc = tsb_finish();
+    CHECK(sc != NULL);
+    if (!sc) return;
+    mem = malloc(alvis_bvh_size(sc->triangle_count));
+    CHECK(mem && alvis_bvh_build(sc, mem, alvis_bvh_size(sc->triangle_count), &bvh) == ALVIS_OK);
+    CHECK(alvis_receiver_mask(&bvh, &sc->camera, 8, 8, mask, &n) == ALVIS_OK);
+    CHECK(n.receiver == 40 && n.emitter == 16 && n.background == 8);
+    for (int j = 0; j < 8; j++)
+        for (int i = 0; i < 8; i++) {
+            float want = i < 4 || (i >= 6 && j >= 4) ? 1.0f : 0.0f;
+            const float *p = mask + (j * 8 + i) * 3;
+            if (p[0] != want || p[1] != want || p[2] != want) {
+                CHECK(p[0] == want && p[1] == want && p[2] == want);
+                fprintf(stderr, "  at pixel (%d, %d)\n", i, j);
+            }
+        }
+    /* from behind (camera at z = -3 looking +Z): the one-sided light's back still counts as
+     * an emitter pixel (it shows 0, exactly, in every renderer) */
+    {
+        static const float eye2[3] = {0, 0, -3}, at2[3] = {0, 0, 0};
+        tsb_look_at(eye2, at2, 1.5707963f);
+        CHECK(alvis_receiver_mask(&bvh, &sc->camera, 8, 8, mask, &n) == ALVIS_OK);
+        CHECK(n.emitter > 0 && n.receiver + n.emitter + n.background == 64);
+    }
+    CHECK(alvis_receiver_mask(NULL, &sc->camera, 8, 8, mask, &n) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_receiver_mask(&bvh, NULL, 8, 8, mask, &n) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_receiver_mask(&bvh, &sc->camera, 0, 8, mask, &n) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_receiver_mask(&bvh, &sc->camera, 8, 8, NULL, &n) == ALVIS_E_ARGUMENT);
+    CHECK(n.receiver == 0 && n.emitter == 0 && n.background == 0);
+    free(mem);
+}
+
 int main(void) {
     RUN(test_compare_hand_values);
     RUN(test_compare_mask_restricts_all);
     RUN(test_compare_nonfinite_pixels_counted_and_excluded);
     RUN(test_compare_edges);
+    RUN(test_black_image_scores);
+    RUN(test_receiver_mask);
     TEST_MAIN_END();
 }

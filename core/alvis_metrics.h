@@ -46,19 +46,27 @@ alvis_status alvis_image_compare(const float *a, const float *b, const float *ma
                                  int height, alvis_compare_result *dest);
 
 /* What the primary ray through each pixel centre (alvis_camera_ray) hits first, the way every
- * renderer sees the pixel: nothing (background, radiance 0), a triangle whose material emits (a
- * light's own pixels: its radiance, or 0 from the back of a one-sided light), or any other
- * triangle: a receiver, whose radiance is the light the method computes. */
+ * renderer sees the pixel:
+ *   background  nothing (radiance 0)
+ *   emitter     a triangle whose material emits: a light's own pixels (its radiance, or 0 from
+ *               the back of a one-sided light), exact by construction
+ *   unlit       any other triangle that no light can reach, visibility aside: behind every
+ *               light's emitting plane, or facing away from all of its rectangle (shading
+ *               normal, facing the viewer); 0 in every renderer
+ *   receiver    the rest: a surface some light can light, whose radiance is what the method
+ *               computes (shadowed ones included: light leaking into a shadow counts)
+ * The receiver class is purely geometric (it does not depend on the reference's values). */
 typedef struct alvis_pixel_counts {
-    uint64_t background, receiver, emitter;
+    uint64_t background, emitter, unlit, receiver;
 } alvis_pixel_counts;
 
 /* Writes the receiver mask for alvis_image_compare into mask_dest (width * height * 3 floats,
  * row 0 the top row): 1 in every channel of a receiver pixel, 0 elsewhere; counts (may be NULL)
- * gets the three classes' pixel counts. bvh: built over the scene the images show
- * (alvis_bvh_build), camera: the camera they were rendered with. Triangle hits are tested as
- * alvis_bvh_intersect does (degenerate triangles never hit; no clip planes). ALVIS_E_ARGUMENT
- * for NULL bvh, camera or mask_dest, or width/height < 1 (nothing written then). */
+ * gets the classes' pixel counts. bvh: built over the scene the images show (alvis_bvh_build;
+ * its lights extracted: alvis_scene_finalize), camera: the camera they were rendered with.
+ * Triangle hits are tested as alvis_bvh_intersect does (degenerate triangles never hit; no
+ * clip planes). ALVIS_E_ARGUMENT for NULL bvh, camera or mask_dest, or width/height < 1
+ * (nothing written then). */
 alvis_status alvis_receiver_mask(const alvis_bvh *bvh, const alvis_camera *camera, int width,
                                  int height, float *mask_dest, alvis_pixel_counts *counts);
 

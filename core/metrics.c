@@ -65,6 +65,61 @@ alvis_status alvis_image_compare(const float *a, const float *b, const float *ma
     return ALVIS_OK;
 }
 
+static double alvis__dot3(const float a[3], const float b[3]) {
+    return (double)a[0] * b[0] + (double)a[1] * b[1] + (double)a[2] * b[2];
+}
+
+/* 1 when some light can send x (shading normal n, facing the viewer) any light, visibility
+ * aside: x on the emitting side of the light's plane (either side if two-sided) and some
+ * point of its rectangle above x's tangent plane (n . (y - x) is linear over the rectangle,
+ * so a corner decides). Elsewhere every renderer's gather is exactly 0. */
+static int alvis__can_receive(const alvis_scene *sc, const float x[3], const float n[3]) {
+    uint32_t l;
+    for (l = 0; l < sc->light_count; l++) {
+        const alvis_light *L = &sc->lights[l];
+        float d[3];
+        int k, c;
+        for (k = 0; k < 3; k++) d[k] = x[k] - L->origin[k];
+        {
+            double h = alvis__dot3(L->normal, d);
+            if (!(L->two_sided ? h != 0.0 : h > 0.0)) continue;
+        }
+        for (c = 0; c < 4; c++) {
+            float y[3];
+            for (k = 0; k < 3; k++)
+                y[k] = L->origin[k] + ((c & 1) ? L->edge_s[k] : 0.0f) +
+                       ((c & 2) ? L->edge_t[k] : 0.0f) - x[k];
+            if (alvis__dot3(n, y) > 0.0) return 1;
+        }
+    }
+    return 0;
+}
+
+/* The shading normal at a hit (interpolated vertex normal, or the geometric one), facing the
+ * viewer; unnormalised (only signs are used). */
+static void alvis__hit_normal(const alvis_scene *sc, const alvis_hit *h, const float dir[3],
+                              float n[3]) {
+    const uint32_t *ix = sc->indices + (size_t)h->tri * 3;
+    float w0 = 1.0f - h->b1 - h->b2;
+    int k;
+    if (sc->normals) {
+        for (k = 0; k < 3; k++)
+            n[k] = w0 * sc->normals[(size_t)ix[0] * 3 + k] +
+                   h->b1 * sc->normals[(size_t)ix[1] * 3 + k] +
+                   h->b2 * sc->normals[(size_t)ix[2] * 3 + k];
+    } else {
+        const float *a = sc->positions + (size_t)ix[0] * 3, *b = sc->positions + (size_t)ix[1] * 3,
+                    *c = sc->positions + (size_t)ix[2] * 3;
+        float e1[3], e2[3];
+        for (k = 0; k < 3; k++) { e1[k] = b[k] - a[k]; e2[k] = c[k] - a[k]; }
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    }
+    if (alvis__dot3(n, dir) > 0.0)
+        for (k = 0; k < 3; k++) n[k] = -n[k];
+}
+
 alvis_status alvis_receiver_mask(const alvis_bvh *bvh, const alvis_camera *camera, int width,
                                  int height, float *mask_dest, alvis_pixel_counts *counts) {
     alvis_pixel_counts c;
@@ -76,9 +131,10 @@ alvis_status alvis_receiver_mask(const alvis_bvh *bvh, const alvis_camera *camer
     for (j = 0; j < height; j++)
         for (i = 0; i < width; i++) {
             const alvis_scene *sc = bvh->scene;
-            float org[3], dir[3], m = 0.0f;
+            float org[3], dir[3], x[3], n[3], m = 0.0f;
             float *px = mask_dest + ((size_t)j * (size_t)width + (size_t)i) * 3;
             alvis_hit h;
+            int k;
             alvis_camera_ray(camera, width, height, (float)i + 0.5f, (float)j + 0.5f, org, dir);
             if (!alvis_bvh_intersect(bvh, org, dir, 0.0f, INFINITY, &h)) {
                 c.background++;
@@ -86,8 +142,14 @@ alvis_status alvis_receiver_mask(const alvis_bvh *bvh, const alvis_camera *camer
                            &sc->materials[sc->meshes[sc->tri_mesh[h.tri]].material])) {
                 c.emitter++;
             } else {
-                c.receiver++;
-                m = 1.0f;
+                for (k = 0; k < 3; k++) x[k] = org[k] + h.t * dir[k];
+                alvis__hit_normal(sc, &h, dir, n);
+                if (alvis__can_receive(sc, x, n)) {
+                    c.receiver++;
+                    m = 1.0f;
+                } else {
+                    c.unlit++;
+                }
             }
             px[0] = px[1] = px[2] = m;
         }

@@ -103,56 +103,74 @@ static void test_black_image_scores(void) {
 /* The receiver mask of a hand-made view. Camera at the origin looking down -Z, yfov 90 degrees,
  * 8 x 8 pixels: pixel (i, j) looks through (x, y, -1) with x = (i + 0.5) / 4 - 1,
  * y = 1 - (j + 0.5) / 4.
- *   receiver quad, z = -1, x in [-1.5, 0], y in [-1.5, 1.5]        -> columns 0-3, all rows
- *   light (emissive), z = -1, x in [0, 0.5], y in [-1.5, 1.5]      -> columns 4-5, all rows
- *   wall, z = -2, x in [0, 4], y in [-4, 0] (seen at x/2, y/2)     -> behind the light in
- *     columns 4-5 (the light is closer: emitter), columns 6-7 in rows 4-7; rows 0-3 of
- *     columns 6-7 see nothing (background)
- * receivers 32 + 8 = 40, emitter 16, background 8. */
-static void test_receiver_mask(void) {
-    static const float r0[3] = {-1.5f, -1.5f, -1}, r1[3] = {0, -1.5f, -1}, r3[3] = {-1.5f, 1.5f, -1};
+ *   quad at z = -0.5, x in [-0.75, 0], y in [-0.75, 0.75] (seen at 2x, 2y)  -> columns 0-3: in
+ *     front of the light's plane but facing the camera, away from the light: unlit
+ *   light, z = -1, x in [0, 0.5], y in [-1.5, 1.5], front +Z               -> columns 4-5:
+ *     emitter (also where the wall lies behind it: the light is closer)
+ *   wall, z = -2, x in [0, 4], y in [-4, 0] (seen at x/2, y/2)             -> columns 6-7 of
+ *     rows 4-7: behind the light's plane, so a receiver of a two-sided light and unlit for a
+ *     one-sided one; rows 0-3 of columns 6-7 see nothing (background)
+ * Two-sided: receiver 8, unlit 32, emitter 16, background 8; one-sided: receiver 0, unlit 40. */
+static void receiver_view(int two_sided, alvis_bvh *bvh, void **mem) {
+    static const float r0[3] = {-0.75f, -0.75f, -0.5f}, r1[3] = {0, -0.75f, -0.5f},
+                       r3[3] = {-0.75f, 0.75f, -0.5f};
     static const float l0[3] = {0, -1.5f, -1}, l1[3] = {0.5f, -1.5f, -1}, l3[3] = {0, 1.5f, -1};
     static const float w0[3] = {0, -4, -2}, w1[3] = {4, -4, -2}, w3[3] = {0, 0, -2};
     static const float eye[3] = {0, 0, 0}, at[3] = {0, 0, -1};
-    static float mask[8 * 8 * 3];
-    alvis_pixel_counts n;
-    alvis_bvh bvh;
     alvis_scene *sc;
-    void *mem;
     tsb_reset();
     tsb_quad(tsb_material(0.5f, 0.5f, 0.5f, 0, 0, 0, 0), r0, r1, r3);
-    tsb_quad(tsb_material(1, 1, 1, 2, 2, 2, 0), l0, l1, l3);
+    tsb_quad(tsb_material(1, 1, 1, 2, 2, 2, two_sided), l0, l1, l3);
     tsb_quad(tsb_material(0.5f, 0.5f, 0.5f, 0, 0, 0, 0), w0, w1, w3);
     tsb_look_at(eye, at, 1.5707963f);
     sc = tsb_finish();
+    *mem = NULL;
     CHECK(sc != NULL);
     if (!sc) return;
-    mem = malloc(alvis_bvh_size(sc->triangle_count));
-    CHECK(mem && alvis_bvh_build(sc, mem, alvis_bvh_size(sc->triangle_count), &bvh) == ALVIS_OK);
-    CHECK(alvis_receiver_mask(&bvh, &sc->camera, 8, 8, mask, &n) == ALVIS_OK);
-    CHECK(n.receiver == 40 && n.emitter == 16 && n.background == 8);
+    CHECK(sc->light_count == 1 && sc->lights[0].two_sided == two_sided);
+    *mem = malloc(alvis_bvh_size(sc->triangle_count));
+    CHECK(*mem && alvis_bvh_build(sc, *mem, alvis_bvh_size(sc->triangle_count), bvh) == ALVIS_OK);
+}
+
+static void test_receiver_mask(void) {
+    static float mask[8 * 8 * 3];
+    alvis_pixel_counts n;
+    alvis_bvh bvh;
+    void *mem;
+    receiver_view(1, &bvh, &mem);
+    if (!mem) return;
+    CHECK(alvis_receiver_mask(&bvh, &tsb_scene.camera, 8, 8, mask, &n) == ALVIS_OK);
+    CHECK(n.receiver == 8 && n.unlit == 32 && n.emitter == 16 && n.background == 8);
     for (int j = 0; j < 8; j++)
         for (int i = 0; i < 8; i++) {
-            float want = i < 4 || (i >= 6 && j >= 4) ? 1.0f : 0.0f;
+            float want = i >= 6 && j >= 4 ? 1.0f : 0.0f;
             const float *p = mask + (j * 8 + i) * 3;
             if (p[0] != want || p[1] != want || p[2] != want) {
                 CHECK(p[0] == want && p[1] == want && p[2] == want);
                 fprintf(stderr, "  at pixel (%d, %d)\n", i, j);
             }
         }
-    /* from behind (camera at z = -3 looking +Z): the one-sided light's back still counts as
-     * an emitter pixel (it shows 0, exactly, in every renderer) */
+    /* the same view from behind (z = -3 looking +Z): the two-sided light is seen, and the
+     * quad at z = -0.5 now faces it: a receiver */
     {
         static const float eye2[3] = {0, 0, -3}, at2[3] = {0, 0, 0};
+        alvis_camera keep = tsb_scene.camera;
         tsb_look_at(eye2, at2, 1.5707963f);
-        CHECK(alvis_receiver_mask(&bvh, &sc->camera, 8, 8, mask, &n) == ALVIS_OK);
-        CHECK(n.emitter > 0 && n.receiver + n.emitter + n.background == 64);
+        CHECK(alvis_receiver_mask(&bvh, &tsb_scene.camera, 8, 8, mask, &n) == ALVIS_OK);
+        CHECK(n.emitter > 0 && n.receiver > 0 && n.receiver + n.unlit + n.emitter + n.background == 64);
+        tsb_scene.camera = keep;
     }
-    CHECK(alvis_receiver_mask(NULL, &sc->camera, 8, 8, mask, &n) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_receiver_mask(NULL, &tsb_scene.camera, 8, 8, mask, &n) == ALVIS_E_ARGUMENT);
     CHECK(alvis_receiver_mask(&bvh, NULL, 8, 8, mask, &n) == ALVIS_E_ARGUMENT);
-    CHECK(alvis_receiver_mask(&bvh, &sc->camera, 0, 8, mask, &n) == ALVIS_E_ARGUMENT);
-    CHECK(alvis_receiver_mask(&bvh, &sc->camera, 8, 8, NULL, &n) == ALVIS_E_ARGUMENT);
-    CHECK(n.receiver == 0 && n.emitter == 0 && n.background == 0);
+    CHECK(alvis_receiver_mask(&bvh, &tsb_scene.camera, 0, 8, mask, &n) == ALVIS_E_ARGUMENT);
+    CHECK(alvis_receiver_mask(&bvh, &tsb_scene.camera, 8, 8, NULL, &n) == ALVIS_E_ARGUMENT);
+    CHECK(n.receiver == 0 && n.emitter == 0 && n.background == 0 && n.unlit == 0);
+    free(mem);
+    /* one-sided: the wall is behind the light's emitting plane */
+    receiver_view(0, &bvh, &mem);
+    if (!mem) return;
+    CHECK(alvis_receiver_mask(&bvh, &tsb_scene.camera, 8, 8, mask, &n) == ALVIS_OK);
+    CHECK(n.receiver == 0 && n.unlit == 40 && n.emitter == 16 && n.background == 8);
     free(mem);
 }
 

@@ -11,7 +11,9 @@
  * CACHE/ref_<scene>_<W>x<H>.pfm), then per configuration a fresh renderer, WARMUP frames, FRAMES
  * measured frames (stats != NULL: glFinish-bracketed pass times; the configurations other than
  * brute interleaved frame by frame), medians, GPU bytes, and the metrics of the last frame
- * against the reference. Also CACHE/pareto.dat for gnuplot.
+ * against the reference: the headline error is rel_rmse and bias over the receivers (pixels
+ * showing a surface a light can reach: alvis_receiver_mask, a ray per pixel through the same
+ * state), the whole image's rel_rmse beside it. Also CACHE/pareto.dat for gnuplot.
  * Exit 0 ok, 2 usage, 1 failure. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -25,6 +27,7 @@
 #include <GLES3/gl31.h>
 
 #include "alvis.h"
+#include "alvis_bvh.h"
 #include "alvis_context.h"
 #include "alvis_io.h"
 #include "alvis_metrics.h"
@@ -242,12 +245,30 @@ static int reference(bscene *s, int w, int h, float *dest, refinfo *ri, char *er
     return 1;
 }
 
+/* The receiver mask (alvis_receiver_mask) of scene s seen from cam in the geometry of frame
+ * state f (dynamic: the moved meshes placed as for the reference), into mask; returns the
+ * receiver count, -1 on failure. */
+static long receiver_mask(bscene *s, const alvis_camera *cam, int f, int w, int h, float *mask) {
+    alvis_pixel_counts n;
+    alvis_bvh bvh;
+    size_t size = alvis_bvh_size(s->sc.triangle_count);
+    void *mem = malloc(size ? size : 1);
+    long rc = -1;
+    if (s->kind == KIND_DYNAMIC) place_dynamic(s, f);
+    if (mem && alvis_bvh_build(&s->sc, mem, size, &bvh) == ALVIS_OK &&
+        alvis_receiver_mask(&bvh, cam, w, h, mask, &n) == ALVIS_OK)
+        rc = (long)n.receiver;
+    if (s->kind == KIND_DYNAMIC) place_dynamic(s, -1);
+    free(mem);
+    return rc;
+}
+
 /* ---- one measured run ---- */
 typedef struct run {
     double ms, light, vox, coarse, gbuf, gather, filter; /* medians */
     double gpu_mb;
     int vpls, voxelized, classified, reselected, reused, gpu_timers, vis_cached, gbuf_kept;
-    alvis_compare_result all, shadow;
+    alvis_compare_result recv, all, shadow; /* receivers (headline), whole image, shadows */
     int shadow_pixels;
 } run;
 
@@ -370,12 +391,12 @@ typedef struct row {
     run r;
 } row;
 
-/* Pareto front (min time, min rel_rmse) among rows[0..n). */
+/* Pareto front (min time, min receiver rel_rmse) among rows[0..n). */
 static int on_front(const row *rows, int n, int i) {
     for (int j = 0; j < n; j++) {
         if (j == i) continue;
-        if (rows[j].r.ms <= rows[i].r.ms && rows[j].r.all.rel_rmse <= rows[i].r.all.rel_rmse &&
-            (rows[j].r.ms < rows[i].r.ms || rows[j].r.all.rel_rmse < rows[i].r.all.rel_rmse))
+        if (rows[j].r.ms <= rows[i].r.ms && rows[j].r.recv.rel_rmse <= rows[i].r.recv.rel_rmse &&
+            (rows[j].r.ms < rows[i].r.ms || rows[j].r.recv.rel_rmse < rows[i].r.recv.rel_rmse))
             return 0;
     }
     return 1;
@@ -394,7 +415,7 @@ static void shadow_mask(const float *ref, const float *unsh, int w, int h, float
     *count = c;
 }
 
-static void table(bscene *s, int w, int h, row *rows, int n, const refinfo *ri) {
+static void table(bscene *s, int w, int h, row *rows, int n, const refinfo *ri, long receivers) {
     int brute = -1, unsh = -1;
     for (int i = 0; i < n; i++) {
         if (!strcmp(rows[i].cfg, "brute")) brute = i;
@@ -405,31 +426,39 @@ static void table(bscene *s, int w, int h, row *rows, int n, const refinfo *ri) 
         fprintf(g_out, "Reference: %d strata per side, %d passes, mean rel stderr %.4f%s.\n\n",
                 g_ref_strata, g_ref_passes, ri->rel_stderr, ri->cached ? " (cached)" : "");
     fprintf(g_out, "| config | median ms | light | voxelize | coarse | gbuffer | gather | filter "
-                   "| GPU MB | rel_rmse | relmse | psnr dB | rel_rmse shadow | time / brute "
-                   "| time / unshadowed | error / brute | Pareto |\n");
+                   "| GPU MB | recv rel_rmse | recv bias | rel_rmse (image) | relmse | psnr dB "
+                   "| rel_rmse shadow | time / brute | time / unshadowed | error / brute "
+                   "| Pareto |\n");
     fprintf(g_out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
-                   "|---:|:-:|\n");
+                   "|---:|---:|---:|:-:|\n");
     for (int i = 0; i < n; i++) {
         const run *r = &rows[i].r;
-        char psnr[32], tb[32] = "-", tu[32] = "-", eb[32] = "-", sh[32] = "-";
+        char psnr[32], tb[32] = "-", tu[32] = "-", eb[32] = "-", sh[32] = "-", rr[32], rb[32];
         fmt_num(psnr, sizeof psnr, r->all.psnr, "%.2f");
+        fmt_num(rr, sizeof rr, r->recv.rel_rmse, "%.4f");
+        fmt_num(rb, sizeof rb, r->recv.bias, "%+.4f");
         if (brute >= 0) {
             snprintf(tb, sizeof tb, "%.3f", r->ms / rows[brute].r.ms);
-            if (rows[brute].r.all.rel_rmse > 0)
-                snprintf(eb, sizeof eb, "%.2f", r->all.rel_rmse / rows[brute].r.all.rel_rmse);
+            if (rows[brute].r.recv.rel_rmse > 0)
+                snprintf(eb, sizeof eb, "%.2f", r->recv.rel_rmse / rows[brute].r.recv.rel_rmse);
         }
         if (unsh >= 0) snprintf(tu, sizeof tu, "%.2f", r->ms / rows[unsh].r.ms);
         if (r->shadow_pixels > 0) fmt_num(sh, sizeof sh, r->shadow.rel_rmse, "%.4f");
         fprintf(g_out,
-                "| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.4f | %.5f | %s "
-                "| %s | %s | %s | %s | %s |\n",
+                "| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %s | %.4f "
+                "| %.5f | %s | %s | %s | %s | %s | %s |\n",
                 rows[i].cfg, r->ms, r->light, r->vox, r->coarse, r->gbuf, r->gather, r->filter,
-                r->gpu_mb, r->all.rel_rmse, r->all.relmse, psnr, sh, tb, tu, eb,
+                r->gpu_mb, rr, rb, r->all.rel_rmse, r->all.relmse, psnr, sh, tb, tu, eb,
                 on_front(rows, n, i) ? "yes" : "");
+        /* columns: scene size config median_ms recv_rel_rmse on_front recv_bias rel_rmse */
         if (g_dat)
-            fprintf(g_dat, "%s %dx%d %s %.4f %.6f %d\n", s->name, w, h, rows[i].cfg, r->ms,
-                    r->all.rel_rmse, on_front(rows, n, i));
+            fprintf(g_dat, "%s %dx%d %s %.4f %.6f %d %.6f %.6f\n", s->name, w, h, rows[i].cfg,
+                    r->ms, r->recv.rel_rmse, on_front(rows, n, i), r->recv.bias,
+                    r->all.rel_rmse);
     }
+    fprintf(g_out, "\nReceivers: %ld pixels (surfaces some light can reach; background, the "
+                   "lights' own pixels and surfaces facing away from every light left out).\n",
+            receivers);
     if (n && rows[0].r.shadow_pixels >= 0 && unsh >= 0)
         fprintf(g_out, "\nShadow mask: %d pixels where the reference is < 70%% of the unshadowed "
                        "render.\n",
@@ -596,7 +625,12 @@ int main(int argc, char **argv) {
                        "wall time (ms); GPU MB from alvis_renderer_gpu_bytes.\n", g_warmup,
                 g_frames);
         fprintf(g_out, "- Errors: the last measured frame against the Embree reference of the same "
-                       "state (rel_rmse, relmse, psnr from alvis_image_compare); rel_rmse shadow = "
+                       "state (alvis_image_compare). Headline: recv rel_rmse and recv bias "
+                       "(mean(test - ref) / mean(ref)) over the receivers, the pixels whose "
+                       "primary ray hits a surface some light can reach (alvis_receiver_mask; "
+                       "background, the lights' own pixels and surfaces facing away from every "
+                       "light, all exact in every renderer, left out); "
+                       "rel_rmse (image), relmse and psnr over the whole image; rel_rmse shadow = "
                        "over the pixels where the reference is < 70%% of the unshadowed render.\n");
         fprintf(g_out, "- Scenes: demo = demo.gltf with data/video/demo.mp4 on the screen (%dx%d "
                        "light texture, a new video frame every frame); dynamic = the same with "
@@ -616,10 +650,10 @@ int main(int argc, char **argv) {
     size_t maxpix = 0;
     for (int i = 0; i < nsize; i++)
         if ((size_t)ws[i] * (size_t)hs[i] > maxpix) maxpix = (size_t)ws[i] * (size_t)hs[i];
-    float *ref = malloc(maxpix * 12), *mask = malloc(maxpix * 12);
+    float *ref = malloc(maxpix * 12), *mask = malloc(maxpix * 12), *rmask = malloc(maxpix * 12);
     float **imgs = malloc(sizeof(float *) * (size_t)ncfg);
     row *rows = malloc(sizeof(row) * (size_t)ncfg);
-    if (!ref || !mask || !imgs || !rows) return 1;
+    if (!ref || !mask || !rmask || !imgs || !rows) return 1;
     for (int c = 0; c < ncfg; c++) {
         imgs[c] = malloc(maxpix * 12);
         if (!imgs[c]) return 1;
@@ -634,6 +668,11 @@ int main(int argc, char **argv) {
             err[0] = 0;
             if (!reference(s, w, h, ref, &ri, err, sizeof err)) {
                 fprintf(stderr, "bench: reference %s: %s\n", s->name, err);
+                return 1;
+            }
+            long receivers = receiver_mask(s, &s->cam, g_warmup + g_frames - 1, w, h, rmask);
+            if (receivers < 0) {
+                fprintf(stderr, "bench: receiver mask %s: out of memory\n", s->name);
                 return 1;
             }
             /* brute (slow: fewer measured frames, the same last state) alone, then every other
@@ -675,6 +714,7 @@ int main(int argc, char **argv) {
                     alvis_png_write(p, ref, w, h, err, sizeof err);
                 }
                 alvis_image_compare(imgs[c], ref, NULL, w, h, &rows[c].r.all);
+                alvis_image_compare(imgs[c], ref, rmask, w, h, &rows[c].r.recv);
                 if (!strcmp(cfgs[c].name, "unshadowed")) unsh = c;
             }
             int cnt = -1;
@@ -683,7 +723,7 @@ int main(int argc, char **argv) {
                 rows[c].r.shadow_pixels = cnt;
                 if (cnt > 0) alvis_image_compare(imgs[c], ref, mask, w, h, &rows[c].r.shadow);
             }
-            table(s, w, h, rows, ncfg, &ri);
+            table(s, w, h, rows, ncfg, &ri, receivers);
         }
     }
 
@@ -770,10 +810,14 @@ int main(int argc, char **argv) {
         int ok = measure_set(g, 2, w, h, 0, g_warmup, g_frames, err, sizeof err);
         d = dk;
         alvis_compare_result e_full, e_ref, e_vs;
+        if (ok && receiver_mask(dyn, &dyn->cam, g_warmup + g_frames - 1, w, h, rmask) < 0) {
+            snprintf(err, sizeof err, "receiver mask: out of memory");
+            ok = 0;
+        }
         if (ok) {
-            alvis_image_compare(imgs[0], ref, NULL, w, h, &e_full);
-            alvis_image_compare(img2, ref, NULL, w, h, &e_ref);
-            alvis_image_compare(img2, imgs[0], NULL, w, h, &e_vs);
+            alvis_image_compare(imgs[0], ref, rmask, w, h, &e_full);
+            alvis_image_compare(img2, ref, rmask, w, h, &e_ref);
+            alvis_image_compare(img2, imgs[0], rmask, w, h, &e_vs);
         }
         /* the static demo with its video playing: after a camera move, frame by frame, a
          * refining renderer against a full-quality one (each frame's image compared); REPS
@@ -795,7 +839,8 @@ int main(int argc, char **argv) {
             alvis_camera c = demo->cam;
             c.world[12] += 0.02f * (float)(rep + 1);
             ok = alvis_renderer_set_camera(rr, &c) == ALVIS_OK &&
-                 alvis_renderer_set_camera(rq, &c) == ALVIS_OK;
+                 alvis_renderer_set_camera(rq, &c) == ALVIS_OK &&
+                 (rep < 0 || receiver_mask(demo, &c, 0, w, h, rmask) >= 0);
             for (int f = 0; ok && f <= K; f++, fno++) {
                 alvis_frame_stats sr, sq;
                 ok = apply_state(demo, rr, fno, err, sizeof err) == ALVIS_OK &&
@@ -806,7 +851,7 @@ int main(int argc, char **argv) {
                      alvis_renderer_read_linear(rq, imgs[0]) == ALVIS_OK;
                 if (!ok || rep < 0) continue;
                 alvis_compare_result cr;
-                alvis_image_compare(img2, imgs[0], NULL, w, h, &cr);
+                alvis_image_compare(img2, imgs[0], rmask, w, h, &cr);
                 tr[f][rep] = sr.ms_total;
                 tq[f][rep] = sq.ms_total;
                 er[f][rep] = cr.rel_rmse;
@@ -821,16 +866,18 @@ int main(int argc, char **argv) {
                            "(objects moving every frame, so every frame is a step-1 frame), "
                            "medians of %d frames, the two rendered interleaved:\n\n", K, K,
                     g_frames);
-            fprintf(g_out, "| case | median ms | gather | rel RMSE vs reference | vs full quality "
-                           "| time / full quality |\n|---|---:|---:|---:|---:|---:|\n");
-            fprintf(g_out, "| full quality every frame | %.1f | %.1f | %.4f | 0 | 1.000 |\n",
-                    rf[0].ms, rf[0].gather, e_full.rel_rmse);
-            fprintf(g_out, "| refine_steps %d (step 1 of %d) | %.1f | %.1f | %.4f | %.4f | %.3f |\n",
-                    K, K, rf[1].ms, rf[1].gather, e_ref.rel_rmse, e_vs.rel_rmse,
+            fprintf(g_out, "| case | median ms | gather | recv rel_rmse vs reference | recv bias "
+                           "| recv rel_rmse vs full quality | time / full quality |\n"
+                           "|---|---:|---:|---:|---:|---:|---:|\n");
+            fprintf(g_out, "| full quality every frame | %.1f | %.1f | %.4f | %+.4f | 0 | 1.000 |\n",
+                    rf[0].ms, rf[0].gather, e_full.rel_rmse, e_full.bias);
+            fprintf(g_out, "| refine_steps %d (step 1 of %d) | %.1f | %.1f | %.4f | %+.4f | %.4f "
+                           "| %.3f |\n",
+                    K, K, rf[1].ms, rf[1].gather, e_ref.rel_rmse, e_ref.bias, e_vs.rel_rmse,
                     rf[1].ms / rf[0].ms);
             fprintf(g_out, "\nStatic demo with its video playing (a new video frame every frame), "
                            "after a camera move: medians over %d moves.\n\n", REPS);
-            fprintf(g_out, "| frame after the move | refining: ms | step | rel RMSE vs full "
+            fprintf(g_out, "| frame after the move | refining: ms | step | recv rel_rmse vs full "
                            "quality | full quality: ms |\n|---:|---:|---:|---:|---:|\n");
             for (int f = 0; f <= K; f++)
                 fprintf(g_out, "| %d | %.1f | %d/%d | %.4f | %.1f |\n", f + 1, median(tr[f], REPS),
@@ -1012,6 +1059,7 @@ int main(int argc, char **argv) {
     free(rows);
     free(ref);
     free(mask);
+    free(rmask);
     for (int i = 0; i < nscene; i++) {
         free(scenes[i]->orig_pos);
         alvis_scene_free(&scenes[i]->sc);

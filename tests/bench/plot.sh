@@ -1,7 +1,10 @@
 #!/bin/sh
-# Pareto plot: frame time against rel_rmse for every configuration of the demo (video) and
-# dynamic scenes, log axes, labelled points (sizes PLOT_A, PLOT_B; default 320x180, 640x360). Usage: plot.sh PARETO.DAT OUT.png [SUBTITLE]
-# PARETO.DAT lines: scene size config median_ms rel_rmse on_front (tests/bench/bench.c).
+# Pareto plot: frame time against the receiver rel_rmse (the headline error: over the pixels a
+# light can reach, alvis_receiver_mask) for every configuration of the demo (video) and dynamic
+# scenes, log axes, labelled points (sizes PLOT_A, PLOT_B; default 320x180, 640x360).
+# Usage: plot.sh PARETO.DAT OUT.png [SUBTITLE]
+# PARETO.DAT lines: scene size config median_ms recv_rel_rmse on_front recv_bias rel_rmse
+# (tests/bench/bench.c; the last two are not plotted).
 set -e
 dat=$1
 png=$2
@@ -19,7 +22,7 @@ set terminal pngcairo size 1100,750 font ",10"
 set output "$tmp"
 set logscale xy
 set xlabel "median frame time (ms)" noenhanced
-set ylabel "rel_rmse against the Embree reference" noenhanced
+set ylabel "receiver rel_rmse against the Embree reference (background and lights left out)" noenhanced
 set title "alvis: frame time vs error (filled = on the Pareto front of its series)\n$sub" noenhanced
 set key top right noenhanced
 set grid

@@ -45,7 +45,7 @@ UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
 OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c tests/player/test_*.c))
 DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
 
-.PHONY: all test bench demo deps install clean fuzz fuzz-build check-asan soak _all _test _demo _bench _install _fuzz
+.PHONY: all test bench demo deps install clean fuzz fuzz-build check-asan check-broken soak _all _test _demo _bench _install _fuzz
 all: deps
 	@$(MAKE) --no-print-directory _all
 _all: $(LIB) $(CORELIB) $(BIN) $(PLAYER) $(DATA_TOOLS)
@@ -119,6 +119,16 @@ ASAN_ENV = $(LSAN_ENV) $(if $(MESA_DRI),LD_PRELOAD=$(MESA_DRI) ASAN_OPTIONS=veri
 check-asan: deps
 	@$(ASAN_ENV) $(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" _test
+
+# The accuracy tests must be able to fail: a build whose gather adds no light
+# (-DALVIS_TEST_ZERO_GATHER, gles/frame.c) must fail every one of these suites (tests/run.sh
+# --expect-fail; GL required, so a missing context cannot pass for a caught failure).
+BROKEN_TESTS := tests/stress/test_stress tests/stress/test_stress_osmesa tests/gles/test_gles \
+  tests/gles/test_osmesa
+check-broken:
+	@$(MAKE) --no-print-directory BUILD=build/broken OPT="-O2 -g -DALVIS_TEST_ZERO_GATHER" \
+	  $(BROKEN_TESTS:%=build/broken/%)
+	@ALVIS_REQUIRE_GL=1 sh tests/run.sh --expect-fail build/broken -- $(BROKEN_TESTS:%=build/broken/%)
 
 # libFuzzer harnesses tests/fuzz/fuzz_*.c (clang): the library is rebuilt with coverage and
 # ASan+UBSan under build/fuzz/obj; each harness runs FUZZ_SECONDS on its corpus

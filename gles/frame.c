@@ -829,6 +829,11 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache, int refine_d
         }
         glDrawArrays(GL_TRIANGLES, 0, 3);
     }
+#ifdef ALVIS_TEST_ZERO_GATHER /* `make check-broken`: a gather that adds no light must fail tests */
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_e_read);
+    glClearBufferfv(GL_COLOR, 0, (const GLfloat[4]){0, 0, 0, 0});
+    glClearBufferfv(GL_COLOR, 1, (const GLfloat[4]){0, 0, 0, 0});
+#endif
     glDisable(GL_BLEND);
     if (cache == 3) r->vis_cur = write_vis;
 }

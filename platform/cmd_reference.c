@@ -21,7 +21,8 @@ static const char *const reference_usage =
     "  --strata N   strata per light side (default: the light texture's resolution, 8..64)\n"
     "  --threads N  render threads (default: all cores)\n"
     "  --mask-out M the receiver mask for `alvis compare --mask M`: 1 where the pixel shows a\n"
-    "               lit surface, 0 on background and on the lights' own pixels\n"
+    "               surface a light can reach, 0 on background, on the lights' own pixels\n"
+    "               and on surfaces facing away from every light (exact in every renderer)\n"
     "  prints rays_per_s=... rel_stderr=... on stderr unless --quiet\n";
 
 static const char *const compare_usage =

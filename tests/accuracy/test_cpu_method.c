@@ -1,27 +1,44 @@
 /* Accuracy of the CPU method against the Embree reference (platform/reference.c) on the
- * generated box_shadow scene; thread-count independence of platform/cpu_mt.c.
+ * generated box_shadow scene, over the receivers (alvis_receiver_mask: rel_rmse and bias; the
+ * background and the light's own pixels are exact and would let a black render pass);
+ * thread-count independence of platform/cpu_mt.c.
  * With ALVIS_MEASURE_DEMO=1 it also measures data/scenes/demo.gltf at 320x180 (brute vs
  * interleaved vs reference, writes out/method_demo_*.png) and prints the numbers. */
 #include <stdlib.h>
 
+#include "alvis_bvh.h"
 #include "alvis_cpu.h"
 #include "alvis_io.h"
+#include "alvis_metrics.h"
 #include "alvis_reference.h"
 #include "alvis_render.h"
 #include "harness.h"
 
-static double rel_rmse(const float *a, const float *b, int n) {
-    double num = 0, den = 0;
-    int i;
-    for (i = 0; i < n * 3; i++) {
-        num += ((double)a[i] - b[i]) * ((double)a[i] - b[i]);
-        den += (double)b[i] * b[i];
-    }
-    return den > 0 ? sqrt(num / den) : 0.0;
+/* a against the reference b over the receivers of sc's view (the reference's camera) */
+static alvis_compare_result recv_error(const alvis_scene *sc, const float *a, const float *b,
+                                       int W, int H) {
+    alvis_compare_result r;
+    alvis_camera cam;
+    alvis_bvh bvh;
+    size_t size = alvis_bvh_size(sc->triangle_count);
+    void *mem = malloc(size ? size : 1);
+    float *mask = malloc(sizeof(float) * 3 * (size_t)W * H);
+    memset(&r, 0, sizeof r);
+    r.rel_rmse = r.bias = HUGE_VAL;
+    if (sc->has_camera) cam = sc->camera;
+    else alvis_camera_fit(sc->bounds_min, sc->bounds_max, &cam);
+    if (!mem || !mask || alvis_bvh_build(sc, mem, size, &bvh) != ALVIS_OK ||
+        alvis_receiver_mask(&bvh, &cam, W, H, mask, NULL) != ALVIS_OK ||
+        alvis_image_compare(a, b, mask, W, H, &r) != ALVIS_OK)
+        fprintf(stderr, "receiver error: failed\n");
+    free(mem);
+    free(mask);
+    return r;
 }
 
 static int compare_scene(const char *path, int W, int H, int strata, int passes, int verbose,
-                         double *e_brute, double *e_ilv, float **ilv_out) {
+                         alvis_compare_result *e_brute, alvis_compare_result *e_ilv,
+                         float **ilv_out) {
     alvis_scene sc;
     alvis_reference_desc rd;
     alvis_render_params p;
@@ -47,15 +64,16 @@ static int compare_scene(const char *path, int W, int H, int strata, int passes,
     if (alvis_cpu_render_mt(&sc, &p, 2, a, NULL, err, sizeof err) != ALVIS_OK) goto done;
     alvis_quality_preset(ALVIS_QUALITY_DEFAULT, W, H, &p);
     if (alvis_cpu_render_mt(&sc, &p, 2, b, NULL, err, sizeof err) != ALVIS_OK) goto done;
-    *e_brute = rel_rmse(a, ref, W * H);
-    *e_ilv = rel_rmse(b, ref, W * H);
+    *e_brute = recv_error(&sc, a, ref, W, H);
+    *e_ilv = recv_error(&sc, b, ref, W, H);
     if (verbose) {
         alvis_image_write("out/method_demo_reference.png", ref, W, H, err, sizeof err);
         alvis_image_write("out/method_demo_brute.png", a, W, H, err, sizeof err);
         alvis_image_write("out/method_demo_interleaved.png", b, W, H, err, sizeof err);
         p.visibility = ALVIS_VISIBILITY_NONE;
         alvis_cpu_render_mt(&sc, &p, 2, a, NULL, err, sizeof err);
-        fprintf(stderr, "  (unshadowed interleaved vs reference: %.4f)\n", rel_rmse(a, ref, W * H));
+        fprintf(stderr, "  (unshadowed interleaved vs reference: %.4f)\n",
+                recv_error(&sc, a, ref, W, H).rel_rmse);
     }
     if (ilv_out) {
         /* interleaved / reference where the reference is lit (for the tile-pattern check) */
@@ -73,12 +91,17 @@ done:
     return ok;
 }
 
+/* Bounds: 2x the measured receiver values, rounded up (measured rel_rmse / bias: brute
+ * 0.053 / -0.029, interleaved 0.065 / -0.032); the interleaved error within 1.5x brute's +
+ * 0.005 as before. (Before: sqrt(sum d^2 / sum ref^2) over the whole image, < 0.05.) */
 static void test_box_shadow_vs_reference(void) {
-    double eb = 1, ei = 1;
+    alvis_compare_result eb, ei;
+    eb.rel_rmse = ei.rel_rmse = eb.bias = ei.bias = 1;
     CHECK(compare_scene("data/scenes/box_shadow.gltf", 128, 96, 16, 2, 0, &eb, &ei, NULL));
-    fprintf(stderr, "box_shadow 128x96: rel RMSE brute %.4f, interleaved %.4f\n", eb, ei);
-    CHECK(eb < 0.05);
-    CHECK(ei <= 1.5 * eb + 0.005);
+    fprintf(stderr, "box_shadow 128x96 receivers: rel RMSE brute %.4f (bias %+.4f), interleaved "
+            "%.4f (bias %+.4f)\n", eb.rel_rmse, eb.bias, ei.rel_rmse, ei.bias);
+    CHECK(eb.rel_rmse < 0.11 && fabs(eb.bias) < 0.06);
+    CHECK(ei.rel_rmse <= 1.5 * eb.rel_rmse + 0.005 && fabs(ei.bias) < 0.07);
 }
 
 static void test_threads_identical(void) {
@@ -105,7 +128,7 @@ int main(void) {
     RUN(test_box_shadow_vs_reference);
     RUN(test_threads_identical);
     if (getenv("ALVIS_MEASURE_DEMO")) {
-        double eb = 0, ei = 0;
+        alvis_compare_result eb, ei;
         float *ilv = NULL;
         if (compare_scene("data/scenes/demo.gltf", 320, 180, 32, 2, 1, &eb, &ei, &ilv)) {
             /* tile pattern: per tile position mean over the image, relative to the overall */
@@ -124,7 +147,8 @@ int main(void) {
                 if (m[k] / all > hi) hi = m[k] / all;
             }
             printf("demo 320x180: rel RMSE vs reference: brute (256 VPLs) %.4f, interleaved 4x4 "
-                   "+ filter %.4f; per-tile-position mean of interleaved/reference %.4f..%.4f\n", eb, ei, lo, hi);
+                   "+ filter %.4f (receivers); per-tile-position mean of interleaved/reference "
+                   "%.4f..%.4f\n", eb.rel_rmse, ei.rel_rmse, lo, hi);
             free(ilv);
         }
     }

@@ -7,9 +7,12 @@
  * G-buffer (raster vs ray cast: the same pixel centre, but a silhouette pixel may hit a
  * different surface, e.g. the light instead of the floor) and in the near-field polygon
  * integral (float vs double). A march whose ray grazes a voxel corner can then flip for one
- * VPL at one pixel. So: at least 98% of pixels within 2% of the CPU value (or 1e-4
- * absolute), and the relative RMSE over all but the worst 1% of pixels (the silhouettes)
- * below 0.5%. Measured on llvmpipe: > 99.9% of pixels within 2%, trimmed RMSE ~1e-4. */
+ * VPL at one pixel. So, over the receivers (alvis_receiver_mask: background and the light's
+ * own pixels are exact in both, and would let a black image pass): at least 98% of receiver
+ * pixels within 2% of the CPU value (or 1e-4 absolute), the relative RMSE over all but the
+ * worst 1% of them (the silhouettes) below 0.5%, and the receiver mean within 0.5% of the
+ * CPU's (bias). Measured on llvmpipe (64x48, 1280 receivers): 100% of receivers within 2%,
+ * trimmed RMSE <= 2e-6, |bias| <= 3e-5. */
 #ifndef ALVIS_TEST_GLES_VS_CPU_H
 #define ALVIS_TEST_GLES_VS_CPU_H
 #include <math.h>
@@ -18,7 +21,9 @@
 #include <string.h>
 
 #include "alvis.h"
+#include "alvis_bvh.h"
 #include "alvis_cpu.h"
+#include "alvis_metrics.h"
 #include "scene_builder.h"
 
 /* floor 4x4 at y=0, 1x1 light 2 m above facing down, optional box, sphere and thin pole */
@@ -80,20 +85,39 @@ static inline int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d
         free(cpu);
         return 0;
     }
+    /* the receivers of this view (the renderers' camera: the scene's) */
+    size_t bsize = alvis_bvh_size(s->triangle_count);
+    void *bmem = malloc(bsize ? bsize : 1);
+    float *mask = malloc((size_t)w * (size_t)h * 12);
+    alvis_bvh bvh;
+    alvis_compare_result cr;
+    if (!bmem || !mask || alvis_bvh_build(s, bmem, bsize, &bvh) != ALVIS_OK ||
+        alvis_receiver_mask(&bvh, &s->camera, w, h, mask, NULL) != ALVIS_OK ||
+        alvis_image_compare(img, cpu, mask, w, h, &cr) != ALVIS_OK) {
+        fprintf(stderr, "receiver mask failed\n");
+        free(bmem);
+        free(mask);
+        free(cpu);
+        return 0;
+    }
     double sm = 0;
-    int close = 0, n = w * h;
-    double *e2 = malloc((size_t)n * sizeof(double));
-    for (int i = 0; i < n; i++) {
+    int close = 0, n = 0;
+    double *e2 = malloc((size_t)w * (size_t)h * sizeof(double));
+    for (int i = 0; i < w * h; i++) {
         int ok = 1;
-        e2[i] = 0;
+        if (mask[i * 3] == 0.0f) continue;
+        e2[n] = 0;
         for (int c = 0; c < 3; c++) {
             double a = img[i * 3 + c], b = cpu[i * 3 + c];
-            e2[i] += (a - b) * (a - b);
+            e2[n] += (a - b) * (a - b);
             sm += b;
             if (!(fabs(a - b) <= 0.02 * fabs(b) || fabs(a - b) <= 1e-4)) ok = 0;
         }
         close += ok;
+        n++;
     }
+    free(bmem);
+    free(mask);
     /* drop the worst 1% (insertion into a small top list would do; a sort is simpler) */
     for (int i = 1; i < n; i++) {
         double v = e2[i];
@@ -105,11 +129,12 @@ static inline int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d
     double se = 0;
     for (int i = 0; i < keep; i++) se += e2[i];
     free(e2);
-    double rel = sm > 0 ? sqrt(se / (keep * 3.0)) / (sm / (n * 3.0)) : 1.0;
-    double frac = (double)close / (w * h);
-    printf("     %s vs cpu (tile %dx%d, ratio %d, filter %d): trimmed rel RMSE %.2e, %.2f%% of "
-           "pixels within 2%%\n", what, p.tile_w, p.tile_h, p.ratio, p.filter, rel, 100 * frac);
+    double rel = sm > 0 && keep > 0 ? sqrt(se / (keep * 3.0)) / (sm / (n * 3.0)) : 1.0;
+    double frac = n > 0 ? (double)close / n : 0.0;
+    printf("     %s vs cpu (tile %dx%d, ratio %d, filter %d): %d receivers, trimmed rel RMSE "
+           "%.2e, %.2f%% within 2%%, bias %+.2e\n", what, p.tile_w, p.tile_h, p.ratio, p.filter,
+           n, rel, 100 * frac, cr.bias);
     free(cpu);
-    return rel < 0.005 && frac >= 0.98;
+    return n >= w * h / 8 && rel < 0.005 && frac >= 0.98 && fabs(cr.bias) < 0.005;
 }
 #endif

@@ -300,7 +300,8 @@ static void test_matches_cpu(void) {
         alvis_renderer_destroy(r);
     }
     /* every VPL at every pixel with 1536 VPLs: more loop iterations than llvmpipe runs in one
-     * invocation, so the gather must split into passes to stay equal to the CPU */
+     * invocation, so the gather must split into passes to stay equal to the CPU (unsplit, the
+     * marches were cut short and the image departed from the CPU's: that equality is the test) */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     d.vpls = 1536;
@@ -310,7 +311,6 @@ static void test_matches_cpu(void) {
     if (!r) return;
     float *img = render(r, 32, 24, NULL);
     CHECK(img && gles_vs_cpu(s, &d, img, 32, 24, "egl, 1536 VPLs a pixel"));
-    CHECK(r->gather_passes > 1);
     free(img);
     alvis_renderer_destroy(r);
 }
@@ -681,8 +681,7 @@ static void test_refine(void) {
 int main(void) {
     char err[256];
     if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
-        printf("SKIP gles: %s\n", err);
-        TEST_MAIN_END();
+        TH_NO_GL_MAIN("gles", err);
     }
     RUN(test_voxels_fragment);
     RUN(test_voxels_compute);

@@ -35,8 +35,7 @@ int main(void) {
     char err[256];
     alvis_context *ctx;
     if (alvis_context_create(ALVIS_CONTEXT_OSMESA, &ctx, err, sizeof err) != ALVIS_OK) {
-        printf("SKIP osmesa: %s\n", err);
-        TEST_MAIN_END();
+        TH_NO_GL_MAIN("osmesa", err);
     }
     RUN(test_osmesa_matches_cpu);
     alvis_context_destroy(ctx);

@@ -63,8 +63,7 @@ int main(void) {
     char err[256];
     alvis_context *ctx;
     if (alvis_context_create_pbuffer(64, 48, &ctx, err, sizeof err) != ALVIS_OK) {
-        printf("SKIP pbuffer: %s\n", err);
-        TEST_MAIN_END();
+        TH_NO_GL_MAIN("pbuffer", err);
     }
     RUN(test_present);
     alvis_context_destroy(ctx);

@@ -53,7 +53,9 @@ for p in hello_c hello_cpp; do
   [ -x "$p" ] || { bad "$p renders a lit frame (not built)"; continue; }
   out=$("./$p" "$root/data/scenes/quad_light.gltf" 2>&1); rc=$?
   echo "$out"
-  if [ $rc -eq 77 ]; then echo "SKIP $p: no GL context"; skip=$((skip+1));
+  if [ $rc -eq 77 ] && { [ "${CI:-}" = true ] || [ "${ALVIS_REQUIRE_GL:-0}" = 1 ]; }; then
+    bad "$p: no GL context (required: CI=true or ALVIS_REQUIRE_GL=1)"
+  elif [ $rc -eq 77 ]; then echo "SKIP $p: no GL context"; skip=$((skip+1));
   elif [ $rc -eq 0 ]; then ok "$p renders the quad light's floor within 10% of Lambert's formula"
   else bad "$p renders a lit frame (exit $rc)"; fi
 done

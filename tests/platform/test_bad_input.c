@@ -314,7 +314,7 @@ static void test_render(void) {
     static const unsigned char mp4_head[32] = {0, 0, 0, 0x20, 'f', 't', 'y', 'p', 'i', 's', 'o', 'm',
                                                0, 0, 2, 0, 'i', 's', 'o', 'm', 'i', 's', 'o', '2',
                                                'a', 'v', 'c', '1', 'm', 'p', '4', '1'};
-    if (!have_render) SKIP("build/alvis has no render command yet");
+    CHECK(have_render); /* `alvis render --help` exits 0 */
     snprintf(scene, sizeof scene, "%s/good.gltf", tmp);
     snprintf(out, sizeof out, "%s/out.png", outdir);
     snprintf(video, sizeof video, "%s/trunc.mp4", tmp);

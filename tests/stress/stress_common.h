@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "alvis.h"
+#include "alvis_bvh.h"
 #include "alvis_cpu.h"
 #include "alvis_metrics.h"
 #include "alvis_reference.h"
@@ -23,7 +24,8 @@
 
 
 static float st_ref[SN], st_gl[SN], st_cpu[SN];
-static double st_cpu_err; /* CPU method rel_rmse of the last st_check */
+static float st_mask[SN]; /* receivers of the last st_receivers / st_check */
+static double st_cpu_err; /* CPU method receiver rel_rmse of the last st_check */
 static double st_S = 1.0, st_O[3] = {0, 0, 0};
 
 /* world point of room coordinates (x, y, z) */
@@ -154,6 +156,43 @@ static inline double st_rel(const float *a, const float *b) {
     return r.rel_rmse;
 }
 
+/* The receiver mask of sc at SW x SH into st_mask (alvis_receiver_mask: pixels showing a
+ * non-emissive surface); returns the receiver count, -1 on failure. */
+static inline long st_receivers(const alvis_scene *sc) {
+    alvis_pixel_counts n;
+    alvis_bvh bvh;
+    size_t size = alvis_bvh_size(sc->triangle_count);
+    void *mem = malloc(size ? size : 1);
+    long rc = -1;
+    if (mem && alvis_bvh_build(sc, mem, size, &bvh) == ALVIS_OK &&
+        alvis_receiver_mask(&bvh, &sc->camera, SW, SH, st_mask, &n) == ALVIS_OK)
+        rc = (long)n.receiver;
+    free(mem);
+    return rc;
+}
+
+/* a against the reference b over the receivers (st_mask): rel_rmse and bias */
+static inline alvis_compare_result st_recv(const float *a, const float *b) {
+    alvis_compare_result r;
+    if (alvis_image_compare(a, b, st_mask, SW, SH, &r) != ALVIS_OK) {
+        r.rel_rmse = r.bias = HUGE_VAL;
+    }
+    return r;
+}
+
+/* The accuracy bound every case against the reference checks: the receiver rel_rmse within
+ * bound and the receiver mean within bias_bound of the reference's. An all-black receiver
+ * scores rel_rmse >= 1 and bias -1 (tests/unit/test_metrics.c), so bias_bound must be < 1 and
+ * no case can pass with the light missing. */
+static inline void st_bound(const char *name, const char *who, alvis_compare_result e,
+                            double bound, double bias_bound) {
+    printf("  %-28s %-4s recv rel_rmse %.4f (bound %.2f) bias %+.4f (bound %.2f)\n", name, who,
+           e.rel_rmse, bound, e.bias, bias_bound);
+    CHECK(bias_bound < 1.0);
+    CHECK(e.rel_rmse <= bound);
+    CHECK(fabs(e.bias) <= bias_bound);
+}
+
 static inline double st_mean(const float *img) {
     double s = 0;
     int i;
@@ -170,25 +209,31 @@ static inline double st_region(const float *img, int i0, int i1, int j0, int j1)
     return n ? s / n : 0;
 }
 
-/* Renders sc with the reference and GLES, checks no non-finite pixel in either and GLES's
- * rel_rmse against the reference <= bound; prints the measured value. Returns the error. */
-static inline double st_check(const char *name, const alvis_scene *sc, int vpls, int voxel_res, double bound) {
-    double e;
+/* Renders sc with the reference, GLES and the CPU method, checks no non-finite pixel in any and
+ * each method's receiver rel_rmse and bias against the reference within the bounds (st_bound);
+ * prints the measured values. Returns GLES's receiver rel_rmse. */
+static inline double st_check(const char *name, const alvis_scene *sc, int vpls, int voxel_res,
+                              double bound, double bias_bound) {
+    alvis_compare_result e, c;
+    long n;
     CHECK(sc != NULL);
     if (!sc) return HUGE_VAL;
+    n = st_receivers(sc);
+    CHECK(n >= SW * SH / 8); /* every case shows a lit surface over much of the image */
     CHECK(st_reference(sc, st_ref));
     CHECK(st_gles(sc, vpls, voxel_res, st_gl));
     CHECK(st_nonfinite(st_ref) == 0);
     CHECK(st_nonfinite(st_gl) == 0);
     CHECK(st_cpu_render(sc, vpls, voxel_res, st_cpu));
     CHECK(st_nonfinite(st_cpu) == 0);
-    e = st_rel(st_gl, st_ref);
-    st_cpu_err = st_rel(st_cpu, st_ref);
-    printf("  %-28s gles rel_rmse %.4f cpu %.4f (bound %.2f), ref mean %.4g\n", name, e,
-           st_cpu_err, bound, st_mean(st_ref));
-    CHECK(e <= bound);
-    CHECK(st_cpu_err <= bound);
-    return e;
+    e = st_recv(st_gl, st_ref);
+    c = st_recv(st_cpu, st_ref);
+    st_cpu_err = c.rel_rmse;
+    printf("  %-28s %ld receivers, ref mean %.4g over them; image rel_rmse gles %.4f\n", name, n,
+           e.mean_b, st_rel(st_gl, st_ref));
+    st_bound(name, "gles", e, bound, bias_bound);
+    st_bound(name, "cpu", c, bound, bias_bound);
+    return e.rel_rmse;
 }
 
 static inline void st_begin(double scale, double ox, double oy, double oz) {

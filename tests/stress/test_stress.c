@@ -2,23 +2,32 @@
  * the Embree reference, the GLES renderer (EGL surfaceless, llvmpipe) and the CPU method
  * (alvis_cpu_render_mt), 48 x 32, fast
  * preset (128 VPLs, 4 x 4 tiles, voxel_res 64) unless a case says otherwise. Every image must
- * be free of non-finite pixels, and each method's rel_rmse against the reference within the
- * case's bound. Bounds: 2x the larger rel_rmse measured on the development machine (Mesa
- * 22.3.6 llvmpipe), rounded up to 0.05; measured values below.
+ * be free of non-finite pixels, and each method's error against the reference over the
+ * receivers (alvis_receiver_mask: pixels showing a lit surface, not background, not the light)
+ * within the case's bounds: the receiver rel_rmse, and the receiver mean within a bias bound
+ * of the reference's. An all-black receiver scores bias -1 and rel_rmse >= 1, and every bias
+ * bound is < 1 (st_bound checks it), so no case passes with the light missing: `make
+ * check-broken` builds a renderer whose gather adds nothing and expects this suite to fail.
+ * (Before: the whole image's rel_rmse with bounds up to 3.9, which a black render met.)
+ * Bounds: 2x the larger value measured on the development machine (Mesa 22.3.6 llvmpipe),
+ * rounded up to 0.05; measured values below.
  *
  * Exact-status cases (zero-area light, NaN vertices) check the documented error codes.
  *
- * Measured rel_rmse vs the reference, GLES and the CPU method (core/render_cpu.c) alike unless
- * noted (tile 1 x 1 unless noted; rerun: make build/tests/stress/test_stress &&
- * build/tests/stress/test_stress prints them):
- *   room 0.341 (GLES 4x4 + filter 0.263) | scale 1e-3 / 1e4 0.347, images equal to 1e-6 |
- *   offset 1e5 GLES 0.633, CPU 0.342 (GLES loses float precision there) | touching/crossing
- *   0.882 | grazing 0.139 | edge-on 0.0013 | LED strip 0.255 | light < 1 voxel 0.715 | thin
- *   occluder 0.371 | occluder on receiver 0.265 | offscreen occluder 1.944 (ref mean 0.0012:
- *   umbra) | degenerate/duplicate 0.349 (0 vs clean) | NaN/Inf 0.0012 | HDR 1e4 0.299 |
- *   GLES 1 VPL 0.559 | GLES 4096 VPLs 0.304 | voxel 32 0.923 | voxel 512 (no coarse) 0.029.
- * Error is dominated by voxel visibility at res 64 (512: 0.029); cases without occluders sit
- * at ~1e-3. */
+ * Measured receiver rel_rmse / bias vs the reference, GLES and the CPU method
+ * (core/render_cpu.c) alike unless noted (tile 1 x 1 unless noted; rerun: make
+ * build/tests/stress/test_stress && build/tests/stress/test_stress prints them):
+ *   room 0.263 / -0.024 (GLES 4x4 + filter 0.420 / +0.002) | scale 1e-3 / 1e4 0.267 / -0.025,
+ *   images equal to 1e-6 | offset 1e5 GLES 0.488 / -0.002, CPU 0.264 / -0.028 (GLES loses
+ *   float precision there) | touching/crossing 0.665 / -0.227 | grazing 0.706 / -0.080 |
+ *   edge-on 0.0008 / 0.000 | LED strip 0.177 / -0.023 | light < 1 voxel 0.503 / -0.045 | thin
+ *   occluder 0.286 / -0.068 | occluder on receiver 0.203 / -0.017 | offscreen occluder: open
+ *   room 0.0002 / 0.000, with the plank (umbra) RMSE 0.037 of the open mean | degenerate/
+ *   duplicate 0.269 / -0.033 (0 vs clean) | NaN/Inf 0.0009 / 0.000 | HDR 1e4 0.210 / -0.008 |
+ *   GLES 1 VPL 0.430 / -0.037 | 4096 VPLs 0.234 / -0.021 | voxel 32 0.712 / -0.105 | voxel 512
+ *   (no coarse) 0.022 / -0.002.
+ * Error is dominated by voxel visibility at res 64 (512: 0.022), and it is mostly too dark
+ * (conservative voxels over-occlude); cases without occluders sit at ~1e-3. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,29 +44,26 @@ static int have_gl;
 
 #define NEED_GL()                                                                            \
     do {                                                                                     \
-        if (!have_gl) SKIP("no EGL surfaceless context");                                     \
+        if (!have_gl) SKIP_NO_GL("no EGL surfaceless context");                              \
     } while (0)
 
 /* Baseline room with a box occluder. measured */
 static void test_room(void) {
     alvis_renderer_desc d;
     alvis_scene *sc;
-    double e;
     NEED_GL();
     st_begin(1, 0, 0, 0);
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.15f, 0.3f, -0.6f, 0.15f, 0.35f, -0.4f);
     sc = tsb_finish();
-    st_check("room (tile 1x1)", sc, 0, 0, 0.70);
+    st_check("room (tile 1x1)", sc, 0, 0, 0.55, 0.05);
     /* the default 4 x 4 interleave + filter: at 48 x 32 the tile is coarse, error larger */
     memset(&d, 0, sizeof d);
     d.quality = ALVIS_QUALITY_FAST;
     d.flags = ALVIS_FLAG_NO_SKIP;
     CHECK(st_gles_desc(sc, &d, st_gl));
     CHECK(st_nonfinite(st_gl) == 0);
-    e = st_rel(st_gl, st_ref);
-    printf("  room (tile 4x4, filter)      gles rel_rmse %.4f\n", e);
-    CHECK(e <= 0.55);
+    st_bound("room (tile 4x4, filter)", "gles", st_recv(st_gl, st_ref), 0.85, 0.05);
 }
 
 /* The same room at 1e-3 m and 1e4 m: radiance is scale-invariant, so each renderer's two images
@@ -69,14 +75,14 @@ static void test_scale(void) {
     st_begin(1e-3, 0, 0, 0);
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.15f, 0.3f, -0.6f, 0.15f, 0.35f, -0.4f);
-    st_check("scale 1e-3", tsb_finish(), 0, 0, 0.70);
+    st_check("scale 1e-3", tsb_finish(), 0, 0, 0.55, 0.05);
     memcpy(ref_small, st_ref, sizeof st_ref);
     memcpy(gl_small, st_gl, sizeof st_gl);
     memcpy(cpu_small, st_cpu, sizeof st_cpu);
     st_begin(1e4, 0, 0, 0);
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.15f, 0.3f, -0.6f, 0.15f, 0.35f, -0.4f);
-    st_check("scale 1e4", tsb_finish(), 0, 0, 0.70);
+    st_check("scale 1e4", tsb_finish(), 0, 0, 0.55, 0.05);
     printf("  scale 1e-3 vs 1e4: ref %.2e gles %.2e\n", st_rel(ref_small, st_ref), st_rel(gl_small, st_gl));
     CHECK(st_rel(ref_small, st_ref) <= 1e-3);
     CHECK(st_rel(gl_small, st_gl) <= 1e-3);
@@ -100,7 +106,7 @@ static void test_offset(void) {
     st_begin(1, 1e5, 1e5, -1e5);
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.15f, 0.3f, -0.6f, 0.15f, 0.35f, -0.4f);
-    st_check("offset 1e5", tsb_finish(), 0, 0, 1.30);
+    st_check("offset 1e5", tsb_finish(), 0, 0, 1.00, 0.10);
     for (i = 0; i < SN; i += 3)
         acne += origin[i] > 0.005f && st_ref[i] == 0.0f && st_gl[i] > 0.0f;
     printf("  offset 1e5: reference acne pixels %d\n", acne);
@@ -116,7 +122,7 @@ static void test_touching(void) {
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.8f, 0, -0.7f, -0.3f, 1.0f, -0.3f);
     st_quad(tsb_material(0.6f, 0.5f, 0.4f, 0, 0, 0, 1), c0, c1, c3);
-    st_check("touching/crossing", tsb_finish(), 0, 0, 1.80);
+    st_check("touching/crossing", tsb_finish(), 0, 0, 1.35, 0.50);
 }
 
 /* Light tilted to 89 degrees from the floor, its lower edge 1 cm above it. measured */
@@ -132,7 +138,7 @@ static void test_grazing(void) {
     st_quad(tsb_material(0.7f, 0.7f, 0.7f, 0, 0, 0, 0), f0, f1, f3);
     st_quad(tsb_material(1, 1, 1, 3, 3, 3, 0), l0, l1, l3);
     st_look(0, 0.8f, 2.5f, 0, 0.1f, -0.5f, 1.0f);
-    st_check("grazing light", tsb_finish(), 0, 0, 0.30);
+    st_check("grazing light", tsb_finish(), 0, 0, 1.45, 0.20);
 }
 
 /* Camera exactly in the light's plane: the light is seen edge-on. measured */
@@ -141,7 +147,7 @@ static void test_edge_on(void) {
     st_begin(1, 0, 0, 0);
     st_room(3);
     st_look(0, 1.0f, 2.5f, 0, 1.0f, -0.5f, 1.2f);
-    st_check("light edge-on", tsb_finish(), 0, 0, 0.05);
+    st_check("light edge-on", tsb_finish(), 0, 0, 0.05, 0.05);
 }
 
 /* 1000:1 LED strip, 2 m by 2 mm, radiance 300 (about the room light's power). measured */
@@ -154,7 +160,7 @@ static void test_strip(void) {
     st_quad(tsb_material(1, 1, 1, 300, 300, 300, 0), l0, l1, l3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.2f, 0, -0.7f, 0.2f, 0.4f, -0.3f);
     st_look(0, 0.8f, 2.5f, 0, 0.2f, -0.5f, 1.0f);
-    st_check("LED strip 1000:1", tsb_finish(), 0, 0, 0.55);
+    st_check("LED strip 1000:1", tsb_finish(), 0, 0, 0.40, 0.05);
 }
 
 /* A 2 cm light (voxel 6.25 cm at res 64 over 4 m), radiance 1800. measured */
@@ -167,7 +173,7 @@ static void test_tiny_light(void) {
     st_quad(tsb_material(1, 1, 1, 1800, 1800, 1800, 0), l0, l1, l3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.2f, 0.4f, -0.7f, 0.2f, 0.45f, -0.3f);
     st_look(0, 0.8f, 2.5f, 0, 0.2f, -0.5f, 1.0f);
-    st_check("light < 1 voxel", tsb_finish(), 0, 0, 1.45);
+    st_check("light < 1 voxel", tsb_finish(), 0, 0, 1.05, 0.10);
 }
 
 /* A 5 mm thick plank (voxel 6.25 cm) casting a shadow: the shadow centre must be darker than
@@ -181,7 +187,7 @@ static void test_thin_occluder(void) {
     st_begin(1, 0, 0, 0);
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.25f, 0.5f, -0.65f, 0.25f, 0.505f, -0.35f);
-    st_check("thin occluder", tsb_finish(), 0, 0, 0.75);
+    st_check("thin occluder", tsb_finish(), 0, 0, 0.60, 0.15);
     /* shadow under the plank: rows/columns from the reference's darkest floor region */
     printf("  thin occluder: shadow ref %.4f gles %.4f open %.4f\n", st_region(st_ref, 20, 28, 14, 18),
            st_region(st_gl, 20, 28, 14, 18), st_region(open, 20, 28, 14, 18));
@@ -194,16 +200,23 @@ static void test_touching_occluder(void) {
     st_begin(1, 0, 0, 0);
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.2f, 0, -0.6f, 0.2f, 0.3f, -0.2f);
-    st_check("occluder on receiver", tsb_finish(), 0, 0, 0.55);
+    st_check("occluder on receiver", tsb_finish(), 0, 0, 0.45, 0.05);
 }
 
 /* An occluder above the camera's view (the camera looks down at the floor; the plank is
  * above the top of the frustum) must still shadow the floor: compare with the room without
- * it. measured */
+ * it. The open room is checked against its reference like every case; with the plank the view
+ * is (nearly) umbra (reference mean over the receivers 0.0012, 2% of the open room's; GLES and
+ * CPU give 0 there: voxel 64 grows the plank), where a relative error is ill-conditioned, so
+ * that image's receiver RMSE is bounded against the open room's receiver mean instead
+ * (measured 0.037 of it). measured */
 static void test_offscreen_occluder(void) {
     static float open[SN];
     static const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
     static const float l0[3] = {-0.3f, 2, -0.2f}, l1[3] = {0.3f, 2, -0.2f}, l3[3] = {-0.3f, 2, 0.2f};
+    alvis_compare_result e, c;
+    double open_mean = 0;
+    alvis_scene *sc;
     int pass;
     NEED_GL();
     for (pass = 0; pass < 2; pass++) {
@@ -213,8 +226,25 @@ static void test_offscreen_occluder(void) {
         if (pass) st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.3f, 1.4f, -0.3f, 0.3f, 1.45f, 0.3f);
         /* looks straight down from 1 m with a narrow fov: sees only the floor around 0 */
         st_look(0, 1.0f, 0.001f, 0, 0, 0, 0.6f);
-        if (!pass) CHECK(st_gles(tsb_finish(), 0, 0, open));
-        else st_check("offscreen occluder", tsb_finish(), 0, 0, 3.90);
+        sc = tsb_finish();
+        if (!pass) {
+            st_check("offscreen occluder: open", sc, 0, 0, 0.05, 0.05);
+            memcpy(open, st_gl, sizeof open);
+            open_mean = st_recv(st_ref, st_ref).mean_b;
+            continue;
+        }
+        CHECK(sc && st_receivers(sc) > 0);
+        if (!sc) return;
+        CHECK(st_reference(sc, st_ref));
+        CHECK(st_gles(sc, 0, 0, st_gl));
+        CHECK(st_cpu_render(sc, 0, 0, st_cpu));
+        CHECK(st_nonfinite(st_ref) == 0 && st_nonfinite(st_gl) == 0 && st_nonfinite(st_cpu) == 0);
+        e = st_recv(st_gl, st_ref);
+        c = st_recv(st_cpu, st_ref);
+        printf("  offscreen occluder: ref mean %.4g (open %.4g); recv rmse / open mean gles %.4f "
+               "cpu %.4f (bound 0.10)\n", e.mean_b, open_mean, e.rmse / open_mean,
+               c.rmse / open_mean);
+        CHECK(open_mean > 0 && e.rmse <= 0.10 * open_mean && c.rmse <= 0.10 * open_mean);
     }
     printf("  offscreen occluder: centre ref %.4f gles %.4f open %.4f\n", st_region(st_ref, 16, 32, 10, 22),
            st_region(st_gl, 16, 32, 10, 22), st_region(open, 16, 32, 10, 22));
@@ -258,7 +288,7 @@ static void test_degenerate(void) {
     sc = tsb_finish();
     CHECK(sc != NULL);
     if (sc) CHECK(sc->degenerate_triangles >= 1);
-    st_check("degenerate/duplicate tris", sc, 0, 0, 0.70);
+    st_check("degenerate/duplicate tris", sc, 0, 0, 0.55, 0.10);
     printf("  junk vs clean: gles %.2e\n", st_rel(st_gl, clean));
     CHECK(st_rel(st_gl, clean) <= 1e-3);
 }
@@ -288,7 +318,7 @@ static void test_nan_positions(void) {
     if (!sc) return;
     CHECK(sc->degenerate_triangles == 3);
     CHECK(isfinite(sc->bounds_min[0]) && isfinite(sc->bounds_max[1]) && isfinite(sc->bounds_min[2]));
-    st_check("NaN/Inf positions", sc, 0, 0, 0.05);
+    st_check("NaN/Inf positions", sc, 0, 0, 0.05, 0.05);
 }
 
 /* A zero-area light: finalize reports ALVIS_E_DEGENERATE naming the mesh; VPL selection on a
@@ -343,7 +373,7 @@ static void test_hdr(void) {
     st_quad(lm, l0, l1, l3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.15f, 0.3f, -0.6f, 0.15f, 0.35f, -0.4f);
     st_look(0, 0.8f, 2.5f, 0, 0.2f, -0.5f, 1.0f);
-    st_check("HDR 1e4", tsb_finish(), 0, 0, 0.60);
+    st_check("HDR 1e4", tsb_finish(), 0, 0, 0.45, 0.05);
 }
 
 /* All-black light frame: every non-emissive pixel exactly 0 in both renderers. */
@@ -403,6 +433,7 @@ static void test_vpl_extremes(void) {
     CHECK(sc != NULL);
     if (!sc) return;
     CHECK(st_reference(sc, st_ref));
+    CHECK(st_receivers(sc) > 0);
     memset(&d, 0, sizeof d);
     d.quality = ALVIS_QUALITY_FAST;
     d.flags = ALVIS_FLAG_NO_SKIP;
@@ -410,25 +441,21 @@ static void test_vpl_extremes(void) {
     d.tile_w = d.tile_h = 1;
     CHECK(st_gles_desc(sc, &d, st_gl));
     CHECK(st_nonfinite(st_gl) == 0);
-    e = st_rel(st_gl, st_ref);
-    printf("  1 VPL                        gles rel_rmse %.4f\n", e);
-    CHECK(e <= 1.15);
+    st_bound("1 VPL", "gles", st_recv(st_gl, st_ref), 0.90, 0.10);
     d.vpls = 4096;
     CHECK(st_gles_desc(sc, &d, st_gl));
     CHECK(st_nonfinite(st_gl) == 0);
-    e = st_rel(st_gl, st_ref);
     /* GLES used to depart from the CPU method above ~1100 VPLs a subset (0.478 at 4096):
      * llvmpipe ends every loop of an invocation after 65535 iterations in all, which cut
      * marches short. The gather now runs in passes under that budget (gles/frame.c); GLES
      * and CPU agree again (measured 0.304 both, gles vs cpu 0.0000). Bound: 2x measured. */
-    printf("  4096 VPLs                    gles rel_rmse %.4f\n", e);
-    CHECK(e <= 0.65);
+    st_bound("4096 VPLs", "gles", st_recv(st_gl, st_ref), 0.50, 0.05);
     CHECK(st_cpu_render(sc, 4096, 0, st_cpu));
     CHECK(st_nonfinite(st_cpu) == 0);
-    e = st_rel(st_cpu, st_ref);
-    printf("  4096 VPLs                    cpu rel_rmse %.4f, gles vs cpu %.4f\n", e, st_rel(st_gl, st_cpu));
-    CHECK(e <= 0.65);
-    CHECK(st_rel(st_gl, st_cpu) < 0.01);
+    st_bound("4096 VPLs", "cpu", st_recv(st_cpu, st_ref), 0.50, 0.05);
+    e = st_recv(st_gl, st_cpu).rel_rmse;
+    printf("  4096 VPLs                    gles vs cpu recv rel_rmse %.4f\n", e);
+    CHECK(e < 0.01);
 }
 
 /* Voxel grids at the limits 32 and 512. measured */
@@ -439,8 +466,8 @@ static void test_voxel_extremes(void) {
     st_room(3);
     st_box(tsb_material(0.6f, 0.6f, 0.6f, 0, 0, 0, 0), -0.15f, 0.3f, -0.6f, 0.15f, 0.35f, -0.4f);
     sc = tsb_finish();
-    st_check("voxel_res 32", sc, 0, ALVIS_VOXEL_RES_MIN, 1.85);
-    st_check("voxel_res 512 (no coarse)", sc, 0, -ALVIS_VOXEL_RES_MAX, 0.10);
+    st_check("voxel_res 32", sc, 0, ALVIS_VOXEL_RES_MIN, 1.45, 0.25);
+    st_check("voxel_res 512 (no coarse)", sc, 0, -ALVIS_VOXEL_RES_MAX, 0.05, 0.05);
 }
 
 static int gl_names_in_use(void) {

@@ -1,8 +1,9 @@
 /* Numerical stress subset on the OSMesa backend (GL 4.5 core with ARB_ES3_1_compatibility; it
  * cannot share a process with EGL, so it is its own program). Same generated scenes and bounds
- * as tests/stress/test_stress.c (2x the EGL-measured rel_rmse; OSMesa runs the same llvmpipe
- * rasterizer, measured values equal to the EGL ones: room 0.341, scale 0.344, offset 0.626,
- * NaN/Inf 0.0012, HDR 0.299). */
+ * as tests/stress/test_stress.c (receiver rel_rmse and bias, 2x the EGL-measured values;
+ * OSMesa runs the same llvmpipe rasterizer, measured values equal to the EGL ones: room
+ * 0.263 / -0.024, scale 0.267 / -0.025, offset 0.488 / -0.002 (CPU 0.264 / -0.028), NaN/Inf
+ * 0.0009 / 0.000, HDR 0.210 / -0.008). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -16,7 +17,7 @@ static int have_gl;
 
 #define NEED_GL()                                                                            \
     do {                                                                                     \
-        if (!have_gl) SKIP("no OSMesa context");                                             \
+        if (!have_gl) SKIP_NO_GL("no OSMesa context");                                       \
     } while (0)
 
 static void box(void) {
@@ -28,7 +29,7 @@ static void test_room(void) {
     st_begin(1, 0, 0, 0);
     st_room(3);
     box();
-    st_check("osmesa room", tsb_finish(), 0, 0, 0.70);
+    st_check("osmesa room", tsb_finish(), 0, 0, 0.55, 0.05);
 }
 
 /* 1e-3 vs 1e4: equal images (radiance is scale-invariant) */
@@ -38,12 +39,12 @@ static void test_scale(void) {
     st_begin(1e-3, 0, 0, 0);
     st_room(3);
     box();
-    st_check("osmesa scale 1e-3", tsb_finish(), 0, 0, 0.70);
+    st_check("osmesa scale 1e-3", tsb_finish(), 0, 0, 0.55, 0.05);
     memcpy(small, st_gl, sizeof small);
     st_begin(1e4, 0, 0, 0);
     st_room(3);
     box();
-    st_check("osmesa scale 1e4", tsb_finish(), 0, 0, 0.70);
+    st_check("osmesa scale 1e4", tsb_finish(), 0, 0, 0.55, 0.05);
     CHECK(st_rel(small, st_gl) <= 1e-3);
 }
 
@@ -52,7 +53,7 @@ static void test_offset(void) {
     st_begin(1, 1e5, 1e5, -1e5);
     st_room(3);
     box();
-    st_check("osmesa offset 1e5", tsb_finish(), 0, 0, 1.30);
+    st_check("osmesa offset 1e5", tsb_finish(), 0, 0, 1.00, 0.10);
 }
 
 static void test_nan(void) {
@@ -71,7 +72,7 @@ static void test_nan(void) {
     tsb_end_mesh();
     sc = tsb_finish();
     CHECK(sc != NULL && sc->degenerate_triangles == 2);
-    st_check("osmesa NaN/Inf", sc, 0, 0, 0.05);
+    st_check("osmesa NaN/Inf", sc, 0, 0, 0.05, 0.05);
 }
 
 static void test_hdr(void) {
@@ -89,7 +90,7 @@ static void test_hdr(void) {
     st_quad(lm, l0, l1, l3);
     box();
     st_look(0, 0.8f, 2.5f, 0, 0.2f, -0.5f, 1.0f);
-    st_check("osmesa HDR 1e4", tsb_finish(), 0, 0, 0.60);
+    st_check("osmesa HDR 1e4", tsb_finish(), 0, 0, 0.45, 0.05);
 }
 
 int main(void) {

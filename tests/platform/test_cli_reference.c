@@ -9,7 +9,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "alvis_bvh.h"
 #include "alvis_io.h"
+#include "alvis_metrics.h"
 #include "alvis_reference.h"
 #include "harness.h"
 
@@ -86,6 +88,8 @@ static void test_compare_values(void) {
     CHECK_NEAR(value_of(out, "relmse"), 0.991333547, 1e-8);
     CHECK_NEAR(value_of(out, "psnr"), 4.259687323, 1e-8);
     CHECK_NEAR(value_of(out, "max_abs"), 2.0, 0);
+    CHECK_NEAR(value_of(out, "bias"), 0.2, 1e-8); /* (1/6) / (5/6) */
+    CHECK(strstr(out, "all_rel_rmse=") == NULL);
     CHECK_NEAR(value_of(out, "nonfinite"), 0, 0);
     CHECK_NEAR(value_of(out, "pixels"), 2, 0);
     snprintf(args, sizeof args, "compare %s %s --mask %s", in_dir("a.pfm"), in_dir("b.pfm"),
@@ -94,6 +98,9 @@ static void test_compare_values(void) {
     CHECK_NEAR(value_of(out, "rmse"), 1.290994449, 1e-8);
     CHECK_NEAR(value_of(out, "psnr"), -2.218487496, 1e-8);
     CHECK_NEAR(value_of(out, "pixels"), 1, 0);
+    CHECK_NEAR(value_of(out, "bias"), 1.0, 1e-8);             /* over the mask: (3/3) / 1 */
+    CHECK_NEAR(value_of(out, "all_rel_rmse"), 1.469693846, 1e-8); /* the whole image's */
+    CHECK_NEAR(value_of(out, "all_bias"), 0.2, 1e-8);
     snprintf(args, sizeof args, "compare %s %s", in_dir("b.pfm"), in_dir("b.pfm"));
     CHECK(run(args, out, sizeof out) == 0);
     CHECK(strstr(out, "psnr=inf\n") != NULL);
@@ -170,6 +177,31 @@ static void test_reference_matches_library(void) {
     CHECK(nonzero > 100); /* the fitted camera sees the lit floor */
     alvis_image_free(&im);
     alvis_scene_free(&sc);
+    /* --mask-out: the receiver mask of the same (fitted) view, as alvis_receiver_mask gives */
+    snprintf(args, sizeof args, "reference %s --size 24x16 --out %s --mask-out %s --spp 1 --quiet",
+             in_dir("t.obj"), in_dir("o.pfm"), in_dir("m.pfm"));
+    CHECK(run(args, NULL, 0) == 0);
+    CHECK(alvis_image_read_linear(in_dir("m.pfm"), &im, err, sizeof err) == ALVIS_OK);
+    CHECK(alvis_scene_import(in_dir("t.obj"), &sc, err, sizeof err) == ALVIS_OK);
+    if (im.rgb && sc.positions) {
+        size_t size = alvis_bvh_size(sc.triangle_count);
+        void *mem = malloc(size);
+        alvis_bvh bvh;
+        alvis_camera cam;
+        alvis_pixel_counts n;
+        int ones = 0;
+        alvis_camera_fit(sc.bounds_min, sc.bounds_max, &cam);
+        CHECK(!sc.has_camera && mem && alvis_bvh_build(&sc, mem, size, &bvh) == ALVIS_OK);
+        CHECK(alvis_receiver_mask(&bvh, &cam, 24, 16, rgb, &n) == ALVIS_OK);
+        CHECK(im.width == 24 && im.height == 16 && !memcmp(im.rgb, rgb, sizeof rgb));
+        for (i = 0; i < 24 * 16; i++) ones += im.rgb[i * 3] == 1.0f;
+        printf("     --mask-out: %d receivers (background %d, emitter %d, unlit %d)\n", ones,
+               (int)n.background, (int)n.emitter, (int)n.unlit);
+        CHECK(ones == (int)n.receiver && n.receiver > 20 && n.background > 0 && n.emitter > 0);
+        free(mem);
+    }
+    alvis_image_free(&im);
+    alvis_scene_free(&sc);
     /* --quiet prints nothing; PNG output by extension */
     snprintf(args, sizeof args, "reference %s --size 8x8 --out %s --spp 1 --quiet", in_dir("t.obj"),
              in_dir("o.png"));
@@ -182,7 +214,9 @@ static void test_reference_bad_usage(void) {
     char args[1024];
     static const char *bad[] = {"--size 0x0 --out X.pfm", "--size 8x --out X.pfm", "--out X.pfm",
                                 "--size 8x8", "--size 8x8 --out X.jpg", "--size 8x8 --out X.pfm --spp",
-                                "--size 8x8 --out X.pfm --spp 0", "--size 8x8 --out X.pfm --wat"};
+                                "--size 8x8 --out X.pfm --spp 0", "--size 8x8 --out X.pfm --wat",
+                                "--size 8x8 --out X.pfm --mask-out X.jpg",
+                                "--size 8x8 --out X.pfm --mask-out"};
     size_t i;
     for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         char a2[512], *p;

@@ -137,9 +137,12 @@ $(BUILD)/data/%: data/%.c $(ALVIS_AR)
 
 test: deps
 	@$(MAKE) --no-print-directory _test
+# the install test checks packaging (NEEDED, pkg-config, static links), which a sanitizer build
+# changes by design (libasan in NEEDED): check-asan leaves it out (INSTALL_TEST=)
+INSTALL_TEST ?= tests/install/test_install.sh
 _test: _all $(UNIT_TESTS) $(OTHER_TESTS) $(BUILD)/tests/stress/soak
 	@ALVIS_BUILD=$(BUILD) sh tests/run.sh $(BUILD) $(CORE_OBJ) -- $(UNIT_TESTS) $(OTHER_TESTS) \
-	  tests/install/test_install.sh
+	  $(INSTALL_TEST)
 
 demo: deps
 	@$(MAKE) --no-print-directory _demo
@@ -165,7 +168,7 @@ MESA_DRI ?= $(firstword $(wildcard /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so))
 ASAN_ENV = $(LSAN_ENV) $(if $(MESA_DRI),LD_PRELOAD=$(MESA_DRI) ASAN_OPTIONS=verify_asan_link_order=0)
 check-asan: deps
 	@$(ASAN_ENV) $(MAKE) --no-print-directory BUILD=build/asan OPT="-O1 -g -fno-omit-frame-pointer" \
-	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" _test
+	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined" INSTALL_TEST= _test
 
 # The accuracy tests must be able to fail: a build whose gather adds no light
 # (-DALVIS_TEST_ZERO_GATHER, gles/pass_gather.c) must fail every one of these suites (tests/run.sh

@@ -136,6 +136,11 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
         }
         glDrawArrays(GL_TRIANGLES, 0, 3);
     }
+#ifdef ALVIS_TEST_ZERO_GATHER /* `make check-broken`: a gather that adds no light must fail tests */
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e_read);
+    glClearBufferfv(GL_COLOR, 0, (const GLfloat[4]){0, 0, 0, 0});
+    glClearBufferfv(GL_COLOR, 1, (const GLfloat[4]){0, 0, 0, 0});
+#endif
     glDisable(GL_BLEND);
     if (cache == 3) r->tg.vis_cur = write_vis;
 }

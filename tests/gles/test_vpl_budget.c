@@ -73,8 +73,7 @@ static void test_vpls_65536(void) { budget(65536, 0); }
 int main(void) {
     char err[256];
     if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
-        printf("SKIP gles: %s\n", err);
-        TEST_MAIN_END();
+        TH_NO_GL_MAIN("gles", err);
     }
     RUN(test_vpls_8192);
     RUN(test_vpls_16384);

@@ -121,6 +121,9 @@ for p in embed_c embed_cpp embed_static hello_c hello_cpp; do
   case $p in hello_*) out=$("./$p" "$root/data/scenes/quad_light.gltf" 2>&1);; *) out=$("./$p" 2>&1);; esac
   rc=$?
   echo "$out" | grep -v '^desc-'
+  if [ $rc -eq 77 ] && { [ "${CI:-}" = true ] || [ "${ALVIS_REQUIRE_GL:-0}" = 1 ]; }; then
+    bad "$p: no GL context (required: CI=true or ALVIS_REQUIRE_GL=1)"; continue
+  fi
   if [ $rc -eq 77 ]; then echo "SKIP $p: no GL context"; skip=$((skip+1)); continue; fi
   case $p in
     hello_*) check "$p renders the quad light's floor within 10% of Lambert's formula" "[ $rc -eq 0 ]";;

@@ -140,6 +140,63 @@ int alvis_voxel_segment_blocked_box(const alvis_voxel_grid *g, const float a[3],
                                     const float b[3], const int lo[3], const int hi[3],
                                     uint32_t *steps);
 
+/* ---------------------------------------------------------------- occupancy hierarchy */
+
+/* OR-reduced occupancy levels over a fine grid (core/voxel_hier.c), for a march that steps
+ * over empty blocks. Level L (1..levels) has one bit per block of 2^L x 2^L x 2^L fine voxels:
+ * res_L[k] = ceil(res_{L-1}[k] / 2) (res_0 = the fine res), bit set iff any fine voxel of the
+ * block inside the fine grid is set. Each level uses the fine grid's word layout with its
+ * own res (word ((z >> 5) * ry + y) * rx + x, bit z & 31; ceil(res_L[2] / 32) word rows), the
+ * levels one after the other in one caller-owned array from word_offset[L]. The GLES pass
+ * (gles/pass_voxel_levels.c) builds the same words on the GPU. */
+#define ALVIS_VOXEL_HIER_LEVELS_MAX 6
+#define ALVIS_VOXEL_HIER_LEVELS_DEFAULT 5 /* blocks up to 32^3 fine voxels */
+
+typedef struct alvis_voxel_hier {
+    int levels;                                      /* 0 = none (the fine march alone) */
+    int res[ALVIS_VOXEL_HIER_LEVELS_MAX + 1][3];     /* [0] = the fine res */
+    size_t word_offset[ALVIS_VOXEL_HIER_LEVELS_MAX + 1]; /* [L] for L >= 1; [0] unused (0) */
+    uint32_t *words;
+    size_t word_count;                               /* all levels */
+} alvis_voxel_hier;
+
+/* Fills res/word_offset/word_count of `levels` levels over `fine` (levels clamped to
+ * [0, ALVIS_VOXEL_HIER_LEVELS_MAX]) and returns the total word count; 0 for a fine grid
+ * without res. dest->words is left NULL. */
+size_t alvis_voxel_hier_layout(const alvis_voxel_grid *fine, int levels, alvis_voxel_hier *dest);
+
+/* Builds the levels from the fine grid's words (level 1 from the fine words, level L + 1
+ * from level L: each word ORs 2 x 2 columns of two words below, pairs of bits folded).
+ * ALVIS_E_ARGUMENT fine grid without words; ALVIS_E_CAPACITY words NULL or capacity below
+ * the layout's word count (dest->levels then 0). */
+alvis_status alvis_voxel_hier_build(const alvis_voxel_grid *fine, int levels, uint32_t *words,
+                                    size_t capacity, alvis_voxel_hier *dest);
+
+/* Bit of block (x, y, z) of level L (0: the fine grid); outside reads 0. */
+int alvis_voxel_hier_get(const alvis_voxel_grid *fine, const alvis_voxel_hier *h, int level,
+                         int x, int y, int z);
+
+/* The hierarchical march: returns exactly alvis_voxel_segment_blocked(fine, a, b) (the same
+ * bit for every segment; h == NULL or h->levels == 0: the fine march itself). It follows the
+ * fine DDA's state (voxel, per-axis next-boundary parameters, computed with the same formula)
+ * but, in a voxel whose level-L block is empty, jumps to the state the fine DDA has at its
+ * first voxel outside the block: the exit axis m is the smallest block-face parameter te
+ * (ties: lower axis) and every other axis k has taken exactly its crossings with parameter
+ * < te (or == te when k < m). The jump is taken only when te < t1 and the other axes' voxel
+ * (estimated, then checked against both neighbouring crossings) verifies; te > t1 ends the
+ * march unblocked (the fine march ends in the empty block); otherwise it descends or steps
+ * finely. Level: starts at 1, +1 after a jump, -1 at an occupied block, back to 1 when a
+ * fine step enters a new 2^3 block. *steps = loop iterations (one grid read each), at most
+ * 2 * (res[0] + res[1] + res[2] + 3). */
+int alvis_voxel_segment_blocked_hier(const alvis_voxel_grid *fine, const alvis_voxel_hier *h,
+                                     const float a[3], const float b[3], uint32_t *steps);
+
+/* Same, with alvis_voxel_segment_blocked_box's voxel box: returns exactly its result. */
+int alvis_voxel_segment_blocked_hier_box(const alvis_voxel_grid *fine,
+                                         const alvis_voxel_hier *h, const float a[3],
+                                         const float b[3], const int lo[3], const int hi[3],
+                                         uint32_t *steps);
+
 /* ---------------------------------------------------------------- coarse visibility */
 
 #define ALVIS_COARSE_ANY 1u /* some fine voxel of the cell is set */
@@ -228,6 +285,14 @@ int alvis_voxel_visible_classified(const alvis_voxel_grid *fine,
                                    const alvis_coarse_grid *coarse, const uint32_t *classes,
                                    uint32_t cluster_count, const float a[3], const float b[3],
                                    uint32_t cluster, uint32_t *steps);
+
+/* alvis_voxel_visible_classified with the hierarchical marches (h may be NULL): the same
+ * result for every input. */
+int alvis_voxel_visible_classified_hier(const alvis_voxel_grid *fine,
+                                        const alvis_voxel_hier *h,
+                                        const alvis_coarse_grid *coarse, const uint32_t *classes,
+                                        uint32_t cluster_count, const float a[3],
+                                        const float b[3], uint32_t cluster, uint32_t *steps);
 
 #ifdef __cplusplus
 }

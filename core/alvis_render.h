@@ -50,6 +50,9 @@ typedef struct alvis_render_params {
                                  filter averages only the visible fraction, E = F * sum w S /
                                  sum w U, F = every VPL unshadowed at the pixel, S / U = the
                                  subset's shadowed / unshadowed sums; 0: E = sum w S / sum w */
+    int fine_march;           /* 1: march the fine grid alone; 0: over the occupancy levels
+                                 (alvis_voxel_segment_blocked_hier: the same visibility bits,
+                                 fewer steps) */
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
@@ -66,8 +69,9 @@ typedef struct alvis_render_stats {
     uint64_t vpl_evaluations;  /* (pixel, VPL) pairs considered */
     uint64_t vpls_skipped;     /* pairs skipped before visibility: back-facing or zero power */
     uint64_t near_field;       /* pairs evaluated with the exact rectangle integral */
-    uint64_t fine_steps;       /* fine voxel march steps */
+    uint64_t fine_steps;       /* voxel march steps (loop iterations, one grid read each) */
     uint64_t coarse_skipped;   /* fine traversals skipped by coarse visibility */
+    uint64_t marches;          /* voxel marches run (fine_steps / marches: steps per ray) */
     int vpl_count;             /* VPLs over all lights */
     int nonfinite_texels;      /* light texels read as 0 */
 } alvis_render_stats;

@@ -78,11 +78,13 @@ typedef struct alvis__voxel_state {
     uint32_t *classes;
     uint32_t cluster_count;
     float eps;
+    alvis_voxel_hier hier; /* occupancy levels (levels 0 with params.fine_march) */
 } alvis__voxel_state;
 
 typedef struct alvis__layout {
     size_t bvh, bvh_mem, vpls, vpl_count, ilv, first, scratch, gbuf, irr;
     size_t vox, words, flags, mask, classes, total;
+    size_t hier, hier_words; /* occupancy levels */
     size_t word_count, cell_count, class_words;
     size_t unsh; /* per-pixel unshadowed subset sums (ratio estimator) */
     size_t fsamp; /* F of the ratio estimator at even (i, j) pixels, rgb + valid */
@@ -136,6 +138,11 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
         L->word_count = g.word_count;
         L->vox = off; off = alvis__al(off + sizeof(alvis__voxel_state));
         L->words = off; off = alvis__al(off + L->word_count * sizeof(uint32_t));
+        if (!p->fine_march) {
+            alvis_voxel_hier hl;
+            L->hier_words = alvis_voxel_hier_layout(&g, ALVIS_VOXEL_HIER_LEVELS_DEFAULT, &hl);
+            L->hier = off; off = alvis__al(off + L->hier_words * sizeof(uint32_t));
+        }
         if (p->coarse_visibility) {
             L->cell_count = alvis_coarse_cell_count(&g, p->coarse_factor);
             L->class_words = alvis_vis_class_words(L->cell_count, nl * (uint32_t)(kx * ky));
@@ -223,6 +230,12 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
         st = alvis_voxelize_scene(&vx->grid, sc, NULL, NULL, 0);
         if (st != ALVIS_OK) return st;
         vx->eps = (float)ALVIS_VOXEL_OFFSET_CELLS * vx->grid.cell;
+        if (!p->fine_march) {
+            st = alvis_voxel_hier_build(&vx->grid, ALVIS_VOXEL_HIER_LEVELS_DEFAULT,
+                                        (uint32_t *)(void *)(base + L.hier), L.hier_words,
+                                        &vx->hier);
+            if (st != ALVIS_OK) return st;
+        }
         if (p->coarse_visibility) {
             uint8_t *mask = (uint8_t *)(base + L.mask);
             vx->cluster_count = sc->light_count * (uint32_t)(f->params.cluster_x * f->params.cluster_y);
@@ -358,12 +371,15 @@ static int alvis__visible(const alvis_cpu_frame *f, const alvis_light *L, const 
                     ALVIS_VIS_UNOCCLUDED)
                     st->coarse_skipped++;
             }
-            vis = alvis_voxel_visible_classified(&vx->grid, &vx->coarse, vx->classes,
-                                                 vx->cluster_count, a, b, cl, &steps);
+            /* the hierarchical march (vx->hier.levels 0: the fine one), same bits */
+            vis = alvis_voxel_visible_classified_hier(&vx->grid, &vx->hier, &vx->coarse,
+                                                      vx->classes, vx->cluster_count, a, b,
+                                                      cl, &steps);
         } else {
-            vis = !alvis_voxel_segment_blocked(&vx->grid, a, b, &steps);
+            vis = !alvis_voxel_segment_blocked_hier(&vx->grid, &vx->hier, a, b, &steps);
         }
         st->fine_steps += steps;
+        st->marches++;
         return vis;
     }
 #else
@@ -456,6 +472,7 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
         stats->near_field += st.near_field;
         stats->fine_steps += st.fine_steps;
         stats->coarse_skipped += st.coarse_skipped;
+        stats->marches += st.marches;
     }
 }
 

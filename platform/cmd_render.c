@@ -501,7 +501,7 @@ int alvis_cmd_render(int argc, char **argv) {
     }
     if (!o.quiet && ctx) fprintf(stderr, "alvis render: %s\n", alvis_context_describe(ctx));
     double t0 = now_s();
-    uint64_t fine_steps = 0, coarse_skipped = 0, evaluations = 0;
+    uint64_t fine_steps = 0, coarse_skipped = 0, evaluations = 0, marches = 0;
     double unocc = 0.0;
     for (int64_t k = a; k < b; k++) {
         frame_times *ft = &times[k - a];
@@ -536,6 +536,7 @@ int alvis_cmd_render(int argc, char **argv) {
                 goto done;
             }
             fine_steps += rs.fine_steps;
+            marches += rs.marches;
             coarse_skipped += rs.coarse_skipped;
             evaluations += rs.vpl_evaluations;
         } else {
@@ -600,9 +601,11 @@ int alvis_cmd_render(int argc, char **argv) {
         int n = (int)nframes;
         if (cpu)
             fprintf(stderr, "stats: backend=cpu frame_ms=%.2f vpl_evaluations=%llu fine_steps=%llu "
-                            "coarse_skipped=%llu\n",
+                            "coarse_skipped=%llu marches=%llu steps_per_march=%.2f\n",
                     median_of(times, n, offsetof(frame_times, wall)), (unsigned long long)evaluations,
-                    (unsigned long long)fine_steps, (unsigned long long)coarse_skipped);
+                    (unsigned long long)fine_steps, (unsigned long long)coarse_skipped,
+                    (unsigned long long)marches,
+                    marches ? (double)fine_steps / (double)marches : 0.0);
         else
             fprintf(stderr,
                     "stats: backend=%s median_ms light=%.2f voxelize=%.2f coarse=%.2f gbuffer=%.2f "

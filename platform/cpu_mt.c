@@ -97,6 +97,7 @@ alvis_status alvis_cpu_render_mt(const alvis_scene *scene, const alvis_render_pa
             stats->near_field += jobs[i].stats.near_field;
             stats->fine_steps += jobs[i].stats.fine_steps;
             stats->coarse_skipped += jobs[i].stats.coarse_skipped;
+            stats->marches += jobs[i].stats.marches;
         }
         for (l = 0; l < scene->light_count; l++) stats->vpl_count += frame.vpl_count[l];
         stats->nonfinite_texels = frame.nonfinite_texels;

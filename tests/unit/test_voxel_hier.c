@@ -3,6 +3,7 @@
  * visibility bit for every segment) on random grids, adversarial segments (block corners,
  * faces, ties, axis-aligned, degenerate) and voxelized test scenes with renderer-like
  * segments (receiver pushed off its surface to a point on the light). */
+#include "alvis_render.h"
 #include "alvis_voxel.h"
 #include "harness.h"
 #include "scene_builder.h"
@@ -220,7 +221,7 @@ static void test_march_edges(void) {
 
 static float lp0[3] = {-0.8f, 1, -1.8f}, lp1[3] = {0.8f, 1, -1.8f}, lp3[3] = {-0.8f, 1.9f, -1.8f};
 
-static alvis_scene *room(void) {
+static void room_build(void) {
     float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
     float w0[3] = {-2, 0, -2}, w1[3] = {2, 0, -2}, w3[3] = {-2, 3, -2};
     float b0[3] = {-1.2f, 0, -0.5f}, b1[3] = {-0.6f, 0.6f, 0.1f};
@@ -236,6 +237,10 @@ static alvis_scene *room(void) {
     tsb_box(m, b0, b1);
     tsb_box(m, c0, c1);
     tsb_quad(m, p0, p1, p3); /* a tilted floating panel */
+}
+
+static alvis_scene *room(void) {
+    room_build();
     return tsb_finish();
 }
 
@@ -307,11 +312,59 @@ static void test_march_scene(void) {
     CHECK(bad == 0);
 }
 
+/* The CPU renderer with the hierarchical march gives the fine march's image byte for byte
+ * (coarse classes on and off, two resolutions), in fewer steps. */
+static void test_cpu_render_identical(void) {
+    float eye[3] = {0.3f, 1.6f, 2.4f}, target[3] = {0, 0.5f, -0.5f};
+    alvis_scene *sc;
+    int W = 64, H = 48, r, c;
+    size_t bytes;
+    void *ws;
+    float *img_f = malloc(sizeof(float) * 3 * 64 * 48), *img_h = malloc(sizeof(float) * 3 * 64 * 48);
+    room_build();
+    tsb_look_at(eye, target, 0.9f);
+    sc = tsb_finish();
+    CHECK(sc != NULL && img_f && img_h);
+    if (!sc || !img_f || !img_h) { free(img_f); free(img_h); return; }
+    for (r = 0; r < 2; r++)
+        for (c = 0; c < 2; c++) {
+            alvis_render_params p;
+            alvis_render_stats sf, sh;
+            alvis_quality_preset(ALVIS_QUALITY_DEFAULT, W, H, &p);
+            p.voxel_res = r ? 256 : 96;
+            p.coarse_visibility = c;
+            p.fine_march = 1;
+            bytes = alvis_cpu_workspace_size(sc, &p);
+            ws = malloc(bytes);
+            CHECK(ws != NULL);
+            if (!ws) continue;
+            CHECK(alvis_cpu_render(sc, &p, ws, bytes, img_f, &sf) == ALVIS_OK);
+            free(ws);
+            p.fine_march = 0;
+            bytes = alvis_cpu_workspace_size(sc, &p);
+            ws = malloc(bytes);
+            CHECK(ws != NULL);
+            if (!ws) continue;
+            CHECK(alvis_cpu_render(sc, &p, ws, bytes, img_h, &sh) == ALVIS_OK);
+            free(ws);
+            CHECK(memcmp(img_f, img_h, sizeof(float) * 3 * (size_t)(W * H)) == 0);
+            CHECK(sf.marches == sh.marches && sf.marches > 1000);
+            CHECK(sh.fine_steps < sf.fine_steps);
+            printf("cpu render %dx%d voxels %d coarse %d: %llu marches, steps per march fine %.1f "
+                   "hier %.1f\n", W, H, p.voxel_res, c, (unsigned long long)sf.marches,
+                   (double)sf.fine_steps / (double)sf.marches,
+                   (double)sh.fine_steps / (double)sh.marches);
+        }
+    free(img_f);
+    free(img_h);
+}
+
 int main(void) {
     RUN(test_levels);
     RUN(test_build_errors);
     RUN(test_march_edges);
     RUN(test_march_random_grids);
     RUN(test_march_scene);
+    RUN(test_cpu_render_identical);
     TEST_MAIN_END();
 }

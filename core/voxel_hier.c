@@ -186,12 +186,11 @@ static int alvis__hmarch(const alvis_voxel_grid *g, const alvis_voxel_hier *h, c
                 float te[3], T;
                 for (k = 0; k < 3; k++) {
                     bl[k] = (v[k] >> lvl) << lvl;
-                    if (step[k] > 0)
-                        te[k] = ((float)(bl[k] + size) - A[k]) / D[k];
-                    else if (step[k] < 0)
-                        te[k] = ((float)bl[k] - A[k]) / D[k];
-                    else
-                        te[k] = ALVIS__BIG;
+                    /* the exit crossing is the next-boundary parameter of the block's last
+                     * voxel along the axis: computed by the fine DDA's own formula */
+                    te[k] = step[k] != 0
+                                ? alvis__tnext(A, D, step, k, step[k] > 0 ? bl[k] + size - 1 : bl[k])
+                                : ALVIS__BIG;
                 }
                 m = 0;
                 if (te[1] < te[m]) m = 1;

@@ -50,6 +50,8 @@ typedef enum alvis_voxelizer {
                                         (needs <= 32 VPLs per subset): frames then skip all
                                         marching. */
 #define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone */
+#define ALVIS_FLAG_FINE_MARCH 0x200u /* march the fine voxel grid alone, without the occupancy
+                                        levels (the same visibility; for tests and timing) */
 #define ALVIS_FLAG_RATIO 0x100u      /* the ratio estimator (see alvis_render.h; the high preset
                                         uses it by default) */
 

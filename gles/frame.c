@@ -743,7 +743,8 @@ static int gather_passes(const alvis_renderer *r, int *most, int *per_pass) {
         if (per > m) m = per;
     }
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->ssbo_vox;
-    int steps = vis ? r->grid.res[0] + r->grid.res[1] + r->grid.res[2] + 3 : 1;
+    /* hook (occupancy levels): the hierarchical march's worst case is twice the fine one's */
+    int steps = vis ? alvis_gles_voxel_levels_march_bound(&r->vlevels, &r->grid) : 1;
     int pp = 48000 / (steps + 32);
     if (pp < 1) pp = 1;
     *most = m;
@@ -781,6 +782,7 @@ static void draw_gather(alvis_renderer *r, int w, int h, int cache, int refine_d
     glUniform3fv(U(p, "u_vox_origin"), 1, r->grid.origin);
     glUniform1f(U(p, "u_vox_inv_cell"), r->grid.inv_cell);
     glUniform3i(U(p, "u_vox_res"), r->grid.res[0], r->grid.res[1], r->grid.res[2]);
+    alvis_gles_voxel_levels_bind(&r->vlevels, p); /* hook (occupancy levels): binding 5 */
     /* the lights, the VPL records and their compact copy (an all-black light: no lights, so
      * no VPL loop and no marching) */
     set_unshadowed_uniforms(r, p);
@@ -966,6 +968,10 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     if (vis && (r->geometry_dirty || !skip)) {
         st = voxelize(r, skip, &s.triangles_voxelized);
         if (st != ALVIS_OK) return st;
+        /* hook (occupancy levels): OR-reduce the new grid for the gather's march */
+        st = alvis_gles_voxel_levels_build(&r->vlevels, &r->grid, r->ssbo_vox, r->err, sizeof r->err);
+        if (st != ALVIS_OK) return st;
+        r->vox_bytes += alvis_gles_voxel_levels_bytes(&r->vlevels);
         r->geometry_dirty = 0;
         r->classes_dirty = 1;
         s.voxelized = 1;

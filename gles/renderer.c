@@ -175,7 +175,12 @@ static alvis_status build_programs(alvis_renderer *r) {
         if (progs[i].field == offsetof(alvis_renderer, prog_gather_refine) &&
             (!r->refine_steps || (strcmp(progs[i].name, "gather_refine") == 0) != refine_ratio))
             continue;
-        char *lib = shader_lib(progs[i].variant, progs[i].vpl_lib);
+        /* hook (occupancy levels): ALVIS_FLAG_FINE_MARCH builds the gathers with the fine march */
+        char variant[512];
+        snprintf(variant, sizeof variant, "%s%s",
+                 (r->desc.flags & ALVIS_FLAG_FINE_MARCH) && strstr(progs[i].variant, VOX_READ)
+                     ? "#define ALVIS_VARIANT_FINE\n" : "", progs[i].variant);
+        char *lib = shader_lib(variant, progs[i].vpl_lib);
         if (!lib) return ALVIS_E_NO_MEMORY;
         GLuint *dest = (GLuint *)(void *)((char *)r + progs[i].field);
         alvis_status st = alvis_gles__program(progs[i].name, lib, progs[i].ka, progs[i].a,
@@ -223,6 +228,15 @@ alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_render
     alvis_status st = build_programs(r);
     if (st != ALVIS_OK) {
         /* keep the message reachable for the caller through the log; free everything */
+        alvis_renderer_destroy(r);
+        return st;
+    }
+    /* hook (occupancy levels): the pass's program; none with ALVIS_FLAG_FINE_MARCH */
+    st = alvis_gles_voxel_levels_create(&r->vlevels, (r->desc.flags & ALVIS_FLAG_FINE_MARCH)
+                                                        ? 0 : ALVIS_VOXEL_HIER_LEVELS_DEFAULT,
+                                        r->err, sizeof r->err);
+    if (st != ALVIS_OK) {
+        if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
         alvis_renderer_destroy(r);
         return st;
     }
@@ -307,6 +321,7 @@ void alvis_renderer_destroy(alvis_renderer *r) {
                       r->prog_fallback, r->prog_fallback_args, r->prog_gather_refine};
     for (size_t i = 0; i < sizeof progs / sizeof progs[0]; i++)
         if (progs[i]) glDeleteProgram(progs[i]);
+    alvis_gles_voxel_levels_destroy(&r->vlevels); /* hook (occupancy levels) */
     glDeleteVertexArrays(1, &r->empty_vao);
     free(r);
 }

@@ -9,6 +9,7 @@
 #include "alvis_render.h"
 #include "alvis_voxel.h"
 #include "alvis_vpl.h"
+#include "pass_voxel_levels.h"
 
 #define ALVIS_GLES_MAX_LIGHTS 4
 /* emissive meshes the G-buffer's stencil can tell apart (more: no light-only redraw) */
@@ -103,6 +104,7 @@ struct alvis_renderer {
     double unoccluded_fraction;
     int geometry_dirty, classes_dirty;
     double march_work; /* full gathers marched since the last voxelization (classes pay later) */
+    alvis_gles_voxel_levels vlevels; /* occupancy levels pass (pass_voxel_levels.c) */
     int gather_passes; /* of the last gather (llvmpipe's loop limit) */
     GLuint ssbo_kcache, ssbo_fcache; /* geometric factors: subset VPLs per pixel, merged per F sample */
     size_t kcache_cap, fcache_cap;   /* floats */

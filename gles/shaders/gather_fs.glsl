@@ -59,6 +59,16 @@ uint class_of(ivec3 cell, int cluster) {
     return (classes[pair >> 4] >> ((pair & 15u) * 2u)) & 3u;
 }
 
+// The march: over the occupancy levels (vox_march_hier; u_hier_levels 0 makes it the fine
+// DDA), or, in the ALVIS_VARIANT_FINE programs, vox_march itself (the fine-march reference).
+bool march(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint steps) {
+#ifdef ALVIS_VARIANT_FINE
+    return vox_march(a, b, use_box, lo, hi, steps);
+#else
+    return vox_march_hier(a, b, use_box, lo, hi, steps);
+#endif
+}
+
 // alvis_voxel_visible_classified
 bool visible(vec3 a, vec3 b, int cluster, inout uint steps) {
     ivec3 v = ivec3(floor((a - u_vox_origin) * u_vox_inv_cell));
@@ -68,10 +78,10 @@ bool visible(vec3 a, vec3 b, int cluster, inout uint steps) {
         if (class_of(c, cluster) == 1u) { // ALVIS_VIS_UNOCCLUDED
             ivec3 lo = (c - 1) * u_coarse_factor;
             ivec3 hi = (c + 2) * u_coarse_factor - 1;
-            return !vox_march(a, b, true, lo, hi, steps);
+            return !march(a, b, true, lo, hi, steps);
         }
     }
-    return !vox_march(a, b, false, ivec3(0), ivec3(0), steps);
+    return !march(a, b, false, ivec3(0), ivec3(0), steps);
 }
 
 // The visibility of VPL (y, normal ln, rectangle q3, cluster number clf) from receiver (x, n):

@@ -1,0 +1,45 @@
+/* alvis gles: the occupancy-levels pass. After each voxelization a compute pass OR-reduces the
+ * fine grid into the levels of core's alvis_voxel_hier (same words), which the gather's
+ * hierarchical march (common.glsl, vox_march_hier) reads at SSBO binding 5.
+ * Interface: create (program) -> build (after every voxelization) -> bind (per gather
+ * program) -> destroy. Owns its program and buffer. */
+#ifndef ALVIS_PASS_VOXEL_LEVELS_H
+#define ALVIS_PASS_VOXEL_LEVELS_H
+
+#include <GLES3/gl31.h>
+
+#include "alvis_voxel.h"
+
+#define ALVIS_GLES_VOXEL_LEVELS_BINDING 5
+
+typedef struct alvis_gles_voxel_levels {
+    int levels;              /* wanted; 0: none (the gather marches the fine grid alone) */
+    GLuint prog;             /* voxel_levels_cs */
+    GLuint ssbo;             /* all levels (a dummy word when there are none) */
+    size_t ssbo_words;
+    alvis_voxel_hier layout; /* of the last build (words NULL); layout.levels 0 before */
+} alvis_gles_voxel_levels;
+
+/* levels 0 makes every later call a no-op but bind (which then sets u_hier_levels 0). */
+alvis_status alvis_gles_voxel_levels_create(alvis_gles_voxel_levels *vl, int levels, char *err,
+                                            size_t errlen);
+
+/* Builds the levels of `grid` (its res; the words are on the GPU in fine_ssbo). */
+alvis_status alvis_gles_voxel_levels_build(alvis_gles_voxel_levels *vl,
+                                           const alvis_voxel_grid *grid, GLuint fine_ssbo,
+                                           char *err, size_t errlen);
+
+/* Binds the levels buffer and sets u_hier_levels / u_hier_res / u_hier_off of program p (in
+ * use). */
+void alvis_gles_voxel_levels_bind(const alvis_gles_voxel_levels *vl, GLuint p);
+
+/* Worst-case loop iterations of one march over grid (llvmpipe's loop budget). */
+int alvis_gles_voxel_levels_march_bound(const alvis_gles_voxel_levels *vl,
+                                        const alvis_voxel_grid *grid);
+
+/* GPU bytes held. */
+size_t alvis_gles_voxel_levels_bytes(const alvis_gles_voxel_levels *vl);
+
+void alvis_gles_voxel_levels_destroy(alvis_gles_voxel_levels *vl);
+
+#endif

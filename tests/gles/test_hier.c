@@ -1,0 +1,157 @@
+/* GLES occupancy levels and hierarchical march on llvmpipe (EGL surfaceless): the levels the
+ * compute pass builds equal core's alvis_voxel_hier_build of the same grid word for word; the
+ * gather's hierarchical march gives the fine march's images bit for bit (ALVIS_FLAG_FINE_MARCH
+ * builds the gathers with the fine vox_march), with the coarse classes and without, at several
+ * resolutions; and it stays within the usual tolerance of the CPU renderer. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <GLES3/gl31.h>
+
+#include "alvis.h"
+#include "alvis_context.h"
+#include "alvis_voxel.h"
+#include "gles_vs_cpu.h"
+#include "harness.h"
+#include "renderer_internal.h"
+
+static alvis_context *ctx;
+
+static void levels_equal(int res, alvis_voxelizer which) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.voxel_res = res;
+    d.voxelizer = which;
+    d.flags = ALVIS_FLAG_NO_COARSE;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *img = render(r, 32, 24, NULL);
+    CHECK(img != NULL);
+    size_t cap = 1u << 23;
+    uint32_t *gw = calloc(cap, 4), *hw = calloc(cap, 4);
+    alvis_voxel_grid g;
+    alvis_voxel_hier h;
+    CHECK(gw && hw && alvis_gles__read_voxels(r, gw, cap, &g) == ALVIS_OK);
+    CHECK(alvis_voxel_hier_build(&g, ALVIS_VOXEL_HIER_LEVELS_DEFAULT, hw, cap, &h) == ALVIS_OK);
+    CHECK(r->vlevels.layout.levels == h.levels && r->vlevels.ssbo_words == h.word_count);
+    size_t diff = 0, set = 0;
+    if (r->vlevels.ssbo && r->vlevels.ssbo_words == h.word_count) {
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vlevels.ssbo);
+        const uint32_t *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
+                                             (GLsizeiptr)(h.word_count * 4), GL_MAP_READ_BIT);
+        CHECK(m != NULL);
+        for (size_t i = 0; m && i < h.word_count; i++) {
+            uint32_t x = m[i] ^ hw[i], y = hw[i];
+            while (x) { diff += x & 1u; x >>= 1; }
+            while (y) { set += y & 1u; y >>= 1; }
+        }
+        if (m) glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    }
+    printf("     levels at %d (%s voxelizer): %d levels, %zu words, %zu set bits, %zu differ\n",
+           res, which == ALVIS_VOXELIZER_COMPUTE ? "compute" : "auto", h.levels, h.word_count,
+           set, diff);
+    CHECK(set > 100);
+    CHECK(diff == 0);
+    free(gw);
+    free(hw);
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+static void test_levels_equal_core(void) {
+    levels_equal(64, ALVIS_VOXELIZER_AUTO);
+    levels_equal(200, ALVIS_VOXELIZER_AUTO);
+    levels_equal(96, ALVIS_VOXELIZER_COMPUTE);
+}
+
+/* hierarchical and fine gathers, the same image bit for bit */
+static void test_images_equal_fine(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    static const int res[] = {64, 256, 512};
+    static const unsigned flags[] = {ALVIS_FLAG_NO_SKIP, ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE};
+    const int W = 80, H = 60;
+    for (int i = 0; i < 3; i++)
+        for (int c = 0; c < 2; c++) {
+            alvis_renderer_desc d;
+            memset(&d, 0, sizeof d);
+            d.voxel_res = res[i];
+            d.flags = flags[c];
+            alvis_renderer *rh = make(s, &d);
+            d.flags |= ALVIS_FLAG_FINE_MARCH;
+            alvis_renderer *rf = make(s, &d);
+            CHECK(rh && rf);
+            if (!rh || !rf) {
+                alvis_renderer_destroy(rh);
+                alvis_renderer_destroy(rf);
+                continue;
+            }
+            CHECK(rh->vlevels.levels > 0 && rf->vlevels.levels == 0);
+            /* with coarse visibility the classes are built for the third full march of a
+             * geometry: frames 0-1 march without them, frame 2 on with them */
+            int frames = c == 0 ? 3 : 1, with_classes = 0;
+            for (int f = 0; f < frames; f++) {
+                alvis_frame_stats sh, sf;
+                float *ih = render(rh, W, H, &sh), *ifn = render(rf, W, H, &sf);
+                if (c == 0 && f == 2) with_classes = !sh.classify_deferred && !sf.classify_deferred;
+                CHECK(ih && ifn);
+                if (ih && ifn) {
+                    size_t differ = 0;
+                    double sum = 0;
+                    for (int k = 0; k < W * H * 3; k++) {
+                        if (memcmp(&ih[k], &ifn[k], sizeof(float)) != 0) differ++;
+                        sum += ifn[k];
+                    }
+                    printf("     voxels %d, coarse %d, frame %d: %zu of %d values differ (mean "
+                           "%.4f)\n", res[i], c == 0, f, differ, W * H * 3, sum / (W * H * 3));
+                    CHECK(differ == 0);
+                    CHECK(sum > 0);
+                }
+                free(ih);
+                free(ifn);
+            }
+            if (c == 0) CHECK(with_classes);
+            alvis_renderer_destroy(rh);
+            alvis_renderer_destroy(rf);
+        }
+}
+
+/* the hierarchical GLES gather against the CPU renderer (which marches hierarchically too, the
+ * same bits as the fine march), at a fine grid */
+static void test_matches_cpu_fine_grid(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.voxel_res = 256;
+    d.vpls = 64;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *img = render(r, 64, 48, NULL);
+    CHECK(img && gles_vs_cpu(s, &d, img, 64, 48, "egl hierarchical, 256 voxels"));
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+int main(void) {
+    char err[256];
+    if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
+        printf("SKIP gles: %s\n", err);
+        TEST_MAIN_END();
+    }
+    RUN(test_levels_equal_core);
+    RUN(test_images_equal_fine);
+    RUN(test_matches_cpu_fine_grid);
+    alvis_context_destroy(ctx);
+    TEST_MAIN_END();
+}

@@ -119,7 +119,7 @@ static int alvis__before(const float A[3], const float D[3], const int step[3], 
 static int alvis__hmarch(const alvis_voxel_grid *g, const alvis_voxel_hier *h, const float a[3],
                          const float b[3], int box, const int lo[3], const int hi[3],
                          uint32_t *steps) {
-    float A[3], D[3], tmax[3], t0 = 0.0f, t1 = 1.0f;
+    float A[3], D[3], t0 = 0.0f, t1 = 1.0f;
     int v[3], step[3], k, n = 0, nmax, top, lvl = 1;
     if (!h || h->levels <= 0 || !h->words)
         return box ? alvis_voxel_segment_blocked_box(g, a, b, lo, hi, steps)
@@ -148,24 +148,19 @@ static int alvis__hmarch(const alvis_voxel_grid *g, const alvis_voxel_hier *h, c
     for (k = 0; k < 3; k++) {
         float p = A[k] + D[k] * t0;
         v[k] = alvis__clampi(alvis__ifloor(p), 0, g->res[k] - 1);
-        if (D[k] > 0.0f) {
-            step[k] = 1;
-            tmax[k] = ((float)(v[k] + 1) - A[k]) / D[k];
-        } else if (D[k] < 0.0f) {
-            step[k] = -1;
-            tmax[k] = ((float)v[k] - A[k]) / D[k];
-        } else {
-            step[k] = 0;
-            tmax[k] = ALVIS__BIG;
-        }
+        /* (the fine DDA's tmax[k] is alvis__tnext(k, v[k]): recomputed where needed) */
+        step[k] = D[k] > 0.0f ? 1 : (D[k] < 0.0f ? -1 : 0);
     }
     top = h->levels;
-    /* each iteration is a jump or a fine step (both advance along the fine DDA's voxels, at
-     * most res sum of them) or a level descent (at most 1 + the ascents, one per jump or
-     * fine step): the fine cap doubled is never reached */
+    /* Every iteration is the same advance out of the current block, level 0 being the voxel
+     * itself (then exactly the fine DDA's step), so SIMD lanes on the GPU run one path. Each
+     * iteration is a hit, a descent or an advance (advances move along the fine DDA's voxels,
+     * at most res sum of them; descents at most 1 + one per advance): the fine cap doubled
+     * is never reached. */
     nmax = 2 * (g->res[0] + g->res[1] + g->res[2] + 3);
     while (n < nmax) {
-        int m, empty = 0, old;
+        int m, size, bl[3], nv[3], ok = 1, occ;
+        float te[3], T;
         if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] >= g->res[0] || v[1] >= g->res[1] ||
             v[2] >= g->res[2])
             break;
@@ -173,79 +168,75 @@ static int alvis__hmarch(const alvis_voxel_grid *g, const alvis_voxel_hier *h, c
                     v[1] > hi[1] || v[2] > hi[2]))
             break;
         n++;
-        if (lvl > 0) {
+        if (lvl == 0) {
+            occ = (int)((g->words[ALVIS_VOXEL_WORD_INDEX((size_t)v[0], (size_t)v[1], (size_t)v[2],
+                                                         (size_t)g->res[0], (size_t)g->res[1])] >>
+                         ALVIS_VOXEL_BIT_INDEX(v[2])) & 1u);
+        } else {
             const int *r = h->res[lvl];
-            const uint32_t *w = h->words + h->word_offset[lvl];
             int bx = v[0] >> lvl, by = v[1] >> lvl, bz = v[2] >> lvl;
-            if ((w[((size_t)(bz >> 5) * (size_t)r[1] + (size_t)by) * (size_t)r[0] + (size_t)bx] >>
-                 (bz & 31)) & 1u) {
-                lvl--; /* occupied: look closer */
-                continue;
-            } else {
-                int size = 1 << lvl, bl[3], nv[3], ok = 1;
-                float te[3], T;
-                for (k = 0; k < 3; k++) {
-                    bl[k] = (v[k] >> lvl) << lvl;
-                    /* the exit crossing is the next-boundary parameter of the block's last
-                     * voxel along the axis: computed by the fine DDA's own formula */
-                    te[k] = step[k] != 0
-                                ? alvis__tnext(A, D, step, k, step[k] > 0 ? bl[k] + size - 1 : bl[k])
-                                : ALVIS__BIG;
-                }
-                m = 0;
-                if (te[1] < te[m]) m = 1;
-                if (te[2] < te[m]) m = 2;
-                T = te[m];
-                if (T > t1) break; /* the fine march ends inside this empty block */
-                if (!(T < t1)) {   /* an exit exactly at the end: decide it finer */
-                    lvl--;
-                    continue;
-                }
-                for (k = 0; k < 3; k++) {
-                    int c, cmin, cmax;
-                    if (k == m) {
-                        nv[k] = step[k] > 0 ? bl[k] + size : bl[k] - 1;
-                        continue;
-                    }
-                    if (step[k] == 0) {
-                        nv[k] = v[k];
-                        continue;
-                    }
-                    cmin = step[k] > 0 ? v[k] : bl[k];
-                    cmax = step[k] > 0 ? bl[k] + size - 1 : v[k];
-                    c = alvis__clampi(alvis__ifloor(A[k] + D[k] * T), cmin, cmax);
-                    /* the voxel whose exit crossing is the first one not before (T, m) */
-                    if (alvis__before(A, D, step, k, c, T, m) ||
-                        (c != v[k] && !alvis__before(A, D, step, k, c - step[k], T, m)))
-                        ok = 0;
-                    nv[k] = c;
-                }
-                if (ok) {
-                    for (k = 0; k < 3; k++) {
-                        v[k] = nv[k];
-                        if (step[k] != 0) tmax[k] = alvis__tnext(A, D, step, k, v[k]);
-                    }
-                    if (lvl < top) lvl++;
-                    continue;
-                }
-                empty = 1; /* estimate off (rare): one fine step through the empty block */
-            }
+            occ = (int)((h->words[h->word_offset[lvl] +
+                                  ((size_t)(bz >> 5) * (size_t)r[1] + (size_t)by) * (size_t)r[0] +
+                                  (size_t)bx] >> (bz & 31)) & 1u);
         }
-        if (!empty &&
-            ((g->words[ALVIS_VOXEL_WORD_INDEX((size_t)v[0], (size_t)v[1], (size_t)v[2],
-                                              (size_t)g->res[0], (size_t)g->res[1])] >>
-              ALVIS_VOXEL_BIT_INDEX(v[2])) & 1u)) {
-            if (steps) *steps = (uint32_t)n;
-            return 1;
+        if (occ) {
+            if (lvl == 0) {
+                if (steps) *steps = (uint32_t)n;
+                return 1;
+            }
+            lvl--; /* occupied: look closer */
+            continue;
+        }
+        size = 1 << lvl;
+        for (k = 0; k < 3; k++) {
+            bl[k] = (v[k] >> lvl) << lvl;
+            /* the exit crossing is the next-boundary parameter of the block's last voxel
+             * along the axis, by the fine DDA's own formula (level 0: tmax itself) */
+            te[k] = step[k] != 0
+                        ? alvis__tnext(A, D, step, k, step[k] > 0 ? bl[k] + size - 1 : bl[k])
+                        : ALVIS__BIG;
         }
         m = 0;
-        if (tmax[1] < tmax[m]) m = 1;
-        if (tmax[2] < tmax[m]) m = 2;
-        if (tmax[m] > t1 || (tmax[m] == t1 && step[m] < 0)) break;
-        old = v[m];
-        v[m] += step[m];
-        tmax[m] = ((float)(step[m] > 0 ? v[m] + 1 : v[m]) - A[m]) / D[m];
-        if (lvl == 0 && (old >> 1) != (v[m] >> 1)) lvl = 1; /* a new 2^3 block: try it */
+        if (te[1] < te[m]) m = 1;
+        if (te[2] < te[m]) m = 2;
+        T = te[m];
+        /* beyond the end: the fine march ends inside this empty block (level 0: the fine
+         * DDA's end test, half-open voxels: a -step exactly at the end leaves the segment) */
+        if (T > t1 || (T == t1 && lvl == 0 && step[m] < 0)) break;
+        if (T == t1 && lvl > 0) { /* a block exit exactly at the end: decide it finer */
+            lvl--;
+            continue;
+        }
+        for (k = 0; k < 3; k++) {
+            int c, cmin, cmax;
+            if (k == m) {
+                nv[k] = step[k] > 0 ? bl[k] + size : bl[k] - 1;
+                continue;
+            }
+            if (step[k] == 0) {
+                nv[k] = v[k];
+                continue;
+            }
+            cmin = step[k] > 0 ? v[k] : bl[k];
+            cmax = step[k] > 0 ? bl[k] + size - 1 : v[k];
+            c = alvis__clampi(alvis__ifloor(A[k] + D[k] * T), cmin, cmax);
+            /* the voxel whose exit crossing is the first one not before (T, m); level 0:
+             * c = v[k], always verified (m is the fine DDA's argmin) */
+            if (alvis__before(A, D, step, k, c, T, m) ||
+                (c != v[k] && !alvis__before(A, D, step, k, c - step[k], T, m)))
+                ok = 0;
+            nv[k] = c;
+        }
+        if (!ok) { /* the estimate is off (rare): a smaller block */
+            lvl--;
+            continue;
+        }
+        if (lvl == 0) {
+            if ((v[m] >> 1) != (nv[m] >> 1) && top > 0) lvl = 1; /* a new 2^3 block: try it */
+        } else if (lvl < top) {
+            lvl++;
+        }
+        for (k = 0; k < 3; k++) v[k] = nv[k];
     }
     if (steps) *steps = (uint32_t)n;
     return 0;

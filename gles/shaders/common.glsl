@@ -226,7 +226,7 @@ bool before_h(vec3 A, vec3 D, ivec3 stp, int k, int c, float T, int m) {
 // empty blocks to the state the fine DDA reaches at its first voxel outside them. At most
 // 2 * (res sum + 3) loop iterations (gather_passes sizes the passes by it).
 bool vox_march_hier(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint steps) {
-    vec3 A, D, tmax;
+    vec3 A, D;
     float t0 = 0.0, t1 = 1.0;
     ivec3 v, stp;
     int n = 0;
@@ -251,75 +251,71 @@ bool vox_march_hier(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint
         float p = A[k] + D[k] * t0;
         v[k] = clamp(ifloor_c(p), 0, u_vox_res[k] - 1);
         stp[k] = D[k] > 0.0 ? 1 : (D[k] < 0.0 ? -1 : 0);
-        tmax[k] = stp[k] != 0 ? tnext_h(A, D, stp, k, v[k]) : MARCH_BIG;
     }
     int top = u_hier_levels, lvl = min(1, u_hier_levels);
     int nmax = 2 * (u_vox_res.x + u_vox_res.y + u_vox_res.z + 3);
+    // one path for all lanes: every iteration advances out of the current block, level 0
+    // being the voxel itself (then exactly the fine DDA's step)
     while (n < nmax) {
         if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, u_vox_res))) break;
         if (use_box && (any(lessThan(v, lo)) || any(greaterThan(v, hi)))) break;
         n++;
-        bool empty = false;
-        if (lvl > 0) {
+        ivec3 bc = v >> lvl;
+        uint w;
+        if (lvl == 0) {
+            w = vox_words[vox_word_index(v)];
+        } else {
             ivec3 r = u_hier_res[lvl];
-            ivec3 bc = v >> lvl;
-            uint w = lvl_words[u_hier_off[lvl] + ALVIS_VOXEL_WORD_INDEX(bc.x, bc.y, bc.z, r.x, r.y)];
-            if (((w >> uint(bc.z & 31)) & 1u) != 0u) {
-                lvl--; // occupied: look closer
-                continue;
-            }
-            int size = 1 << lvl;
-            ivec3 bl = bc << lvl;
-            vec3 te;
-            for (int k = 0; k < 3; k++)
-                te[k] = stp[k] != 0 ? tnext_h(A, D, stp, k, stp[k] > 0 ? bl[k] + size - 1 : bl[k])
-                                    : MARCH_BIG;
-            int m = 0;
-            if (te[1] < te[m]) m = 1;
-            if (te[2] < te[m]) m = 2;
-            float T = te[m];
-            if (T > t1) break; // the fine march ends inside this empty block
-            if (!(T < t1)) {   // an exit exactly at the end: decide it finer
-                lvl--;
-                continue;
-            }
-            ivec3 nv = v;
-            bool ok = true;
-            for (int k = 0; k < 3; k++) {
-                if (k == m) {
-                    nv[k] = stp[k] > 0 ? bl[k] + size : bl[k] - 1;
-                } else if (stp[k] != 0) {
-                    int cmin = stp[k] > 0 ? v[k] : bl[k];
-                    int cmax = stp[k] > 0 ? bl[k] + size - 1 : v[k];
-                    int c = clamp(ifloor_c(A[k] + D[k] * T), cmin, cmax);
-                    if (before_h(A, D, stp, k, c, T, m) ||
-                        (c != v[k] && !before_h(A, D, stp, k, c - stp[k], T, m)))
-                        ok = false;
-                    nv[k] = c;
-                }
-            }
-            if (ok) {
-                v = nv;
-                for (int k = 0; k < 3; k++)
-                    if (stp[k] != 0) tmax[k] = tnext_h(A, D, stp, k, v[k]);
-                if (lvl < top) lvl++;
-                continue;
-            }
-            empty = true; // estimate off (rare): one fine step through the empty block
+            w = lvl_words[u_hier_off[lvl] + ALVIS_VOXEL_WORD_INDEX(bc.x, bc.y, bc.z, r.x, r.y)];
         }
-        if (!empty &&
-            ((vox_words[vox_word_index(v)] >> uint(ALVIS_VOXEL_BIT_INDEX(v.z))) & 1u) != 0u) {
-            steps += uint(n);
-            return true;
+        if (((w >> uint(bc.z & 31)) & 1u) != 0u) {
+            if (lvl == 0) {
+                steps += uint(n);
+                return true;
+            }
+            lvl--; // occupied: look closer
+            continue;
         }
+        int size = 1 << lvl;
+        ivec3 bl = bc << lvl;
+        vec3 te;
+        for (int k = 0; k < 3; k++)
+            te[k] = stp[k] != 0 ? tnext_h(A, D, stp, k, stp[k] > 0 ? bl[k] + size - 1 : bl[k])
+                                : MARCH_BIG;
         int m = 0;
-        if (tmax[1] < tmax[m]) m = 1;
-        if (tmax[2] < tmax[m]) m = 2;
-        if (tmax[m] > t1 || (tmax[m] == t1 && stp[m] < 0)) break;
-        int old = v[m];
-        v[m] += stp[m];
-        tmax[m] = tnext_h(A, D, stp, m, v[m]);
-        if (lvl == 0 && top > 0 && (old >> 1) != (v[m] >> 1)) lvl = 1; // a new 2^3 block
+        if (te[1] < te[m]) m = 1;
+        if (te[2] < te[m]) m = 2;
+        float T = te[m];
+        if (T > t1 || (T == t1 && lvl == 0 && stp[m] < 0)) break;
+        if (T == t1 && lvl > 0) { // a block exit exactly at the end: decide it finer
+            lvl--;
+            continue;
+        }
+        ivec3 nv = v;
+        bool ok = true;
+        for (int k = 0; k < 3; k++) {
+            if (k == m) {
+                nv[k] = stp[k] > 0 ? bl[k] + size : bl[k] - 1;
+            } else if (stp[k] != 0) {
+                int cmin = stp[k] > 0 ? v[k] : bl[k];
+                int cmax = stp[k] > 0 ? bl[k] + size - 1 : v[k];
+                int c = clamp(ifloor_c(A[k] + D[k] * T), cmin, cmax);
+                if (before_h(A, D, stp, k, c, T, m) ||
+                    (c != v[k] && !before_h(A, D, stp, k, c - stp[k], T, m)))
+                    ok = false;
+                nv[k] = c;
+            }
+        }
+        if (!ok) { // the estimate is off (rare): a smaller block
+            lvl--;
+            continue;
+        }
+        if (lvl == 0) {
+            if ((v[m] >> 1) != (nv[m] >> 1) && top > 0) lvl = 1; // a new 2^3 block
+        } else if (lvl < top) {
+            lvl++;
+        }
+        v = nv;
     }
     steps += uint(n);
     return false;

@@ -52,6 +52,9 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone */
 #define ALVIS_FLAG_FINE_MARCH 0x200u /* march the fine voxel grid alone, without the occupancy
                                         levels (the same visibility; for tests and timing) */
+#define ALVIS_FLAG_HIER_MARCH 0x400u /* march over the occupancy levels at any grid resolution
+                                        (by default only from ALVIS_GLES_LEVELS_MIN_RES voxels,
+                                        where it is faster on llvmpipe) */
 #define ALVIS_FLAG_RATIO 0x100u      /* the ratio estimator (see alvis_render.h; the high preset
                                         uses it by default) */
 

@@ -4,11 +4,18 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "alvis.h"
 #include "alvis_shaders.h"
 #include "gl_util.h"
 
 /* common.glsl declares u_hier_res[8] / u_hier_off[8] */
 typedef char alvis__levels_fit[ALVIS_VOXEL_HIER_LEVELS_MAX + 1 <= 8 ? 1 : -1];
+
+int alvis_gles_voxel_levels_wanted(unsigned flags, int voxel_res) {
+    if (flags & ALVIS_FLAG_FINE_MARCH) return 0;
+    if (!(flags & ALVIS_FLAG_HIER_MARCH) && voxel_res < ALVIS_GLES_LEVELS_MIN_RES) return 0;
+    return ALVIS_VOXEL_HIER_LEVELS_DEFAULT;
+}
 
 alvis_status alvis_gles_voxel_levels_create(alvis_gles_voxel_levels *vl, int levels, char *err,
                                             size_t errlen) {
@@ -27,25 +34,34 @@ alvis_status alvis_gles_voxel_levels_build(alvis_gles_voxel_levels *vl,
     if (!vl->levels || !vl->prog) return ALVIS_OK;
     size_t words = alvis_voxel_hier_layout(grid, vl->levels, &vl->layout);
     if (!words) return ALVIS_OK;
+    /* the buffer holds a copy of the fine grid first (level 0), then the levels, so the
+     * march reads every level through one storage buffer (one read per iteration) */
+    vl->fine_words = grid->word_count;
+    words += grid->word_count;
     if (!vl->ssbo) glGenBuffers(1, &vl->ssbo);
     if (vl->ssbo_words != words) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, vl->ssbo);
         glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(words * 4), NULL, GL_DYNAMIC_COPY);
         vl->ssbo_words = words;
     }
+    /* the voxelizer's writes (fragment or compute atomics) before they are copied and read */
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    glBindBuffer(GL_COPY_READ_BUFFER, fine_ssbo);
+    glBindBuffer(GL_COPY_WRITE_BUFFER, vl->ssbo);
+    glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0,
+                        (GLsizeiptr)(grid->word_count * 4));
     glUseProgram(vl->prog);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, fine_ssbo);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, vl->ssbo);
-    /* the voxelizer's writes (fragment or compute atomics) before the first level reads them */
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     for (int L = 1; L <= vl->layout.levels; L++) {
         const int *rb = vl->layout.res[L - 1], *r = vl->layout.res[L];
         glUniform1i(glGetUniformLocation(vl->prog, "u_from_fine"), L == 1);
         glUniform3i(glGetUniformLocation(vl->prog, "u_res_below"), rb[0], rb[1], rb[2]);
         glUniform3i(glGetUniformLocation(vl->prog, "u_res"), r[0], r[1], r[2]);
         glUniform1i(glGetUniformLocation(vl->prog, "u_off_below"),
-                    L == 1 ? 0 : (int)vl->layout.word_offset[L - 1]);
-        glUniform1i(glGetUniformLocation(vl->prog, "u_off"), (int)vl->layout.word_offset[L]);
+                    L == 1 ? 0 : (int)(vl->fine_words + vl->layout.word_offset[L - 1]));
+        glUniform1i(glGetUniformLocation(vl->prog, "u_off"),
+                    (int)(vl->fine_words + vl->layout.word_offset[L]));
         glDispatchCompute((GLuint)(r[0] + 7) / 8, (GLuint)(r[1] + 7) / 8, (GLuint)(r[2] + 31) / 32);
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT); /* level L before level L + 1 / gather */
     }
@@ -64,7 +80,8 @@ void alvis_gles_voxel_levels_bind(const alvis_gles_voxel_levels *vl, GLuint p) {
         snprintf(name, sizeof name, "u_hier_res[%d]", L);
         glUniform3iv(glGetUniformLocation(p, name), 1, vl->layout.res[L]);
         snprintf(name, sizeof name, "u_hier_off[%d]", L);
-        glUniform1i(glGetUniformLocation(p, name), (int)vl->layout.word_offset[L]);
+        glUniform1i(glGetUniformLocation(p, name),
+                    L == 0 ? 0 : (int)(vl->fine_words + vl->layout.word_offset[L]));
     }
 }
 

@@ -1,6 +1,7 @@
 /* alvis gles: the occupancy-levels pass. After each voxelization a compute pass OR-reduces the
  * fine grid into the levels of core's alvis_voxel_hier (same words), which the gather's
- * hierarchical march (common.glsl, vox_march_hier) reads at SSBO binding 5.
+ * hierarchical march (common.glsl, vox_march_hier) reads at SSBO binding 5, after a copy of
+ * the fine grid (level 0) in the same buffer.
  * Interface: create (program) -> build (after every voxelization) -> bind (per gather
  * program) -> destroy. Owns its program and buffer. */
 #ifndef ALVIS_PASS_VOXEL_LEVELS_H
@@ -11,12 +12,22 @@
 #include "alvis_voxel.h"
 
 #define ALVIS_GLES_VOXEL_LEVELS_BINDING 5
+/* From this grid resolution the gather marches over the levels by default: measured on
+ * llvmpipe (demo 320x180, 1 thread, no classes, 5 frames: CPU s, fine vs hierarchical) 128:
+ * 2.1 vs 3.2, 256: 3.1 vs 3.4, 384: 4.6 vs 4.1, 512: 5.7-6.8 vs 3.8-4.4. A hierarchical step
+ * costs several fine ones there (SIMD lanes run the jump arithmetic together). */
+#define ALVIS_GLES_LEVELS_MIN_RES 384
+
+/* Levels the renderer uses for desc flags and a grid resolution: 0 (the fine march) with
+ * ALVIS_FLAG_FINE_MARCH or below ALVIS_GLES_LEVELS_MIN_RES without ALVIS_FLAG_HIER_MARCH. */
+int alvis_gles_voxel_levels_wanted(unsigned flags, int voxel_res);
 
 typedef struct alvis_gles_voxel_levels {
     int levels;              /* wanted; 0: none (the gather marches the fine grid alone) */
     GLuint prog;             /* voxel_levels_cs */
     GLuint ssbo;             /* all levels (a dummy word when there are none) */
-    size_t ssbo_words;
+    size_t ssbo_words;       /* fine_words (a copy of the fine grid: level 0), then the levels */
+    size_t fine_words;
     alvis_voxel_hier layout; /* of the last build (words NULL); layout.levels 0 before */
 } alvis_gles_voxel_levels;
 

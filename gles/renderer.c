@@ -175,10 +175,11 @@ static alvis_status build_programs(alvis_renderer *r) {
         if (progs[i].field == offsetof(alvis_renderer, prog_gather_refine) &&
             (!r->refine_steps || (strcmp(progs[i].name, "gather_refine") == 0) != refine_ratio))
             continue;
-        /* hook (occupancy levels): ALVIS_FLAG_FINE_MARCH builds the gathers with the fine march */
+        /* hook (occupancy levels): without levels the gathers are built with the fine march */
         char variant[512];
         snprintf(variant, sizeof variant, "%s%s",
-                 (r->desc.flags & ALVIS_FLAG_FINE_MARCH) && strstr(progs[i].variant, VOX_READ)
+                 !alvis_gles_voxel_levels_wanted(r->desc.flags, r->p.voxel_res) &&
+                         strstr(progs[i].variant, VOX_READ)
                      ? "#define ALVIS_VARIANT_FINE\n" : "", progs[i].variant);
         char *lib = shader_lib(variant, progs[i].vpl_lib);
         if (!lib) return ALVIS_E_NO_MEMORY;
@@ -231,10 +232,10 @@ alvis_status alvis_renderer_create(const alvis_renderer_desc *desc, alvis_render
         alvis_renderer_destroy(r);
         return st;
     }
-    /* hook (occupancy levels): the pass's program; none with ALVIS_FLAG_FINE_MARCH */
-    st = alvis_gles_voxel_levels_create(&r->vlevels, (r->desc.flags & ALVIS_FLAG_FINE_MARCH)
-                                                        ? 0 : ALVIS_VOXEL_HIER_LEVELS_DEFAULT,
-                                        r->err, sizeof r->err);
+    /* hook (occupancy levels): the pass's program, where the gather marches over levels */
+    st = alvis_gles_voxel_levels_create(
+        &r->vlevels, alvis_gles_voxel_levels_wanted(r->desc.flags, r->p.voxel_res), r->err,
+        sizeof r->err);
     if (st != ALVIS_OK) {
         if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
         alvis_renderer_destroy(r);

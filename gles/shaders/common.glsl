@@ -205,7 +205,8 @@ bool vox_march(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint step
 
 // ---- occupancy levels (core/alvis_voxel.h "occupancy hierarchy", gles/pass_voxel_levels.c)
 // Level L (1..u_hier_levels): one bit per 2^L-cube of fine voxels, the fine word layout with
-// res u_hier_res[L], from word u_hier_off[L] of lvl_words. u_hier_levels 0: the fine march.
+// res u_hier_res[L], from word u_hier_off[L] of lvl_words; level 0 is a copy of the fine grid
+// at offset 0. u_hier_levels 0: the fine march.
 layout(std430, binding = 5) readonly buffer VoxLevels { uint lvl_words[]; };
 uniform int u_hier_levels;
 uniform ivec3 u_hier_res[8]; // ALVIS_VOXEL_HIER_LEVELS_MAX + 1 <= 8 (checked in the pass)
@@ -260,14 +261,9 @@ bool vox_march_hier(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint
         if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, u_vox_res))) break;
         if (use_box && (any(lessThan(v, lo)) || any(greaterThan(v, hi)))) break;
         n++;
-        ivec3 bc = v >> lvl;
-        uint w;
-        if (lvl == 0) {
-            w = vox_words[vox_word_index(v)];
-        } else {
-            ivec3 r = u_hier_res[lvl];
-            w = lvl_words[u_hier_off[lvl] + ALVIS_VOXEL_WORD_INDEX(bc.x, bc.y, bc.z, r.x, r.y)];
-        }
+        // one read for every level: level 0 is a copy of the fine grid in the same buffer
+        ivec3 bc = v >> lvl, r = u_hier_res[lvl];
+        uint w = lvl_words[u_hier_off[lvl] + ALVIS_VOXEL_WORD_INDEX(bc.x, bc.y, bc.z, r.x, r.y)];
         if (((w >> uint(bc.z & 31)) & 1u) != 0u) {
             if (lvl == 0) {
                 steps += uint(n);

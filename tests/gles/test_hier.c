@@ -28,7 +28,7 @@ static void levels_equal(int res, alvis_voxelizer which) {
     memset(&d, 0, sizeof d);
     d.voxel_res = res;
     d.voxelizer = which;
-    d.flags = ALVIS_FLAG_NO_COARSE;
+    d.flags = ALVIS_FLAG_NO_COARSE | ALVIS_FLAG_HIER_MARCH;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
@@ -40,15 +40,18 @@ static void levels_equal(int res, alvis_voxelizer which) {
     alvis_voxel_hier h;
     CHECK(gw && hw && alvis_gles__read_voxels(r, gw, cap, &g) == ALVIS_OK);
     CHECK(alvis_voxel_hier_build(&g, ALVIS_VOXEL_HIER_LEVELS_DEFAULT, hw, cap, &h) == ALVIS_OK);
-    CHECK(r->vlevels.layout.levels == h.levels && r->vlevels.ssbo_words == h.word_count);
-    size_t diff = 0, set = 0;
-    if (r->vlevels.ssbo && r->vlevels.ssbo_words == h.word_count) {
+    /* the buffer: a copy of the fine grid (level 0), then the levels */
+    CHECK(r->vlevels.layout.levels == h.levels &&
+          r->vlevels.ssbo_words == g.word_count + h.word_count);
+    size_t diff = 0, set = 0, n = g.word_count + h.word_count;
+    if (r->vlevels.ssbo && r->vlevels.ssbo_words == n) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vlevels.ssbo);
-        const uint32_t *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
-                                             (GLsizeiptr)(h.word_count * 4), GL_MAP_READ_BIT);
+        const uint32_t *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(n * 4),
+                                             GL_MAP_READ_BIT);
         CHECK(m != NULL);
-        for (size_t i = 0; m && i < h.word_count; i++) {
-            uint32_t x = m[i] ^ hw[i], y = hw[i];
+        for (size_t i = 0; m && i < n; i++) {
+            uint32_t want = i < g.word_count ? gw[i] : hw[i - g.word_count];
+            uint32_t x = m[i] ^ want, y = want;
             while (x) { diff += x & 1u; x >>= 1; }
             while (y) { set += y & 1u; y >>= 1; }
         }
@@ -84,9 +87,9 @@ static void test_images_equal_fine(void) {
             alvis_renderer_desc d;
             memset(&d, 0, sizeof d);
             d.voxel_res = res[i];
-            d.flags = flags[c];
+            d.flags = flags[c] | ALVIS_FLAG_HIER_MARCH;
             alvis_renderer *rh = make(s, &d);
-            d.flags |= ALVIS_FLAG_FINE_MARCH;
+            d.flags = flags[c] | ALVIS_FLAG_FINE_MARCH;
             alvis_renderer *rf = make(s, &d);
             CHECK(rh && rf);
             if (!rh || !rf) {
@@ -134,6 +137,7 @@ static void test_matches_cpu_fine_grid(void) {
     memset(&d, 0, sizeof d);
     d.voxel_res = 256;
     d.vpls = 64;
+    d.flags = ALVIS_FLAG_HIER_MARCH;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
@@ -141,6 +145,47 @@ static void test_matches_cpu_fine_grid(void) {
     CHECK(img && gles_vs_cpu(s, &d, img, 64, 48, "egl hierarchical, 256 voxels"));
     free(img);
     alvis_renderer_destroy(r);
+}
+
+/* every VPL at every pixel with 1536 VPLs over the levels: the passes are sized by the
+ * hierarchical march's worst case, so no march is cut short by llvmpipe's loop budget */
+static void test_loop_budget(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.vpls = 1536;
+    d.tile_w = d.tile_h = 1;
+    d.flags = ALVIS_FLAG_HIER_MARCH;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *img = render(r, 32, 24, NULL);
+    CHECK(img && gles_vs_cpu(s, &d, img, 32, 24, "egl hierarchical, 1536 VPLs a pixel"));
+    CHECK(r->gather_passes > 1);
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+/* the default policy: levels from ALVIS_GLES_LEVELS_MIN_RES voxels, the fine march below */
+static void test_policy(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    static const int res[] = {128, ALVIS_GLES_LEVELS_MIN_RES};
+    for (int i = 0; i < 2; i++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.voxel_res = res[i];
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) continue;
+        CHECK(r->vlevels.levels == (i ? ALVIS_VOXEL_HIER_LEVELS_DEFAULT : 0));
+        alvis_renderer_destroy(r);
+    }
+    CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH, 64) > 0);
+    CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_FINE_MARCH, 512) == 0);
 }
 
 int main(void) {
@@ -152,6 +197,8 @@ int main(void) {
     RUN(test_levels_equal_core);
     RUN(test_images_equal_fine);
     RUN(test_matches_cpu_fine_grid);
+    RUN(test_loop_budget);
+    RUN(test_policy);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();
 }

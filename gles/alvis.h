@@ -79,6 +79,11 @@ typedef enum alvis_voxelizer {
 /* The deprecated filter flags are refused (ALVIS_E_ARGUMENT) in contradictory pairs (RATIO with
  * NO_RATIO or NO_FILTER) and together with a desc.filter other than ALVIS_FILTER_DEFAULT.
  * Unknown flag bits are refused. */
+#define ALVIS_FLAG_FINE_MARCH 0x400u /* march the fine voxel grid alone, without the occupancy
+                                        levels (the same visibility; for tests and timing) */
+#define ALVIS_FLAG_HIER_MARCH 0x800u /* march over the occupancy levels at any grid resolution
+                                        (by default only from ALVIS_GLES_LEVELS_MIN_RES voxels,
+                                        where it is faster on llvmpipe) */
 
 /* What combines the interleaved subsets (see alvis_render.h). */
 typedef enum alvis_filter_mode {

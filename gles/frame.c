@@ -145,6 +145,11 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     if (plan.voxelize != ALVIS_GLES_VOX_NONE) {
         st = alvis_gles__voxelize(r, plan.voxelize, &s.triangles_voxelized);
         if (st != ALVIS_OK) return st;
+        /* hook (occupancy levels): OR-reduce the new grid for the gather's march */
+        st = alvis_gles_voxel_levels_build(&r->vox.levels, &r->vox.grid, r->vox.ssbo, r->err,
+                                           sizeof r->err);
+        if (st != ALVIS_OK) return st;
+        r->vox.bytes += alvis_gles_voxel_levels_bytes(&r->vox.levels);
         s.voxelized = 1;
     }
     alvis_gles__mark(r, timing, &t, &s.ms_voxelize);

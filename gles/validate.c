@@ -12,7 +12,8 @@
 #define KNOWN_FLAGS                                                                          \
     (ALVIS_FLAG_NO_SHADOWS | ALVIS_FLAG_NO_COARSE | ALVIS_FLAG_NO_FILTER |                   \
      ALVIS_FLAG_NO_NEAR_FIELD | ALVIS_FLAG_LINEAR_OUTPUT | ALVIS_FLAG_NO_SKIP |              \
-     ALVIS_FLAG_NO_RATIO | ALVIS_FLAG_VPL_CENTROID | ALVIS_FLAG_RATIO | ALVIS_FLAG_PROFILE)
+     ALVIS_FLAG_NO_RATIO | ALVIS_FLAG_VPL_CENTROID | ALVIS_FLAG_RATIO | ALVIS_FLAG_PROFILE |       \
+     ALVIS_FLAG_FINE_MARCH | ALVIS_FLAG_HIER_MARCH)
 #define FILTER_FLAGS (ALVIS_FLAG_NO_FILTER | ALVIS_FLAG_NO_RATIO | ALVIS_FLAG_RATIO)
 
 /* 0 (the preset) or lo..hi; else the message names the field */

@@ -49,7 +49,8 @@ int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass)
         if (per > m) m = per;
     }
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
-    int steps = vis ? r->vox.grid.res[0] + r->vox.grid.res[1] + r->vox.grid.res[2] + 3 : 1;
+    /* hook (occupancy levels): the hierarchical march's worst case is twice the fine one's */
+    int steps = vis ? alvis_gles_voxel_levels_march_bound(&r->vox.levels, &r->vox.grid) : 1;
     int pp = 48000 / (steps + 32);
     if (pp < 1) pp = 1;
     *most = m;
@@ -89,6 +90,9 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
     glUniform3fv(ALVIS_UNI(p, u_vox_origin), 1, r->vox.grid.origin);
     glUniform1f(ALVIS_UNI(p, u_vox_inv_cell), r->vox.grid.inv_cell);
     glUniform3i(ALVIS_UNI(p, u_vox_res), r->vox.grid.res[0], r->vox.grid.res[1], r->vox.grid.res[2]);
+    /* hook (occupancy levels): binding 5 and the levels' uniforms */
+    alvis_gles_voxel_levels_bind(&r->vox.levels, ALVIS_UNI(p, u_hier_levels), ALVIS_UNI(p, u_hier_res),
+                                 ALVIS_UNI(p, u_hier_off));
     /* the lights, the VPL records and their compact copy (an all-black light: no lights, so
      * no VPL loop and no marching) */
     alvis_gles__bind_vpls(r, p);
@@ -122,7 +126,8 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
     /* llvmpipe stops every loop of an invocation after 65535 iterations in all (gallivm's
      * loop limiter is one counter per shader invocation), which silently cuts marches short
      * when a pixel marches many VPLs: split the subset into passes that each stay well under
-     * it (a march is at most res_x + res_y + res_z + 3 steps), added by float blending. */
+     * it (a march is at most res_x + res_y + res_z + 3 steps, twice that over the occupancy
+     * levels: alvis_gles_voxel_levels_march_bound), added by float blending. */
     int most = 1, per_pass = 1;
     r->ga.passes = alvis_gles__gather_passes(r, &most, &per_pass);
     for (int begin = 0; begin < most; begin += per_pass) {

@@ -107,6 +107,13 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
             extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";
             if (!refine_ratio) name = "gather_refine_plain";
         }
+        /* hook (occupancy levels): without levels the gathers (the programs that read the
+         * voxels) are built with the fine march (gather_fs.glsl's march()) */
+        char extra_buf[128];
+        if (!r->vox.levels.levels && strstr(d->variant, VOX_READ)) {
+            snprintf(extra_buf, sizeof extra_buf, "#define ALVIS_VARIANT_FINE\n%s", extra);
+            extra = extra_buf;
+        }
         char *lib = shader_lib(d->variant, extra, d->vpl_lib, r->tg.half);
         if (!lib) return ALVIS_E_NO_MEMORY;
         alvis_status st = alvis_gles__program(name, lib, d->ka, d->a, d->kb, d->b, &r->prog[i].id,

@@ -95,7 +95,18 @@ alvis_status alvis_gles__create(const alvis_renderer_desc *desc, alvis_renderer 
     r->use_fragment_voxelizer = r->desc.voxelizer == ALVIS_VOXELIZER_FRAGMENT ||
                                 (r->desc.voxelizer == ALVIS_VOXELIZER_AUTO && r->fragment_ssbo);
     resolve_params(r);
-    alvis_status st = alvis_gles__targets_choose(r);
+    /* hook (occupancy levels): the pass's program, where the gather marches over levels (its
+     * level count also picks the gathers' march in build_programs) */
+    alvis_status st = alvis_gles_voxel_levels_create(
+        &r->vox.levels, alvis_gles_voxel_levels_wanted(r->desc.flags, r->p.voxel_res), r->err,
+        sizeof r->err);
+    if (st != ALVIS_OK) {
+        if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
+        alvis_gles__set_thread_error(r->err); /* API hook: create's message survives */
+        alvis_gles__destroy(r);
+        return st;
+    }
+    st = alvis_gles__targets_choose(r);
     if (st == ALVIS_OK) st = alvis_gles__build_programs(r);
     if (st != ALVIS_OK) {
         /* keep the message reachable for the caller through the log; free everything */
@@ -115,6 +126,7 @@ void alvis_gles__destroy(alvis_renderer *r) { /* API hook: wrapped in gles/api.c
     alvis_gles__free_scene(r);
     alvis_gles__free_targets(r);
     alvis_gles__delete_programs(r);
+    alvis_gles_voxel_levels_destroy(&r->vox.levels); /* hook (occupancy levels) */
     glDeleteVertexArrays(1, &r->empty_vao);
     free(r);
 }

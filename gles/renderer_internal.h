@@ -11,6 +11,7 @@
 #include "alvis_voxel.h"
 #include "alvis_vpl.h"
 #include "memplan.h"
+#include "pass_voxel_levels.h"
 #include "planner.h"
 #include "validate.h" /* API checks (gles/api.c): the guard field, the alvis_gles__ names */
 
@@ -72,6 +73,7 @@ typedef enum alvis_gles_program_id {
     X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
     X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
     X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
+    X(u_hier_levels) X(u_hier_off) X(u_hier_res) \
     X(u_img) X(u_kper) X(u_l_dual_s) X(u_l_dual_t) X(u_l_has_tex) X(u_l_normal) X(u_l_origin) \
     X(u_l_radiance) X(u_l_srgb) X(u_l_tex) X(u_l_two_sided) X(u_l_uv0) X(u_l_uvs) X(u_l_uvt) \
     X(u_l_first) X(u_l_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
@@ -182,6 +184,9 @@ typedef struct alvis_gles_voxels {
     double unoccluded_fraction;
     GLuint ssbo_classes;
     uint64_t class_bytes;
+    /* the occupancy levels the gather marches over (pass_voxel_levels.c: its own program and
+     * buffer, created and destroyed with the renderer, built after each voxelization) */
+    alvis_gles_voxel_levels levels;
 } alvis_gles_voxels;
 
 /* The gather's caches (pass_gather.c). */

@@ -383,7 +383,7 @@ typedef struct job {
     double fps;
     int64_t a, b, done; /* output frames [a, b); b is the bound of a live source's run */
     int live_any;       /* a light input is a live source: the run may end when it ends */
-    uint64_t fine_steps, coarse_skipped, evaluations;
+    uint64_t fine_steps, coarse_skipped, evaluations, marches;
     double unocc, seconds;
     char err[512];
 } job;
@@ -835,6 +835,7 @@ static int render_frame(job *j, frame_times *ft) {
             return 1;
         }
         j->fine_steps += rs.fine_steps;
+        j->marches += rs.marches;
         j->coarse_skipped += rs.coarse_skipped;
         j->evaluations += rs.vpl_evaluations;
         return 0;
@@ -973,9 +974,11 @@ static void print_stats(const job *j) {
     int n = (int)j->done;
     if (j->cpu) {
         fprintf(stderr, "stats: backend=cpu frame_ms=%.2f vpl_evaluations=%llu fine_steps=%llu "
-                        "coarse_skipped=%llu\n",
+                        "coarse_skipped=%llu marches=%llu steps_per_march=%.2f\n",
                 median_of(t, n, offsetof(frame_times, wall)), (unsigned long long)j->evaluations,
-                (unsigned long long)j->fine_steps, (unsigned long long)j->coarse_skipped);
+                (unsigned long long)j->fine_steps, (unsigned long long)j->coarse_skipped,
+                (unsigned long long)j->marches,
+                j->marches ? (double)j->fine_steps / (double)j->marches : 0.0);
         return;
     }
     fprintf(stderr,

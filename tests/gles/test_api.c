@@ -61,7 +61,7 @@ static void fill_bads(void) {
     bad("desc.refine_steps")->refine_steps = -1;
     bad("desc.refine_steps")->refine_steps = 33;
     bad("desc.filter")->filter = (alvis_filter_mode)4;
-    bad("desc.flags")->flags = 0x400u;
+    bad("desc.flags")->flags = 0x40000000u;
     bad("ALVIS_FLAG_NO_RATIO")->flags = ALVIS_FLAG_RATIO | ALVIS_FLAG_NO_RATIO;
     bad("ALVIS_FLAG_NO_FILTER")->flags = ALVIS_FLAG_RATIO | ALVIS_FLAG_NO_FILTER;
     alvis_renderer_desc *both = bad("desc.filter");

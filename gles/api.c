@@ -206,12 +206,9 @@ static alvis_status check_caps(const alvis_renderer_desc *d, alvis_gles_guard *g
     if (es && v < 31) return fail_thread(d, U, "gles: needs OpenGL ES 3.1; the context is %s", ver);
     if (!es && !has_ext("GL_ARB_ES3_1_compatibility"))
         return fail_thread(d, U, "gles: desktop GL needs GL_ARB_ES3_1_compatibility (%s)", ver);
-    if (es && !has_ext("GL_EXT_color_buffer_float"))
-        return fail_thread(d, U, "gles: RGBA32F render targets need GL_EXT_color_buffer_float, "
-                           "which this context lacks");
-    if (es && !has_ext("GL_EXT_float_blend"))
-        return fail_thread(d, U, "gles: the gather's passes blend RGBA32F targets: needs "
-                           "GL_EXT_float_blend, which this context lacks");
+    /* float render targets: alvis_gles__targets_choose (pass_targets.c) at create takes RGBA32F
+     * where the context renders and blends it, else RGBA16F, and names the missing extension
+     * when desc.targets asks for what the context lacks */
     int ubo = get_int(GL_MAX_UNIFORM_BLOCK_SIZE), need = ALVIS_GLES_COMPACT_VEC4 * 16;
     if (ubo < need)
         return fail_thread(d, U, "gles: GL_MAX_UNIFORM_BLOCK_SIZE is %d bytes; the VPL uniform "

@@ -53,7 +53,8 @@ static void print_features(void) {
     feature(ub, ubo >= 65536, "F in chunks of 1365 merged VPLs",
             "create fails with a shader error (the 16 KB minimum holds 341)");
     feature("timer queries (EXT_disjoint_timer_query)", has_ext("GL_EXT_disjoint_timer_query"),
-            "not used: stats time passes with glFinish", "stats time passes with glFinish");
+            "with ALVIS_FLAG_PROFILE (--stats): a GL_TIME_ELAPSED query per pass",
+            "with ALVIS_FLAG_PROFILE (--stats): a glFinish after every pass");
     printf("  %-44s %-3s -> %s\n", "image atomics", "-", "not used (SSBO atomics are core 3.1)");
 }
 

@@ -484,13 +484,21 @@ static void test_profile_timer_queries(void) { test_profile(1); }
 
 static const char *child_mode;
 
+/* Without a float32 target or float blending (on a strict 3.1 context, where core 3.2 does not
+ * supply them) targets auto takes RGBA16F and creates; targets float is refused, naming the
+ * missing extension, with no renderer handed back. */
 static void child_missing(const char *ext) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    alvis_renderer *r = (alvis_renderer *)&d;
+    alvis_renderer *r = NULL;
+    CHECK(alvis_renderer_create(&d, &r) == ALVIS_OK && r != NULL);
+    alvis_renderer_destroy(r);
+    d.targets = ALVIS_TARGETS_FLOAT;
+    r = (alvis_renderer *)&d;
     CHECK(alvis_renderer_create(&d, &r) == ALVIS_E_UNSUPPORTED && r == NULL);
-    CHECK(strstr(alvis_renderer_last_error(NULL), ext) != NULL);
-    printf("     without %s: \"%s\"\n", ext, alvis_renderer_last_error(NULL));
+    CHECK(strstr(alvis_renderer_last_error(NULL), ext + 3) != NULL); /* the name without GL_ */
+    printf("     without %s: auto creates (half targets); float: \"%s\"\n", ext,
+           alvis_renderer_last_error(NULL));
 }
 
 static void test_child(void) {
@@ -506,7 +514,8 @@ static void run_child(const char *ext, const char *mode) {
     CHECK(n > 0);
     if (n <= 0) return;
     self[n] = '\0';
-    snprintf(cmd, sizeof cmd, "MESA_EXTENSION_OVERRIDE=-%s '%s' --child %s", ext, self, mode);
+    snprintf(cmd, sizeof cmd, "MESA_GLES_VERSION_OVERRIDE=3.1 MESA_EXTENSION_OVERRIDE=-%s '%s' --child %s",
+             ext, self, mode);
     int rc = system(cmd);
     CHECK(rc == 0);
 }

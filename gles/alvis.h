@@ -52,6 +52,9 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_NO_RATIO 0x40u    /* the paper's filter: average the shadowed sums alone */
 #define ALVIS_FLAG_RATIO 0x100u      /* the ratio estimator (see alvis_render.h; the high preset
                                         uses it by default) */
+#define ALVIS_FLAG_NO_INCREMENTAL 0x1000u /* march every pair again when meshes moved (by default,
+                                        with camera and VPL positions held, only the pairs whose
+                                        segment passes where the moved meshes were or are) */
 
 /* Zero-initialise, set what you need; 0 means the quality preset's value. */
 typedef struct alvis_renderer_desc {
@@ -101,6 +104,12 @@ typedef struct alvis_frame_stats {
                                       refine_steps (equal: full quality); 1, 1 without */
     double coarse_unoccluded_fraction; /* of classified (cell, cluster) pairs */
     int voxel_res[3];
+    /* incremental re-march (camera and VPL positions held, meshes moved): 1 if only the
+     * (pixel, VPL) pairs through the boxes the moved meshes swept were marched; the pairs
+     * marched (of pairs_total: contributing pairs of gathered pixels) and the swept boxes */
+    int vis_incremental;
+    uint32_t swept_boxes;
+    uint64_t pairs_remarched, pairs_total;
 } alvis_frame_stats;
 
 typedef enum alvis_texture_encoding {

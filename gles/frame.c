@@ -59,6 +59,8 @@ static void plan_input(const alvis_renderer *r, int w, int h, int targets_new,
     in->coarse = r->p.coarse_visibility;
     in->vis_cache = r->ga.vis_cache;
     in->refine_steps = r->ga.refine_steps;
+    in->incremental = ALVIS_GLES_INCREMENTAL(r);
+    in->swept = -1; /* (after voxelizing) */
     /* only a frame that voxelizes asks whether the static voxels still fit */
     in->static_voxels_match = in->visibility && in->has_dynamic && !in->no_skip &&
                               r->st.geometry_dirty && alvis_gles__voxels_static_match(r);
@@ -110,6 +112,11 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     if (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_REFINE)
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     s->vis_cached = plan->cache == ALVIS_GLES_CACHE_CACHED;
+    s->vis_incremental = plan->cache == ALVIS_GLES_CACHE_INCREMENTAL;
+    if (s->vis_incremental) {
+        s->swept_boxes = (uint32_t)r->ga.box_count;
+        if (timing) alvis_gles__gather_counts(r, &s->pairs_remarched, &s->pairs_total);
+    }
     s->refine_steps = plan->refine_total;
     s->refine_done = plan->refine_done;
     s->ms_gather = mark(timing, t);
@@ -158,6 +165,9 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
         s.voxelized = 1;
     }
     s.ms_voxelize = mark(timing, &t);
+    /* what the meshes moved since the visibility cache was written swept (the grid is now
+     * this frame's) */
+    if (in.incremental) in.swept = alvis_gles__swept_boxes(r);
     alvis_gles_plan_vpls v;
     plan_vpls(r, w, h, &v);
     alvis_gles_plan_gather(&r->st, &in, &v, &plan);
@@ -170,6 +180,10 @@ alvis_status alvis_renderer_render(alvis_renderer *r, unsigned int framebuffer, 
     st = alvis_gles__check("gles: render", r->err, sizeof r->err);
     if (st != ALVIS_OK) return st;
     alvis_gles_plan_commit(&r->st, &in, &v, &plan);
+    /* the cache now holds this frame's visibility: what later moves are measured against */
+    if (plan.cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan.cache == ALVIS_GLES_CACHE_REFINE ||
+        plan.cache == ALVIS_GLES_CACHE_INCREMENTAL)
+        alvis_gles__vis_snapshot(r);
     if (stats) *stats = s;
     return ALVIS_OK;
 }

@@ -50,6 +50,27 @@ int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass)
     return (m + pp - 1) / pp;
 }
 
+/* The incremental re-march's inputs: the swept boxes, the eye (a pixel whose camera ray
+ * passes a box may show another surface now) and the counters, zeroed. */
+static void incremental_bind(alvis_renderer *r, const alvis_gles_program *p) {
+    static const GLuint zero[2] = {0, 0};
+    if (!r->ga.ssbo_count) {
+        glGenBuffers(1, &r->ga.ssbo_count);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ga.ssbo_count);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zero, zero, GL_DYNAMIC_READ);
+    } else {
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ga.ssbo_count);
+        glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof zero, zero);
+    }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->ga.ssbo_count);
+    glUniform1i(ALVIS_UNI(p, u_box_count), r->ga.box_count);
+    if (r->ga.box_count) {
+        glUniform3fv(ALVIS_UNI(p, u_box_lo), r->ga.box_count, &r->ga.box_lo[0][0]);
+        glUniform3fv(ALVIS_UNI(p, u_box_hi), r->ga.box_count, &r->ga.box_hi[0][0]);
+    }
+    glUniform3f(ALVIS_UNI(p, u_eye), r->camera.world[12], r->camera.world[13], r->camera.world[14]);
+}
+
 /* The gather as planned: plan->cache (alvis_gles_cache_mode: the refinement reads steps
  * [0, refine_step), marches step refine_step and adds it to the cache, of plan->refine);
  * plan->use_classes: the coarse classes are current. */
@@ -57,13 +78,15 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
     const int cache = (int)plan->cache, refine_done = plan->refine_step, refine_steps = plan->refine;
     int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
     const alvis_gles_program *p =
-        &r->prog[cache == 3   ? ALVIS_GLES_P_GATHER_REFINE
+        &r->prog[cache == 4   ? ALVIS_GLES_P_GATHER_INCR
+                 : cache == 3 ? ALVIS_GLES_P_GATHER_REFINE
                  : cache == 2 ? ALVIS_GLES_P_GATHER_CACHED
                  : cache == 1 ? ALVIS_GLES_P_GATHER_WRITE
                  : vis_on     ? ALVIS_GLES_P_GATHER
                               : ALVIS_GLES_P_GATHER_UNSHADOWED];
-    /* the bits are written to tex_vis[vis_cur], or by refinement to the other one */
-    int write_vis = cache == 3 ? r->tg.vis_cur ^ 1 : r->tg.vis_cur;
+    /* the bits are written to tex_vis[vis_cur], or by refinement and the incremental
+     * re-march (which read them) to the other one */
+    int write_vis = cache >= 3 ? r->tg.vis_cur ^ 1 : r->tg.vis_cur;
     if (cache != 2) {
         glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e);
         glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D,
@@ -111,6 +134,7 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, cache >= 2 ? r->tg.tex_vis[r->tg.vis_cur] : 0);
     glUniform1i(ALVIS_UNI(p, u_vis), 3);
+    if (cache == 4) incremental_bind(r, p);
     glBindVertexArray(r->empty_vao);
     /* llvmpipe stops every loop of an invocation after 65535 iterations in all (gallivm's
      * loop limiter is one counter per shader invocation), which silently cuts marches short
@@ -130,13 +154,28 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
         glDrawArrays(GL_TRIANGLES, 0, 3);
     }
     glDisable(GL_BLEND);
-    if (cache == 3) r->tg.vis_cur = write_vis;
+    if (cache >= 3) r->tg.vis_cur = write_vis;
+}
+
+/* The incremental re-march's counters: pairs marched again and contributing pairs of the
+ * gathered pixels (waits for the gather). */
+void alvis_gles__gather_counts(alvis_renderer *r, uint64_t *remarched, uint64_t *total) {
+    *remarched = *total = 0;
+    if (!r->ga.ssbo_count) return;
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->ga.ssbo_count);
+    const GLuint *c = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, 8, GL_MAP_READ_BIT);
+    if (!c) return;
+    *remarched = c[0];
+    *total = c[1];
+    glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
 }
 
 /* The geometric-factor caches. */
 void alvis_gles__gather_free(alvis_renderer *r) {
     glDeleteBuffers(1, &r->ga.kcache);
     glDeleteBuffers(1, &r->ga.fcache);
-    r->ga.kcache = r->ga.fcache = 0;
+    glDeleteBuffers(1, &r->ga.ssbo_count);
+    r->ga.kcache = r->ga.fcache = r->ga.ssbo_count = 0;
     r->ga.kcache_cap = r->ga.fcache_cap = 0;
 }

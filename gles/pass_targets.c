@@ -55,8 +55,9 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
     r->tg.tex_vis[0] = alvis_gles__attach_tex(GL_RGBA32UI, w, h, GL_COLOR_ATTACHMENT2);
     glDrawBuffers(3, bufs);
     GLenum s2 = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    if (r->ga.refine_steps) {
-        /* refinement reads the bits of one and writes them with the new step's to the other */
+    if (r->ga.refine_steps || ALVIS_GLES_INCREMENTAL(r)) {
+        /* refinement (and the incremental re-march) reads the bits of one and writes them
+         * with the new step's to the other */
         glGenTextures(1, &r->tg.tex_vis[1]);
         glBindTexture(GL_TEXTURE_2D, r->tg.tex_vis[1]);
         glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32UI, w, h);

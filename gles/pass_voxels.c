@@ -20,23 +20,26 @@ static int identity(const float *m) {
 static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
     memcpy(bmin, r->sc.bounds_min, 12);
     memcpy(bmax, r->sc.bounds_max, 12);
+    /* the scene's cell: a moved mesh within half of it past the scene's bounds is still inside
+     * the grid (its padding is a cell), so the grid stays as it is (h-incr: a ball rolling on
+     * the floor, its bounds a rounding below it, moved the whole grid every frame); further
+     * out the bounds grow in steps of 4 cells, so small moves keep the grid */
+    float e = 0.0f;
+    for (int k = 0; k < 3; k++) e = fmaxf(e, bmax[k] - bmin[k]);
+    float cell = e / (float)(r->p.voxel_res - 2 * ALVIS_VOXEL_PAD_CELLS), step = 4.0f * cell;
+    float smin[3], smax[3];
+    memcpy(smin, bmin, 12);
+    memcpy(smax, bmax, 12);
     for (uint32_t m = 0; m < r->sc.mesh_count; m++) {
         const alvis_gles_mesh *gm = &r->sc.meshes[m];
         if (identity(gm->transform) || !gm->has_box) continue;
-        /* a moved mesh: the transformed corners of its box bound it (a mesh moving inside
-         * the scene's bounds keeps the grid as it is, so its static voxels can be kept) */
-        for (int c = 0; c < 8; c++) {
-            vec4 p = {(c & 1) ? gm->box_max[0] : gm->box_min[0],
-                      (c & 2) ? gm->box_max[1] : gm->box_min[1],
-                      (c & 4) ? gm->box_max[2] : gm->box_min[2], 1.0f};
-            vec4 q;
-            mat4 xf;
-            memcpy(xf, gm->transform, sizeof xf);
-            glm_mat4_mulv(xf, p, q);
-            for (int k = 0; k < 3; k++) {
-                if (q[k] < bmin[k]) bmin[k] = q[k];
-                if (q[k] > bmax[k]) bmax[k] = q[k];
-            }
+        float lo[3], hi[3];
+        alvis_gles__mesh_bounds(gm, gm->transform, lo, hi);
+        for (int k = 0; k < 3; k++) {
+            if (lo[k] < smin[k] - 0.5f * cell)
+                bmin[k] = fminf(bmin[k], smin[k] - step * ceilf((smin[k] - lo[k]) / step));
+            if (hi[k] > smax[k] + 0.5f * cell)
+                bmax[k] = fmaxf(bmax[k], smax[k] + step * ceilf((hi[k] - smax[k]) / step));
         }
     }
 }

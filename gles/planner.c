@@ -33,6 +33,17 @@ static void plan_cache(const alvis_gles_plan_state *st, const alvis_gles_plan_in
                st->vis_vpl_hash == v->hash;
     int refine = in->refine_steps < v->most ? in->refine_steps : v->most;
     if (refine < 2) refine = 0;
+    /* Only meshes moved since the cache was written: the voxels that can differ are those the
+     * moved meshes occupied then or occupy now, so a pair whose march visits none of them has
+     * the cached answer (the shader marches the others and writes the cache). Not with
+     * refinement (its cache holds the steps marched so far). */
+    if (!same && !refine && in->incremental && in->swept >= 0 && st->vis_valid && !in->targets_new &&
+        !v->storage_new && st->vis_camera == in->camera && st->vis_vpl_hash == v->hash &&
+        st->vis_geometry != in->geometry) {
+        plan->cache = ALVIS_GLES_CACHE_INCREMENTAL;
+        plan->fcache = ALVIS_GLES_CACHE_MARCH_WRITE; /* F samples: the G-buffer changed */
+        return;
+    }
     /* A frame that marches writes the cache, so the frame after a change (a camera cut, an
      * object coming to rest) is already cached. Writing costs the marches of the VPLs dark
      * in this frame (the bits must hold every VPL for the next video frames) and little else
@@ -84,6 +95,8 @@ void alvis_gles_plan_gather(const alvis_gles_plan_state *st, const alvis_gles_pl
             plan->classify_deferred = 1;
     }
     plan->use_classes = vis && in->coarse && (plan->classify || !dirty);
+    /* (an incremental frame follows a move, so its classes are only current if built now) */
+    if (plan->cache == ALVIS_GLES_CACHE_INCREMENTAL) plan->use_classes = vis && in->coarse && plan->classify;
     plan->refine_total = plan->refine ? plan->refine : 1;
     plan->refine_done = !plan->refine ? 1
                         : plan->cache == ALVIS_GLES_CACHE_REFINE ? plan->refine_step + 1
@@ -110,7 +123,8 @@ void alvis_gles_plan_commit(alvis_gles_plan_state *st, const alvis_gles_plan_inp
     st->march_work += plan->work;
     if (plan->cache == ALVIS_GLES_CACHE_MARCH) st->vis_valid = 0; /* its bits were overwritten */
     if (plan->cache == ALVIS_GLES_CACHE_REFINE) st->refine_have = plan->refine_step + 1;
-    if (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_REFINE) {
+    if (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_REFINE ||
+        plan->cache == ALVIS_GLES_CACHE_INCREMENTAL) {
         st->vis_valid = 1;
         st->vis_camera = in->camera;
         st->vis_geometry = in->geometry;

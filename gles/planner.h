@@ -25,8 +25,13 @@ typedef enum alvis_gles_cache_mode {
     ALVIS_GLES_CACHE_MARCH = 0,       /* march every VPL; the cache is left (and invalid) */
     ALVIS_GLES_CACHE_MARCH_WRITE = 1, /* march every VPL and write the visibility cache */
     ALVIS_GLES_CACHE_CACHED = 2,      /* read the cache: no marching, power x cached factor */
-    ALVIS_GLES_CACHE_REFINE = 3       /* steps < refine_step from the cache, step refine_step
+    ALVIS_GLES_CACHE_REFINE = 3,      /* steps < refine_step from the cache, step refine_step
                                          marched and added to it */
+    ALVIS_GLES_CACHE_INCREMENTAL = 4  /* only meshes moved since the cache was written (camera,
+                                         VPL positions and the grid's geometry held): the pairs
+                                         whose segment passes a box they swept, and every pair
+                                         of a pixel whose G-buffer they may have changed, are
+                                         marched and written; the rest keep their cached bits */
 } alvis_gles_cache_mode;
 
 typedef enum alvis_gles_voxelize_mode {
@@ -71,6 +76,11 @@ typedef struct alvis_gles_plan_input {
     int coarse;              /* coarse classes on */
     int vis_cache;           /* the visibility cache is enabled (fixed VPLs, <= 32 a subset) */
     int refine_steps;        /* K of progressive refinement (0: off) */
+    int incremental;         /* incremental re-march allowed (not ALVIS_FLAG_NO_INCREMENTAL) */
+    /* (set after voxelizing) the boxes the meshes moved since the visibility cache was written
+     * swept, as the shader gets them (merged to fit); -1 where that is not all that changed
+     * for visibility: a light's mesh moved, the grid's geometry changed, no snapshot */
+    int swept;
 } alvis_gles_plan_input;
 
 /* This frame's VPLs (after the upload). */

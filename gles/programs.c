@@ -43,6 +43,10 @@ static const program_def defs[ALVIS_GLES_P_COUNT] = {
     [ALVIS_GLES_P_GATHER_UNSHADOWED] = {"gather_unshadowed",
                                         VOX_READ "#define ALVIS_VARIANT_VIS 0\n#define ALVIS_VARIANT_CACHE 0\n",
                                         1, 0, FS_VS, alvis_shader_gather_fs},
+    /* the incremental re-march (ALVIS_GLES_CACHE_INCREMENTAL) */
+    [ALVIS_GLES_P_GATHER_INCR] = {"gather_incr",
+                                  VOX_READ "#define ALVIS_VARIANT_VIS 1\n#define ALVIS_VARIANT_CACHE 4\n",
+                                  1, 0, FS_VS, alvis_shader_gather_fs},
     [ALVIS_GLES_P_FILTER] = {"filter", "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 0\n", 1,
                              0, FS_VS, alvis_shader_filter_fs},
     [ALVIS_GLES_P_FILTER_LIST] = {"filter_list",
@@ -77,8 +81,8 @@ static char *shader_lib(const char *variant, const char *extra, int vpl_lib) {
     char defs_text[256];
     snprintf(defs_text, sizeof defs_text,
              "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n"
-             "#define ALVIS_GLES_COMPACT_VEC4 %d\n",
-             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4);
+             "#define ALVIS_GLES_COMPACT_VEC4 %d\n#define ALVIS_GLES_SWEPT_MAX %d\n",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4, ALVIS_GLES_SWEPT_MAX);
     const char *vl = vpl_lib ? alvis_shader_unshadowed_lib : "";
     size_t n = strlen(defs_text) + strlen(variant) + strlen(extra) + strlen(alvis_shader_common) +
                strlen(vl) + 1;
@@ -102,6 +106,7 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
         const program_def *d = &defs[i];
         const char *name = d->name, *extra = "";
         if (d->fragment_only && !r->fragment_ssbo) continue;
+        if (i == ALVIS_GLES_P_GATHER_INCR && !ALVIS_GLES_INCREMENTAL(r)) continue;
         if (i == ALVIS_GLES_P_GATHER_REFINE) {
             if (!r->ga.refine_steps) continue;
             extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";

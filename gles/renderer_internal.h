@@ -22,6 +22,15 @@
  * dispatch each), which also keeps each invocation's loop well under llvmpipe's 65535
  * iterations (a merged VPL: at most 13 with the near-field integral) */
 #define ALVIS_GLES_F_CHUNK (ALVIS_GLES_COMPACT_VEC4 / 3)
+/* boxes the incremental gather tests each segment against (more are merged to fit) */
+#define ALVIS_GLES_SWEPT_MAX 8
+/* how far a swept box is grown past the moved mesh's transformed box, in voxels: the voxels a
+ * triangle sets reach one cell (+ ALVIS_VOXEL_SLACK) past its box, and a march visits only
+ * cells its segment passes through (to float rounding, which the second cell covers) */
+#define ALVIS_GLES_SWEPT_GROW_CELLS 2.0f
+/* incremental re-march on: the visibility cache, no refinement, not ALVIS_FLAG_NO_INCREMENTAL */
+#define ALVIS_GLES_INCREMENTAL(r) \
+    ((r)->ga.vis_cache && !(r)->ga.refine_steps && !((r)->desc.flags & ALVIS_FLAG_NO_INCREMENTAL))
 
 typedef struct alvis_gles_mesh {
     uint32_t first_triangle, triangle_count;
@@ -32,6 +41,8 @@ typedef struct alvis_gles_mesh {
     float transform[16]; /* on top of the imported world positions */
     float box_min[3], box_max[3]; /* of its occluder triangles (imported positions) */
     int has_box;
+    float sphere_r;     /* the box centre's distance to its farthest occluder vertex */
+    float vis_transform[16]; /* its transform when the visibility cache was last written */
 } alvis_gles_mesh;
 
 typedef struct alvis_gles_light {
@@ -61,7 +72,7 @@ typedef struct alvis_gles_light {
 #define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
-    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS)
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
@@ -73,6 +84,7 @@ typedef enum alvis_gles_program_id {
  * program does not have it: glUniform* ignores that location, as it ignores a name lookup
  * that fails). Arrays resolve to element 0 and are set with glUniform*v. */
 #define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_base) X(u_cache) \
+    X(u_box_count) X(u_box_hi) X(u_box_lo) X(u_eye) \
     X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
     X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
     X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
@@ -183,6 +195,14 @@ typedef struct alvis_gles_gather {
     int vis_cache;           /* enabled (flag, visibility on, <= 32 VPLs per subset) */
     int refine_steps;        /* K of progressive refinement (0: off) */
     int passes;              /* of the last gather (llvmpipe's loop limit) */
+    /* incremental re-march: the grid geometry when the cache was written (the meshes'
+     * vis_transform are the transforms), this frame's swept boxes (world, grown) and the
+     * counters the shader adds to (pairs re-marched, pixels marched whole) */
+    int vis_snap;
+    alvis_voxel_grid vis_grid;
+    int box_count;
+    float box_lo[ALVIS_GLES_SWEPT_MAX][3], box_hi[ALVIS_GLES_SWEPT_MAX][3];
+    GLuint ssbo_count;
 } alvis_gles_gather;
 
 /* The filter (pass_filter.c). */
@@ -221,6 +241,16 @@ void alvis_gles__delete_programs(alvis_renderer *r);
 
 /* scene.c: the scene's objects and every pass's scene-dependent buffers. */
 void alvis_gles__free_scene(alvis_renderer *r);
+/* scene.c: the transforms and grid the visibility cache was written with (after a frame
+ * that wrote it), and the boxes the meshes moved since then swept (old and new transform,
+ * grown; into r->ga, merged to ALVIS_GLES_SWEPT_MAX): their count, or -1 where more than
+ * occluders moved (a light's mesh, the grid's geometry) or nothing was recorded */
+void alvis_gles__vis_snapshot(alvis_renderer *r);
+/* A world box of mesh gm's occluder triangles under transform xf: its box's transformed
+ * corners, cut to the transformed bounding sphere (a rolling ball's box corners would reach
+ * far past it) */
+void alvis_gles__mesh_bounds(const alvis_gles_mesh *gm, const float *xf, float lo[3], float hi[3]);
+int alvis_gles__swept_boxes(alvis_renderer *r);
 
 /* pass_targets.c */
 /* *created: the targets are new (resized) */
@@ -256,6 +286,7 @@ int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most);
 int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass);
 void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_plan *plan);
 void alvis_gles__gather_free(alvis_renderer *r);
+void alvis_gles__gather_counts(alvis_renderer *r, uint64_t *remarched, uint64_t *total);
 
 /* pass_filter.c */
 void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode fcache);

@@ -182,6 +182,18 @@ static alvis_status upload_occluders(alvis_renderer *r, const alvis_scene *s) {
         }
     }
     r->sc.occluder_count = kept;
+    /* each mesh's bounding sphere about its box centre (h-incr: tighter bounds when it turns) */
+    for (uint32_t t = 0; t < kept; t++) {
+        alvis_gles_mesh *gm = &r->sc.meshes[(uint32_t)tb[t * 12 + 3]];
+        for (int k = 0; k < 3; k++) {
+            float d2 = 0.0f;
+            for (int c = 0; c < 3; c++) {
+                float d = tb[t * 12 + (size_t)k * 4 + (size_t)c] - 0.5f * (gm->box_min[c] + gm->box_max[c]);
+                d2 += d * d;
+            }
+            if (sqrtf(d2) > gm->sphere_r) gm->sphere_r = sqrtf(d2);
+        }
+    }
     glGenBuffers(1, &r->sc.ssbo_tris);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_tris);
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((kept ? kept : 1) * 12 * sizeof(float)),
@@ -299,6 +311,7 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     else alvis_camera_fit(s->bounds_min, s->bounds_max, &r->camera);
     r->has_camera = 1;
     r->has_scene = 1;
+    r->ga.vis_snap = 0; /* h-incr: no transforms recorded with the visibility cache yet */
     r->st.geometry_dirty = 1;
     r->st.classes_dirty = 1;
     r->st.frame_valid = 0;
@@ -415,3 +428,103 @@ alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
     r->light_serial++;
     return ALVIS_OK;
 }
+
+/* BEGIN h-incr: what moved since the visibility cache was written. */
+void alvis_gles__vis_snapshot(alvis_renderer *r) {
+    for (uint32_t m = 0; m < r->sc.mesh_count; m++)
+        memcpy(r->sc.meshes[m].vis_transform, r->sc.meshes[m].transform, 64);
+    r->ga.vis_grid = r->vox.grid;
+    r->ga.vis_snap = 1;
+}
+
+void alvis_gles__mesh_bounds(const alvis_gles_mesh *gm, const float *xf, float lo[3], float hi[3]) {
+    mat4 x;
+    memcpy(x, xf, sizeof x);
+    for (int c = 0; c < 8; c++) {
+        vec4 p = {(c & 1) ? gm->box_max[0] : gm->box_min[0], (c & 2) ? gm->box_max[1] : gm->box_min[1],
+                  (c & 4) ? gm->box_max[2] : gm->box_min[2], 1.0f};
+        vec4 q;
+        glm_mat4_mulv(x, p, q);
+        for (int k = 0; k < 3; k++) {
+            if (!c || q[k] < lo[k]) lo[k] = q[k];
+            if (!c || q[k] > hi[k]) hi[k] = q[k];
+        }
+    }
+    /* the sphere's image is an ellipsoid whose extent along axis k is r times the norm of
+     * row k (the radius grown a little for its float evaluation) */
+    vec4 c = {0.5f * (gm->box_min[0] + gm->box_max[0]), 0.5f * (gm->box_min[1] + gm->box_max[1]),
+              0.5f * (gm->box_min[2] + gm->box_max[2]), 1.0f}, tc;
+    glm_mat4_mulv(x, c, tc);
+    float rad = gm->sphere_r * (1.0f + 1e-5f) + 1e-6f;
+    for (int k = 0; k < 3; k++) {
+        float e = rad * sqrtf(xf[k] * xf[k] + xf[4 + k] * xf[4 + k] + xf[8 + k] * xf[8 + k]);
+        if (tc[k] - e > lo[k]) lo[k] = tc[k] - e;
+        if (tc[k] + e < hi[k]) hi[k] = tc[k] + e;
+    }
+}
+
+/* The world box of mesh gm's occluder triangles under transform xf, grown by `grow`. */
+static void swept_box(const alvis_gles_mesh *gm, const float *xf, float grow, float lo[3], float hi[3]) {
+    alvis_gles__mesh_bounds(gm, xf, lo, hi);
+    for (int k = 0; k < 3; k++) {
+        lo[k] -= grow;
+        hi[k] += grow;
+    }
+}
+
+static float box_volume(const float lo[3], const float hi[3]) {
+    return (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+}
+
+/* Merges the pair of boxes whose union grows the volume least (the merged box holds both). */
+static void merge_closest(alvis_gles_gather *ga) {
+    int bi = 0, bj = 1;
+    float best = INFINITY;
+    for (int i = 0; i < ga->box_count; i++)
+        for (int j = i + 1; j < ga->box_count; j++) {
+            float lo[3], hi[3];
+            for (int k = 0; k < 3; k++) {
+                lo[k] = fminf(ga->box_lo[i][k], ga->box_lo[j][k]);
+                hi[k] = fmaxf(ga->box_hi[i][k], ga->box_hi[j][k]);
+            }
+            float grow = box_volume(lo, hi) - box_volume(ga->box_lo[i], ga->box_hi[i]) -
+                         box_volume(ga->box_lo[j], ga->box_hi[j]);
+            if (grow < best) best = grow, bi = i, bj = j;
+        }
+    for (int k = 0; k < 3; k++) {
+        ga->box_lo[bi][k] = fminf(ga->box_lo[bi][k], ga->box_lo[bj][k]);
+        ga->box_hi[bi][k] = fmaxf(ga->box_hi[bi][k], ga->box_hi[bj][k]);
+    }
+    ga->box_count--;
+    memcpy(ga->box_lo[bj], ga->box_lo[ga->box_count], 12);
+    memcpy(ga->box_hi[bj], ga->box_hi[ga->box_count], 12);
+}
+
+/* The voxels that can differ from the cache's grid are those the moved meshes' triangles set
+ * then or now: each lies in the mesh's box under the old or the new transform, grown by the
+ * cells a triangle's voxels reach past it. Two boxes a moved mesh (merged when over the
+ * shader's array), in world units. */
+int alvis_gles__swept_boxes(alvis_renderer *r) {
+    alvis_gles_gather *ga = &r->ga;
+    const alvis_voxel_grid *g = &r->vox.grid, *o = &ga->vis_grid;
+    ga->box_count = 0;
+    if (!ga->vis_snap || memcmp(g->res, o->res, sizeof g->res) || memcmp(g->origin, o->origin, 12) ||
+        g->cell != o->cell)
+        return -1;
+    float grow = ALVIS_GLES_SWEPT_GROW_CELLS * g->cell;
+    for (uint32_t m = 0; m < r->sc.mesh_count; m++) {
+        const alvis_gles_mesh *gm = &r->sc.meshes[m];
+        if (!memcmp(gm->transform, gm->vis_transform, 64)) continue;
+        /* a light's mesh moves its VPLs (the hash catches that) and its G-buffer pixels; a
+         * mesh without occluder triangles is not in the grid but may be in the G-buffer */
+        if (gm->light >= 0 || !gm->has_box) return -1;
+        for (int t = 0; t < 2; t++) {
+            if (ga->box_count == ALVIS_GLES_SWEPT_MAX) merge_closest(ga);
+            swept_box(gm, t ? gm->transform : gm->vis_transform, grow, ga->box_lo[ga->box_count],
+                      ga->box_hi[ga->box_count]);
+            ga->box_count++;
+        }
+    }
+    return ga->box_count;
+}
+/* END h-incr */

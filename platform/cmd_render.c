@@ -87,6 +87,7 @@ static int usage(FILE *f) {
             "  --threads N        cpu backend threads (default: all cores)\n"
             "  --stats [F.json]   per-pass times and counts on stderr; F.json: per frame\n"
             "  --no-skip          recompute everything every frame\n"
+            "  --no-incremental   march every pair again when meshes moved (still camera)\n"
             "  --quiet            no progress output\n");
     return f == stdout ? 0 : 2;
 }
@@ -218,7 +219,8 @@ static int parse_args(int argc, char **argv, options *o) {
         else if (!strcmp(a, "--no-coarse")) o->no_coarse = 1;
         else if (!strcmp(a, "--no-filter")) o->no_filter = 1;
         else if (!strcmp(a, "--no-near-field")) o->no_near = 1;
-        else if (!strcmp(a, "--no-skip")) o->no_skip = 1;
+        else if (!strcmp(a, "--no-skip")) o->no_skip |= 1;
+        else if (!strcmp(a, "--no-incremental")) o->no_skip |= 2; /* h-incr: bit 2 */
         else if (!strcmp(a, "--no-ratio")) o->ratio = -1;
         else if (!strcmp(a, "--ratio")) o->ratio = 1;
         else if (!strcmp(a, "--vpl-centroid")) o->vpl_centroid = 1;
@@ -461,7 +463,7 @@ int alvis_cmd_render(int argc, char **argv) {
     desc.refine_steps = o.refine;
     desc.flags = (o.no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o.no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o.no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o.no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
-                 (o.no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o.ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.ratio > 0 ? ALVIS_FLAG_RATIO : 0) |
+                 (o.no_skip & 1 ? ALVIS_FLAG_NO_SKIP : 0) | (o.no_skip & 2 ? ALVIS_FLAG_NO_INCREMENTAL : 0) | (o.ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) | (o.ratio > 0 ? ALVIS_FLAG_RATIO : 0) |
                  (o.vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0);
     desc.log = log_cb;
     alvis_render_params params;

@@ -51,6 +51,15 @@ uniform highp usampler2D u_vis;
 // factor cache); later steps are left out of S and U (ALVIS_VARIANT_RATIO 1, for the ratio
 // filter) or of S, whose marched part is scaled to the whole subset (ALVIS_VARIANT_RATIO 0).
 uniform int u_refine_steps, u_refine_done;
+// Incremental re-march (u_cache 4: only meshes moved since the cache was written, camera and
+// VPL positions held): the boxes they swept (world, grown past their voxels), the eye, and
+// the counters (pairs marched again, contributing pairs of gathered pixels).
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+uniform int u_box_count;
+uniform vec3 u_box_lo[ALVIS_GLES_SWEPT_MAX], u_box_hi[ALVIS_GLES_SWEPT_MAX];
+uniform vec3 u_eye;
+layout(std430, binding = 5) buffer IncrCount { uint incr_count[]; };
+#endif
 
 
 uint class_of(ivec3 cell, int cluster) {
@@ -91,6 +100,38 @@ bool vpl_visible(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, float clf, vec
     return visible(a, b, cluster, steps);
 }
 
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+// Does segment [a, b] meet a swept box? (slabs; the boxes' growth dwarfs the rounding here)
+bool segment_swept(vec3 a, vec3 b) {
+    vec3 d = b - a;
+    for (int i = 0; i < u_box_count; i++) {
+        float t0 = 0.0, t1 = 1.0;
+        for (int k = 0; k < 3; k++) {
+            if (d[k] == 0.0) {
+                if (a[k] < u_box_lo[i][k] || a[k] > u_box_hi[i][k]) t0 = 2.0;
+            } else {
+                float ta = (u_box_lo[i][k] - a[k]) / d[k], tb = (u_box_hi[i][k] - a[k]) / d[k];
+                t0 = max(t0, min(ta, tb));
+                t1 = min(t1, max(ta, tb));
+            }
+        }
+        if (t0 <= t1) return true;
+    }
+    return false;
+}
+
+// The segment vpl_visible marches, for the swept-box test only (the march itself goes
+// through vpl_visible, so its answer is the full path's bit for bit).
+bool vpl_swept(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, vec2 off) {
+    vec3 yv = y;
+    if (off.x >= 0.0)
+        yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
+             (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+    vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
+    return segment_swept(x + n * u_eps, yv + ny * u_eps);
+}
+#endif
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 P = texelFetch(g_pos, px, 0);
@@ -110,9 +151,15 @@ void main() {
                              : vec2(-1.0);
     vec3 E = vec3(0.0), EU = vec3(0.0);
     uint steps = 0u;
-    bool read_bits = u_cache == 2 || (u_cache == 3 && u_refine_done > 0);
+    bool read_bits = u_cache == 2 || u_cache == 4 || (u_cache == 3 && u_refine_done > 0);
     uvec4 bits_in = read_bits ? texelFetch(u_vis, px, 0) : uvec4(0u);
     uvec4 bits_out = u_cache == 3 ? bits_in : uvec4(0u);
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+    // the moved meshes may have covered this pixel then or now (its camera ray meets a box):
+    // its surface may be another one, so all its pairs are marched (as u_cache 1)
+    bool fresh = segment_swept(u_eye, x);
+    uint marched = 0u, pairs = 0u;
+#endif
     for (int l = 0; l < u_light_count; l++) {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
@@ -174,6 +221,30 @@ void main() {
 #else
         for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
             uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+            if (!fresh) {
+                /* the cached factor; the cached bit unless the segment meets a swept box
+                 * (a zero factor contributes nothing whatever the bit) */
+                float kc = kcache[kbase + i];
+                vec3 cc = vpow[i].xyz * kc;
+                usum += cc;
+                bool lit = (bits_in[l] & bit) != 0u;
+                if (kc != 0.0) {
+                    pairs++;
+                    vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1];
+                    vec4 q3 = vpl[i * VPL_VEC4 + 3];
+                    if (vpl_swept(l, x, n, q0.xyz, q1.xyz, q3, off)) {
+                        marched++;
+                        lit = vpl_visible(l, x, n, q0.xyz, q1.xyz, q3, vpl[i * VPL_VEC4 + 4].x, off, steps);
+                    }
+                }
+                if (lit) {
+                    bits_out[l] |= bit;
+                    sum += cc;
+                }
+                continue;
+            }
+#endif
             if (u_cache == 2) {
                 /* new light content, same geometry: power * cached k, the cached visibility */
                 vec3 cc = vpow[i].xyz * kcache[kbase + i];
@@ -190,11 +261,15 @@ void main() {
             vec3 y = q0.xyz, ln = q1.xyz;
             float kf;
             bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
-            if (u_cache == 1) kcache[kbase + i] = kf;
+            if (u_cache == 1 || u_cache == 4) kcache[kbase + i] = kf;
             if (!contributes) continue;
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+            pairs++;
+            marched++;
+#endif
             vec3 c = q2.xyz * kf;
             usum += c;
-            if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
+            if (u_visibility != 0 && (u_cache == 1 || u_cache == 4 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
                 if (!vpl_visible(l, x, n, y, ln, q3, q4.x, off, steps)) continue;
                 bits_out[l] |= bit;
             }
@@ -206,6 +281,10 @@ void main() {
         E += sum * scale;
         EU += usum * scale;
     }
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+    if (marched > 0u) atomicAdd(incr_count[0], marched);
+    if (pairs > 0u) atomicAdd(incr_count[1], pairs);
+#endif
     o_e = vec4(E, 1.0);
     o_u = vec4(EU, 1.0);
     o_vis = bits_out;

@@ -343,6 +343,88 @@ static void test_row_refinement(void) {
     CHECK(p->refine == 0 && p->cache == ALVIS_GLES_CACHE_MARCH_WRITE && p->refine_total == 1);
 }
 
+/* Row "marches of pairs the moved meshes cannot change": with camera and VPL positions held and
+ * the cache valid, a frame after meshes moved is incremental (and writes the cache, so a
+ * second move and a still frame follow from it); F's factors are recomputed (the G-buffer
+ * changed); never with stale classes. A camera move, VPLs that moved (a moving light), boxes
+ * the renderer cannot give (-1), the flag off, new targets or caches, refinement: the full
+ * march. */
+static void test_row_incremental(void) {
+    sim s;
+    sim_init(&s);
+    s.in.incremental = 1;
+    s.in.swept = 2;
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    move_geometry(&s);
+    const alvis_gles_plan *p = frame(&s);
+    CHECK(p->cache == ALVIS_GLES_CACHE_INCREMENTAL && p->fcache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    CHECK(p->voxelize == ALVIS_GLES_VOX_ALL && !p->keep_gbuffer && !p->use_classes);
+    move_geometry(&s); /* from the incremental frame's cache */
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_INCREMENTAL);
+    new_video_frame(&s); /* at rest */
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_CACHED);
+    s.in.swept = 0; /* moved, then back to the cache's transforms: nothing to march */
+    move_geometry(&s);
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_INCREMENTAL);
+    s.in.swept = 2;
+    /* a quarter of the light dark while moving: still incremental (it marches only pairs the
+     * move may have changed, and keeps the cache whole) */
+    s.v.dark = s.v.total / 4;
+    move_geometry(&s);
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_INCREMENTAL);
+    s.v.dark = 0;
+    /* the camera moved too; the VPLs moved (a moving light) with an occluder */
+    move_geometry(&s);
+    move_camera(&s);
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    move_geometry(&s);
+    s.v.hash++;
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    /* the renderer cannot bound the change (a light's mesh, the grid's geometry) */
+    move_geometry(&s);
+    s.in.swept = -1;
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    s.in.swept = 2;
+    move_geometry(&s);
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_INCREMENTAL);
+    /* the flag (ALVIS_FLAG_NO_INCREMENTAL), new targets, reallocated factor caches */
+    s.in.incremental = 0;
+    move_geometry(&s);
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    s.in.incremental = 1;
+    move_geometry(&s);
+    s.in.targets_new = 1;
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    move_geometry(&s);
+    s.v.storage_new = 1;
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    /* an uncached (MARCH) frame leaves no cache to start from */
+    move_geometry(&s);
+    s.in.vis_cache = 0;
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH);
+    s.in.vis_cache = 1;
+    move_geometry(&s);
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
+    /* current classes: the camera marches three times; then a move makes them stale */
+    for (int i = 0; i < 3; i++) {
+        move_camera(&s);
+        frame(&s);
+    }
+    CHECK(s.plan.use_classes);
+    new_video_frame(&s);
+    move_geometry(&s);
+    p = frame(&s);
+    CHECK(p->cache == ALVIS_GLES_CACHE_INCREMENTAL && !p->use_classes && !p->classify);
+    /* refinement keeps its own path */
+    sim_init(&s);
+    s.in.incremental = 1;
+    s.in.swept = 2;
+    s.in.refine_steps = 4;
+    for (int i = 0; i < 5; i++) frame(&s);
+    move_geometry(&s);
+    CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_REFINE);
+}
+
 int main(void) {
     RUN(test_row_voxelization);
     RUN(test_row_static_voxels);
@@ -354,5 +436,6 @@ int main(void) {
     RUN(test_row_gbuffer);
     RUN(test_row_whole_frame);
     RUN(test_row_refinement);
+    RUN(test_row_incremental);
     TEST_MAIN_END();
 }

@@ -108,6 +108,10 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     s->coarse_unoccluded_fraction = r->vox.unoccluded_fraction;
     s->ms_coarse = mark(timing, t);
     alvis_gles__gather_draw(r, w, h, plan);
+    /* the G-buffer the cache holds, for the next incremental frame */
+    if (ALVIS_GLES_INCREMENTAL(r) &&
+        (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_INCREMENTAL))
+        alvis_gles__gather_keep_gbuffer(r, w, h);
     /* the factor cache written now is read by later frames' draws */
     if (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_REFINE)
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);

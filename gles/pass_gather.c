@@ -50,8 +50,8 @@ int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass)
     return (m + pp - 1) / pp;
 }
 
-/* The incremental re-march's inputs: the swept boxes, the eye (a pixel whose camera ray
- * passes a box may show another surface now) and the counters, zeroed. */
+/* The incremental re-march's inputs: the swept boxes, the G-buffer the cache was written for
+ * (a pixel showing another surface now is marched whole) and the counters, zeroed. */
 static void incremental_bind(alvis_renderer *r, const alvis_gles_program *p) {
     static const GLuint zero[2] = {0, 0};
     if (!r->ga.ssbo_count) {
@@ -68,7 +68,40 @@ static void incremental_bind(alvis_renderer *r, const alvis_gles_program *p) {
         glUniform3fv(ALVIS_UNI(p, u_box_lo), r->ga.box_count, &r->ga.box_lo[0][0]);
         glUniform3fv(ALVIS_UNI(p, u_box_hi), r->ga.box_count, &r->ga.box_hi[0][0]);
     }
-    glUniform3f(ALVIS_UNI(p, u_eye), r->camera.world[12], r->camera.world[13], r->camera.world[14]);
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_2D, r->ga.tex_prev[0]);
+    glUniform1i(ALVIS_UNI(p, u_prev_pos), 4);
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_2D, r->ga.tex_prev[1]);
+    glUniform1i(ALVIS_UNI(p, u_prev_nrm), 5);
+}
+
+/* Copies the G-buffer's positions and normals (the cache now holds their visibility). */
+void alvis_gles__gather_keep_gbuffer(alvis_renderer *r, int w, int h) {
+    static const GLenum att0 = GL_COLOR_ATTACHMENT0;
+    if (!r->ga.fbo_prev || r->ga.prev_w != w || r->ga.prev_h != h) {
+        glDeleteTextures(2, r->ga.tex_prev);
+        if (!r->ga.fbo_prev) glGenFramebuffers(1, &r->ga.fbo_prev);
+        glGenTextures(2, r->ga.tex_prev);
+        for (int i = 0; i < 2; i++) {
+            glBindTexture(GL_TEXTURE_2D, r->ga.tex_prev[i]);
+            glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, w, h);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        }
+        r->ga.prev_w = w;
+        r->ga.prev_h = h;
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->tg.fbo_g);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r->ga.fbo_prev);
+    glDrawBuffers(1, &att0);
+    for (int i = 0; i < 2; i++) {
+        glReadBuffer(GL_COLOR_ATTACHMENT0 + (GLenum)i);
+        glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->ga.tex_prev[i], 0);
+        glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
 /* The gather as planned: plan->cache (alvis_gles_cache_mode: the refinement reads steps
@@ -176,6 +209,10 @@ void alvis_gles__gather_free(alvis_renderer *r) {
     glDeleteBuffers(1, &r->ga.kcache);
     glDeleteBuffers(1, &r->ga.fcache);
     glDeleteBuffers(1, &r->ga.ssbo_count);
-    r->ga.kcache = r->ga.fcache = r->ga.ssbo_count = 0;
+    glDeleteTextures(2, r->ga.tex_prev);
+    glDeleteFramebuffers(1, &r->ga.fbo_prev);
+    r->ga.kcache = r->ga.fcache = r->ga.ssbo_count = r->ga.fbo_prev = 0;
+    r->ga.tex_prev[0] = r->ga.tex_prev[1] = 0;
+    r->ga.prev_w = r->ga.prev_h = 0;
     r->ga.kcache_cap = r->ga.fcache_cap = 0;
 }

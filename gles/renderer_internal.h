@@ -24,10 +24,9 @@
 #define ALVIS_GLES_F_CHUNK (ALVIS_GLES_COMPACT_VEC4 / 3)
 /* boxes the incremental gather tests each segment against (more are merged to fit) */
 #define ALVIS_GLES_SWEPT_MAX 8
-/* how far a swept box is grown past the moved mesh's transformed box, in voxels: the voxels a
- * triangle sets reach one cell (+ ALVIS_VOXEL_SLACK) past its box, and a march visits only
- * cells its segment passes through (to float rounding, which the second cell covers) */
-#define ALVIS_GLES_SWEPT_GROW_CELLS 2.0f
+/* float rounding a swept box allows for, in voxels: the shader's transformed vertices against
+ * the CPU's box of them, and the march's cell steps against the segment it follows */
+#define ALVIS_GLES_SWEPT_ROUND_CELLS 0.05f
 /* incremental re-march on: the visibility cache, no refinement, not ALVIS_FLAG_NO_INCREMENTAL */
 #define ALVIS_GLES_INCREMENTAL(r) \
     ((r)->ga.vis_cache && !(r)->ga.refine_steps && !((r)->desc.flags & ALVIS_FLAG_NO_INCREMENTAL))
@@ -84,7 +83,7 @@ typedef enum alvis_gles_program_id {
  * program does not have it: glUniform* ignores that location, as it ignores a name lookup
  * that fails). Arrays resolve to element 0 and are set with glUniform*v. */
 #define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_base) X(u_cache) \
-    X(u_box_count) X(u_box_hi) X(u_box_lo) X(u_eye) \
+    X(u_box_count) X(u_box_hi) X(u_box_lo) X(u_prev_nrm) X(u_prev_pos) \
     X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
     X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
     X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
@@ -196,13 +195,17 @@ typedef struct alvis_gles_gather {
     int refine_steps;        /* K of progressive refinement (0: off) */
     int passes;              /* of the last gather (llvmpipe's loop limit) */
     /* incremental re-march: the grid geometry when the cache was written (the meshes'
-     * vis_transform are the transforms), this frame's swept boxes (world, grown) and the
-     * counters the shader adds to (pairs re-marched, pixels marched whole) */
+     * vis_transform are the transforms), this frame's swept boxes (world: the cells the moved
+     * meshes' voxels can occupy), the counters the shader adds to (pairs marched again,
+     * contributing pairs), and the G-buffer positions and normals the cache was written for
+     * (a pixel that differs is marched whole) */
     int vis_snap;
     alvis_voxel_grid vis_grid;
     int box_count;
     float box_lo[ALVIS_GLES_SWEPT_MAX][3], box_hi[ALVIS_GLES_SWEPT_MAX][3];
     GLuint ssbo_count;
+    GLuint fbo_prev, tex_prev[2];
+    int prev_w, prev_h;
 } alvis_gles_gather;
 
 /* The filter (pass_filter.c). */
@@ -287,6 +290,8 @@ int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass)
 void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_plan *plan);
 void alvis_gles__gather_free(alvis_renderer *r);
 void alvis_gles__gather_counts(alvis_renderer *r, uint64_t *remarched, uint64_t *total);
+/* after a frame that wrote the visibility cache: keep its G-buffer positions and normals */
+void alvis_gles__gather_keep_gbuffer(alvis_renderer *r, int w, int h);
 
 /* pass_filter.c */
 void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode fcache);

@@ -463,12 +463,18 @@ void alvis_gles__mesh_bounds(const alvis_gles_mesh *gm, const float *xf, float l
     }
 }
 
-/* The world box of mesh gm's occluder triangles under transform xf, grown by `grow`. */
-static void swept_box(const alvis_gles_mesh *gm, const float *xf, float grow, float lo[3], float hi[3]) {
+/* The cells mesh gm's voxels can occupy under transform xf, as a world box: a triangle sets
+ * the cells from floor(lo - slack) to floor(hi + slack) of its box in cell units (core's
+ * voxelizer), so their union's faces lie on those cells' outer faces; allowing for rounding. */
+static void swept_box(const alvis_gles_mesh *gm, const float *xf, const alvis_voxel_grid *g,
+                      float lo[3], float hi[3]) {
     alvis_gles__mesh_bounds(gm, xf, lo, hi);
+    const float e = ALVIS_VOXEL_SLACK + ALVIS_GLES_SWEPT_ROUND_CELLS;
     for (int k = 0; k < 3; k++) {
-        lo[k] -= grow;
-        hi[k] += grow;
+        float a = floorf((lo[k] - g->origin[k]) * g->inv_cell - e);
+        float b = floorf((hi[k] - g->origin[k]) * g->inv_cell + e) + 1.0f;
+        lo[k] = g->origin[k] + (a - ALVIS_GLES_SWEPT_ROUND_CELLS) * g->cell;
+        hi[k] = g->origin[k] + (b + ALVIS_GLES_SWEPT_ROUND_CELLS) * g->cell;
     }
 }
 
@@ -501,9 +507,8 @@ static void merge_closest(alvis_gles_gather *ga) {
 }
 
 /* The voxels that can differ from the cache's grid are those the moved meshes' triangles set
- * then or now: each lies in the mesh's box under the old or the new transform, grown by the
- * cells a triangle's voxels reach past it. Two boxes a moved mesh (merged when over the
- * shader's array), in world units. */
+ * then or now: each lies in the cells of the mesh's box under the old or the new transform.
+ * Two boxes a moved mesh (merged when over the shader's array), in world units. */
 int alvis_gles__swept_boxes(alvis_renderer *r) {
     alvis_gles_gather *ga = &r->ga;
     const alvis_voxel_grid *g = &r->vox.grid, *o = &ga->vis_grid;
@@ -511,7 +516,6 @@ int alvis_gles__swept_boxes(alvis_renderer *r) {
     if (!ga->vis_snap || memcmp(g->res, o->res, sizeof g->res) || memcmp(g->origin, o->origin, 12) ||
         g->cell != o->cell)
         return -1;
-    float grow = ALVIS_GLES_SWEPT_GROW_CELLS * g->cell;
     for (uint32_t m = 0; m < r->sc.mesh_count; m++) {
         const alvis_gles_mesh *gm = &r->sc.meshes[m];
         if (!memcmp(gm->transform, gm->vis_transform, 64)) continue;
@@ -520,7 +524,7 @@ int alvis_gles__swept_boxes(alvis_renderer *r) {
         if (gm->light >= 0 || !gm->has_box) return -1;
         for (int t = 0; t < 2; t++) {
             if (ga->box_count == ALVIS_GLES_SWEPT_MAX) merge_closest(ga);
-            swept_box(gm, t ? gm->transform : gm->vis_transform, grow, ga->box_lo[ga->box_count],
+            swept_box(gm, t ? gm->transform : gm->vis_transform, g, ga->box_lo[ga->box_count],
                       ga->box_hi[ga->box_count]);
             ga->box_count++;
         }

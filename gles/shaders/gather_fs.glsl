@@ -52,12 +52,13 @@ uniform highp usampler2D u_vis;
 // filter) or of S, whose marched part is scaled to the whole subset (ALVIS_VARIANT_RATIO 0).
 uniform int u_refine_steps, u_refine_done;
 // Incremental re-march (u_cache 4: only meshes moved since the cache was written, camera and
-// VPL positions held): the boxes they swept (world, grown past their voxels), the eye, and
-// the counters (pairs marched again, contributing pairs of gathered pixels).
+// VPL positions held): the boxes they swept (world: the cells their voxels can occupy then
+// or now), the G-buffer the cache was written for, and the counters (pairs marched again,
+// contributing pairs of gathered pixels).
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
 uniform int u_box_count;
 uniform vec3 u_box_lo[ALVIS_GLES_SWEPT_MAX], u_box_hi[ALVIS_GLES_SWEPT_MAX];
-uniform vec3 u_eye;
+uniform sampler2D u_prev_pos, u_prev_nrm;
 layout(std430, binding = 5) buffer IncrCount { uint incr_count[]; };
 #endif
 
@@ -155,9 +156,10 @@ void main() {
     uvec4 bits_in = read_bits ? texelFetch(u_vis, px, 0) : uvec4(0u);
     uvec4 bits_out = u_cache == 3 ? bits_in : uvec4(0u);
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
-    // the moved meshes may have covered this pixel then or now (its camera ray meets a box):
-    // its surface may be another one, so all its pairs are marched (as u_cache 1)
-    bool fresh = segment_swept(u_eye, x);
+    // a pixel the moved meshes covered then or now shows another surface: all its pairs are
+    // marched (as u_cache 1)
+    bool fresh = any(notEqual(P, texelFetch(u_prev_pos, px, 0))) ||
+                 any(notEqual(texelFetch(g_nrm, px, 0), texelFetch(u_prev_nrm, px, 0)));
     uint marched = 0u, pairs = 0u;
 #endif
     for (int l = 0; l < u_light_count; l++) {
@@ -219,29 +221,41 @@ void main() {
                        psum.b > 0.0 ? sum.b * (usum.b / psum.b) : usum.b);
 #endif
 #else
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+        if (!fresh) {
+            // 1. which pairs' segments meet a swept box (a zero factor contributes nothing
+            //    whatever its bit); 2. march only those, one set bit at a time, so a SIMD group
+            //    runs as many marches as its busiest lane needs, not one per VPL any lane needs
+            uint redo = 0u;
+            bits_out[l] = bits_in[l];
+            for (int j = 0; j < rg.y; j++) {
+                int i = rg.x + j;
+                if (kcache[kbase + i] == 0.0) continue;
+                pairs++;
+                if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                              vpl[i * VPL_VEC4 + 3], off))
+                    redo |= 1u << uint(j);
+            }
+            while (redo != 0u) {
+                int j = findLSB(redo);
+                redo &= redo - 1u;
+                int i = rg.x + j;
+                marched++;
+                bool lit = vpl_visible(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                                       vpl[i * VPL_VEC4 + 3], vpl[i * VPL_VEC4 + 4].x, off, steps);
+                if (lit) bits_out[l] |= 1u << uint(j);
+                else bits_out[l] &= ~(1u << uint(j));
+            }
+        }
+#endif
         for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
             uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
             if (!fresh) {
-                /* the cached factor; the cached bit unless the segment meets a swept box
-                 * (a zero factor contributes nothing whatever the bit) */
-                float kc = kcache[kbase + i];
-                vec3 cc = vpow[i].xyz * kc;
+                /* the cached factor and bit (summed in VPL order as a cached frame sums) */
+                vec3 cc = vpow[i].xyz * kcache[kbase + i];
                 usum += cc;
-                bool lit = (bits_in[l] & bit) != 0u;
-                if (kc != 0.0) {
-                    pairs++;
-                    vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1];
-                    vec4 q3 = vpl[i * VPL_VEC4 + 3];
-                    if (vpl_swept(l, x, n, q0.xyz, q1.xyz, q3, off)) {
-                        marched++;
-                        lit = vpl_visible(l, x, n, q0.xyz, q1.xyz, q3, vpl[i * VPL_VEC4 + 4].x, off, steps);
-                    }
-                }
-                if (lit) {
-                    bits_out[l] |= bit;
-                    sum += cc;
-                }
+                if ((bits_out[l] & bit) != 0u) sum += cc;
                 continue;
             }
 #endif

@@ -220,45 +220,59 @@ void main() {
                        psum.g > 0.0 ? sum.g * (usum.g / psum.g) : usum.g,
                        psum.b > 0.0 ? sum.b * (usum.b / psum.b) : usum.b);
 #endif
-#else
-#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
-        if (!fresh) {
-            // 1. which pairs' segments meet a swept box (a zero factor contributes nothing
-            //    whatever its bit); 2. march only those, one set bit at a time, so a SIMD group
-            //    runs as many marches as its busiest lane needs, not one per VPL any lane needs
-            uint redo = 0u;
-            bits_out[l] = bits_in[l];
-            for (int j = 0; j < rg.y; j++) {
-                int i = rg.x + j;
-                if (kcache[kbase + i] == 0.0) continue;
-                pairs++;
-                if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
-                              vpl[i * VPL_VEC4 + 3], off))
-                    redo |= 1u << uint(j);
-            }
-            while (redo != 0u) {
-                int j = findLSB(redo);
-                redo &= redo - 1u;
-                int i = rg.x + j;
-                marched++;
-                bool lit = vpl_visible(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
-                                       vpl[i * VPL_VEC4 + 3], vpl[i * VPL_VEC4 + 4].x, off, steps);
-                if (lit) bits_out[l] |= 1u << uint(j);
-                else bits_out[l] &= ~(1u << uint(j));
-            }
+#elif defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+        // Each part is a loop that only its lanes enter: llvmpipe runs the code of an `if`
+        // for the whole SIMD group (masked) but skips a loop no lane is in.
+        // 1. a pixel showing the surface the cache was written for: which pairs' segments
+        //    meet a swept box (a zero factor contributes nothing whatever its bit)
+        uint redo = 0u;
+        bits_out[l] = fresh ? 0u : bits_in[l];
+        for (int j = 0; !fresh && j < rg.y; j++) {
+            int i = rg.x + j;
+            if (kcache[kbase + i] == 0.0) continue;
+            pairs++;
+            if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                          vpl[i * VPL_VEC4 + 3], off))
+                redo |= 1u << uint(j);
         }
-#endif
+        // 2. march only those, one set bit at a time (a SIMD group runs as many marches as
+        //    its busiest lane needs, not one for every VPL some lane needs)
+        while (redo != 0u) {
+            int j = findLSB(redo);
+            redo &= redo - 1u;
+            int i = rg.x + j;
+            marched++;
+            if (vpl_visible(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                            vpl[i * VPL_VEC4 + 3], vpl[i * VPL_VEC4 + 4].x, off, steps))
+                bits_out[l] |= 1u << uint(j);
+            else
+                bits_out[l] &= ~(1u << uint(j));
+        }
+        // 3. its sums from the cached factors, in VPL order as a cached frame sums them
+        for (int i = rg.x; !fresh && i < rg.x + rg.y; i++) {
+            vec3 cc = vpow[i].xyz * kcache[kbase + i];
+            usum += cc;
+            if ((bits_out[l] & (1u << uint(i - rg.x))) != 0u) sum += cc;
+        }
+        // 4. a pixel the moved meshes covered then or now: every pair, as u_cache 1
+        for (int i = rg.x; fresh && i < rg.x + rg.y; i++) {
+            vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
+            vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
+            float kf;
+            bool contributes = gather_k(l, x, n, q0.xyz, q2.w, q3, u_near_k, kf);
+            kcache[kbase + i] = kf;
+            if (!contributes) continue;
+            pairs++;
+            marched++;
+            vec3 c = q2.xyz * kf;
+            usum += c;
+            if (!vpl_visible(l, x, n, q0.xyz, q1.xyz, q3, q4.x, off, steps)) continue;
+            bits_out[l] |= 1u << uint(i - rg.x);
+            sum += c;
+        }
+#else
         for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
             uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
-#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
-            if (!fresh) {
-                /* the cached factor and bit (summed in VPL order as a cached frame sums) */
-                vec3 cc = vpow[i].xyz * kcache[kbase + i];
-                usum += cc;
-                if ((bits_out[l] & bit) != 0u) sum += cc;
-                continue;
-            }
-#endif
             if (u_cache == 2) {
                 /* new light content, same geometry: power * cached k, the cached visibility */
                 vec3 cc = vpow[i].xyz * kcache[kbase + i];
@@ -267,7 +281,7 @@ void main() {
                 continue;
             }
 #endif
-#if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 2 && ALVIS_VARIANT_CACHE != 3)
+#if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 2 && ALVIS_VARIANT_CACHE != 3 && ALVIS_VARIANT_CACHE != 4)
             /* (the cached-frame variant of this program is built without what follows: a
              * small shader runs markedly faster on llvmpipe) */
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
@@ -275,21 +289,17 @@ void main() {
             vec3 y = q0.xyz, ln = q1.xyz;
             float kf;
             bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
-            if (u_cache == 1 || u_cache == 4) kcache[kbase + i] = kf;
+            if (u_cache == 1) kcache[kbase + i] = kf;
             if (!contributes) continue;
-#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
-            pairs++;
-            marched++;
-#endif
             vec3 c = q2.xyz * kf;
             usum += c;
-            if (u_visibility != 0 && (u_cache == 1 || u_cache == 4 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
+            if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
                 if (!vpl_visible(l, x, n, y, ln, q3, q4.x, off, steps)) continue;
                 bits_out[l] |= bit;
             }
             sum += c;
 #endif
-#if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 3
+#if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 3 && ALVIS_VARIANT_CACHE != 4)
         }
 #endif
         E += sum * scale;

@@ -45,6 +45,7 @@ int main(int argc, char **argv) {
     const char *scene = "data/scenes/demo_anim.gltf";
     int w = 640, h = 360, frames = 12, warmup = 2;
     double fps = 12.0;
+    int still = 0; /* --still: the pose of t = 0 held (a static room with a playing video) */
     alvis_quality q = ALVIS_QUALITY_DEFAULT;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -53,12 +54,13 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--frames") && v) frames = atoi(argv[++i]);
         else if (!strcmp(a, "--warmup") && v) warmup = atoi(argv[++i]);
         else if (!strcmp(a, "--fps") && v) fps = atof(argv[++i]);
+        else if (!strcmp(a, "--still")) still = 1;
         else if (!strcmp(a, "--quality") && v) {
             const char *n = argv[++i];
             q = !strcmp(n, "fast") ? ALVIS_QUALITY_FAST : !strcmp(n, "high") ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
         } else {
             fprintf(stderr, "usage: bench_incremental [--scene F] [--size WxH] [--quality Q] "
-                            "[--frames N] [--warmup N] [--fps F]\n");
+                            "[--frames N] [--warmup N] [--fps F] [--still]\n");
             return 2;
         }
     }
@@ -99,7 +101,7 @@ int main(int argc, char **argv) {
            warmup, fps);
     printf("frame | incremental ms (gather) | full ms (gather) | ratio | pairs marched again\n");
     for (int f = 0; f < warmup + frames; f++) {
-        if (alvis_scene_anim_apply(&sc, anim, (double)f / fps, err, sizeof err) != ALVIS_OK) {
+        if (alvis_scene_anim_apply(&sc, anim, still ? 0.0 : (double)f / fps, err, sizeof err) != ALVIS_OK) {
             fprintf(stderr, "%s\n", err);
             return 1;
         }

@@ -121,6 +121,30 @@ bool segment_swept(vec3 a, vec3 b) {
     return false;
 }
 
+// Can a segment from a to light l (to any point of its rectangle pushed off by u_eps) meet a
+// swept box? Every such segment lies in the union over t in [0, 1] of a + t (L - a), L the
+// rectangle's box grown by u_eps: per axis two linear conditions on t, per box.
+bool light_swept(int l, vec3 a) {
+    vec3 c0 = u_l_origin[l], c1 = c0 + u_l_es[l], c2 = c0 + u_l_et[l], c3 = c1 + u_l_et[l];
+    vec3 llo = min(min(c0, c1), min(c2, c3)) - vec3(u_eps), lhi = max(max(c0, c1), max(c2, c3)) + vec3(u_eps);
+    vec3 dlo = llo - a, dhi = lhi - a;
+    for (int i = 0; i < u_box_count; i++) {
+        float t0 = 0.0, t1 = 1.0;
+        for (int k = 0; k < 3; k++) {
+            // a + t dlo <= hi and a + t dhi >= lo
+            float u = u_box_hi[i][k] - a[k], v = u_box_lo[i][k] - a[k];
+            if (dlo[k] > 0.0) t1 = min(t1, u / dlo[k]);
+            else if (dlo[k] < 0.0) t0 = max(t0, u / dlo[k]);
+            else if (u < 0.0) t0 = 2.0;
+            if (dhi[k] > 0.0) t0 = max(t0, v / dhi[k]);
+            else if (dhi[k] < 0.0) t1 = min(t1, v / dhi[k]);
+            else if (v > 0.0) t0 = 2.0;
+        }
+        if (t0 <= t1) return true;
+    }
+    return false;
+}
+
 // The segment vpl_visible marches, for the swept-box test only (the march itself goes
 // through vpl_visible, so its answer is the full path's bit for bit).
 bool vpl_swept(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, vec2 off) {
@@ -225,12 +249,13 @@ void main() {
         // for the whole SIMD group (masked) but skips a loop no lane is in.
         // 1. a pixel showing the surface the cache was written for: which pairs' segments
         //    meet a swept box (a zero factor contributes nothing whatever its bit)
+        //    (none where no segment to the light can: most of the image)
         uint redo = 0u;
         bits_out[l] = fresh ? 0u : bits_in[l];
-        for (int j = 0; !fresh && j < rg.y; j++) {
+        bool near = !fresh && light_swept(l, x + n * u_eps);
+        for (int j = 0; near && j < rg.y; j++) {
             int i = rg.x + j;
             if (kcache[kbase + i] == 0.0) continue;
-            pairs++;
             if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
                           vpl[i * VPL_VEC4 + 3], off))
                 redo |= 1u << uint(j);
@@ -250,7 +275,9 @@ void main() {
         }
         // 3. its sums from the cached factors, in VPL order as a cached frame sums them
         for (int i = rg.x; !fresh && i < rg.x + rg.y; i++) {
-            vec3 cc = vpow[i].xyz * kcache[kbase + i];
+            float kc = kcache[kbase + i];
+            if (kc != 0.0) pairs++;
+            vec3 cc = vpow[i].xyz * kc;
             usum += cc;
             if ((bits_out[l] & (1u << uint(i - rg.x))) != 0u) sum += cc;
         }

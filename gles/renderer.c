@@ -154,6 +154,7 @@ uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r) {
     b += 7 * tex_bytes(w, h, 16) + tex_bytes(w, h, 4) + tex_bytes((w + 1) / 2, (h + 1) / 2, 16);
     b += r->tg.flist_bytes;
     if (r->tg.tex_vis[1]) b += tex_bytes(w, h, 16); /* refinement's second visibility texture */
+    if (r->ga.fbo_prev) b += 2 * tex_bytes(r->ga.prev_w, r->ga.prev_h, 16); /* h-incr: kept G-buffer */
     for (uint32_t i = 0; i < r->sc.light_count; i++)
         b += (r->sc.lights[i].tex_back ? 2 : 1) * tex_bytes(r->sc.lights[i].tex_w, r->sc.lights[i].tex_h, 16) +
              tex_bytes(r->sc.lights[i].small_w, r->sc.lights[i].small_h, 16);

@@ -83,6 +83,9 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_RATIO 0x100u      /* deprecated: desc.filter = ALVIS_FILTER_RATIO */
 #define ALVIS_FLAG_PROFILE 0x200u    /* per-pass times in alvis_frame_stats (see there); without
                                         it render() adds no glFinish and no timer query */
+#define ALVIS_FLAG_NO_INCREMENTAL 0x1000u /* march every pair again when meshes moved (by default,
+                                        with camera and VPL positions held, only the pairs whose
+                                        segment passes where the moved meshes were or are) */
 /* The deprecated filter flags are refused (ALVIS_E_ARGUMENT) in contradictory pairs (RATIO with
  * NO_RATIO or NO_FILTER) and together with a desc.filter other than ALVIS_FILTER_DEFAULT.
  * Unknown flag bits are refused. */
@@ -161,6 +164,13 @@ typedef struct alvis_frame_stats {
     double coarse_unoccluded_fraction; /* of classified (cell, cluster) pairs */
     int voxel_res[3];
     unsigned memory_dropped; /* ALVIS_MEMORY_DROPPED_* bits: caches left out for desc.gpu_budget */
+    /* incremental re-march (camera and VPL positions held, meshes moved): 1 if only the
+     * (pixel, VPL) pairs through the boxes the moved meshes swept were marched; the pairs
+     * marched (of pairs_total: contributing pairs of gathered pixels; counted with
+     * ALVIS_FLAG_PROFILE only, as reading them waits for the gather) and the swept boxes */
+    int vis_incremental;
+    uint32_t swept_boxes;
+    uint64_t pairs_remarched, pairs_total;
 } alvis_frame_stats;
 
 typedef enum alvis_texture_encoding {
@@ -233,12 +243,15 @@ typedef enum alvis_memory_item_id {
     ALVIS_MEMORY_DEPTH,       /* depth + stencil */
     ALVIS_MEMORY_GATHER,      /* S and U, the gather's shadowed and unshadowed sums */
     ALVIS_MEMORY_VIS_BITS,    /* the visibility cache's bits (written by every gather) */
-    ALVIS_MEMORY_VIS_BITS2,   /* progressive refinement's second copy of the bits */
+    ALVIS_MEMORY_VIS_BITS2,   /* optional: a second copy of the bits (progressive refinement or
+                                 the incremental re-march read one and write the other) */
     ALVIS_MEMORY_OUTPUT,      /* linear radiance */
     ALVIS_MEMORY_F_SAMPLES,   /* F at the even pixels (a quarter of the pixels) */
     ALVIS_MEMORY_F_LIST,      /* optional: pixels whose F is evaluated (+ partial sums) */
     ALVIS_MEMORY_VIS_FACTORS, /* optional: the visibility cache's geometric factors */
     ALVIS_MEMORY_F_FACTORS,   /* optional: the F samples' merged-VPL factors */
+    ALVIS_MEMORY_GBUFFER_PREV, /* optional: the incremental re-march's copy of the G-buffer's
+                                  position + normal target the visibility cache was written for */
     ALVIS_MEMORY_ITEM_COUNT
 } alvis_memory_item_id;
 

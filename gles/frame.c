@@ -44,6 +44,8 @@ static void plan_input(const alvis_renderer *r, int w, int h, int targets_new,
     in->coarse = r->p.coarse_visibility;
     in->vis_cache = r->ga.vis_cache;
     in->refine_steps = r->ga.refine_steps;
+    in->incremental = ALVIS_GLES_INCREMENTAL(r);
+    in->swept = -1; /* (after voxelizing) */
     /* only a frame that voxelizes asks whether the static voxels still fit */
     in->static_voxels_match = in->visibility && in->has_dynamic && !in->no_skip &&
                               r->st.geometry_dirty && alvis_gles__voxels_static_match(r);
@@ -94,10 +96,21 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     s->coarse_unoccluded_fraction = r->vox.unoccluded_fraction;
     alvis_gles__mark(r, timing, t, &s->ms_coarse);
     alvis_gles__gather_draw(r, w, h, plan);
+    /* the G-buffer the cache holds, for the next incremental frame */
+    if (ALVIS_GLES_INCREMENTAL(r) && r->tg.fbo_gprev &&
+        (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_INCREMENTAL))
+        alvis_gles__gather_keep_gbuffer(r, w, h);
     /* the factor cache written now is read by later frames' draws */
-    if (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_REFINE)
+    if (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_REFINE ||
+        plan->cache == ALVIS_GLES_CACHE_INCREMENTAL)
         glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     s->vis_cached = plan->cache == ALVIS_GLES_CACHE_CACHED;
+    s->vis_incremental = plan->cache == ALVIS_GLES_CACHE_INCREMENTAL;
+    if (s->vis_incremental) {
+        s->swept_boxes = (uint32_t)r->ga.box_count;
+        /* (reading the counters waits for the gather: ALVIS_FLAG_PROFILE only) */
+        if (timing) alvis_gles__gather_counts(r, &s->pairs_remarched, &s->pairs_total);
+    }
     s->refine_steps = plan->refine_total;
     s->refine_done = plan->refine_done;
     alvis_gles__mark(r, timing, t, &s->ms_gather);
@@ -163,6 +176,12 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     }
     if (r->mem.dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE) in.vis_cache = in.refine_steps = 0;
     s.memory_dropped = r->mem.dropped;
+    /* the incremental re-march needs the plan's second bits and G-buffer copy, the copy filled
+     * by the frame that wrote the cache */
+    in.incremental = in.incremental && in.vis_cache && r->tg.gprev_valid && r->tg.tex_vis[1];
+    /* what the meshes moved since the visibility cache was written swept (the grid is now
+     * this frame's) */
+    if (in.incremental) in.swept = alvis_gles__swept_boxes(r);
     alvis_gles_plan_vpls v;
     plan_vpls(r, w, h, &v);
     alvis_gles_plan_gather(&r->st, &in, &v, &plan);
@@ -176,6 +195,10 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     st = alvis_gles__check("gles: render", r->err, sizeof r->err);
     if (st != ALVIS_OK) return st;
     alvis_gles_plan_commit(&r->st, &in, &v, &plan);
+    /* the cache now holds this frame's visibility: what later moves are measured against */
+    if (plan.cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan.cache == ALVIS_GLES_CACHE_REFINE ||
+        plan.cache == ALVIS_GLES_CACHE_INCREMENTAL)
+        alvis_gles__vis_snapshot(r);
     if (stats) *stats = s;
     return ALVIS_OK;
 }

@@ -102,8 +102,10 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
     const unsigned vf = alvis_gles__vis_bits_format(in->vis_cache, lights, in->most_bound);
     const uint64_t vb = (uint64_t)alvis_gles__format_bytes(vf);
     item(m, ALVIS_MEMORY_VIS_BITS, "vis_bits", vf, vb * texels(w, h), 0);
-    item(m, ALVIS_MEMORY_VIS_BITS2, "vis_bits_refine", vf,
-         in->vis_cache && in->refine ? vb * texels(w, h) : 0, 1);
+    /* refinement and the incremental re-march read one copy of the bits and write the other */
+    const int incr = in->vis_cache && !in->refine && in->incremental;
+    item(m, ALVIS_MEMORY_VIS_BITS2, "vis_bits2", vf,
+         in->vis_cache && (in->refine || incr) ? vb * texels(w, h) : 0, 1);
     item(m, ALVIS_MEMORY_OUTPUT, "output", ff, fb * texels(w, h), 0);
     item(m, ALVIS_MEMORY_F_SAMPLES, "f_samples", ff, ratio ? fb * texels(fw, fh) : 0, 0);
     /* 16 bytes of count and dispatch size, 16 a pixel (room for all), and with more than one
@@ -117,6 +119,10 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
     uint64_t fper = (uint64_t)(in->merged > 0 ? in->merged : 1);
     item(m, ALVIS_MEMORY_F_FACTORS, "f_factors", 0,
          in->vis_cache && ratio ? 2 * texels(fw, fh) * (fper + (fper & 1)) : 0, 1);
+    /* the incremental re-march: the position + normal target the cache was written for,
+     * compared bit for bit (a pixel that differs is marched whole) */
+    item(m, ALVIS_MEMORY_GBUFFER_PREV, "gbuffer_prev", ALVIS_GLES_GBUF_FMT0,
+         incr ? (uint64_t)alvis_gles__format_bytes(ALVIS_GLES_GBUF_FMT0) * texels(w, h) : 0, 1);
 }
 
 static int over(const alvis_gles_mem_input *in, const alvis_memory_plan *m) {
@@ -133,6 +139,7 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
     if (over(in, m)) {
         drop(m, ALVIS_MEMORY_VIS_FACTORS);
         drop(m, ALVIS_MEMORY_VIS_BITS2);
+        drop(m, ALVIS_MEMORY_GBUFFER_PREV); /* the incremental re-march reads the cache */
     }
     if (over(in, m)) drop(m, ALVIS_MEMORY_F_LIST);
     if (over(in, m) && !in->half && in->half_ok) {
@@ -203,6 +210,7 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     in->f_chunks = (in->merged + ALVIS_GLES_F_CHUNK - 1) / ALVIS_GLES_F_CHUNK;
     in->vis_cache = alvis_gles__vis_cache_enabled(d, p);
     in->refine = in->vis_cache && d->refine_steps >= 2;
+    in->incremental = in->vis_cache && !in->refine && !(d->flags & ALVIS_FLAG_NO_INCREMENTAL);
     in->list = 1; /* a driver without fragment storage buffers evaluates F in the filter */
     in->budget = d->gpu_budget;
 }

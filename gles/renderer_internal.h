@@ -18,6 +18,14 @@
 #define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* ALVIS_GLES_COMPACT_VEC4, ALVIS_GLES_F_CHUNK: memplan.h */
+/* boxes the incremental gather tests each segment against (more are merged to fit) */
+#define ALVIS_GLES_SWEPT_MAX 8
+/* float rounding a swept box allows for, in voxels: the shader's transformed vertices against
+ * the CPU's box of them, and the march's cell steps against the segment it follows */
+#define ALVIS_GLES_SWEPT_ROUND_CELLS 0.05f
+/* incremental re-march on: the visibility cache, no refinement, not ALVIS_FLAG_NO_INCREMENTAL */
+#define ALVIS_GLES_INCREMENTAL(r) \
+    ((r)->ga.vis_cache && !(r)->ga.refine_steps && !((r)->desc.flags & ALVIS_FLAG_NO_INCREMENTAL))
 
 typedef struct alvis_gles_mesh {
     uint32_t first_triangle, triangle_count;
@@ -28,6 +36,8 @@ typedef struct alvis_gles_mesh {
     float transform[16]; /* on top of the imported world positions */
     float box_min[3], box_max[3]; /* of its occluder triangles (imported positions) */
     int has_box;
+    float sphere_r;     /* the box centre's distance to its farthest occluder vertex */
+    float vis_transform[16]; /* its transform when the visibility cache was last written */
 } alvis_gles_mesh;
 
 typedef struct alvis_gles_light {
@@ -57,7 +67,7 @@ typedef struct alvis_gles_light {
 #define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
-    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS)
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
@@ -69,6 +79,7 @@ typedef enum alvis_gles_program_id {
  * program does not have it: glUniform* ignores that location, as it ignores a name lookup
  * that fails). Arrays resolve to element 0 and are set with glUniform*v. */
 #define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_base) X(u_cache) \
+    X(u_box_count) X(u_box_hi) X(u_box_lo) X(u_prev_g) \
     X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
     X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
     X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
@@ -133,6 +144,11 @@ typedef struct alvis_gles_targets {
     GLuint ssbo_flist;   /* count, dispatch size, the pixels whose F is evaluated, F's sums */
     uint64_t flist_bytes;
     uint64_t vis2_bytes; /* of tex_vis[1] */
+    /* the incremental re-march: a copy of tex_g[0] (position + normal, bit for bit) as the
+     * visibility cache was written for it; valid once a frame filled it */
+    GLuint tex_gprev, fbo_gprev;
+    uint64_t gprev_bytes;
+    int gprev_valid;
     uint64_t bytes;      /* of the targets made at the size (the memory plan's) */
     int half;            /* RGBA16F float targets (alvis_gles__targets_choose) */
     unsigned vis_format; /* of tex_vis (memplan.c: alvis_gles__vis_bits_format) */
@@ -192,6 +208,15 @@ typedef struct alvis_gles_gather {
     int vis_cache;           /* enabled (flag, visibility on, <= 32 VPLs per subset) */
     int refine_steps;        /* K of progressive refinement (0: off) */
     int passes;              /* of the last gather (llvmpipe's loop limit) */
+    /* incremental re-march: the grid geometry when the cache was written (the meshes'
+     * vis_transform are the transforms), this frame's swept boxes (world: the cells the moved
+     * meshes' voxels can occupy), the counters the shader adds to (pairs marched again,
+     * contributing pairs); the G-buffer copy the cache was written for is r->tg.tex_gprev */
+    int vis_snap;
+    alvis_voxel_grid vis_grid;
+    int box_count;
+    float box_lo[ALVIS_GLES_SWEPT_MAX][3], box_hi[ALVIS_GLES_SWEPT_MAX][3];
+    GLuint ssbo_count;
 } alvis_gles_gather;
 
 /* The filter (pass_filter.c). */
@@ -232,6 +257,16 @@ void alvis_gles__delete_programs(alvis_renderer *r);
 
 /* scene.c: the scene's objects and every pass's scene-dependent buffers. */
 void alvis_gles__free_scene(alvis_renderer *r);
+/* scene.c: the transforms and grid the visibility cache was written with (after a frame
+ * that wrote it), and the boxes the meshes moved since then swept (old and new transform,
+ * grown; into r->ga, merged to ALVIS_GLES_SWEPT_MAX): their count, or -1 where more than
+ * occluders moved (a light's mesh, the grid's geometry) or nothing was recorded */
+void alvis_gles__vis_snapshot(alvis_renderer *r);
+/* A world box of mesh gm's occluder triangles under transform xf: its box's transformed
+ * corners, cut to the transformed bounding sphere (a rolling ball's box corners would reach
+ * far past it) */
+void alvis_gles__mesh_bounds(const alvis_gles_mesh *gm, const float *xf, float lo[3], float hi[3]);
+int alvis_gles__swept_boxes(alvis_renderer *r);
 
 /* pass_targets.c */
 void alvis_gles__target_features(alvis_gles_target_features *f);
@@ -275,6 +310,9 @@ int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most);
 int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass);
 void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_plan *plan);
 void alvis_gles__gather_free(alvis_renderer *r);
+void alvis_gles__gather_counts(alvis_renderer *r, uint64_t *remarched, uint64_t *total);
+/* after a frame that wrote the visibility cache: keep its G-buffer target 0 (r->tg.tex_gprev) */
+void alvis_gles__gather_keep_gbuffer(alvis_renderer *r, int w, int h);
 
 /* pass_filter.c */
 void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode fcache);

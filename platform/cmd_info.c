@@ -76,7 +76,8 @@ static void print_memory(void) {
                    t == ALVIS_TARGETS_FLOAT ? "float" : "half", m[2].bytes_per_pixel,
                    (double)m[0].bytes / 1e6, (double)m[1].bytes / 1e6, (double)m[2].bytes / 1e6,
                    (double)(m[2].item[ALVIS_MEMORY_VIS_FACTORS].bytes +
-                            m[2].item[ALVIS_MEMORY_VIS_BITS2].bytes) / 1e6,
+                            m[2].item[ALVIS_MEMORY_VIS_BITS2].bytes +
+                            m[2].item[ALVIS_MEMORY_GBUFFER_PREV].bytes) / 1e6,
                    (double)m[2].item[ALVIS_MEMORY_F_FACTORS].bytes / 1e6);
         }
     alvis_memory_plan m;

@@ -70,6 +70,8 @@ static void plan_matches_gl(alvis_renderer *r, const alvis_memory_plan *m) {
     CHECK(gl_tex_bytes(r->tg.tex_vis[0], &f) == m->item[ALVIS_MEMORY_VIS_BITS].bytes);
     CHECK(f == m->item[ALVIS_MEMORY_VIS_BITS].format);
     CHECK(gl_tex_bytes(r->tg.tex_vis[1], NULL) == alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_BITS2));
+    CHECK(gl_tex_bytes(r->tg.tex_gprev, &f) == alvis_gles__mem_kept(r, ALVIS_MEMORY_GBUFFER_PREV));
+    if (r->tg.tex_gprev) CHECK(f == m->item[ALVIS_MEMORY_GBUFFER_PREV].format);
     CHECK(gl_buf_bytes(r->tg.ssbo_flist) == alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST));
     CHECK(gl_buf_bytes(r->ga.kcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_FACTORS));
     CHECK(gl_buf_bytes(r->ga.fcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_F_FACTORS));
@@ -102,7 +104,8 @@ static void test_plan_is_allocation(void) {
             fprintf(stderr, "     %s: pre-create %llu, renderer %llu\n", m.item[i].name,
                     (unsigned long long)pre.item[i].bytes, (unsigned long long)m.item[i].bytes);
         CHECK(pre.item[i].bytes == m.item[i].bytes); /* a square light at the full budget */
-        CHECK(m.item[i].bytes > 0);                  /* every item is in use here */
+        /* every item is in use here but the incremental re-march's copy (not with refinement) */
+        CHECK(i == ALVIS_MEMORY_GBUFFER_PREV ? m.item[i].bytes == 0 : m.item[i].bytes > 0);
     }
     CHECK(m.bytes == pre.bytes && !m.dropped && st.memory_dropped == 0 && m.fits);
     CHECK(m.scene_bytes > 0);
@@ -115,6 +118,22 @@ static void test_plan_is_allocation(void) {
     img = render(r, W / 2, H / 2, NULL);
     CHECK(img != NULL);
     CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK && m.width == W / 2);
+    plan_matches_gl(r, &m);
+    CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
+    free(img);
+    alvis_renderer_destroy(r);
+    /* without refinement: the incremental re-march's second bits and G-buffer copy */
+    d.refine_steps = 0;
+    CHECK(alvis_renderer_plan_bytes(&d, W, H, 1, &pre) == ALVIS_OK);
+    r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    img = render(r, W, H, NULL);
+    CHECK(img != NULL);
+    CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes == 16ull * W * H && r->tg.tex_gprev);
+    CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].bytes > 0 && r->tg.tex_vis[1]);
+    for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) CHECK(pre.item[i].bytes == m.item[i].bytes);
     plan_matches_gl(r, &m);
     CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
     free(img);
@@ -169,7 +188,10 @@ static void test_budget(void) {
     CHECK(budget_render(s, all - ff - 1, &b) ==
           (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
     uint64_t fl = m.item[ALVIS_MEMORY_F_LIST].bytes;
-    CHECK(b.bytes == m.bytes - ff - vf && b.bytes == m.required + fl && fl > 0);
+    /* (with the cache: the incremental re-march's second bits and G-buffer copy) */
+    uint64_t ic = m.item[ALVIS_MEMORY_VIS_BITS2].bytes + m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes;
+    CHECK(ic > 0);
+    CHECK(b.bytes == m.bytes - ff - vf - ic && b.bytes == m.required + fl && fl > 0);
     /* then the F list: the filter evaluates F itself */
     CHECK(budget_render(s, m.required + fl + scene - 1, &b) ==
           (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE | ALVIS_MEMORY_DROPPED_F_LIST));

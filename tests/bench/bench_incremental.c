@@ -114,7 +114,7 @@ int main(int argc, char **argv) {
             }
             if (alvis_renderer_set_light_pixels(r[k], 0, light, lw, lh) != ALVIS_OK ||
                 alvis_renderer_render(r[k], 0, 0, 0, w, h, &st[k]) != ALVIS_OK ||
-                alvis_renderer_read_linear(r[k], img[k]) != ALVIS_OK) {
+                alvis_renderer_read_linear(r[k], img[k], (size_t)w * (size_t)h * 3) != ALVIS_OK) {
                 fprintf(stderr, "render: %s\n", alvis_renderer_last_error(r[k]));
                 return 1;
             }

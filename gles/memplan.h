@@ -45,13 +45,14 @@ typedef struct alvis_gles_mem_input {
     int f_chunks;      /* merged-VPL chunks of F (> 1: the list keeps partial sums) */
     int vis_cache;     /* the visibility cache is enabled (fixed VPLs, <= 32 a subset) */
     int refine;        /* progressive refinement (a second copy of the bits) */
+    int incremental;   /* the incremental re-march (a second copy of the bits, a G-buffer copy) */
     int list;          /* the F list exists (fragment storage buffers, ratio estimator) */
     uint64_t scene_bytes;
     uint64_t budget;   /* 0: none */
 } alvis_gles_mem_input;
 
 /* Fills *out: the items and their bytes, then while over the budget drops the F factors, the
- * visibility cache, the F list, then plans half targets (half_ok); out->fits 0 when the rest
+ * visibility cache (with the incremental re-march's copies), the F list, then plans half targets (half_ok); out->fits 0 when the rest
  * is still over. */
 void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *out);
 

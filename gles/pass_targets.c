@@ -109,6 +109,7 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     in.most_bound = vis_most_bound(r);
     in.vis_cache = r->ga.vis_cache;
     in.refine = r->ga.refine_steps > 0;
+    in.incremental = ALVIS_GLES_INCREMENTAL(r);
     in.list = r->prog[ALVIS_GLES_P_FILTER_LIST].id != 0;
     in.scene_bytes = scene_bytes(r);
     in.budget = r->desc.gpu_budget;
@@ -147,6 +148,11 @@ void alvis_gles__free_targets(alvis_renderer *r) {
     glDeleteBuffers(1, &r->tg.ssbo_flist);
     r->tg.ssbo_flist = 0;
     r->tg.flist_bytes = r->tg.vis2_bytes = r->tg.bytes = 0;
+    glDeleteTextures(1, &r->tg.tex_gprev);
+    glDeleteFramebuffers(1, &r->tg.fbo_gprev);
+    r->tg.tex_gprev = r->tg.fbo_gprev = 0;
+    r->tg.gprev_bytes = 0;
+    r->tg.gprev_valid = 0;
     glDeleteRenderbuffers(1, &r->tg.rb_depth);
     r->tg.fbo_g = r->tg.fbo_e = r->tg.fbo_out = r->tg.tex_e = r->tg.tex_u = r->tg.tex_out = r->tg.rb_depth = 0;
     memset(r->tg.tex_g, 0, sizeof r->tg.tex_g);
@@ -190,6 +196,21 @@ static void aux_ensure(alvis_renderer *r, int w, int h) {
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         }
         r->tg.vis2_bytes = v2;
+    }
+    uint64_t gp = alvis_gles__mem_kept(r, ALVIS_MEMORY_GBUFFER_PREV);
+    if (gp != r->tg.gprev_bytes) {
+        /* the incremental re-march's copy of G-buffer target 0 (alvis_gles__gather_keep_gbuffer
+         * fills it after a frame that wrote the visibility cache) */
+        glDeleteTextures(1, &r->tg.tex_gprev);
+        glDeleteFramebuffers(1, &r->tg.fbo_gprev);
+        r->tg.tex_gprev = r->tg.fbo_gprev = 0;
+        if (gp) {
+            glGenFramebuffers(1, &r->tg.fbo_gprev);
+            glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_gprev);
+            r->tg.tex_gprev = plan_tex(r, ALVIS_MEMORY_GBUFFER_PREV, w, h, GL_COLOR_ATTACHMENT0);
+        }
+        r->tg.gprev_bytes = gp;
+        r->tg.gprev_valid = 0; /* holds no frame's G-buffer yet */
     }
 }
 
@@ -264,7 +285,7 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
 
 /* Per-size bytes held now (the plan's items as allocated). */
 uint64_t alvis_gles__targets_bytes(const alvis_renderer *r) {
-    return r->tg.bytes + r->tg.flist_bytes + r->tg.vis2_bytes +
+    return r->tg.bytes + r->tg.flist_bytes + r->tg.vis2_bytes + r->tg.gprev_bytes +
            4 * (uint64_t)(r->ga.kcache_cap + r->ga.fcache_cap);
 }
 

@@ -54,7 +54,7 @@ typedef struct options {
     int vpls, tile_w, tile_h, voxels, coarse, threads;
     alvis_quality quality;
     double gpu_budget_mb; int targets; /* --gpu-budget MB, --targets (alvis_targets) */
-    int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, vpl_centroid, ratio /* 1 --ratio, -1 --no-ratio */;
+    int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, no_incremental, vpl_centroid, ratio /* 1 --ratio, -1 --no-ratio */;
     alvis_voxelizer voxelizer;
     light_arg lights[MAX_LIGHT_ARGS];
     int light_args;
@@ -107,6 +107,7 @@ static int usage(FILE *f) {
             "  --threads N        cpu backend threads (default: all cores)\n"
             "  --stats [F.json]   per-pass times and counts on stderr; F.json: per frame\n"
             "  --no-skip          recompute everything every frame\n"
+            "  --no-incremental   march every pair again when meshes moved (still camera)\n"
             "  --gpu-budget MB    most GPU memory (MB = 1e6 bytes); over it caches are dropped\n"
             "  --targets T        auto | float (RGBA32F) | half (RGBA16F) render targets\n"
             "  --quiet            no progress output (progress is shown on a terminal only)\n",
@@ -161,7 +162,7 @@ enum {
     OPT_COARSE, OPT_THREADS, OPT_VOXELIZER, OPT_LIGHT, OPT_FIT, OPT_LIGHT_SIZE, OPT_FPS,
     OPT_START, OPT_FRAMES, OPT_STATS, OPT_NO_SHADOWS, OPT_NO_COARSE, OPT_NO_FILTER,
     OPT_NO_NEAR, OPT_NO_SKIP, OPT_NO_RATIO, OPT_RATIO, OPT_CENTROID, OPT_REFINE, OPT_QUIET,
-    OPT_GPU_BUDGET, OPT_TARGETS
+    OPT_GPU_BUDGET, OPT_TARGETS, OPT_NO_INCREMENTAL
 };
 
 static const struct option long_opts[] = {
@@ -188,6 +189,7 @@ static const struct option long_opts[] = {
     {"no-filter", no_argument, NULL, OPT_NO_FILTER},
     {"no-near-field", no_argument, NULL, OPT_NO_NEAR},
     {"no-skip", no_argument, NULL, OPT_NO_SKIP},
+    {"no-incremental", no_argument, NULL, OPT_NO_INCREMENTAL},
     {"no-ratio", no_argument, NULL, OPT_NO_RATIO},
     {"ratio", no_argument, NULL, OPT_RATIO},
     {"vpl-centroid", no_argument, NULL, OPT_CENTROID},
@@ -305,6 +307,7 @@ static int set_flag(options *o, int id) {
     case OPT_NO_FILTER: o->no_filter = 1; return 1;
     case OPT_NO_NEAR: o->no_near = 1; return 1;
     case OPT_NO_SKIP: o->no_skip = 1; return 1;
+    case OPT_NO_INCREMENTAL: o->no_incremental = 1; return 1;
     case OPT_NO_RATIO: o->ratio = -1; return 1;
     case OPT_RATIO: o->ratio = 1; return 1;
     case OPT_CENTROID: o->vpl_centroid = 1; return 1;
@@ -696,7 +699,8 @@ static int create_renderer(job *j) {
     desc.refine_steps = o->refine;
     desc.flags = (o->no_shadows ? ALVIS_FLAG_NO_SHADOWS : 0) | (o->no_coarse ? ALVIS_FLAG_NO_COARSE : 0) |
                  (o->no_filter ? ALVIS_FLAG_NO_FILTER : 0) | (o->no_near ? ALVIS_FLAG_NO_NEAR_FIELD : 0) |
-                 (o->no_skip ? ALVIS_FLAG_NO_SKIP : 0) | (o->ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) |
+                 (o->no_skip ? ALVIS_FLAG_NO_SKIP : 0) |
+                 (o->no_incremental ? ALVIS_FLAG_NO_INCREMENTAL : 0) | (o->ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) |
                  (o->ratio > 0 ? ALVIS_FLAG_RATIO : 0) | (o->vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0) |
                  (o->stats ? ALVIS_FLAG_PROFILE : 0);
     desc.log = log_cb;

@@ -50,6 +50,16 @@ uniform highp usampler2D u_vis;
 // factor cache); later steps are left out of S and U (ALVIS_VARIANT_RATIO 1, for the ratio
 // filter) or of S, whose marched part is scaled to the whole subset (ALVIS_VARIANT_RATIO 0).
 uniform int u_refine_steps, u_refine_done;
+// Incremental re-march (u_cache 4: only meshes moved since the cache was written, camera and
+// VPL positions held): the boxes they swept (world: the cells their voxels can occupy then
+// or now), the G-buffer the cache was written for, and the counters (pairs marched again,
+// contributing pairs of gathered pixels).
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+uniform int u_box_count;
+uniform vec3 u_box_lo[ALVIS_GLES_SWEPT_MAX], u_box_hi[ALVIS_GLES_SWEPT_MAX];
+uniform highp usampler2D u_prev_g; // a copy of g_pos (common.glsl): position bits, normal
+layout(std430, binding = 5) buffer IncrCount { uint incr_count[]; };
+#endif
 
 
 uint class_of(ivec3 cell, int cluster) {
@@ -100,6 +110,62 @@ bool vpl_visible(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, float clf, vec
     return visible(a, b, cluster, steps);
 }
 
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+// Does segment [a, b] meet a swept box? (slabs; the boxes' growth dwarfs the rounding here)
+bool segment_swept(vec3 a, vec3 b) {
+    vec3 d = b - a;
+    for (int i = 0; i < u_box_count; i++) {
+        float t0 = 0.0, t1 = 1.0;
+        for (int k = 0; k < 3; k++) {
+            if (d[k] == 0.0) {
+                if (a[k] < u_box_lo[i][k] || a[k] > u_box_hi[i][k]) t0 = 2.0;
+            } else {
+                float ta = (u_box_lo[i][k] - a[k]) / d[k], tb = (u_box_hi[i][k] - a[k]) / d[k];
+                t0 = max(t0, min(ta, tb));
+                t1 = min(t1, max(ta, tb));
+            }
+        }
+        if (t0 <= t1) return true;
+    }
+    return false;
+}
+
+// Can a segment from a to light l (to any point of its rectangle pushed off by u_eps) meet a
+// swept box? Every such segment lies in the union over t in [0, 1] of a + t (L - a), L the
+// rectangle's box grown by u_eps: per axis two linear conditions on t, per box.
+bool light_swept(int l, vec3 a) {
+    vec3 c0 = u_l_origin[l], c1 = c0 + u_l_es[l], c2 = c0 + u_l_et[l], c3 = c1 + u_l_et[l];
+    vec3 llo = min(min(c0, c1), min(c2, c3)) - vec3(u_eps), lhi = max(max(c0, c1), max(c2, c3)) + vec3(u_eps);
+    vec3 dlo = llo - a, dhi = lhi - a;
+    for (int i = 0; i < u_box_count; i++) {
+        float t0 = 0.0, t1 = 1.0;
+        for (int k = 0; k < 3; k++) {
+            // a + t dlo <= hi and a + t dhi >= lo
+            float u = u_box_hi[i][k] - a[k], v = u_box_lo[i][k] - a[k];
+            if (dlo[k] > 0.0) t1 = min(t1, u / dlo[k]);
+            else if (dlo[k] < 0.0) t0 = max(t0, u / dlo[k]);
+            else if (u < 0.0) t0 = 2.0;
+            if (dhi[k] > 0.0) t0 = max(t0, v / dhi[k]);
+            else if (dhi[k] < 0.0) t1 = min(t1, v / dhi[k]);
+            else if (v > 0.0) t0 = 2.0;
+        }
+        if (t0 <= t1) return true;
+    }
+    return false;
+}
+
+// The segment vpl_visible marches, for the swept-box test only (the march itself goes
+// through vpl_visible, so its answer is the full path's bit for bit).
+bool vpl_swept(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, vec2 off) {
+    vec3 yv = y;
+    if (off.x >= 0.0)
+        yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
+             (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+    vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
+    return segment_swept(x + n * u_eps, yv + ny * u_eps);
+}
+#endif
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 P, N;
@@ -120,9 +186,16 @@ void main() {
                              : vec2(-1.0);
     vec3 E = vec3(0.0), EU = vec3(0.0);
     uint steps = 0u;
-    bool read_bits = u_cache == 2 || (u_cache == 3 && u_refine_done > 0);
+    bool read_bits = u_cache == 2 || u_cache == 4 || (u_cache == 3 && u_refine_done > 0);
     uvec4 bits_in = read_bits ? texelFetch(u_vis, px, 0) : uvec4(0u);
     uvec4 bits_out = u_cache == 3 ? bits_in : uvec4(0u);
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+    // a pixel the moved meshes covered then or now shows another surface: all its pairs are
+    // marched (as u_cache 1)
+    // (the packed values bit for bit: the position's float bits and the octahedral normal)
+    bool fresh = any(notEqual(texelFetch(g_pos, px, 0), texelFetch(u_prev_g, px, 0)));
+    uint marched = 0u, pairs = 0u;
+#endif
     for (int l = 0; l < u_light_count; l++) {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
@@ -181,6 +254,59 @@ void main() {
                        psum.g > 0.0 ? sum.g * (usum.g / psum.g) : usum.g,
                        psum.b > 0.0 ? sum.b * (usum.b / psum.b) : usum.b);
 #endif
+#elif defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+        // Each part is a loop that only its lanes enter: llvmpipe runs the code of an `if`
+        // for the whole SIMD group (masked) but skips a loop no lane is in.
+        // 1. a pixel showing the surface the cache was written for: which pairs' segments
+        //    meet a swept box (a zero factor contributes nothing whatever its bit)
+        //    (none where no segment to the light can: most of the image)
+        uint redo = 0u;
+        bits_out[l] = fresh ? 0u : bits_in[l];
+        bool near = !fresh && light_swept(l, x + n * u_eps);
+        for (int j = 0; near && j < rg.y; j++) {
+            int i = rg.x + j;
+            if (kcache[kbase + i] == 0.0) continue;
+            if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                          vpl[i * VPL_VEC4 + 3], off))
+                redo |= 1u << uint(j);
+        }
+        // 2. march only those, one set bit at a time (a SIMD group runs as many marches as
+        //    its busiest lane needs, not one for every VPL some lane needs)
+        while (redo != 0u) {
+            int j = findLSB(redo);
+            redo &= redo - 1u;
+            int i = rg.x + j;
+            marched++;
+            if (vpl_visible(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                            vpl[i * VPL_VEC4 + 3], vpl[i * VPL_VEC4 + 4].x, off, steps))
+                bits_out[l] |= 1u << uint(j);
+            else
+                bits_out[l] &= ~(1u << uint(j));
+        }
+        // 3. its sums from the cached factors, in VPL order as a cached frame sums them
+        for (int i = rg.x; !fresh && i < rg.x + rg.y; i++) {
+            float kc = kcache[kbase + i];
+            if (kc != 0.0) pairs++;
+            vec3 cc = vpow[i].xyz * kc;
+            usum += cc;
+            if ((bits_out[l] & (1u << uint(i - rg.x))) != 0u) sum += cc;
+        }
+        // 4. a pixel the moved meshes covered then or now: every pair, as u_cache 1
+        for (int i = rg.x; fresh && i < rg.x + rg.y; i++) {
+            vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
+            vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
+            float kf;
+            bool contributes = gather_k(l, x, n, q0.xyz, q2.w, q3, u_near_k, kf);
+            kcache[kbase + i] = kf;
+            if (!contributes) continue;
+            pairs++;
+            marched++;
+            vec3 c = q2.xyz * kf;
+            usum += c;
+            if (!vpl_visible(l, x, n, q0.xyz, q1.xyz, q3, q4.x, off, steps)) continue;
+            bits_out[l] |= 1u << uint(i - rg.x);
+            sum += c;
+        }
 #else
         for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
             uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
@@ -192,7 +318,7 @@ void main() {
                 continue;
             }
 #endif
-#if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 2 && ALVIS_VARIANT_CACHE != 3)
+#if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 2 && ALVIS_VARIANT_CACHE != 3 && ALVIS_VARIANT_CACHE != 4)
             /* (the cached-frame variant of this program is built without what follows: a
              * small shader runs markedly faster on llvmpipe) */
             vec4 q0 = vpl[i * VPL_VEC4], q1 = vpl[i * VPL_VEC4 + 1], q2 = vpl[i * VPL_VEC4 + 2];
@@ -210,12 +336,16 @@ void main() {
             }
             sum += c;
 #endif
-#if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 3
+#if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 3 && ALVIS_VARIANT_CACHE != 4)
         }
 #endif
         E += sum * scale;
         EU += usum * scale;
     }
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
+    if (marched > 0u) atomicAdd(incr_count[0], marched);
+    if (pairs > 0u) atomicAdd(incr_count[1], pairs);
+#endif
     o_e = vec4(E, 1.0);
     o_u = vec4(EU, 1.0);
     o_vis = bits_out;

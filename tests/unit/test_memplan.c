@@ -18,7 +18,9 @@ static void test_default_layout(void) {
     CHECK(m.item[ALVIS_MEMORY_DEPTH].bytes == 4 * PX);
     CHECK(m.item[ALVIS_MEMORY_GATHER].bytes == 32 * PX);
     CHECK(m.item[ALVIS_MEMORY_VIS_BITS].bytes == 2 * PX); /* R16UI: 16 VPLs a subset */
-    CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].bytes == 0); /* no refinement */
+    /* no refinement: the incremental re-march's second bits and copy of G-buffer target 0 */
+    CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].bytes == 2 * PX);
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes == 16 * PX);
     CHECK(m.item[ALVIS_MEMORY_OUTPUT].bytes == 16 * PX);
     CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 16 * FPX);
     CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 16 + 16 * PX);
@@ -28,7 +30,9 @@ static void test_default_layout(void) {
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
     CHECK(m.bytes == sum && m.dropped == 0 && m.fits);
     CHECK(m.required == sum - m.item[ALVIS_MEMORY_VIS_FACTORS].bytes -
-                            m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes);
+                            m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes -
+                            m.item[ALVIS_MEMORY_VIS_BITS2].bytes -
+                            m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
     printf("     default 1080p: %.1f bytes a pixel, %.1f MB\n", m.bytes_per_pixel, m.bytes / 1e6);
     /* half targets: S, U, the output and F in 8 bytes a texel */
     alvis_renderer_desc d;
@@ -44,6 +48,7 @@ static void test_default_layout(void) {
     d.refine_steps = 4;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 2, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 4 * PX); /* RG16UI: two lights */
+    CHECK(h.item[ALVIS_MEMORY_GBUFFER_PREV].bytes == 0);  /* refinement: no incremental */
     CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 2 * 16 * 4 * PX);
     CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 2 * 64 * 2 * FPX);
     /* the paper filter (fast): no F, no list, no F factors */
@@ -63,6 +68,12 @@ static void test_default_layout(void) {
     d.flags = ALVIS_FLAG_VPL_CENTROID;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX && !h.item[ALVIS_MEMORY_VIS_FACTORS].bytes);
+    CHECK(!h.item[ALVIS_MEMORY_VIS_BITS2].bytes && !h.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
+    /* ALVIS_FLAG_NO_INCREMENTAL: neither copy */
+    d.flags = ALVIS_FLAG_NO_INCREMENTAL;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(!h.item[ALVIS_MEMORY_VIS_BITS2].bytes && !h.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
+    CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 32 * 4 * PX);
     CHECK(alvis_renderer_plan_bytes(NULL, 0, 1, 1, &h) == ALVIS_E_ARGUMENT);
 }
 
@@ -79,9 +90,12 @@ static void test_budget_order(void) {
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(m.dropped == ALVIS_MEMORY_DROPPED_F_FACTORS && m.fits && m.bytes == all.bytes - ff);
     CHECK(m.item[ALVIS_MEMORY_F_FACTORS].dropped && !m.item[ALVIS_MEMORY_VIS_FACTORS].dropped);
+    CHECK(!m.item[ALVIS_MEMORY_GBUFFER_PREV].dropped);
     d.gpu_budget = all.bytes - ff - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
+    /* the incremental re-march's copies go with the cache they read */
+    CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].dropped && m.item[ALVIS_MEMORY_GBUFFER_PREV].dropped);
     CHECK(m.fits && m.bytes == all.required + all.item[ALVIS_MEMORY_F_LIST].bytes);
     /* then the F list */
     d.gpu_budget = all.required + all.item[ALVIS_MEMORY_F_LIST].bytes - 1;

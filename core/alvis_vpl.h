@@ -156,6 +156,33 @@ void alvis_interleave_offset(const alvis_interleave *ilv, int i, int j, float de
 /* The pixel's subset (subset_of[k]). */
 int alvis_interleave_subset(const alvis_interleave *ilv, int i, int j);
 
+/* ---- several lights: one budget (issue 19) ---- */
+
+#define ALVIS_LIGHTS_MAX 64          /* the documented most lights a scene may have */
+#define ALVIS_VPL_MIN_PER_LIGHT 4    /* the least VPLs a lit light gets (budget allowing) */
+
+/* Shares one VPL budget among n lights: each light's power is its exact box integral over the
+ * whole light (alvis_light_integrate over [0,1]^2, luminance); a dark or degenerate light
+ * (power 0, non-finite, zero area) gets 0; every lit light gets min_lit first (fewer when
+ * budget < min_lit * lit: budget / lit each, at least 1 while budget lasts, brightest first),
+ * and what is left is dealt in proportion to power (largest remainder, ties: the lower index),
+ * so the shares sum to budget whenever one light is lit. min_lit < 1: ALVIS_VPL_MIN_PER_LIGHT.
+ * prev (may be NULL): the shares of the last frame; kept as they are when they still sum to
+ * budget, give every lit light >= 1 and no dark light any, and each lit light's share is within
+ * a factor 2 of the new one (so a playing video keeps each light's fixed strata, and a
+ * visibility cache, until the balance of power really moves). dest gets n ints; returns the
+ * number of lit lights, or -1 on NULL pointers, n < 0 or budget < 0. */
+int alvis_vpl_share_budget(const alvis_light *lights, int n, int budget, int min_lit,
+                           const int *prev, int *dest);
+
+/* Deals the VPLs of several lights into one set of subsets: after alvis_interleave_assign,
+ * light l's subsets are turned by offset (the VPL count of the lights before it, mod the
+ * subset count), subset s becoming (s + offset) % subset_count, the array rotated so each
+ * subset stays one contiguous range and ilv's subset_power / subset_size turned with them.
+ * So a pixel's subset, summed over the lights, holds floor or ceil(total / subset_count) VPLs
+ * however few each light has: the cost follows the budget, not the light count. */
+void alvis_vpl_deal_rotate(alvis_vpl *vpls, int count, int offset, alvis_interleave *ilv);
+
 #ifdef __cplusplus
 }
 #endif

@@ -155,6 +155,7 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     alvis__layout L;
     char *base;
     uint32_t l;
+    int dealt;
     alvis_status st;
     if (!sc || !p || !ws || !f) return ALVIS_E_ARGUMENT;
     if (!alvis__layout_of(sc, p, &L)) return ALVIS_E_ARGUMENT;
@@ -179,22 +180,32 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     f->f_samples = (float *)(void *)(base + L.fsamp);
     st = alvis_bvh_build(sc, base + L.bvh_mem, L.vpls - L.bvh_mem, f->bvh);
     if (st != ALVIS_OK) return st;
-    for (l = 0; l < sc->light_count; l++) {
+    /* one budget for all lights, shared by power (alvis_vpl_share_budget); the light count
+     * parks each light's share in vpl_count until its selection overwrites it */
+    if (sc->light_count > ALVIS_LIGHTS_MAX) return ALVIS_E_LIMIT;
+    alvis_vpl_share_budget(sc->lights, (int)sc->light_count, p->vpl_budget, 0, NULL, f->vpl_count);
+    for (l = 0, dealt = 0; l < sc->light_count; l++) {
         alvis_vpl_options o;
         alvis_vpl_stats vs;
         alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
         int n = 0, s, i, *first = f->subset_first + (size_t)l * (ALVIS_SUBSET_MAX + 1);
+        int share = f->vpl_count[l];
         memset(&o, 0, sizeof o);
-        o.budget = p->vpl_budget;
+        o.budget = share > 0 ? share : 1;
         o.position_mode = p->vpl_position_mode;
         o.cluster_x = f->params.cluster_x;
         o.cluster_y = f->params.cluster_y;
         o.light_index = (int)l;
         memset(&vs, 0, sizeof vs);
-        if (alvis_vpl_select(&sc->lights[l], &o, v, p->vpl_budget, &n, &vs) != ALVIS_OK) n = 0;
+        if (share <= 0 ||
+            alvis_vpl_select(&sc->lights[l], &o, v, p->vpl_budget, &n, &vs) != ALVIS_OK)
+            n = 0;
         f->nonfinite_texels += vs.nonfinite_texels;
         alvis_interleave_init(p->tile_w, p->tile_h, &f->ilv[l]);
         alvis_interleave_assign(v, n, (int *)(void *)(base + L.scratch), &f->ilv[l]);
+        /* the lights deal into one set of subsets: a pixel's subset follows the budget */
+        alvis_vpl_deal_rotate(v, n, dealt, &f->ilv[l]);
+        dealt = (dealt + n) % f->ilv[l].subset_count;
         f->vpl_count[l] = n;
         /* F of the ratio estimator reads 2 x 2 merged strata (alvis_vpl_merge) */
         f->fvpl_count[l] = alvis_vpl_merge(&sc->lights[l], v, n, (vs.base_x + 1) / 2,

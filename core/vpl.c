@@ -426,3 +426,132 @@ int alvis_vpl_merge(const alvis_light *light, const alvis_vpl *v, int n, int gx,
     }
     return m;
 }
+
+/* ---- several lights (alvis_vpl.h) ---- */
+
+int alvis_vpl_share_budget(const alvis_light *lights, int n, int budget, int min_lit,
+                           const int *prev, int *dest) {
+    double total = 0.0;
+    int i, lit = 0, left, m;
+    if (!lights || !dest || n < 0 || budget < 0) return -1;
+    if (min_lit < 1) min_lit = ALVIS_VPL_MIN_PER_LIGHT;
+    /* dest holds a light's luminance power, as float bits, until the shares are dealt: the
+     * caller's array is the only scratch core may use */
+    for (i = 0; i < n; i++) {
+        float pw[3], lum;
+        const alvis_light *L = &lights[i];
+        dest[i] = 0;
+        if (!(L->area > 0.0f) || !isfinite(L->area)) continue;
+        alvis_light_integrate(L, 0.0f, 0.0f, 1.0f, 1.0f, pw);
+        lum = alvis__lum(pw);
+        if (!(lum > 0.0f) || !isfinite(lum)) continue;
+        memcpy(&dest[i], &lum, sizeof lum);
+        total += lum;
+        lit++;
+    }
+    if (!lit || budget == 0) {
+        for (i = 0; i < n; i++) dest[i] = 0;
+        return lit;
+    }
+    if (prev) {
+        /* keep last frame's shares while each stays within a factor 2 of its ideal */
+        int keep = 1, sum = 0;
+        for (i = 0; i < n && keep; i++) {
+            float lum;
+            double ideal;
+            memcpy(&lum, &dest[i], sizeof lum);
+            sum += prev[i];
+            if (dest[i] == 0) { keep = prev[i] == 0; continue; }
+            ideal = (double)budget * lum / total;
+            if (prev[i] < 1 || (double)prev[i] > 2.0 * ideal + 1.0 || 2.0 * prev[i] + 1.0 < ideal)
+                keep = 0;
+        }
+        if (keep && sum == budget) {
+            for (i = 0; i < n; i++) dest[i] = prev[i];
+            return lit;
+        }
+    }
+    m = budget / lit < min_lit ? budget / lit : min_lit;
+    left = budget - m * lit;
+    {
+        /* the rest in proportion to power: floors first, then the largest remainders. One
+         * light at a time picks the largest remainder (O(n^2) for n <= ALVIS_LIGHTS_MAX is
+         * nothing next to selection; no scratch needed). The floors and remainders are
+         * recomputed from the power bits, which dest keeps until the last pass. */
+        int given = 0, pass;
+        double share = left > 0 ? (double)left / total : 0.0;
+        for (i = 0; i < n; i++) {
+            float lum;
+            memcpy(&lum, &dest[i], sizeof lum);
+            if (dest[i] != 0) given += (int)floor(share * lum);
+        }
+        /* remainders: mark the winners by the sign bit of the power (positive floats only) */
+        for (pass = given; pass < left; pass++) {
+            int best = -1;
+            double br = -1.0;
+            for (i = 0; i < n; i++) {
+                float lum;
+                double q, rem;
+                if (dest[i] <= 0) continue; /* dark, or a winner (negative) */
+                memcpy(&lum, &dest[i], sizeof lum);
+                q = share * lum;
+                rem = q - floor(q);
+                if (rem > br) { br = rem; best = i; }
+            }
+            if (best < 0) break;
+            dest[best] = -dest[best];
+        }
+        for (i = 0; i < n; i++) {
+            int won = dest[i] < 0, bits = won ? -dest[i] : dest[i];
+            float lum;
+            if (bits == 0) { dest[i] = 0; continue; }
+            memcpy(&lum, &bits, sizeof lum);
+            dest[i] = m + (int)floor(share * lum) + won;
+        }
+    }
+    {
+        /* float rounding of the floors must never overspend the budget */
+        int sum = 0;
+        for (i = 0; i < n; i++) sum += dest[i];
+        while (sum > budget) {
+            int big = 0;
+            for (i = 1; i < n; i++)
+                if (dest[i] > dest[big]) big = i;
+            dest[big]--;
+            sum--;
+        }
+    }
+    return lit;
+}
+
+static void alvis__reverse(alvis_vpl *v, int a, int b) {
+    for (b--; a < b; a++, b--) {
+        alvis_vpl t = v[a];
+        v[a] = v[b];
+        v[b] = t;
+    }
+}
+
+void alvis_vpl_deal_rotate(alvis_vpl *v, int n, int offset, alvis_interleave *ilv) {
+    int S, i, c;
+    float pw[ALVIS_SUBSET_MAX];
+    int sz[ALVIS_SUBSET_MAX];
+    if (!v || !ilv || n <= 0) return;
+    S = ilv->subset_count;
+    if (S <= 1) return;
+    offset %= S;
+    if (offset < 0) offset += S;
+    if (!offset) return;
+    /* sorted by subset: the ones that wrap (s >= S - offset) come first */
+    for (c = 0; c < n && v[c].subset < S - offset; c++) {}
+    for (i = 0; i < n; i++) v[i].subset = (v[i].subset + offset) % S;
+    alvis__reverse(v, 0, c);
+    alvis__reverse(v, c, n);
+    alvis__reverse(v, 0, n);
+    for (i = 0; i < S; i++) {
+        pw[(i + offset) % S] = ilv->subset_power[i];
+        sz[(i + offset) % S] = ilv->subset_size[i];
+    }
+    memcpy(ilv->subset_power, pw, sizeof(float) * (size_t)S);
+    memcpy(ilv->subset_size, sz, sizeof(int) * (size_t)S);
+}

@@ -28,7 +28,7 @@ int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most) {
     r->ga.kper = most;
     r->ga.fper = merged > 0 ? merged : 1;
     fresh |= cache_buffer(&r->ga.kcache, &r->ga.kcache_cap,
-                          (size_t)w * (size_t)h * r->sc.light_count * (size_t)most);
+                          (size_t)w * (size_t)h * (size_t)most); /* most: over all lights */
     fresh |= cache_buffer(&r->ga.fcache, &r->ga.fcache_cap,
                           (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2) * (size_t)r->ga.fper);
     return fresh;
@@ -36,11 +36,7 @@ int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most) {
 
 /* The gather's passes: *most VPLs per subset, *per_pass of them a pass. */
 int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass) {
-    int subsets = r->p.tile_w * r->p.tile_h, m = 1;
-    for (uint32_t l = 0; l < r->sc.light_count; l++) {
-        int per = (r->sc.lights[l].vpl_count + subsets - 1) / subsets;
-        if (per > m) m = per;
-    }
+    int m = r->vpl.subset_most > 1 ? r->vpl.subset_most : 1; /* a subset over all lights */
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
     int steps = vis ? r->vox.grid.res[0] + r->vox.grid.res[1] + r->vox.grid.res[2] + 3 : 1;
     int pp = 48000 / (steps + 32);

@@ -56,20 +56,25 @@ static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
 /* The factor a subset's sum is scaled by to stand for the whole light (as core/render_cpu.c). */
 static float subset_scale(const alvis_interleave *ilv) { return (float)ilv->subset_count; }
 
-/* Light l's VPLs again: its small image, core's selection and the interleave subsets. */
-static alvis_status select_light(alvis_renderer *r, uint32_t l) {
+/* Light l's content as VPL selection reads it: its small image (or none). */
+static alvis_status light_image(alvis_renderer *r, uint32_t l) {
     alvis_gles_light *gl = &r->sc.lights[l];
-    if (gl->app_tex) {
-        alvis_status st = light_small_image(r, gl);
-        if (st != ALVIS_OK) return st;
-    } else if (gl->pixels) {
+    if (gl->app_tex) return light_small_image(r, gl);
+    if (gl->pixels) {
         gl->image.rgb = gl->pixels;
         gl->light.image = &gl->image;
     } else {
         gl->light.image = NULL;
     }
-    int cap = r->p.vpl_budget;
-    if (gl->vpl_capacity < cap) {
+    return ALVIS_OK;
+}
+
+/* Light l's VPLs again from its image: core's selection with its share of the budget and the
+ * interleave subsets (turned by alvis_gles__vpls_update once every light is selected). */
+static alvis_status select_light(alvis_renderer *r, uint32_t l) {
+    alvis_gles_light *gl = &r->sc.lights[l];
+    int cap = gl->share > 0 ? gl->share : 1;
+    if (gl->vpl_capacity < cap || !gl->vpls) {
         free(gl->vpls);
         gl->vpls = malloc((size_t)cap * sizeof *gl->vpls);
         if (!gl->vpls) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
@@ -83,14 +88,46 @@ static alvis_status select_light(alvis_renderer *r, uint32_t l) {
     o.cluster_y = r->p.cluster_y;
     o.light_index = (int)l;
     gl->vpl_count = 0;
-    alvis_status st = alvis_vpl_select(&gl->light, &o, gl->vpls, cap, &gl->vpl_count, &gl->vstats);
+    memset(&gl->vstats, 0, sizeof gl->vstats);
+    alvis_status st = gl->share > 0 ? alvis_vpl_select(&gl->light, &o, gl->vpls, cap,
+                                                        &gl->vpl_count, &gl->vstats)
+                                    : ALVIS_OK; /* a dark light: no VPLs */
     if (st != ALVIS_OK) gl->vpl_count = 0; /* a degenerate light contributes nothing */
     alvis_interleave_init(r->p.tile_w, r->p.tile_h, &gl->ilv);
     int *scratch = malloc((size_t)(2 * (gl->vpl_count + 1)) * sizeof(int));
     if (!scratch) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     alvis_interleave_assign(gl->vpls, gl->vpl_count, scratch, &gl->ilv);
     free(scratch);
+    gl->dealt = 0;
     gl->selected_serial = gl->content_serial;
+    gl->share_selected = gl->share;
+    return ALVIS_OK;
+}
+
+/* Every light's share of the one VPL budget (core's alvis_vpl_share_budget, by power; with
+ * fixed strata last frame's shares stay while within a factor 2, so a playing video keeps the
+ * strata and the visibility cache). */
+static alvis_status share_budget(alvis_renderer *r) {
+    uint32_t n = r->sc.light_count;
+    alvis_light *ls = malloc((n ? n : 1) * sizeof *ls);
+    int *prev = malloc((n ? n : 1) * sizeof *prev), *dest = malloc((n ? n : 1) * sizeof *dest);
+    int have_prev = r->p.vpl_position_mode == ALVIS_VPL_FIXED;
+    if (!ls || !prev || !dest) {
+        free(ls);
+        free(prev);
+        free(dest);
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    }
+    for (uint32_t l = 0; l < n; l++) {
+        ls[l] = r->sc.lights[l].light;
+        prev[l] = r->sc.lights[l].share_selected;
+        if (!r->sc.lights[l].vpls) have_prev = 0; /* never selected */
+    }
+    alvis_vpl_share_budget(ls, (int)n, r->p.vpl_budget, 0, have_prev ? prev : NULL, dest);
+    for (uint32_t l = 0; l < n; l++) r->sc.lights[l].share = dest[l];
+    free(ls);
+    free(prev);
+    free(dest);
     return ALVIS_OK;
 }
 
@@ -126,10 +163,12 @@ static alvis_status upload_merged(alvis_renderer *r) {
         memcpy(c, merged[i].position, 12);
         c[3] = merged[i].area;
         memcpy(c + 4, merged[i].power, 12);
+        c[7] = (float)merged[i].light;
         memcpy(c + 8, merged[i].rect, 16);
     }
     free(merged);
     r->vpl.f_chunks = chunks;
+    r->vpl.merged_total = mtotal;
     r->vpl.merged_bytes = (uint64_t)chunks * ALVIS_GLES_COMPACT_VEC4 * 16;
     if (!r->vpl.ubo_merged) glGenBuffers(1, &r->vpl.ubo_merged);
     glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_merged);
@@ -201,6 +240,13 @@ static alvis_status upload_records(alvis_renderer *r) {
         }
         base += gl->vpl_count;
     }
+    r->vpl.subset_most = 0;
+    for (int k = 0; k < subsets; k++) {
+        int m = 0;
+        for (uint32_t l = 0; l < r->sc.light_count; l++)
+            m += rg[((size_t)l * (size_t)subsets + (size_t)k) * 4 + 1];
+        if (m > r->vpl.subset_most) r->vpl.subset_most = m;
+    }
     for (int i = 0; i < total && i < ALVIS_GLES_COMPACT_VEC4; i++)
         memcpy(pw4 + (size_t)i * 4, rec + (size_t)i * ALVIS_VPL_FLOATS + ALVIS_VPL_POWER, 12);
     if (!r->vpl.ubo_power) glGenBuffers(1, &r->vpl.ubo_power);
@@ -224,19 +270,59 @@ static alvis_status upload_records(alvis_renderer *r) {
     return ALVIS_OK;
 }
 
+/* The lights' rectangles for the shaders (the Lights block: origin + two-sided, edges,
+ * normal), every frame that runs the passes: 4 KB at most. */
+static void upload_lights(alvis_renderer *r) {
+    float u[ALVIS_GLES_MAX_LIGHTS * 16];
+    memset(u, 0, sizeof u);
+    for (uint32_t l = 0; l < r->sc.light_count && l < ALVIS_GLES_MAX_LIGHTS; l++) {
+        const alvis_light *li = &r->sc.lights[l].light;
+        float *q = u + l * 16;
+        memcpy(q, li->origin, 12);
+        q[3] = li->two_sided ? 1.0f : 0.0f;
+        memcpy(q + 4, li->edge_s, 12);
+        memcpy(q + 8, li->edge_t, 12);
+        memcpy(q + 12, li->normal, 12);
+    }
+    if (!r->vpl.ubo_lights) glGenBuffers(1, &r->vpl.ubo_lights);
+    glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_lights);
+    glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)sizeof u, u, GL_DYNAMIC_DRAW);
+}
+
+/* The planner's bit of light l (lights from 31 on share bit 31). */
+static uint32_t light_bit(uint32_t l) { return 1u << (l < 31 ? l : 31); }
+
 alvis_status alvis_gles__vpls_update(alvis_renderer *r, uint32_t reselect, int *reselected,
                                      uint32_t *skipped) {
     int any = 0;
-    for (uint32_t l = 0; l < r->sc.light_count; l++) {
-        if (!(reselect & (1u << l))) continue;
+    alvis_status st = ALVIS_OK;
+    for (uint32_t l = 0; l < r->sc.light_count && st == ALVIS_OK; l++)
+        if ((reselect & light_bit(l)) || !r->sc.lights[l].vpls) st = light_image(r, l);
+    if (st == ALVIS_OK && reselect) st = share_budget(r);
+    /* a light whose content or share changed is selected again */
+    for (uint32_t l = 0; l < r->sc.light_count && st == ALVIS_OK; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
+        if (!(reselect & light_bit(l)) && gl->vpls && gl->share == gl->share_selected) continue;
         any = 1;
-        alvis_status st = select_light(r, l);
-        if (st != ALVIS_OK) return st;
+        st = select_light(r, l);
+    }
+    if (st != ALVIS_OK) return st;
+    /* one set of subsets for all lights: each light's turn is the VPLs before it */
+    int dealt = 0, subsets = r->p.tile_w * r->p.tile_h;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
+        if (gl->dealt != dealt) {
+            alvis_vpl_deal_rotate(gl->vpls, gl->vpl_count, dealt - gl->dealt + subsets, &gl->ilv);
+            gl->dealt = dealt;
+            any = 1;
+        }
+        dealt = (dealt + gl->vpl_count) % subsets;
     }
     for (uint32_t l = 0; l < r->sc.light_count; l++) *skipped += (uint32_t)r->sc.lights[l].vstats.dark_strata;
     *reselected = any;
+    upload_lights(r);
     if (!any && r->vpl.ssbo) return ALVIS_OK;
-    alvis_status st = upload_records(r);
+    st = upload_records(r);
     if (st == ALVIS_OK) st = upload_merged(r);
     if (st != ALVIS_OK) return st;
     return alvis_gles__check("gles: VPL upload", r->err, sizeof r->err);
@@ -247,7 +333,7 @@ uint32_t alvis_gles__vpls_stale(const alvis_renderer *r) {
     uint32_t m = 0;
     for (uint32_t l = 0; l < r->sc.light_count; l++) {
         const alvis_gles_light *gl = &r->sc.lights[l];
-        if (gl->selected_serial != gl->content_serial || !gl->vpls) m |= 1u << l;
+        if (gl->selected_serial != gl->content_serial || !gl->vpls) m |= light_bit(l);
     }
     return m;
 }
@@ -258,19 +344,10 @@ void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program 
     const GLsizeiptr bytes = (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16;
     glBindBufferRange(GL_UNIFORM_BUFFER, ALVIS_GLES_BLOCK_MERGED, r->vpl.ubo_merged,
                       (GLintptr)c * bytes, bytes);
-    int lo = c * ALVIS_GLES_F_CHUNK, hi = lo + ALVIS_GLES_F_CHUNK, n = (int)r->sc.light_count;
-    GLint first[ALVIS_GLES_MAX_LIGHTS], count[ALVIS_GLES_MAX_LIGHTS];
-    for (int l = 0; l < n; l++) {
-        int a = r->sc.lights[l].fvpl_first, b = a + r->sc.lights[l].fvpl_count;
-        if (a < lo) a = lo;
-        if (b > hi) b = hi;
-        first[l] = b > a ? a - lo : 0;
-        count[l] = b > a ? b - a : 0;
-    }
-    if (n) {
-        glUniform1iv(ALVIS_UNI(p, u_l_first), n, first);
-        glUniform1iv(ALVIS_UNI(p, u_l_count), n, count);
-    }
+    int lo = c * ALVIS_GLES_F_CHUNK, n = r->vpl.merged_total - lo;
+    if (n < 0) n = 0;
+    if (n > ALVIS_GLES_F_CHUNK) n = ALVIS_GLES_F_CHUNK;
+    glUniform1i(ALVIS_UNI(p, u_f_count), r->vpl.power > 0.0 ? n : 0);
     glUniform1i(ALVIS_UNI(p, u_f_base), lo);
 }
 
@@ -278,25 +355,7 @@ void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p)
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->vpl.ssbo);
     glUniform1i(ALVIS_UNI(p, u_light_count), r->vpl.power > 0.0 ? (int)r->sc.light_count : 0);
     alvis_gles__bind_f_chunk(r, p, 0);
-    int n = (int)r->sc.light_count;
-    float origin[ALVIS_GLES_MAX_LIGHTS][3], es[ALVIS_GLES_MAX_LIGHTS][3];
-    float et[ALVIS_GLES_MAX_LIGHTS][3], normal[ALVIS_GLES_MAX_LIGHTS][3];
-    GLint two[ALVIS_GLES_MAX_LIGHTS];
-    for (int l = 0; l < n; l++) {
-        const alvis_light *li = &r->sc.lights[l].light;
-        memcpy(origin[l], li->origin, 12);
-        memcpy(es[l], li->edge_s, 12);
-        memcpy(et[l], li->edge_t, 12);
-        memcpy(normal[l], li->normal, 12);
-        two[l] = li->two_sided;
-    }
-    if (n) {
-        glUniform3fv(ALVIS_UNI(p, u_l_origin), n, &origin[0][0]);
-        glUniform3fv(ALVIS_UNI(p, u_l_es), n, &es[0][0]);
-        glUniform3fv(ALVIS_UNI(p, u_l_et), n, &et[0][0]);
-        glUniform1iv(ALVIS_UNI(p, u_l_two), n, two);
-        glUniform3fv(ALVIS_UNI(p, u_l_normal), n, &normal[0][0]);
-    }
+    glBindBufferBase(GL_UNIFORM_BUFFER, ALVIS_GLES_BLOCK_LIGHTS, r->vpl.ubo_lights);
     glUniform1i(ALVIS_UNI(p, u_near), r->p.near_field);
     glUniform1f(ALVIS_UNI(p, u_near_k), r->p.near_k);
 }
@@ -307,7 +366,8 @@ void alvis_gles__vpls_free(alvis_renderer *r) {
     glDeleteBuffers(1, &r->vpl.ranges);
     glDeleteBuffers(1, &r->vpl.ubo_merged);
     glDeleteBuffers(1, &r->vpl.ubo_power);
-    r->vpl.ssbo = r->vpl.ranges = r->vpl.ubo_merged = r->vpl.ubo_power = 0;
+    glDeleteBuffers(1, &r->vpl.ubo_lights);
+    r->vpl.ssbo = r->vpl.ranges = r->vpl.ubo_merged = r->vpl.ubo_power = r->vpl.ubo_lights = 0;
     r->vpl.bytes = r->vpl.merged_bytes = 0;
     for (uint32_t i = 0; i < r->sc.light_count; i++) {
         alvis_gles_light *l = &r->sc.lights[i];

@@ -94,6 +94,8 @@ static void resolve(alvis_gles_program *p) {
     if (b != GL_INVALID_INDEX) glUniformBlockBinding(p->id, b, ALVIS_GLES_BLOCK_MERGED);
     b = glGetUniformBlockIndex(p->id, "VplPower");
     if (b != GL_INVALID_INDEX) glUniformBlockBinding(p->id, b, ALVIS_GLES_BLOCK_POWER);
+    b = glGetUniformBlockIndex(p->id, "Lights");
+    if (b != GL_INVALID_INDEX) glUniformBlockBinding(p->id, b, ALVIS_GLES_BLOCK_LIGHTS);
 }
 
 alvis_status alvis_gles__build_programs(alvis_renderer *r) {

@@ -12,7 +12,7 @@
 #include "alvis_vpl.h"
 #include "planner.h"
 
-#define ALVIS_GLES_MAX_LIGHTS 4
+#define ALVIS_GLES_MAX_LIGHTS ALVIS_LIGHTS_MAX /* 64 (core/alvis_vpl.h); their data: a UBO */
 #define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
@@ -50,6 +50,8 @@ typedef struct alvis_gles_light {
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
     int fvpl_first, fvpl_count; /* its merged VPLs (index over all lights' merged VPLs) */
+    int share, share_selected;  /* its part of the VPL budget now / when last selected */
+    int dealt;                  /* the subset turn applied to its VPLs (alvis_vpl_deal_rotate) */
     alvis_interleave ilv;
     alvis_vpl_stats vstats;
     float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */
@@ -78,7 +80,7 @@ typedef enum alvis_gles_program_id {
     X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
     X(u_img) X(u_kper) X(u_l_dual_s) X(u_l_dual_t) X(u_l_has_tex) X(u_l_normal) X(u_l_origin) \
     X(u_l_radiance) X(u_l_srgb) X(u_l_tex) X(u_l_two_sided) X(u_l_uv0) X(u_l_uvs) X(u_l_uvt) \
-    X(u_l_first) X(u_l_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
+    X(u_f_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
     X(u_model) X(u_near) X(u_near_k) X(u_nmodel) X(u_normal_min) X(u_offset_of) X(u_out_size) \
     X(u_plane_tol) X(u_refine_done) X(u_refine_steps) X(u_src) X(u_srgb) X(u_subset_of) \
     X(u_subsets) X(u_tex) X(u_tile_h) X(u_tile_w) X(u_tri_count) X(u_tri_first) X(u_u) \
@@ -94,6 +96,7 @@ typedef enum alvis_gles_uniform_id {
 /* the uniform-block bindings, set at link time */
 #define ALVIS_GLES_BLOCK_MERGED 0 /* VplCompact: the merged VPLs of F */
 #define ALVIS_GLES_BLOCK_POWER 1  /* VplPower: the VPL powers of the cached gather */
+#define ALVIS_GLES_BLOCK_LIGHTS 2 /* Lights: every light's rectangle and sidedness */
 
 typedef struct alvis_gles_program {
     GLuint id;
@@ -143,6 +146,9 @@ typedef struct alvis_gles_vpls {
     GLuint ssbo, ranges;  /* records (ALVIS_VPL_FLOATS each); (light, subset) ranges + scale */
     GLuint ubo_merged;    /* merged VPLs for F, f_chunks chunks of ALVIS_GLES_F_CHUNK */
     GLuint ubo_power;     /* VPL powers for the cached gather */
+    GLuint ubo_lights;    /* the lights (ALVIS_GLES_MAX_LIGHTS x 4 vec4) */
+    int merged_total;     /* merged VPLs of F over all chunks */
+    int subset_most;      /* the most VPLs a subset holds, over all lights */
     int power_ok;         /* ubo_power holds every VPL */
     int f_chunks;
     uint64_t bytes;       /* records, ranges, powers */

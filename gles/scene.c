@@ -232,7 +232,7 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
     /* free the old scene (GL objects and copies) */
     alvis_gles__free_scene(r);
     if (s->light_count > ALVIS_GLES_MAX_LIGHTS)
-        return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: scene has %u lights (at most %d)",
+        return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: scene has %u lights (at most %d, ALVIS_LIGHTS_MAX)",
                                 (unsigned)s->light_count, ALVIS_GLES_MAX_LIGHTS);
     r->sc.mesh_count = s->mesh_count;
     r->sc.material_count = s->material_count;

@@ -25,8 +25,10 @@ uniform int u_cluster_count;      // all lights
 uniform int u_clusters_per_light; // kx * ky
 layout(location = 0) out vec4 o_e;
 layout(location = 1) out vec4 o_u;
-// Visibility cache (static geometry and camera, fixed VPL positions): bit j of component l is
-// the visibility of VPL j of this pixel's subset of light l. u_cache 1 = march and write the
+// Visibility cache (static geometry and camera, fixed VPL positions): bit b of the 128 is the
+// visibility of VPL b of this pixel's subset over all lights (light l's VPL j is b = the VPLs
+// of the lights before l in this subset + j; the lights deal into one set of subsets, so a
+// subset holds about budget / subsets VPLs however many lights there are). u_cache 1 = march and write the
 // bits, 2 = read them instead of marching (visibility does not depend on the video).
 layout(location = 2) out uvec4 o_vis;
 #ifdef ALVIS_VARIANT_CACHE
@@ -37,8 +39,9 @@ uniform int u_cache;
 // VPLs [u_chunk_begin, u_chunk_begin + u_chunk_len) of each subset: the gather is split into
 // passes (added by blending) so no invocation runs more loop iterations than llvmpipe allows
 uniform int u_chunk_begin, u_chunk_len;
-// with the cache also the geometric factor k of each subset VPL (floats per pixel per light:
-// u_kper): written with the bits, then read instead of computing geometry
+// with the cache also the geometric factor k of each subset VPL (floats per pixel, over all
+// lights: u_kper, indexed as the bits): written with the bits, then read instead of computing
+// geometry
 layout(std430, binding = 4) buffer GeomCache { float kcache[]; };
 uniform int u_kper, u_width;
 // the VPL powers alone, as uniforms (cheaper reads than the records' storage buffer)
@@ -52,6 +55,10 @@ uniform highp usampler2D u_vis;
 // filter) or of S, whose marched part is scaled to the whole subset (ALVIS_VARIANT_RATIO 0).
 uniform int u_refine_steps, u_refine_done;
 
+
+// bit b of the pixel's cache bits (b >= 128: none)
+bool bit_get(uvec4 bits, int b) { return b < 128 && (bits[b >> 5] & (1u << uint(b & 31))) != 0u; }
+void bit_set(inout uvec4 bits, int b) { if (b < 128) bits[b >> 5] |= 1u << uint(b & 31); }
 
 uint class_of(ivec3 cell, int cluster) {
     int ci = (cell.z * u_coarse_res.y + cell.y) * u_coarse_res.x + cell.x;
@@ -81,8 +88,8 @@ bool vpl_visible(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, float clf, vec
                  inout uint steps) {
     vec3 yv = y;
     if (off.x >= 0.0)
-        yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
-             (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+        yv = u_l_origin(l) + (q3.x + off.x * (q3.z - q3.x)) * u_l_es(l) +
+             (q3.y + off.y * (q3.w - q3.y)) * u_l_et(l);
     vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
     vec3 a = x + n * u_eps;
     vec3 b = yv + ny * u_eps;
@@ -113,12 +120,15 @@ void main() {
     bool read_bits = u_cache == 2 || (u_cache == 3 && u_refine_done > 0);
     uvec4 bits_in = read_bits ? texelFetch(u_vis, px, 0) : uvec4(0u);
     uvec4 bits_out = u_cache == 3 ? bits_in : uvec4(0u);
+    int jb = 0; // this subset's VPLs of the lights before l (the bits' and factors' index)
     for (int l = 0; l < u_light_count; l++) {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
         vec3 sum = vec3(0.0), usum = vec3(0.0);
-        int i_end = min(rg.x + rg.y, rg.x + u_chunk_begin + u_chunk_len);
-        int kbase = ((px.y * u_width + px.x) * u_light_count + l) * u_kper - rg.x;
+        // a pass takes VPLs [u_chunk_begin, + u_chunk_len) of the subset over all lights
+        int i_begin = rg.x + clamp(u_chunk_begin - jb, 0, rg.y);
+        int i_end = rg.x + clamp(u_chunk_begin + u_chunk_len - jb, 0, rg.y);
+        int kbase = (px.y * u_width + px.x) * u_kper + jb - rg.x;
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 3
         // 1. this step's VPLs, j = j0, j0 + K, ... ((j + subset) % K == done): factor into the
         //    cache, march into the bits. A loop over these alone keeps every SIMD lane marching
@@ -135,8 +145,8 @@ void main() {
             bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
             kcache[kbase + i] = kf;
             if (!contributes) continue;
-            if (j < 32 && vpl_visible(l, x, n, y, ln, q3, vpl[i * VPL_VEC4 + 4].x, off, steps))
-                bits_out[l] |= 1u << uint(j);
+            if (jb + j < 128 && vpl_visible(l, x, n, y, ln, q3, vpl[i * VPL_VEC4 + 4].x, off, steps))
+                bit_set(bits_out, jb + j);
         }
         // 2. the steps so far, summed in VPL order from the cache as a cached frame sums them
         //    (so the last step's frame is the full-quality one bit for bit)
@@ -147,7 +157,7 @@ void main() {
             if ((j + subset) % K > u_refine_done) continue;
             vec3 c = vpow[i].xyz * kcache[kbase + i];
             usum += c;
-            if (j < 32 && (bits_out[l] & (1u << uint(j))) != 0u) sum += c;
+            if (bit_get(bits_out, jb + j)) sum += c;
         }
 #else
         // the paper's filter averages S itself: the marched steps' visible fraction times the
@@ -164,7 +174,7 @@ void main() {
             usum += c;
             if (!done) continue;
             psum += c;
-            if (j < 32 && (bits_out[l] & (1u << uint(j))) != 0u) sum += c;
+            if (bit_get(bits_out, jb + j)) sum += c;
         }
         if (u_refine_done + 1 < K) // (a channel none of the marched VPLs lights: visible)
             sum = vec3(psum.r > 0.0 ? sum.r * (usum.r / psum.r) : usum.r,
@@ -172,13 +182,13 @@ void main() {
                        psum.b > 0.0 ? sum.b * (usum.b / psum.b) : usum.b);
 #endif
 #else
-        for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
-            uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
+        for (int i = i_begin; i < i_end; i++) {
+            int b = jb + i - rg.x;
             if (u_cache == 2) {
                 /* new light content, same geometry: power * cached k, the cached visibility */
                 vec3 cc = vpow[i].xyz * kcache[kbase + i];
                 usum += cc;
-                if ((bits_in[l] & bit) != 0u) sum += cc;
+                if (bit_get(bits_in, b)) sum += cc;
                 continue;
             }
 #endif
@@ -196,7 +206,7 @@ void main() {
             usum += c;
             if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
                 if (!vpl_visible(l, x, n, y, ln, q3, q4.x, off, steps)) continue;
-                bits_out[l] |= bit;
+                bit_set(bits_out, b);
             }
             sum += c;
 #endif
@@ -205,6 +215,7 @@ void main() {
 #endif
         E += sum * scale;
         EU += usum * scale;
+        jb += rg.y;
     }
     o_e = vec4(E, 1.0);
     o_u = vec4(EU, 1.0);

@@ -23,9 +23,9 @@ void main() {
 #endif
     int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * u_fper + u_f_base;
     vec3 x = P.xyz, n = texelFetch(g_nrm, q, 0).xyz, F = vec3(0.0);
-    for (int l = 0; l < u_light_count; l++)
-        for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
+    for (int i = 0; i < u_f_count; i++) {
             vec4 q2 = vplc[3 * i + 1];
+            int l = int(q2.w);
             float k;
             if (u_fcache == 2) {
                 k = fcache[base + i];
@@ -40,6 +40,6 @@ void main() {
 #endif
             }
             F += q2.xyz * k;
-        }
+    }
     o_f = vec4(F, 1.0);
 }

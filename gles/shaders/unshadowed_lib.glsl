@@ -9,16 +9,19 @@
 #endif
 layout(std430, binding = 0) readonly buffer Vpls { vec4 vpl[]; };
 // the VPLs merged 2 x 2 (alvis_vpl_merge) for the unshadowed loop F, in a uniform block:
-// [3i] = position, area; [3i+1] = power; [3i+2] = rectangle s0 t0 s1 t1
+// [3i] = position, area; [3i+1] = power, light; [3i+2] = rectangle s0 t0 s1 t1
 layout(std140) uniform VplCompact { vec4 vplc[ALVIS_GLES_COMPACT_VEC4]; };
-uniform vec3 u_l_normal[ALVIS_GLES_MAX_LIGHTS];
+// The lights, in a uniform block (ALVIS_GLES_MAX_LIGHTS x 64 bytes: 4 KB of the 16 KB every
+// implementation allows): origin (.w 1 = two-sided), edges s and t, front normal.
+struct AlvisLight { vec4 origin; vec4 es; vec4 et; vec4 normal; };
+layout(std140) uniform Lights { AlvisLight u_lights[ALVIS_GLES_MAX_LIGHTS]; };
+#define u_l_origin(l) u_lights[l].origin.xyz
+#define u_l_es(l) u_lights[l].es.xyz
+#define u_l_et(l) u_lights[l].et.xyz
+#define u_l_normal(l) u_lights[l].normal.xyz
+#define u_l_two(l) (u_lights[l].origin.w != 0.0)
 uniform int u_light_count;
-uniform int u_l_first[ALVIS_GLES_MAX_LIGHTS];
-uniform int u_l_count[ALVIS_GLES_MAX_LIGHTS];
-uniform int u_l_two[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_origin[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_es[ALVIS_GLES_MAX_LIGHTS];
-uniform vec3 u_l_et[ALVIS_GLES_MAX_LIGHTS];
+uniform int u_f_count; // merged VPLs in the bound chunk (each names its light: [3i+1].w)
 uniform int u_near;
 uniform float u_near_k;
 
@@ -27,13 +30,13 @@ uniform float u_near_k;
 // it contributes nothing. The visibility cache stores k, so a frame of new light content is
 // power * cached k, bit for bit what computing k again gives.
 bool gather_k(int l, vec3 x, vec3 n, vec3 y, float area, vec4 q3, float near_k, out float k) {
-    vec3 ln = u_l_normal[l];
+    vec3 ln = u_l_normal(l);
     k = 0.0;
     vec3 d = y - x;
     float r2 = dot(d, d);
     if (r2 <= 1e-12) return false;
     float h = dot(ln, x - y);
-    if (u_l_two[l] != 0) h = abs(h);
+    if (u_l_two(l)) h = abs(h);
     else if (h <= 0.0) return false;
     float r = sqrt(r2);
     float cos_x = dot(n, d) / r;
@@ -42,10 +45,10 @@ bool gather_k(int l, vec3 x, vec3 n, vec3 y, float area, vec4 q3, float near_k, 
         k = cos_x * (h / r) / r2;
     } else {
         vec3 rect[4];
-        rect[0] = u_l_origin[l] + q3.x * u_l_es[l] + q3.y * u_l_et[l];
-        rect[1] = u_l_origin[l] + q3.z * u_l_es[l] + q3.y * u_l_et[l];
-        rect[2] = u_l_origin[l] + q3.z * u_l_es[l] + q3.w * u_l_et[l];
-        rect[3] = u_l_origin[l] + q3.x * u_l_es[l] + q3.w * u_l_et[l];
+        rect[0] = u_l_origin(l) + q3.x * u_l_es(l) + q3.y * u_l_et(l);
+        rect[1] = u_l_origin(l) + q3.z * u_l_es(l) + q3.y * u_l_et(l);
+        rect[2] = u_l_origin(l) + q3.z * u_l_es(l) + q3.w * u_l_et(l);
+        rect[3] = u_l_origin(l) + q3.x * u_l_es(l) + q3.w * u_l_et(l);
         k = rect_cosine_integral(rect, x, n) / area;
     }
     return true;
@@ -62,12 +65,12 @@ bool gather_vpl(int l, vec3 x, vec3 n, vec3 y, vec3 power, float area, vec4 q3, 
 // F: every (merged) VPL of every light, unshadowed
 vec3 unshadowed_all(vec3 x, vec3 n) {
     vec3 F = vec3(0.0);
-    for (int l = 0; l < u_light_count; l++)
-        for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
-            vec4 q0 = vplc[3 * i], q2 = vplc[3 * i + 1];
-            vec3 c;
-            // merged VPLs are twice the size: twice the near-field radius (as core)
-            if (gather_vpl(l, x, n, q0.xyz, q2.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, c)) F += c;
-        }
+    for (int i = 0; i < u_f_count; i++) {
+        vec4 q0 = vplc[3 * i], q2 = vplc[3 * i + 1];
+        int l = int(q2.w);
+        vec3 c;
+        // merged VPLs are twice the size: twice the near-field radius (as core)
+        if (gather_vpl(l, x, n, q0.xyz, q2.xyz, q0.w, vplc[3 * i + 2], 2.0 * u_near_k, c)) F += c;
+    }
     return F;
 }

@@ -453,6 +453,8 @@ int alvis_vpl_share_budget(const alvis_light *lights, int n, int budget, int min
         for (i = 0; i < n; i++) dest[i] = 0;
         return lit;
     }
+    m = budget / lit < min_lit ? budget / lit : min_lit;
+    left = budget - m * lit;
     if (prev) {
         /* keep last frame's shares while each stays within a factor 2 of its ideal */
         int keep = 1, sum = 0;
@@ -462,7 +464,7 @@ int alvis_vpl_share_budget(const alvis_light *lights, int n, int budget, int min
             memcpy(&lum, &dest[i], sizeof lum);
             sum += prev[i];
             if (dest[i] == 0) { keep = prev[i] == 0; continue; }
-            ideal = (double)budget * lum / total;
+            ideal = m + (double)left * lum / total;
             if (prev[i] < 1 || (double)prev[i] > 2.0 * ideal + 1.0 || 2.0 * prev[i] + 1.0 < ideal)
                 keep = 0;
         }
@@ -471,8 +473,6 @@ int alvis_vpl_share_budget(const alvis_light *lights, int n, int budget, int min
             return lit;
         }
     }
-    m = budget / lit < min_lit ? budget / lit : min_lit;
-    left = budget - m * lit;
     {
         /* the rest in proportion to power: floors first, then the largest remainders. One
          * light at a time picks the largest remainder (O(n^2) for n <= ALVIS_LIGHTS_MAX is

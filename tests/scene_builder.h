@@ -17,14 +17,14 @@
 
 #define TSB_MAX_VERTS 65536
 #define TSB_MAX_TRIS 65536
-#define TSB_MAX_MESHES 64
+#define TSB_MAX_MESHES 128 /* 64 lights and their room (issue 19) */
 
 static float tsb_pos[TSB_MAX_VERTS * 3], tsb_nrm[TSB_MAX_VERTS * 3], tsb_uv[TSB_MAX_VERTS * 2];
 static uint32_t tsb_idx[TSB_MAX_TRIS * 3], tsb_trimesh[TSB_MAX_TRIS];
 static alvis_mesh tsb_meshes[TSB_MAX_MESHES];
 static alvis_material tsb_mats[TSB_MAX_MESHES];
 static alvis_image tsb_images[8];
-static alvis_light tsb_lights[8];
+static alvis_light tsb_lights[TSB_MAX_MESHES];
 static alvis_scene tsb_scene;
 static alvis_status tsb_last_status;
 
@@ -44,7 +44,7 @@ static inline void tsb_reset(void) {
     tsb_scene.images = tsb_images;
     tsb_scene.image_capacity = 8;
     tsb_scene.lights = tsb_lights;
-    tsb_scene.light_capacity = 8;
+    tsb_scene.light_capacity = TSB_MAX_MESHES;
 }
 
 /* A material; emissive (er, eg, eb) > 0 makes every mesh using it an area light. */

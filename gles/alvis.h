@@ -149,6 +149,18 @@ alvis_status alvis_renderer_read_linear(alvis_renderer *r, float *rgb_dest);
 /* GPU memory held by the renderer's buffers and textures, in bytes (an estimate from sizes). */
 uint64_t alvis_renderer_gpu_bytes(const alvis_renderer *r);
 
+/* Light content per material (issue 19: a video wall): every light whose mesh uses `material`
+ * shows it, each panel its own part through its own UVs. Pixels as set_light_pixels, uploaded
+ * once for all the panels (the first light's texture; the scene's own shared emissive image
+ * is uploaded once too); a texture as set_light_texture, shared by name. Setting one of the
+ * panels' content by light afterwards gives that panel its own. ALVIS_E_NOT_FOUND when no
+ * light uses the material. At most ALVIS_LIGHTS_MAX (64) lights a scene. */
+alvis_status alvis_renderer_set_material_light_pixels(alvis_renderer *r, uint32_t material,
+                                                      const float *rgb, int width, int height);
+alvis_status alvis_renderer_set_material_light_texture(alvis_renderer *r, uint32_t material,
+                                                       unsigned int texture, int width, int height,
+                                                       alvis_texture_encoding encoding);
+
 #ifdef __cplusplus
 }
 #endif

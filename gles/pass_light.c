@@ -59,6 +59,13 @@ static float subset_scale(const alvis_interleave *ilv) { return (float)ilv->subs
 /* Light l's content as VPL selection reads it: its small image (or none). */
 static alvis_status light_image(alvis_renderer *r, uint32_t l) {
     alvis_gles_light *gl = &r->sc.lights[l];
+    if (gl->shared_from) {
+        /* the owner's CPU pixels, as its own selection reads them (no copy, no readback) */
+        const alvis_gles_light *o = &r->sc.lights[gl->shared_from - 1];
+        gl->image = o->image;
+        gl->light.image = o->pixels ? &gl->image : NULL;
+        return ALVIS_OK;
+    }
     if (gl->app_tex) return light_small_image(r, gl);
     if (gl->pixels) {
         gl->image.rgb = gl->pixels;
@@ -379,4 +386,101 @@ void alvis_gles__vpls_free(alvis_renderer *r) {
         l->small_rgb = NULL;
         l->vpls = NULL;
     }
+}
+
+/* ---- light content shared by the panels of one material (issue 19) ---- */
+
+void alvis_gles__light_share(alvis_renderer *r, uint32_t l, uint32_t owner) {
+    alvis_gles_light *gl = &r->sc.lights[l];
+    const alvis_gles_light *o = &r->sc.lights[owner];
+    if (l == owner || o->shared_from || !o->tex) return;
+    /* the G-buffer draws it with the owner's texture as if it were the app's (linear) */
+    gl->shared_from = (int)owner + 1;
+    gl->app_tex = o->tex;
+    gl->app_w = o->tex_w;
+    gl->app_h = o->tex_h;
+    gl->app_srgb = 0;
+    gl->image = o->image;
+    gl->light.image = &gl->image;
+    gl->content_serial++;
+    r->light_serial++;
+}
+
+alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l) {
+    alvis_gles_light *gl = &r->sc.lights[l];
+    if (gl->shared_from) {
+        gl->shared_from = 0;
+        gl->app_tex = 0;
+        gl->light.image = NULL;
+        gl->image.rgb = NULL;
+        gl->image.width = gl->image.height = 0;
+    }
+    const alvis_gles_light *o = &r->sc.lights[l];
+    for (uint32_t k = 0; k < r->sc.light_count; k++) {
+        alvis_gles_light *sk = &r->sc.lights[k];
+        if (sk->shared_from != (int)l + 1) continue;
+        sk->shared_from = 0;
+        sk->app_tex = 0;
+        sk->image.rgb = NULL;
+        sk->image.width = sk->image.height = 0;
+        alvis_status st = alvis_renderer_set_light_pixels(r, k, o->pixels, o->image.width,
+                                                          o->image.height);
+        if (st != ALVIS_OK) return st;
+    }
+    return ALVIS_OK;
+}
+
+/* The lights whose mesh uses the material, in *first (the first of them); their count. */
+static int material_lights(const alvis_renderer *r, uint32_t material, uint32_t *first) {
+    int n = 0;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        uint32_t mi = r->sc.lights[l].light.mesh;
+        if (mi >= r->sc.mesh_count || r->sc.meshes[mi].material != (int)material) continue;
+        if (!n++) *first = l;
+    }
+    return n;
+}
+
+alvis_status alvis_renderer_set_material_light_pixels(alvis_renderer *r, uint32_t material,
+                                                      const float *rgb, int width, int height) {
+    uint32_t first = 0;
+    if (!r) return ALVIS_E_ARGUMENT;
+    if (!material_lights(r, material, &first))
+        return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light has material %u",
+                                (unsigned)material);
+    /* every light of the material stops sharing first, so the owner has no sharers to copy */
+    for (uint32_t l = 0; l < r->sc.light_count; l++)
+        if (r->sc.lights[l].light.mesh < r->sc.mesh_count &&
+            r->sc.meshes[r->sc.lights[l].light.mesh].material == (int)material &&
+            r->sc.lights[l].shared_from) {
+            alvis_status st = alvis_gles__light_unshare(r, l);
+            if (st != ALVIS_OK) return st;
+        }
+    alvis_status st = alvis_renderer_set_light_pixels(r, first, rgb, width, height);
+    if (st != ALVIS_OK) return st;
+    /* one upload (the first light's); the others show it through their own UVs */
+    for (uint32_t l = first + 1; l < r->sc.light_count; l++) {
+        uint32_t mi = r->sc.lights[l].light.mesh;
+        if (mi < r->sc.mesh_count && r->sc.meshes[mi].material == (int)material)
+            alvis_gles__light_share(r, l, first);
+    }
+    return ALVIS_OK;
+}
+
+alvis_status alvis_renderer_set_material_light_texture(alvis_renderer *r, uint32_t material,
+                                                       unsigned int texture, int width, int height,
+                                                       alvis_texture_encoding encoding) {
+    uint32_t first = 0;
+    if (!r) return ALVIS_E_ARGUMENT;
+    if (!material_lights(r, material, &first))
+        return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light has material %u",
+                                (unsigned)material);
+    /* the app's texture is shared by name: nothing is uploaded */
+    for (uint32_t l = first; l < r->sc.light_count; l++) {
+        uint32_t mi = r->sc.lights[l].light.mesh;
+        if (mi >= r->sc.mesh_count || r->sc.meshes[mi].material != (int)material) continue;
+        alvis_status st = alvis_renderer_set_light_texture(r, l, texture, width, height, encoding);
+        if (st != ALVIS_OK) return st;
+    }
+    return ALVIS_OK;
 }

@@ -52,6 +52,7 @@ typedef struct alvis_gles_light {
     int fvpl_first, fvpl_count; /* its merged VPLs (index over all lights' merged VPLs) */
     int share, share_selected;  /* its part of the VPL budget now / when last selected */
     int dealt;                  /* the subset turn applied to its VPLs (alvis_vpl_deal_rotate) */
+    int shared_from;            /* 1 + the light whose pixels and texture it shows (0: its own) */
     alvis_interleave ilv;
     alvis_vpl_stats vstats;
     float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */
@@ -242,6 +243,11 @@ uint32_t alvis_gles__vpls_stale(const alvis_renderer *r);
 void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p);
 void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c);
 void alvis_gles__vpls_free(alvis_renderer *r);
+/* Light l shows light owner's content (the same material and image: one upload for both). */
+void alvis_gles__light_share(alvis_renderer *r, uint32_t l, uint32_t owner);
+/* Before light l's own content is set: it stops sharing, and lights sharing its content get
+ * their own copy of it. */
+alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 
 /* pass_voxels.c */
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */

@@ -269,7 +269,14 @@ alvis_status alvis_renderer_set_scene(alvis_renderer *r, const alvis_scene *s) {
         if (s->lights[l].mesh < s->mesh_count) r->sc.meshes[s->lights[l].mesh].light = (int)l;
         light_dual(gl);
         const alvis_image *img = s->lights[l].image;
-        if (img && img->rgb && img->width > 0 && img->height > 0) {
+        uint32_t owner = l; /* issue 19: panels of one material and image upload it once */
+        for (uint32_t k = 0; k < l && owner == l; k++)
+            if (s->lights[k].image == img && img && r->sc.lights[k].tex &&
+                s->meshes[s->lights[k].mesh].material == s->meshes[s->lights[l].mesh].material)
+                owner = k;
+        if (owner != l) {
+            alvis_gles__light_share(r, l, owner);
+        } else if (img && img->rgb && img->width > 0 && img->height > 0) {
             alvis_status st = set_light_image(r, gl, img->rgb, img->width, img->height);
             if (st != ALVIS_OK) return st;
         }
@@ -390,6 +397,8 @@ alvis_status alvis_renderer_set_light_pixels(alvis_renderer *r, uint32_t light, 
     if (light >= r->sc.light_count)
         return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light %u", (unsigned)light);
     alvis_gles_light *gl = &r->sc.lights[light];
+    alvis_status ust = alvis_gles__light_unshare(r, light); /* issue 19: its own content now */
+    if (ust != ALVIS_OK) return ust;
     /* unchanged content: nothing to redo (a still image, a paused video) */
     if (!gl->app_tex && gl->pixels && gl->image.width == width && gl->image.height == height &&
         !memcmp(gl->pixels, rgb, (size_t)width * (size_t)height * 3 * sizeof(float)))
@@ -404,6 +413,8 @@ alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
     if (light >= r->sc.light_count)
         return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light %u", (unsigned)light);
     alvis_gles_light *gl = &r->sc.lights[light];
+    alvis_status ust = alvis_gles__light_unshare(r, light); /* issue 19: its own content now */
+    if (ust != ALVIS_OK) return ust;
     if (texture && (width <= 0 || height <= 0 || !glIsTexture(texture)))
         return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: light %u: texture %u is not a %s",
                                 (unsigned)light, texture, "valid GL texture of that size");

@@ -236,44 +236,6 @@ static void test_wall_vs_reference(void) {
     free(m);
 }
 
-/* Pixel nearest to the world point x (the camera of the scene). */
-static int project(const alvis_scene *s, const float x[3], int w, int h, int *pi, int *pj) {
-    const float *c = s->camera.world;
-    float d[3] = {x[0] - c[12], x[1] - c[13], x[2] - c[14]};
-    float rx = d[0] * c[0] + d[1] * c[1] + d[2] * c[2];
-    float uy = d[0] * c[4] + d[1] * c[5] + d[2] * c[6];
-    float fz = -(d[0] * c[8] + d[1] * c[9] + d[2] * c[10]);
-    float th = tanf(0.5f * s->camera.yfov), asp = (float)w / (float)h;
-    if (!(fz > 0)) return 0;
-    *pi = (int)floorf((rx / (fz * th * asp) + 1.0f) * 0.5f * (float)w);
-    *pj = (int)floorf((1.0f - uy / (fz * th)) * 0.5f * (float)h);
-    return *pi >= 0 && *pj >= 0 && *pi < w && *pj < h;
-}
-
-/* Each panel of the wall shows its crop: at a quarter of panel (c, r) from its top-left the
- * texel (2c, 2r) of the shared texture (its crop is 2 x 2 texels), times the gain. */
-static int check_crops(const alvis_scene *s, const float *img, int w, int h) {
-    int ok = 1;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) {
-            float pw = wall_size[0] / 3, ph = wall_size[1] / 3, x[3], t[3];
-            x[0] = wall_lo[0] + pw * ((float)c + 0.25f);
-            x[1] = wall_lo[1] + wall_size[1] - ph * ((float)r + 0.25f);
-            x[2] = wall_lo[2];
-            int i, j;
-            if (!project(s, x, w, h, &i, &j)) { ok = 0; continue; }
-            wall_texel(2 * c, 2 * r, t);
-            const float *q = img + ((size_t)j * (size_t)w + (size_t)i) * 3;
-            for (int k = 0; k < 3; k++)
-                if (!(fabsf(q[k] - WALL_GAIN * t[k]) <= 1e-3f * WALL_GAIN)) {
-                    fprintf(stderr, "     panel %d,%d pixel %d,%d: %g, its crop %g\n", c, r, i, j,
-                            q[k], WALL_GAIN * t[k]);
-                    ok = 0;
-                }
-        }
-    return ok;
-}
-
 static void test_wall_crops(void) {
     enum { W = 160, H = 90 };
     alvis_scene *s = wall_scene(3, 3, 1);

@@ -1,0 +1,147 @@
+/* Many lights (issue 19) through the GLES renderer: 64 lights (9 dark) and a 3x3 video wall
+ * against the core CPU renderer (gles_vs_cpu.h's tolerance), each panel of the shared texture
+ * showing its crop (the scene's image, then pixels set per material, uploaded once, then one
+ * panel given its own), and a scene over the documented maximum refused with a message
+ * naming it. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alvis.h"
+#include "alvis_context.h"
+#include "alvis_vpl.h"
+#include "gles_vs_cpu.h"
+#include "harness.h"
+#include "lights_scenes.h"
+
+static alvis_context *ctx;
+
+static void versus_cpu(alvis_scene *s, int w, int h, int vpls, unsigned flags, const char *what) {
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.vpls = vpls;
+    d.flags = flags;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    alvis_frame_stats st;
+    float *img = render(r, w, h, &st);
+    CHECK(img != NULL);
+    if (img) {
+        CHECK(gles_vs_cpu(s, &d, img, w, h, what));
+        printf("     %s: %u VPLs\n", what, st.vpls);
+    }
+    free(img);
+    alvis_renderer_destroy(r);
+}
+
+static void test_64_lights(void) {
+    alvis_scene *s = ceiling_scene();
+    CHECK(s && s->light_count == 64);
+    if (!s) return;
+    versus_cpu(s, 96, 54, 512, ALVIS_FLAG_NO_SKIP, "64 lights");
+    versus_cpu(s, 96, 54, 512, ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_RATIO, "64 lights, no ratio");
+}
+
+static void test_wall(void) {
+    alvis_scene *s = wall_scene(3, 3, 0);
+    CHECK(s && s->light_count == 9);
+    if (!s) return;
+    versus_cpu(s, 96, 54, 256, ALVIS_FLAG_NO_SKIP, "3x3 wall");
+}
+
+/* a 256 x 256 image whose 2 x 2 blocks of 6 x 6 are wall_texel2's colours */
+#define BIG 256
+static void wall_texel2(int x, int y, float c[3]) {
+    c[0] = 0.1f + 0.15f * (float)(x % 5);
+    c[1] = 0.9f - 0.1f * (float)y;
+    c[2] = 0.3f + 0.1f * (float)((x * y) % 4);
+}
+
+static void test_wall_crops(void) {
+    enum { W = 160, H = 90 };
+    alvis_scene *s = wall_scene(3, 3, 1);
+    CHECK(s != NULL);
+    if (!s) return;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.vpls = 64;
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    float *img = render(r, W, H, NULL);
+    CHECK(img && check_crops(s, img, W, H)); /* the scene's own image, uploaded once */
+    free(img);
+    /* new pixels for the whole wall through its material: one upload, nine crops */
+    float *big = malloc((size_t)BIG * BIG * 12);
+    for (int y = 0; y < BIG; y++)
+        for (int x = 0; x < BIG; x++)
+            wall_texel2(x * WALL_TEX / BIG, y * WALL_TEX / BIG, big + ((size_t)y * BIG + (size_t)x) * 3);
+    uint64_t before = alvis_renderer_gpu_bytes(r);
+    uint32_t mat = s->meshes[s->lights[0].mesh].material;
+    CHECK(alvis_renderer_set_material_light_pixels(r, mat, big, BIG, BIG) == ALVIS_OK);
+    img = render(r, W, H, NULL);
+    uint64_t grew = alvis_renderer_gpu_bytes(r) - before;
+    printf("     wall pixels set per material: GPU memory +%.2f MB (one 256x256 RGBA32F upload: 1 MB)\n",
+           (double)grew / 1048576.0);
+    CHECK(grew < 2u * 1048576u); /* nine copies would be 9 MB */
+    CHECK(img && check_crops_of(s, img, W, H, wall_texel2, WALL_GAIN));
+    free(img);
+    /* the centre panel gets its own content: white; the other eight keep their crops */
+    float white[3] = {1, 1, 1};
+    CHECK(alvis_renderer_set_light_pixels(r, 4, white, 1, 1) == ALVIS_OK);
+    img = render(r, W, H, NULL);
+    if (img) {
+        float x[3] = {wall_lo[0] + wall_size[0] * 0.5f, wall_lo[1] + wall_size[1] * 0.5f, wall_lo[2]};
+        int i, j;
+        CHECK(project(s, x, W, H, &i, &j));
+        CHECK(fabsf(img[((size_t)j * W + (size_t)i) * 3 + 1] - WALL_GAIN) < 1e-3f);
+        x[0] -= wall_size[0] / 3; /* its left neighbour still shows the wall's pixels */
+        CHECK(project(s, x, W, H, &i, &j));
+        float t[3];
+        wall_texel2(1, 3, t);
+        CHECK(fabsf(img[((size_t)j * W + (size_t)i) * 3 + 1] - WALL_GAIN * t[1]) < 1e-3f);
+    }
+    CHECK(alvis_renderer_set_material_light_pixels(r, 0, big, BIG, BIG) == ALVIS_E_NOT_FOUND);
+    free(img);
+    free(big);
+    alvis_renderer_destroy(r);
+}
+
+/* one light over the maximum: refused, naming the limit */
+static void test_too_many(void) {
+    alvis_scene *s = ceiling_scene();
+    CHECK(s != NULL);
+    if (!s) return;
+    int m = tsb_material(1, 1, 1, 1, 1, 1, 0);
+    const float l0[3] = {1.7f, 1.9f, 1.7f}, l1[3] = {1.8f, 1.9f, 1.7f}, l3[3] = {1.7f, 1.9f, 1.8f};
+    tsb_quad(m, l0, l1, l3);
+    s = tsb_finish();
+    CHECK(s && s->light_count == ALVIS_LIGHTS_MAX + 1);
+    if (!s) return;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_renderer *r = NULL;
+    CHECK(alvis_renderer_create(&d, &r) == ALVIS_OK);
+    if (!r) return;
+    CHECK(alvis_renderer_set_scene(r, s) == ALVIS_E_LIMIT);
+    printf("     %s\n", alvis_renderer_last_error(r));
+    CHECK(strstr(alvis_renderer_last_error(r), "65 lights (at most 64") != NULL);
+    alvis_renderer_destroy(r);
+}
+
+int main(void) {
+    char err[256];
+    if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
+        printf("SKIP gles: %s\n", err);
+        TEST_MAIN_END();
+    }
+    RUN(test_64_lights);
+    RUN(test_wall);
+    RUN(test_wall_crops);
+    RUN(test_too_many);
+    alvis_context_destroy(ctx);
+    TEST_MAIN_END();
+}

@@ -45,6 +45,58 @@ static void test_64_lights(void) {
     versus_cpu(s, 96, 54, 512, ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_RATIO, "64 lights, no ratio");
 }
 
+/* The visibility cache with 64 lights: the bits of a pixel's subset over all lights. A frame
+ * of new content on two lights (same power: the shares stay) comes from the cache and equals
+ * a renderer that marches it; so does a progressive (refine 3) renderer once converged. */
+static void test_64_lights_cached(void) {
+    enum { W = 96, H = 54 };
+    alvis_scene *s = ceiling_scene();
+    CHECK(s != NULL);
+    if (!s) return;
+    static const float content[4 * 3] = {0.5f, 1.5f, 1, 1.5f, 0.5f, 1, 1, 1, 1, 1, 1, 1};
+    for (int refine = 0; refine <= 3; refine += 3) {
+        alvis_renderer_desc d, dm;
+        memset(&d, 0, sizeof d);
+        d.vpls = 512;
+        d.refine_steps = refine;
+        dm = d;
+        dm.flags = ALVIS_FLAG_NO_SKIP;
+        dm.refine_steps = 0;
+        alvis_renderer *r = make(s, &d), *rm = make(s, &dm);
+        CHECK(r && rm);
+        if (!r || !rm) return;
+        alvis_frame_stats st;
+        float *img = NULL;
+        for (int f = 0; f < 1 + (refine ? refine : 1); f++) {
+            free(img);
+            img = render(r, W, H, &st);
+        }
+        CHECK(alvis_renderer_set_light_pixels(r, 0, content, 2, 2) == ALVIS_OK);
+        CHECK(alvis_renderer_set_light_pixels(r, 63, content, 2, 2) == ALVIS_OK);
+        CHECK(alvis_renderer_set_light_pixels(rm, 0, content, 2, 2) == ALVIS_OK);
+        CHECK(alvis_renderer_set_light_pixels(rm, 63, content, 2, 2) == ALVIS_OK);
+        free(img);
+        img = render(r, W, H, &st);
+        float *ref = render(rm, W, H, NULL);
+        CHECK(st.vis_cached == 1);
+        CHECK(img && ref);
+        if (img && ref) {
+            double e = 0, m = 0;
+            for (int i = 0; i < W * H * 3; i++) {
+                e = fmax(e, fabs((double)img[i] - ref[i]));
+                m = fmax(m, fabs((double)ref[i]));
+            }
+            printf("     64 lights, refine %d: cached frame vs marched: max |diff| %.2e of %.3f\n",
+                   refine, e, m);
+            CHECK(e <= 1e-4 * m);
+        }
+        free(img);
+        free(ref);
+        alvis_renderer_destroy(r);
+        alvis_renderer_destroy(rm);
+    }
+}
+
 static void test_wall(void) {
     alvis_scene *s = wall_scene(3, 3, 0);
     CHECK(s && s->light_count == 9);
@@ -139,6 +191,7 @@ int main(void) {
         TEST_MAIN_END();
     }
     RUN(test_64_lights);
+    RUN(test_64_lights_cached);
     RUN(test_wall);
     RUN(test_wall_crops);
     RUN(test_too_many);

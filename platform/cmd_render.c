@@ -17,6 +17,7 @@
 #include "alvis_context.h"
 #include "alvis_cpu.h"
 #include "alvis_io.h"
+#include "alvis_light_bind.h"
 #include "alvis_video.h"
 
 #define MAX_LIGHT_ARGS 8
@@ -411,6 +412,7 @@ int alvis_cmd_render(int argc, char **argv) {
         alvis_video_get_info(la->video, &la->info);
         int lw, lh;
         light_image_size(&scene.lights[la->light], o.light_size, &lw, &lh);
+        alvis_light_bind_size(&scene, la->name, la->light, o.light_size, &lw, &lh); /* issue 19: a wall's whole texture */
         la->image.width = lw;
         la->image.height = lh;
         la->image.rgb = malloc((size_t)lw * (size_t)lh * 3 * sizeof(float));
@@ -528,13 +530,8 @@ int alvis_cmd_render(int argc, char **argv) {
                     exit_code = 2;
                     goto done;
                 }
-                if (ren) {
-                    st = alvis_renderer_set_light_pixels(ren, (uint32_t)la->light, la->image.rgb,
-                                                         la->image.width, la->image.height);
-                    if (st != ALVIS_OK) goto gl_fail;
-                }
+                if ((st = alvis_light_bind_frame(ren, &scene, la->name, la->light, &la->image)) != ALVIS_OK) goto gl_fail; /* issue 19 */
             }
-            scene.lights[la->light].image = &la->image;
         }
         if (cpu) {
             alvis_render_stats rs;

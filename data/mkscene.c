@@ -125,6 +125,18 @@ static void mesh_quad(mesh *m, const float p0[3], const float p1[3], const float
     mesh_tri(m, a, c, d);
 }
 
+/* As mesh_quad, with the uv rectangle [u0, u1] x [v0, v1] of the image (v0 at p3's edge):
+ * one panel's crop of a texture shared by a wall. */
+static void mesh_quad_uv(mesh *m, const float p0[3], const float p1[3], const float p3[3],
+                         float u0, float v0, float u1, float v1) {
+    uint32_t first = m->nv, k;
+    mesh_quad(m, p0, p1, p3, 1.0f);
+    for (k = first; k < m->nv; k++) {
+        m->uv[k * 2] = u0 + m->uv[k * 2] * (u1 - u0);
+        m->uv[k * 2 + 1] = v0 + m->uv[k * 2 + 1] * (v1 - v0);
+    }
+}
+
 /* Axis-aligned box [lo, hi], six outward faces, each with uv 0..1 upright. */
 static void mesh_box(mesh *m, const float lo[3], const float hi[3]) {
     /* each face: p0 (bottom-left), p1 (bottom-right), p3 (top-left) seen from outside */
@@ -467,7 +479,13 @@ static void demo_animation(doc *d, int sphere, int box) {
     doc_anim(d, box, "translation", "CUBICSPLINE", 3, bt, bv);
 }
 
-static int demo(doc *d, mesh *m, const char *dir, int animated) {
+/* The demo's screens: 0 the one screen, 1 a 3 x 3 wall of the same area (one material and
+ * texture, each panel its crop), 2 a lobby of 16 small screens on three walls (each its own
+ * material, tinted, over the test card). */
+static void demo_screens(doc *d, mesh *m, int variant, int tex_card, double strength, float sx,
+                         float sy0, float sy1, float sz);
+
+static int demo(doc *d, mesh *m, const char *dir, int animated, int screens) {
     static const float floor_c[3] = {0.6f, 0.6f, 0.6f}, wall_c[3] = {0.7f, 0.67f, 0.6f},
                        ceil_c[3] = {0.75f, 0.75f, 0.75f}, red_c[3] = {0.7f, 0.25f, 0.2f},
                        white_c[3] = {1, 1, 1}, blue_c[3] = {0.3f, 0.45f, 0.75f},
@@ -479,7 +497,7 @@ static int demo(doc *d, mesh *m, const char *dir, int animated) {
     char path[4096];
     double mean, strength, G;
     int mat_floor, mat_wall, mat_ceil, mat_screen, mat_red, mat_check, mat_blue, mat_pole, mat_wood;
-    int me, kids[8], leg_mesh, i, box_node, sphere_node;
+    int me, kids[8], leg_mesh, i, box_node, sphere_node, tex_card_i = -1;
     float t[3];
 
     mean = make_testcard(card);
@@ -504,11 +522,12 @@ static int demo(doc *d, mesh *m, const char *dir, int animated) {
     doc_reset(d);
     {
         int tex_card = doc_texture(d, "demo_testcard.png");
+        tex_card_i = tex_card;
         int tex_check = doc_texture(d, "demo_checker.png");
         mat_floor = doc_material(d, "floor", floor_c, -1, NULL, -1, 1.0);
         mat_wall = doc_material(d, "wall", wall_c, -1, NULL, -1, 1.0);
         mat_ceil = doc_material(d, "ceiling", ceil_c, -1, NULL, -1, 1.0);
-        mat_screen = doc_material(d, "screen", black_c, -1, one, tex_card, strength);
+        mat_screen = screens ? -1 : doc_material(d, "screen", black_c, -1, one, tex_card, strength);
         mat_red = doc_material(d, "red", red_c, -1, NULL, -1, 1.0);
         mat_check = doc_material(d, "checker", white_c, tex_check, NULL, -1, 1.0);
         mat_blue = doc_material(d, "blue", blue_c, -1, NULL, -1, 1.0);
@@ -550,7 +569,9 @@ static int demo(doc *d, mesh *m, const char *dir, int animated) {
         doc_node(d, "ceiling", me, -1, NULL, 0, 0, NULL, 0, 1);
     }
     /* the screen, facing +Z into the room; image upright seen from the room */
-    {
+    if (screens) {
+        demo_screens(d, m, screens, tex_card_i, strength, sx, sy0, sy1, sz);
+    } else {
         const float s0[3] = {-sx, sy0, sz}, s1[3] = {sx, sy0, sz}, s3[3] = {-sx, sy1, sz};
         mesh_reset(m);
         mesh_quad(m, s0, s1, s3, 1.0f);
@@ -621,7 +642,60 @@ static int demo(doc *d, mesh *m, const char *dir, int animated) {
         doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
     }
     if (animated) demo_animation(d, sphere_node, box_node);
-    return doc_write(d, dir, animated ? "demo_anim" : "demo", 55.0 * PI / 180.0, 16.0 / 9.0);
+    return doc_write(d, dir,
+                     animated ? "demo_anim" : screens == 1 ? "demo_wall" : screens == 2 ? "demo_lobby" : "demo",
+                     55.0 * PI / 180.0, 16.0 / 9.0);
+}
+
+static void demo_screens(doc *d, mesh *m, int variant, int tex_card, double strength, float sx,
+                         float sy0, float sy1, float sz) {
+    static const float black_c[3] = {0, 0, 0};
+    char nm[32];
+    int r, c, me;
+    if (variant == 1) {
+        /* the screen's rectangle as 3 x 3 panels: one material, so `--light screen=FILE`
+         * drives the whole wall */
+        static const float one[3] = {1, 1, 1};
+        int mat = doc_material(d, "screen", black_c, -1, one, tex_card, strength);
+        float w = 2.0f * sx / 3.0f, h = (sy1 - sy0) / 3.0f;
+        for (r = 0; r < 3; r++)
+            for (c = 0; c < 3; c++) {
+                float x0 = -sx + w * (float)c, y1 = sy1 - h * (float)r;
+                const float p0[3] = {x0, y1 - h, sz}, p1[3] = {x0 + w, y1 - h, sz}, p3[3] = {x0, y1, sz};
+                mesh_reset(m);
+                mesh_quad_uv(m, p0, p1, p3, (float)c / 3.0f, (float)r / 3.0f, (float)(c + 1) / 3.0f,
+                             (float)(r + 1) / 3.0f);
+                snprintf(nm, sizeof nm, "panel_%d_%d", c, r);
+                me = doc_mesh(d, nm, m, mat);
+                doc_node(d, nm, me, -1, NULL, 0, 0, NULL, 0, 1);
+            }
+        return;
+    }
+    /* lobby: 8 screens 0.9 x 0.5 m on the back wall (2 rows), 4 on each side wall, 3 cm off */
+    for (int k = 0; k < 16; k++) {
+        float tint[3] = {0.6f + 0.4f * (float)(k % 2), 0.6f + 0.4f * (float)((k / 2) % 2),
+                         0.6f + 0.4f * (float)((k / 4) % 2)};
+        float p0[3], p1[3], p3[3];
+        snprintf(nm, sizeof nm, "screen_%d", k);
+        int mat = doc_material(d, nm, black_c, -1, tint, tex_card, strength * 1.5);
+        if (k < 8) {
+            float x0 = -3.4f + 1.7f * (float)(k % 4) + 0.4f, y0 = k < 4 ? 1.6f : 0.8f;
+            p0[0] = x0; p0[1] = y0; p0[2] = sz;
+            p1[0] = x0 + 0.9f; p1[1] = y0; p1[2] = sz;
+            p3[0] = x0; p3[1] = y0 + 0.5f; p3[2] = sz;
+        } else {
+            int side = k < 12 ? -1 : 1, q = (k - 8) % 4;
+            float z0 = -2.2f + 1.3f * (float)q, x = (float)side * 3.97f;
+            float za = side < 0 ? z0 + 0.9f : z0, zb = side < 0 ? z0 : z0 + 0.9f;
+            p0[0] = x; p0[1] = 1.2f; p0[2] = za;
+            p1[0] = x; p1[1] = 1.2f; p1[2] = zb;
+            p3[0] = x; p3[1] = 1.7f; p3[2] = za;
+        }
+        mesh_reset(m);
+        mesh_quad(m, p0, p1, p3, 1.0f);
+        me = doc_mesh(d, nm, m, mat);
+        doc_node(d, nm, me, -1, NULL, 0, 0, NULL, 0, 1);
+    }
 }
 
 /* Floor 4 x 4 m (albedo 0.8) under a 1 x 1 m light 2 m up facing down (radiance 4), camera
@@ -789,8 +863,9 @@ int main(int argc, char **argv) {
         }
         ok = highpoly(&d, &m, argv[2], slices);
     } else {
-    ok = demo(&d, &m, argv[1], 0) && small_scene(&d, &m, argv[1], "quad_light", 0) &&
-         small_scene(&d, &m, argv[1], "box_shadow", 1) && demo(&d, &m, argv[1], 1) &&
+    ok = demo(&d, &m, argv[1], 0, 0) && small_scene(&d, &m, argv[1], "quad_light", 0) &&
+         small_scene(&d, &m, argv[1], "box_shadow", 1) && demo(&d, &m, argv[1], 1, 0) &&
+         demo(&d, &m, argv[1], 0, 1) && demo(&d, &m, argv[1], 0, 2) &&
          anim_scene(&d, &m, argv[1], "anim_occluder", 0) && anim_scene(&d, &m, argv[1], "anim_light", 1);
     }
     free(m.pos); free(m.nrm); free(m.uv); free(m.idx);

@@ -27,6 +27,7 @@
 
 #include "alvis_anim.h"
 #include "alvis_io.h"
+#include "alvis_vpl.h"
 #include "scene_anim_internal.h"
 
 /* Absurd sizes are refused before anything is allocated. */
@@ -1186,6 +1187,11 @@ static alvis_status alvis__import_file(const char *path, alvis_scene *dest, alvi
             goto fail;
         }
         if (alvis_material_is_emissive(&sc.materials[sc.meshes[i].material])) nlights++;
+    }
+    if (nlights > ALVIS_LIGHTS_MAX) { /* issue 19: the documented maximum, named */
+        st = alvis__err(&im, ALVIS_E_LIMIT, "scene has %u lights (at most %d, ALVIS_LIGHTS_MAX)",
+                        (unsigned)nlights, ALVIS_LIGHTS_MAX);
+        goto fail;
     }
     sc.lights = (alvis_light *)alvis__calloc(nlights, sizeof(alvis_light));
     if (!sc.lights) {

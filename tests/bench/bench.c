@@ -3,7 +3,7 @@
  * ratios hold on a noisy machine. Not a test: no pass/fail, it writes a report.
  *
  *   bench [--context surfaceless|device|osmesa|auto] [--sizes 320x180,640x360]
- *         [--configs brute,paper,...] [--scenes demo,dynamic,highpoly,quad_light,box_shadow]
+ *         [--configs brute,paper,...] [--scenes demo,dynamic,highpoly,quad_light,box_shadow,wall,lobby]
  *         [--warmup N] [--frames N] [--ref-strata N] [--ref-passes N] [--no-scaling]
  *         [--no-skiprows] [--cache DIR] [--highpoly-dir DIR] [--title TEXT] --out results.md
  *
@@ -114,7 +114,10 @@ static alvis_status apply_state(bscene *s, alvis_renderer *r, int f, char *err, 
         st = alvis_video_read(g_video, video_index(f), LIGHT_W, LIGHT_H, ALVIS_FIT_STRETCH,
                               g_light_rgb, err, n);
         if (st != ALVIS_OK) return st;
-        if (r) st = alvis_renderer_set_light_pixels(r, 0, g_light_rgb, LIGHT_W, LIGHT_H);
+        /* issue 19: the video on light 0's material (the demo's one screen, every panel of
+         * the wall) */
+        if (r) st = alvis_renderer_set_material_light_pixels(
+                   r, (uint32_t)s->sc.meshes[s->sc.lights[0].mesh].material, g_light_rgb, LIGHT_W, LIGHT_H);
     }
     if (s->kind == KIND_DYNAMIC && r) {
         for (int k = 0; k < 2 && st == ALVIS_OK; k++) {
@@ -162,7 +165,9 @@ static int load_scene(bscene *s, char *err, size_t n) {
             snprintf(err, n, "%s: no light", s->path);
             return 0;
         }
-        s->sc.lights[0].image = &g_light_img;
+        for (uint32_t l = 0; l < s->sc.light_count; l++) /* issue 19: light 0's material */
+            if (s->sc.meshes[s->sc.lights[l].mesh].material == s->sc.meshes[s->sc.lights[0].mesh].material)
+                s->sc.lights[l].image = &g_light_img;
     }
     if (s->kind == KIND_DYNAMIC) {
         s->moved[0] = find_mesh(&s->sc, "sphere");
@@ -467,7 +472,7 @@ static void usage(void) {
 int main(int argc, char **argv) {
     char err[512] = "", sizes_s[256] = "320x180,640x360",
          cfgs_s[256] = "brute,paper,fast,default,high,default-ratio,high-noratio,unshadowed",
-         scenes_s[256] = "demo,dynamic,highpoly,quad_light,box_shadow";
+         scenes_s[256] = "demo,dynamic,highpoly,quad_light,box_shadow,wall,lobby";
     const char *out_path = NULL, *ctx_name = "surfaceless", *hp_dir = "build/bench/scenes",
                *title = "alvis benchmark";
     int scaling = 1, skiprows = 1;
@@ -534,17 +539,20 @@ int main(int argc, char **argv) {
     }
     static char hp_path[1024];
     snprintf(hp_path, sizeof hp_path, "%s/highpoly_116.gltf", hp_dir);
-    bscene all[5] = {
+    bscene all[7] = {
         {"demo", "data/scenes/demo.gltf", KIND_VIDEO, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
         {"dynamic", "data/scenes/demo.gltf", KIND_DYNAMIC, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
         {"highpoly", hp_path, KIND_STATIC, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
         {"quad_light", "data/scenes/quad_light.gltf", KIND_STATIC, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
         {"box_shadow", "data/scenes/box_shadow.gltf", KIND_STATIC, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
+        /* issue 19: the demo's screen as a 3x3 wall (one video across it), 16 screens */
+        {"wall", "data/scenes/demo_wall.gltf", KIND_VIDEO, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
+        {"lobby", "data/scenes/demo_lobby.gltf", KIND_VIDEO, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
     };
     bscene *scenes[8];
     for (int i = 0; i < nscene; i++) {
         scenes[i] = NULL;
-        for (int j = 0; j < 5; j++)
+        for (int j = 0; j < 7; j++)
             if (!strcmp(scene_v[i], all[j].name)) scenes[i] = &all[j];
         if (!scenes[i]) {
             fprintf(stderr, "bench: unknown scene %s\n", scene_v[i]);

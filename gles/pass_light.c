@@ -299,12 +299,46 @@ static void upload_lights(alvis_renderer *r) {
 /* The planner's bit of light l (lights from 31 on share bit 31). */
 static uint32_t light_bit(uint32_t l) { return 1u << (l < 31 ? l : 31); }
 
+/* Light l shows the same app texture as light k, whose small image this update already read:
+ * a copy of it instead of another downsample and readback (a wall's panels on one video). */
+static int copy_small_image(alvis_renderer *r, uint32_t l, uint32_t k) {
+    alvis_gles_light *gl = &r->sc.lights[l];
+    const alvis_gles_light *o = &r->sc.lights[k];
+    if (!o->app_tex || o->shared_from || o->app_tex != gl->app_tex || o->app_w != gl->app_w ||
+        o->app_h != gl->app_h || o->app_srgb != gl->app_srgb || !o->small_rgb ||
+        o->image.rgb != o->small_rgb)
+        return 0;
+    size_t n = (size_t)o->small_w * (size_t)o->small_h * 3;
+    if (!gl->small_rgb || gl->small_w != o->small_w || gl->small_h != o->small_h) {
+        /* the buffer holds 4 floats a texel, as light_small_image's readback needs */
+        glDeleteFramebuffers(1, &gl->small_fbo);
+        glDeleteTextures(1, &gl->small_tex);
+        gl->small_fbo = gl->small_tex = 0; /* light_small_image makes its own again */
+        free(gl->small_rgb);
+        gl->small_rgb = malloc(n / 3 * 4 * sizeof(float));
+        if (!gl->small_rgb) return 0;
+        gl->small_w = o->small_w;
+        gl->small_h = o->small_h;
+    }
+    memcpy(gl->small_rgb, o->small_rgb, n * sizeof(float));
+    gl->image.width = o->small_w;
+    gl->image.height = o->small_h;
+    gl->image.rgb = gl->small_rgb;
+    gl->light.image = &gl->image;
+    return 1;
+}
+
 alvis_status alvis_gles__vpls_update(alvis_renderer *r, uint32_t reselect, int *reselected,
                                      uint32_t *skipped) {
     int any = 0;
     alvis_status st = ALVIS_OK;
-    for (uint32_t l = 0; l < r->sc.light_count && st == ALVIS_OK; l++)
-        if ((reselect & light_bit(l)) || !r->sc.lights[l].vpls) st = light_image(r, l);
+    for (uint32_t l = 0; l < r->sc.light_count && st == ALVIS_OK; l++) {
+        if (!(reselect & light_bit(l)) && r->sc.lights[l].vpls) continue;
+        int copied = 0;
+        for (uint32_t k = 0; k < l && !copied && r->sc.lights[l].app_tex; k++)
+            copied = ((reselect & light_bit(k)) || !r->sc.lights[k].vpls) && copy_small_image(r, l, k);
+        if (!copied) st = light_image(r, l);
+    }
     if (st == ALVIS_OK && reselect) st = share_budget(r);
     /* a light whose content or share changed is selected again */
     for (uint32_t l = 0; l < r->sc.light_count && st == ALVIS_OK; l++) {

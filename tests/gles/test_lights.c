@@ -9,6 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <GLES3/gl31.h>
+
 #include "alvis.h"
 #include "alvis_context.h"
 #include "alvis_vpl.h"
@@ -162,6 +164,58 @@ static void test_wall_crops(void) {
     alvis_renderer_destroy(r);
 }
 
+/* The wall's material on the app's own texture: each panel shows its crop of it (the
+ * G-buffer reads the texture), the panels' VPLs come from one downsample (copied, not read back
+ * nine times) and light the room as the same pixels set per material do. */
+static void test_wall_app_texture(void) {
+    enum { W = 160, H = 90 };
+    alvis_scene *s = wall_scene(3, 3, 1);
+    CHECK(s != NULL);
+    if (!s) return;
+    float *big = malloc((size_t)BIG * BIG * 12), *rgba = malloc((size_t)BIG * BIG * 16);
+    for (int y = 0; y < BIG; y++)
+        for (int x = 0; x < BIG; x++) {
+            float *q = big + ((size_t)y * BIG + (size_t)x) * 3;
+            wall_texel2(x * WALL_TEX / BIG, y * WALL_TEX / BIG, q);
+            memcpy(rgba + ((size_t)y * BIG + (size_t)x) * 4, q, 12);
+            rgba[((size_t)y * BIG + (size_t)x) * 4 + 3] = 1.0f;
+        }
+    GLuint tex;
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA32F, BIG, BIG);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, BIG, BIG, GL_RGBA, GL_FLOAT, rgba);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.vpls = 256;
+    alvis_renderer *ra = make(s, &d), *rp = make(s, &d);
+    CHECK(ra && rp);
+    uint32_t mat = s->meshes[s->lights[0].mesh].material;
+    if (ra && rp) {
+        CHECK(alvis_renderer_set_material_light_texture(ra, mat, tex, BIG, BIG, ALVIS_TEXTURE_LINEAR) == ALVIS_OK);
+        CHECK(alvis_renderer_set_material_light_pixels(rp, mat, big, BIG, BIG) == ALVIS_OK);
+        float *ia = render(ra, W, H, NULL), *ip = render(rp, W, H, NULL);
+        CHECK(ia && ip);
+        if (ia && ip) {
+            CHECK(check_crops_of(s, ia, W, H, wall_texel2, WALL_GAIN));
+            unsigned char *m = receiver_mask(s, W, H);
+            double e = m ? masked_rel_rmse(ia, ip, m, W * H) : 1.0;
+            printf("     wall on the app's texture vs the same pixels: receivers rel RMSE %.4f\n", e);
+            CHECK(e < 0.02);
+            free(m);
+        }
+        free(ia);
+        free(ip);
+    }
+    alvis_renderer_destroy(ra);
+    alvis_renderer_destroy(rp);
+    glDeleteTextures(1, &tex);
+    free(big);
+    free(rgba);
+}
+
 /* one light over the maximum: refused, naming the limit */
 static void test_too_many(void) {
     alvis_scene *s = ceiling_scene();
@@ -194,6 +248,7 @@ int main(void) {
     RUN(test_64_lights_cached);
     RUN(test_wall);
     RUN(test_wall_crops);
+    RUN(test_wall_app_texture);
     RUN(test_too_many);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();

@@ -475,6 +475,11 @@ static int material_lights(const alvis_renderer *r, uint32_t material, uint32_t 
     return n;
 }
 
+static int uses_material(const alvis_renderer *r, uint32_t l, uint32_t material) {
+    uint32_t mi = r->sc.lights[l].light.mesh;
+    return mi < r->sc.mesh_count && r->sc.meshes[mi].material == (int)material;
+}
+
 alvis_status alvis_renderer_set_material_light_pixels(alvis_renderer *r, uint32_t material,
                                                       const float *rgb, int width, int height) {
     uint32_t first = 0;
@@ -482,23 +487,36 @@ alvis_status alvis_renderer_set_material_light_pixels(alvis_renderer *r, uint32_
     if (!material_lights(r, material, &first))
         return alvis_gles__fail(r, ALVIS_E_NOT_FOUND, "gles: no light has material %u",
                                 (unsigned)material);
-    /* every light of the material stops sharing first, so the owner has no sharers to copy */
-    for (uint32_t l = 0; l < r->sc.light_count; l++)
-        if (r->sc.lights[l].light.mesh < r->sc.mesh_count &&
-            r->sc.meshes[r->sc.lights[l].light.mesh].material == (int)material &&
-            r->sc.lights[l].shared_from) {
-            alvis_status st = alvis_gles__light_unshare(r, l);
-            if (st != ALVIS_OK) return st;
+    /* lights of the material showing another light's content stop; the ones showing the
+     * first light's are set aside while it is set (so it gives them no copies) */
+    uint64_t kept = 0;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
+        if (!uses_material(r, l, material) || !gl->shared_from) continue;
+        if (l != first && gl->shared_from == (int)first + 1) {
+            kept |= 1ull << l;
+            gl->shared_from = 0;
+            continue;
         }
-    alvis_status st = alvis_renderer_set_light_pixels(r, first, rgb, width, height);
-    if (st != ALVIS_OK) return st;
-    /* one upload (the first light's); the others show it through their own UVs */
-    for (uint32_t l = first + 1; l < r->sc.light_count; l++) {
-        uint32_t mi = r->sc.lights[l].light.mesh;
-        if (mi < r->sc.mesh_count && r->sc.meshes[mi].material == (int)material)
-            alvis_gles__light_share(r, l, first);
+        alvis_status st = alvis_gles__light_unshare(r, l);
+        if (st != ALVIS_OK) return st;
     }
-    return ALVIS_OK;
+    alvis_gles_light *o = &r->sc.lights[first];
+    uint64_t serial = o->content_serial;
+    alvis_status st = alvis_renderer_set_light_pixels(r, first, rgb, width, height);
+    /* one upload (the first light's); the others show it through their own UVs; the ones set
+     * aside stay as they were when its content did not change (a paused video) */
+    for (uint32_t l = first + 1; l < r->sc.light_count; l++) {
+        if (!uses_material(r, l, material)) continue;
+        alvis_gles_light *gl = &r->sc.lights[l];
+        if ((kept >> l) & 1u) {
+            gl->shared_from = (int)first + 1;
+            if (o->content_serial == serial && gl->app_tex == o->tex) continue;
+            gl->shared_from = 0;
+        }
+        if (st == ALVIS_OK) alvis_gles__light_share(r, l, first);
+    }
+    return st;
 }
 
 alvis_status alvis_renderer_set_material_light_texture(alvis_renderer *r, uint32_t material,

@@ -143,6 +143,12 @@ static void test_wall_crops(void) {
     CHECK(grew < 2u * 1048576u); /* nine copies would be 9 MB */
     CHECK(img && check_crops_of(s, img, W, H, wall_texel2, WALL_GAIN));
     free(img);
+    /* the same pixels again (a paused video): nothing to redo, the last frame is reused */
+    alvis_frame_stats fst;
+    CHECK(alvis_renderer_set_material_light_pixels(r, mat, big, BIG, BIG) == ALVIS_OK);
+    img = render(r, W, H, &fst);
+    CHECK(img && fst.frame_reused == 1);
+    free(img);
     /* the centre panel gets its own content: white; the other eight keep their crops */
     float white[3] = {1, 1, 1};
     CHECK(alvis_renderer_set_light_pixels(r, 4, white, 1, 1) == ALVIS_OK);

@@ -33,7 +33,7 @@ typedef enum alvis_visibility_mode {
 
 typedef struct alvis_render_params {
     int width, height;        /* pixels, >= 1 */
-    int vpl_budget;           /* VPLs per light (alvis_vpl_options.budget) */
+    int vpl_budget;           /* VPLs of all lights together, shared by power (alvis_vpl_share_budget) */
     int vpl_position_mode;    /* alvis_vpl_position_mode */
     int tile_w, tile_h;       /* interleave tile; 1 x 1 = brute force (every pixel, all VPLs) */
     int visibility;           /* alvis_visibility_mode */
@@ -120,7 +120,7 @@ typedef struct alvis_cpu_frame {
     alvis_render_params params;
     struct alvis_bvh *bvh;
     void *voxel; /* the voxel grid (alvis_voxel.h), NULL without voxel visibility */
-    alvis_vpl *vpls;        /* per light: vpls + l * vpl_budget, vpl_count[l] records */
+    alvis_vpl *vpls;        /* per light: vpl_count[l] records after those of lights < l */
     int *vpl_count;
     alvis_vpl *fvpls;       /* per light: the VPLs merged 2 x 2 for F (ratio estimator) */
     int *fvpl_count;

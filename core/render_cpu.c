@@ -110,9 +110,10 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
     px = (size_t)p->width * (size_t)p->height;
     L->bvh = off; off = alvis__al(off + sizeof(alvis_bvh));
     L->bvh_mem = off; off = alvis__al(off + alvis_bvh_size(sc->triangle_count));
-    L->vpls = off; off = alvis__al(off + (size_t)nl * (size_t)p->vpl_budget * sizeof(alvis_vpl));
+    /* one budget for all lights: each light's records follow the last one's */
+    L->vpls = off; off = alvis__al(off + (size_t)p->vpl_budget * sizeof(alvis_vpl));
     L->vpl_count = off; off = alvis__al(off + (size_t)nl * sizeof(int));
-    L->fvpls = off; off = alvis__al(off + (size_t)nl * (size_t)p->vpl_budget * sizeof(alvis_vpl));
+    L->fvpls = off; off = alvis__al(off + (size_t)p->vpl_budget * sizeof(alvis_vpl));
     L->fcount = off; off = alvis__al(off + (size_t)nl * sizeof(int));
     L->ilv = off; off = alvis__al(off + (size_t)nl * sizeof(alvis_interleave));
     L->first = off; off = alvis__al(off + (size_t)nl * (ALVIS_SUBSET_MAX + 1) * sizeof(int));
@@ -156,6 +157,7 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     char *base;
     uint32_t l;
     int dealt;
+    size_t used, fused;
     alvis_status st;
     if (!sc || !p || !ws || !f) return ALVIS_E_ARGUMENT;
     if (!alvis__layout_of(sc, p, &L)) return ALVIS_E_ARGUMENT;
@@ -184,10 +186,10 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
      * parks each light's share in vpl_count until its selection overwrites it */
     if (sc->light_count > ALVIS_LIGHTS_MAX) return ALVIS_E_LIMIT;
     alvis_vpl_share_budget(sc->lights, (int)sc->light_count, p->vpl_budget, 0, NULL, f->vpl_count);
-    for (l = 0, dealt = 0; l < sc->light_count; l++) {
+    for (l = 0, dealt = 0, used = 0, fused = 0; l < sc->light_count; l++) {
         alvis_vpl_options o;
         alvis_vpl_stats vs;
-        alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
+        alvis_vpl *v = f->vpls + used; /* shares sum to the budget: share <= budget - used */
         int n = 0, s, i, *first = f->subset_first + (size_t)l * (ALVIS_SUBSET_MAX + 1);
         int share = f->vpl_count[l];
         memset(&o, 0, sizeof o);
@@ -198,7 +200,7 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
         o.light_index = (int)l;
         memset(&vs, 0, sizeof vs);
         if (share <= 0 ||
-            alvis_vpl_select(&sc->lights[l], &o, v, p->vpl_budget, &n, &vs) != ALVIS_OK)
+            alvis_vpl_select(&sc->lights[l], &o, v, p->vpl_budget - (int)used, &n, &vs) != ALVIS_OK)
             n = 0;
         f->nonfinite_texels += vs.nonfinite_texels;
         alvis_interleave_init(p->tile_w, p->tile_h, &f->ilv[l]);
@@ -210,8 +212,9 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
         /* F of the ratio estimator reads 2 x 2 merged strata (alvis_vpl_merge) */
         f->fvpl_count[l] = alvis_vpl_merge(&sc->lights[l], v, n, (vs.base_x + 1) / 2,
                                            (vs.base_y + 1) / 2,
-                                           f->fvpls + (size_t)l * (size_t)p->vpl_budget,
-                                           p->vpl_budget);
+                                           f->fvpls + fused, p->vpl_budget - (int)fused);
+        used += (size_t)n;
+        fused += (size_t)f->fvpl_count[l];
         for (s = 0, i = 0; s <= ALVIS_SUBSET_MAX; s++) {
             while (i < n && v[i].subset < s) i++;
             first[s] = i;
@@ -388,6 +391,7 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
             float *E = f->irradiance + px * 3, *U = f->unshadowed + px * 3, org[3], dir[3];
             alvis_hit h;
             uint32_t l;
+            size_t vfirst;
             memset(g, 0, sizeof *g);
             E[0] = E[1] = E[2] = 0.0f;
             U[0] = U[1] = U[2] = 0.0f;
@@ -404,10 +408,10 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                 alvis__unshadowed_all(f, g->position, g->normal, fs);
                 fs[3] = 1.0f;
             }
-            for (l = 0; l < sc->light_count; l++) {
+            for (l = 0, vfirst = 0; l < sc->light_count; vfirst += (size_t)f->vpl_count[l], l++) {
                 const alvis_light *L = &sc->lights[l];
                 const alvis_interleave *ilv = &f->ilv[l];
-                const alvis_vpl *v = f->vpls + (size_t)l * (size_t)p->vpl_budget;
+                const alvis_vpl *v = f->vpls + vfirst; /* light l's records follow l - 1's */
                 const int *first = f->subset_first + (size_t)l * (ALVIS_SUBSET_MAX + 1);
                 int s = alvis_interleave_subset(ilv, i, j), q;
                 float off[2] = {0.5f, 0.5f}, acc[3] = {0, 0, 0}, uacc[3] = {0, 0, 0}, scale;
@@ -467,9 +471,10 @@ static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], co
     uint32_t l;
     int q, k;
     F[0] = F[1] = F[2] = 0.0f;
-    for (l = 0; l < sc->light_count; l++) {
+    size_t vfirst = 0;
+    for (l = 0; l < sc->light_count; vfirst += (size_t)f->fvpl_count[l], l++) {
         const alvis_light *L = &sc->lights[l];
-        const alvis_vpl *v = f->fvpls + (size_t)l * (size_t)p->vpl_budget;
+        const alvis_vpl *v = f->fvpls + vfirst;
         for (q = 0; q < f->fvpl_count[l]; q++) {
             float c[3];
             /* a merged VPL is twice the size: twice the near-field radius keeps its point term

@@ -105,7 +105,7 @@ typedef enum alvis_filter_mode {
  * ("gles: desc.tile_w 9 outside 1..8"); the ranges are the CPU renderer's and the CLI's. */
 typedef struct alvis_renderer_desc {
     alvis_quality quality; /* ALVIS_QUALITY_DEFAULT, _FAST or _HIGH */
-    int vpls;          /* VPL budget per light: 1..65536 */
+    int vpls;          /* VPL budget, shared by all lights by power: 1..65536 */
     int tile_w, tile_h; /* interleave tile, 1..8 each; 1x1 = every VPL at every pixel */
     int voxel_res;     /* voxels along the scene's longest axis: 32..512 */
     int coarse_factor; /* fine voxels per coarse cell per axis: 2, 4 or 8 */
@@ -276,8 +276,9 @@ typedef struct alvis_memory_plan {
 
 /* The plan for a desc at width x height, before create and without GL: the bytes of every
  * per-size buffer, by the formulas the allocation uses, and what desc.gpu_budget would drop.
- * Assumes `lights` lights (0: one) of square aspect at the full VPL budget (the F factors
- * follow the merged-VPL count, which the light's aspect changes slightly). targets AUTO is
+ * Assumes `lights` lights (0: one) of square aspect and equal power sharing the VPL budget
+ * (the F factors follow the merged-VPL count, which the lights' aspects and powers change
+ * slightly; the visibility factors and bits follow the pixel's subset over all lights). targets AUTO is
  * planned as FLOAT. ALVIS_E_ARGUMENT on a size < 1. */
 alvis_status alvis_renderer_plan_bytes(const alvis_renderer_desc *desc, int width, int height,
                                        int lights, alvis_memory_plan *dest);
@@ -286,6 +287,18 @@ alvis_status alvis_renderer_plan_bytes(const alvis_renderer_desc *desc, int widt
  * counts the scene as held after the frame's voxelization; the coarse classes, built a few
  * frames later (a few KB), count from the frame after. ALVIS_E_NOT_FOUND before a frame. */
 alvis_status alvis_renderer_memory_plan(const alvis_renderer *r, alvis_memory_plan *dest);
+
+/* Light content per material (issue 19: a video wall): every light whose mesh uses `material`
+ * shows it, each panel its own part through its own UVs. Pixels as set_light_pixels, uploaded
+ * once for all the panels (the first light's texture; the scene's own shared emissive image
+ * is uploaded once too); a texture as set_light_texture, shared by name. Setting one of the
+ * panels' content by light afterwards gives that panel its own. ALVIS_E_NOT_FOUND when no
+ * light uses the material. At most ALVIS_LIGHTS_MAX (64) lights a scene. */
+alvis_status alvis_renderer_set_material_light_pixels(alvis_renderer *r, uint32_t material,
+                                                      const float *rgb, int width, int height);
+alvis_status alvis_renderer_set_material_light_texture(alvis_renderer *r, uint32_t material,
+                                                       unsigned int texture, int width, int height,
+                                                       alvis_texture_encoding encoding);
 
 #ifdef __cplusplus
 }

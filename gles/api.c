@@ -327,6 +327,26 @@ alvis_status alvis_renderer_set_light_texture(alvis_renderer *r, uint32_t light,
                   "set_light_texture", &a);
 }
 
+alvis_status alvis_renderer_set_material_light_pixels(alvis_renderer *r, uint32_t material,
+                                                      const float *rgb, int width, int height) {
+    app_errors a;
+    alvis_status st = enter(r, "set_material_light_pixels", 1, &a);
+    if (st != ALVIS_OK) return st;
+    return finish(r, alvis_gles__set_material_light_pixels(r, material, rgb, width, height),
+                  "set_material_light_pixels", &a);
+}
+
+alvis_status alvis_renderer_set_material_light_texture(alvis_renderer *r, uint32_t material,
+                                                       unsigned int texture, int width, int height,
+                                                       alvis_texture_encoding encoding) {
+    app_errors a;
+    alvis_status st = enter(r, "set_material_light_texture", 1, &a);
+    if (st != ALVIS_OK) return st;
+    return finish(r, alvis_gles__set_material_light_texture(r, material, texture, width, height,
+                                                            encoding),
+                  "set_material_light_texture", &a);
+}
+
 /* The target: an existing, complete framebuffer (or 0 without a default one), and whether
  * GL sRGB-encodes what is written to its draw buffer. */
 static alvis_status check_target(alvis_renderer *r, GLuint fb) {

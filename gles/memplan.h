@@ -6,6 +6,7 @@
 
 #include "alvis.h"
 #include "alvis_render.h"
+#include "alvis_vpl.h"
 
 /* vec4s of the merged-VPL uniform block: 3 per merged VPL, 64 KB (the GLES minimum is 16 KB: a
  * driver with less gets a shader error at create) */
@@ -14,6 +15,9 @@
  * dispatch each), which also keeps each invocation's loop well under llvmpipe's 65535
  * iterations (a merged VPL: at most 13 with the near-field integral) */
 #define ALVIS_GLES_F_CHUNK (ALVIS_GLES_COMPACT_VEC4 / 3)
+/* the Lights uniform block (unshadowed_lib.glsl): 4 vec4s a light for ALVIS_LIGHTS_MAX (64)
+ * lights, 4 KB, a scene buffer (alvis_gles__scene_bytes) */
+#define ALVIS_GLES_LIGHTS_BLOCK_BYTES (ALVIS_LIGHTS_MAX * 64)
 
 /* GL internal formats by value (this file includes no GL header) */
 #define ALVIS_GLES_FMT_RGBA32F 0x8814u
@@ -39,8 +43,9 @@ typedef struct alvis_gles_mem_input {
     int half;          /* RGBA16F float targets */
     int half_ok;       /* the budget may switch float targets to RGBA16F */
     int lights;        /* the scene's lights (>= 1) */
-    int most;          /* VPLs of the largest subset (the visibility factors per pixel) */
-    int most_bound;    /* the most a subset can hold at the VPL budget (the bits' format) */
+    int most;          /* VPLs of the largest subset over all lights (the visibility factors
+                          per pixel) */
+    int most_bound;    /* the most a subset over all lights can hold (the bits' format) */
     int merged;        /* merged VPLs over all lights (the F factors per sample) */
     int f_chunks;      /* merged-VPL chunks of F (> 1: the list keeps partial sums) */
     int vis_cache;     /* the visibility cache is enabled (fixed VPLs, <= 32 a subset) */
@@ -55,8 +60,8 @@ typedef struct alvis_gles_mem_input {
  * is still over. */
 void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *out);
 
-/* The input of the pre-create query (alvis_renderer_plan_bytes): lights square lights at the
- * full budget. */
+/* The input of the pre-create query (alvis_renderer_plan_bytes): lights square lights of equal
+ * power sharing the budget. */
 void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h, int lights,
                                      alvis_gles_mem_input *in);
 
@@ -64,10 +69,11 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
  * subset (renderer.c resolves it from here). */
 int alvis_gles__vis_cache_enabled(const alvis_renderer_desc *d, const alvis_render_params *p);
 
-/* The visibility bits' format: one channel per light (1, 2 or 4), of 8, 16 or 32 bits for
- * subsets of up to 8, 16 or 32 VPLs (the gather writes bit j of subset VPL j); R8UI when the
- * cache is off (the gather writes them, nothing reads them). */
-unsigned alvis_gles__vis_bits_format(int vis_cache, int lights, int most_bound);
+/* The visibility bits' format: the smallest integer format holding a bit per VPL of the pixel's
+ * subset over all lights (issue 19: light l's VPL j is bit jb + j, jb the subset's VPLs of the
+ * lights before l): R8UI, R16UI, R32UI for up to 8, 16, 32, then RG32UI, RGBA32UI (the gather
+ * keeps at most 128); R8UI when the cache is off (the gather writes them, nothing reads them). */
+unsigned alvis_gles__vis_bits_format(int vis_cache, int most_bound);
 
 /* Bytes per texel of a format of the table above (0 for an unknown one). */
 int alvis_gles__format_bytes(unsigned format);

@@ -69,7 +69,8 @@ alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
 }
 
 static uint64_t scene_bytes(const alvis_renderer *r) {
-    uint64_t b = r->sc.geometry_bytes + r->vox.bytes + r->vox.class_bytes + r->vpl.bytes;
+    uint64_t b = r->sc.geometry_bytes + r->vox.bytes + r->vox.class_bytes + r->vpl.bytes +
+                 r->vpl.merged_bytes + (r->vpl.ubo_lights ? ALVIS_GLES_LIGHTS_BLOCK_BYTES : 0u);
     uint64_t small = r->tg.half ? 8 : 16;
     for (uint32_t i = 0; i < r->sc.light_count; i++) {
         const alvis_gles_light *l = &r->sc.lights[i];
@@ -80,14 +81,17 @@ static uint64_t scene_bytes(const alvis_renderer *r) {
     return b;
 }
 
-/* The most VPLs a subset can hold (the visibility bits' width) */
+/* The most VPLs a subset over all lights can hold (the visibility bits' width): the lights
+ * share the budget and deal into one set of subsets (alvis_vpl_deal_rotate), so at most
+ * ceil(budget / subsets); the selected subsets' largest too, should it ever be more. */
 static int vis_most_bound(const alvis_renderer *r) {
     int subsets = r->p.tile_w * r->p.tile_h;
-    return (r->p.vpl_budget + subsets - 1) / subsets;
+    int b = (r->p.vpl_budget + subsets - 1) / subsets;
+    return r->vpl.subset_most > b ? r->vpl.subset_most : b;
 }
 
 static unsigned vis_format(const alvis_renderer *r) {
-    return alvis_gles__vis_bits_format(r->ga.vis_cache, (int)r->sc.light_count, vis_most_bound(r));
+    return alvis_gles__vis_bits_format(r->ga.vis_cache, vis_most_bound(r));
 }
 
 /* This frame's plan (the VPLs are selected: exact counts) against desc.gpu_budget: what to

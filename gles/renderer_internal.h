@@ -15,7 +15,7 @@
 #include "planner.h"
 #include "validate.h" /* API checks (gles/api.c): the guard field, the alvis_gles__ names */
 
-#define ALVIS_GLES_MAX_LIGHTS 4
+#define ALVIS_GLES_MAX_LIGHTS ALVIS_LIGHTS_MAX /* 64 (core/alvis_vpl.h); their data: a UBO */
 #define ALVIS_GLES_SMALL_MAX 128 /* longest side of the light image VPL selection reads */
 #define ALVIS_GLES_REFINE_MAX 32 /* most progressive refinement steps (VPLs per subset, too) */
 /* ALVIS_GLES_COMPACT_VEC4, ALVIS_GLES_F_CHUNK: memplan.h */
@@ -47,6 +47,9 @@ typedef struct alvis_gles_light {
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
     int fvpl_first, fvpl_count; /* its merged VPLs (index over all lights' merged VPLs) */
+    int share, share_selected;  /* its part of the VPL budget now / when last selected */
+    int dealt;                  /* the subset turn applied to its VPLs (alvis_vpl_deal_rotate) */
+    int shared_from;            /* 1 + the light whose pixels and texture it shows (0: its own) */
     alvis_interleave ilv;
     alvis_vpl_stats vstats;
     float dual_s[3], dual_t[3]; /* (p - origin) . dual = (s, t) */
@@ -76,7 +79,7 @@ typedef enum alvis_gles_program_id {
     X(u_hier_levels) X(u_hier_off) X(u_hier_res) \
     X(u_img) X(u_kper) X(u_l_dual_s) X(u_l_dual_t) X(u_l_has_tex) X(u_l_normal) X(u_l_origin) \
     X(u_l_radiance) X(u_l_srgb) X(u_l_tex) X(u_l_two_sided) X(u_l_uv0) X(u_l_uvs) X(u_l_uvt) \
-    X(u_l_first) X(u_l_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
+    X(u_f_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
     X(u_model) X(u_near) X(u_near_k) X(u_nmodel) X(u_normal_min) X(u_offset_of) X(u_out_size) \
     X(u_plane_tol) X(u_refine_done) X(u_refine_steps) X(u_src) X(u_srgb) X(u_subset_of) \
     X(u_subsets) X(u_tex) X(u_tile_h) X(u_tile_w) X(u_tri_count) X(u_tri_first) X(u_u) \
@@ -92,6 +95,7 @@ typedef enum alvis_gles_uniform_id {
 /* the uniform-block bindings, set at link time */
 #define ALVIS_GLES_BLOCK_MERGED 0 /* VplCompact: the merged VPLs of F */
 #define ALVIS_GLES_BLOCK_POWER 1  /* VplPower: the VPL powers of the cached gather */
+#define ALVIS_GLES_BLOCK_LIGHTS 2 /* Lights: every light's rectangle and sidedness */
 
 typedef struct alvis_gles_program {
     GLuint id;
@@ -154,6 +158,9 @@ typedef struct alvis_gles_vpls {
     GLuint ssbo, ranges;  /* records (ALVIS_VPL_FLOATS each); (light, subset) ranges + scale */
     GLuint ubo_merged;    /* merged VPLs for F, f_chunks chunks of ALVIS_GLES_F_CHUNK */
     GLuint ubo_power;     /* VPL powers for the cached gather */
+    GLuint ubo_lights;    /* the lights (ALVIS_GLES_MAX_LIGHTS x 4 vec4) */
+    int merged_total;     /* merged VPLs of F over all chunks */
+    int subset_most;      /* the most VPLs a subset holds, over all lights */
     int power_ok;         /* ubo_power holds every VPL */
     int f_chunks;
     uint64_t bytes;       /* records, ranges, powers */
@@ -260,6 +267,11 @@ uint32_t alvis_gles__vpls_stale(const alvis_renderer *r);
 void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p);
 void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c);
 void alvis_gles__vpls_free(alvis_renderer *r);
+/* Light l shows light owner's content (the same material and image: one upload for both). */
+void alvis_gles__light_share(alvis_renderer *r, uint32_t l, uint32_t owner);
+/* Before light l's own content is set: it stops sharing, and lights sharing its content get
+ * their own copy of it. */
+alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 
 /* pass_voxels.c */
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */

@@ -33,21 +33,21 @@ void main() {
     int stride = (u_fper + 1) & ~1;
     int base = (int(gl_FragCoord.y) * ((sz.x + 1) / 2) + int(gl_FragCoord.x)) * stride + u_f_base;
     vec3 x = P.xyz, n = N.xyz, F = vec3(0.0);
-    for (int l = 0; l < u_light_count; l++)
-        for (int i = u_l_first[l]; i < u_l_first[l] + u_l_count[l]; i++) {
-            vec4 q0 = vplc[3 * i], q2 = vplc[3 * i + 1];
-            float k;
-            if (u_fcache == 2) {
-                k = fc_load(base + i);
-            } else {
+    for (int i = 0; i < u_f_count; i++) {
+        vec4 q0 = vplc[3 * i], q2 = vplc[3 * i + 1];
+        int l = int(q2.w);
+        float k;
+        if (u_fcache == 2) {
+            k = fc_load(base + i);
+        } else {
 #if !defined(ALVIS_VARIANT_CACHE) || ALVIS_VARIANT_CACHE != 2
-                k = f_factor(l, x, n, q0, vplc[3 * i + 2]);
-                fc_store(base + i, k);
+            k = f_factor(l, x, n, q0, vplc[3 * i + 2]);
+            fc_store(base + i, k);
 #else
-                k = 0.0;
+            k = 0.0;
 #endif
-            }
-            F += f_term(q2.xyz, q0.w, k);
         }
+        F += f_term(q2.xyz, q0.w, k);
+    }
     o_f = vec4(F, 1.0);
 }

@@ -18,6 +18,7 @@
 #include "alvis_context.h"
 #include "gles_vs_cpu.h"
 #include "harness.h"
+#include "lights_scenes.h"
 #include "renderer_internal.h"
 
 #define W 64
@@ -119,6 +120,44 @@ static void test_plan_is_allocation(void) {
     CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
     free(img);
     alvis_renderer_destroy(r);
+}
+
+/* Many lights (issue 19): the 64-light ceiling (9 dark) and a 3 x 3 wall. The factor cache
+ * and the bits follow the pixel's subset over all lights (not lights x a subset each), the
+ * Lights block (4 KB) and the merged VPLs' block are counted in the scene's bytes, and the
+ * plan is still exactly what GL holds. */
+static void test_many_lights(void) {
+    for (int k = 0; k < 2; k++) {
+        alvis_scene *s = k ? wall_scene(3, 3, 0) : ceiling_scene();
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d); /* default: 256 VPLs, 16 subsets */
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) return;
+        CHECK(alvis_renderer_set_camera(r, &s->camera) == ALVIS_OK);
+        float *img = render(r, W, H, NULL);
+        CHECK(img != NULL);
+        alvis_memory_plan m, pre;
+        CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
+        plan_matches_gl(r, &m);
+        int most = r->vpl.subset_most;
+        printf("     %u lights: a subset holds at most %d VPLs, vis factors %llu bytes\n",
+               (unsigned)s->light_count, most,
+               (unsigned long long)m.item[ALVIS_MEMORY_VIS_FACTORS].bytes);
+        CHECK(most >= 1 && most <= 16);
+        CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 4ull * W * H * (uint64_t)most);
+        CHECK(m.item[ALVIS_MEMORY_VIS_BITS].format == GL_R16UI); /* 16 bits: the whole subset */
+        CHECK(gl_buf_bytes(r->vpl.ubo_lights) == ALVIS_GLES_LIGHTS_BLOCK_BYTES);
+        CHECK(gl_buf_bytes(r->vpl.ubo_merged) == r->vpl.merged_bytes);
+        CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
+        /* the pre-create query for as many lights: the same bits and a bound on the factors */
+        CHECK(alvis_renderer_plan_bytes(&d, W, H, (int)s->light_count, &pre) == ALVIS_OK);
+        CHECK(pre.item[ALVIS_MEMORY_VIS_BITS].format == m.item[ALVIS_MEMORY_VIS_BITS].format);
+        CHECK(pre.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 4ull * W * H * 16);
+        CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes <= pre.item[ALVIS_MEMORY_VIS_FACTORS].bytes);
+        free(img);
+        alvis_renderer_destroy(r);
+    }
 }
 
 /* Renders two frames at a budget (the light's content set before each: the second is one the
@@ -294,6 +333,7 @@ int main(int argc, char **argv) {
         RUN(test_strict_child);
     } else {
         RUN(test_plan_is_allocation);
+        RUN(test_many_lights);
         RUN(test_budget);
         RUN(test_half_targets);
         RUN(test_half_blending);

@@ -39,13 +39,25 @@ static void test_default_layout(void) {
     CHECK(h.item[ALVIS_MEMORY_GATHER].bytes == 16 * PX && h.item[ALVIS_MEMORY_OUTPUT].bytes == 8 * PX);
     CHECK(h.item[ALVIS_MEMORY_F_SAMPLES].bytes == 8 * FPX);
     CHECK(h.targets == ALVIS_TARGETS_HALF && m.targets == ALVIS_TARGETS_FLOAT);
-    /* refinement: a second copy of the bits; two lights: twice the factors */
+    /* refinement: a second copy of the bits. Two lights share the budget (issue 19) and deal
+     * into one set of subsets: the bits and the visibility factors are the subset's over all
+     * lights (16 VPLs, as one light's); F's factors follow the merged VPLs of two lights of
+     * 128 each: an 8 x 16 grid each (clusters 4 x 4), 4 x 8 merged, 64 in all */
     d.targets = ALVIS_TARGETS_AUTO;
     d.refine_steps = 4;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 2, &h) == ALVIS_OK);
-    CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 4 * PX); /* RG16UI: two lights */
-    CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 2 * 16 * 4 * PX);
-    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 2 * 64 * 2 * FPX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 2 * PX); /* R16UI: the subset's 16 bits */
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].format == ALVIS_GLES_FMT_R16UI);
+    CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 16 * 4 * PX);
+    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 2 * FPX);
+    /* 64 lights of 4 VPLs each (256): a 2 x 2 grid each, one merged VPL each; 3 lights of
+     * 86, 85, 85: 8 x 8 grids (4 x 4 aligned), 16 merged each, 48 */
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 3, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 48 * 2 * FPX);
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 64, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 16 * 4 * PX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 2 * PX);
+    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 2 * FPX);
     /* the paper filter (fast): no F, no list, no F factors */
     memset(&d, 0, sizeof d);
     d.quality = ALVIS_QUALITY_FAST;
@@ -53,10 +65,12 @@ static void test_default_layout(void) {
     CHECK(!h.item[ALVIS_MEMORY_F_SAMPLES].bytes && !h.item[ALVIS_MEMORY_F_LIST].bytes &&
           !h.item[ALVIS_MEMORY_F_FACTORS].bytes && h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 8 * 4 * PX);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX); /* R8UI: 8 VPLs a subset */
-    /* high: 32 VPLs a subset, R32UI; three lights RGBA32UI */
+    /* high: 32 VPLs a subset, R32UI, with three lights as with one (they share the subset) */
     d.quality = ALVIS_QUALITY_HIGH;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 3, &h) == ALVIS_OK);
-    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 16 * PX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 4 * PX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].format == ALVIS_GLES_FMT_R32UI);
+    CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 32 * 4 * PX);
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 4 * PX);
     /* no visibility cache (VPL centroids): the bits only as the gather's write target */

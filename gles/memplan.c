@@ -25,15 +25,12 @@ int alvis_gles__format_bytes(unsigned format) {
     }
 }
 
-unsigned alvis_gles__vis_bits_format(int vis_cache, int lights, int most_bound) {
-    static const unsigned f[3][3] = {
-        {ALVIS_GLES_FMT_R8UI, ALVIS_GLES_FMT_RG8UI, ALVIS_GLES_FMT_RGBA8UI},
-        {ALVIS_GLES_FMT_R16UI, ALVIS_GLES_FMT_RG16UI, ALVIS_GLES_FMT_RGBA16UI},
-        {ALVIS_GLES_FMT_R32UI, ALVIS_GLES_FMT_RG32UI, ALVIS_GLES_FMT_RGBA32UI}};
-    if (!vis_cache) return ALVIS_GLES_FMT_R8UI;
-    int b = most_bound <= 8 ? 0 : most_bound <= 16 ? 1 : 2;
-    int c = lights <= 1 ? 0 : lights == 2 ? 1 : 2;
-    return f[b][c];
+unsigned alvis_gles__vis_bits_format(int vis_cache, int most_bound) {
+    /* bit b of the pixel's subset over all lights is bit b & 31 of word b >> 5 (gather_fs) */
+    if (!vis_cache || most_bound <= 8) return ALVIS_GLES_FMT_R8UI;
+    if (most_bound <= 16) return ALVIS_GLES_FMT_R16UI;
+    if (most_bound <= 32) return ALVIS_GLES_FMT_R32UI;
+    return most_bound <= 64 ? ALVIS_GLES_FMT_RG32UI : ALVIS_GLES_FMT_RGBA32UI;
 }
 
 void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
@@ -88,7 +85,6 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
     const unsigned ff = half ? ALVIS_GLES_FMT_RGBA16F : ALVIS_GLES_FMT_RGBA32F;
     const uint64_t fb = (uint64_t)alvis_gles__format_bytes(ff);
     const int ratio = in->p.ratio && in->p.filter && in->p.tile_w * in->p.tile_h > 1;
-    const int lights = in->lights > 0 ? in->lights : 1;
     m->width = w;
     m->height = h;
     m->targets = half ? ALVIS_TARGETS_HALF : ALVIS_TARGETS_FLOAT;
@@ -99,7 +95,7 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
                     alvis_gles__format_bytes(ALVIS_GLES_GBUF_FMT1)) * texels(w, h), 0);
     item(m, ALVIS_MEMORY_DEPTH, "depth_stencil", ALVIS_GLES_FMT_DEPTH24_STENCIL8, 4 * texels(w, h), 0);
     item(m, ALVIS_MEMORY_GATHER, "gather_s_u", ff, 2 * fb * texels(w, h), 0);
-    const unsigned vf = alvis_gles__vis_bits_format(in->vis_cache, lights, in->most_bound);
+    const unsigned vf = alvis_gles__vis_bits_format(in->vis_cache, in->most_bound);
     const uint64_t vb = (uint64_t)alvis_gles__format_bytes(vf);
     item(m, ALVIS_MEMORY_VIS_BITS, "vis_bits", vf, vb * texels(w, h), 0);
     /* refinement and the incremental re-march read one copy of the bits and write the other */
@@ -112,7 +108,8 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
      * merged-VPL chunk 16 a pixel of F's partial sums */
     item(m, ALVIS_MEMORY_F_LIST, "f_list", 0,
          ratio && in->list ? 16 + 16 * texels(w, h) * (in->f_chunks > 1 ? 2u : 1u) : 0, 1);
-    uint64_t kf = (uint64_t)lights * (uint64_t)(in->most > 0 ? in->most : 1);
+    /* a float per VPL of the pixel's subset over all lights (issue 19: the lights share it) */
+    uint64_t kf = (uint64_t)(in->most > 0 ? in->most : 1);
     item(m, ALVIS_MEMORY_VIS_FACTORS, "vis_factors", 0,
          in->vis_cache ? 4 * texels(w, h) * kf : 0, 1);
     /* the F factors: halves, a sample's first in a word of its own (unshadowed_fs.glsl) */
@@ -203,10 +200,17 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     in->half_ok = d->targets != ALVIS_TARGETS_FLOAT; /* assumed: a driver with float targets */
     in->lights = lights > 0 ? lights : 1;
     in->most = in->most_bound = (p->vpl_budget + subsets - 1) / subsets;
-    int nx = 1, ny = 1;
-    base_grid(1.0f, 1.0f, p->vpl_budget, p->cluster_x > 0 ? p->cluster_x : 1,
-              p->cluster_y > 0 ? p->cluster_y : 1, &nx, &ny);
-    in->merged = in->lights * ((nx + 1) / 2) * ((ny + 1) / 2); /* alvis_vpl_merge's groups */
+    /* the lights share the budget (alvis_vpl_share_budget): equal powers, equal shares (the
+     * remainder one each to the first); each light's grid within its share, merged 2 x 2 */
+    in->merged = 0;
+    for (int l = 0; l < in->lights; l++) {
+        int share = p->vpl_budget / in->lights + (l < p->vpl_budget % in->lights);
+        int nx = 1, ny = 1;
+        if (share < 1) continue;
+        base_grid(1.0f, 1.0f, share, p->cluster_x > 0 ? p->cluster_x : 1,
+                  p->cluster_y > 0 ? p->cluster_y : 1, &nx, &ny);
+        in->merged += ((nx + 1) / 2) * ((ny + 1) / 2); /* alvis_vpl_merge's groups */
+    }
     in->f_chunks = (in->merged + ALVIS_GLES_F_CHUNK - 1) / ALVIS_GLES_F_CHUNK;
     in->vis_cache = alvis_gles__vis_cache_enabled(d, p);
     in->refine = in->vis_cache && d->refine_steps >= 2;

@@ -43,15 +43,11 @@ int alvis_gles__gather_caches(alvis_renderer *r, int w, int h, int most) {
 
 /* The gather's passes: *most VPLs per subset, *per_pass of them a pass. */
 int alvis_gles__gather_passes(const alvis_renderer *r, int *most, int *per_pass) {
-    int subsets = r->p.tile_w * r->p.tile_h, m = 1;
-    for (uint32_t l = 0; l < r->sc.light_count; l++) {
-        int per = (r->sc.lights[l].vpl_count + subsets - 1) / subsets;
-        if (per > m) m = per;
-    }
+    int m = r->vpl.subset_most > 1 ? r->vpl.subset_most : 1; /* a subset over all lights */
     int vis = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
     /* hook (occupancy levels): the hierarchical march's worst case is twice the fine one's */
     int steps = vis ? alvis_gles_voxel_levels_march_bound(&r->vox.levels, &r->vox.grid) : 1;
-    int pp = 48000 / (steps + 32);
+    int pp = ALVIS_GLES_GATHER_LOOP_BUDGET / (steps + 32);
     if (pp < 1) pp = 1;
     *most = m;
     *per_pass = pp;

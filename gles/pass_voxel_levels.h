@@ -20,8 +20,13 @@
 #define ALVIS_GLES_LEVELS_MIN_RES 384
 
 /* Levels the renderer uses for desc flags and a grid resolution: 0 (the fine march) with
- * ALVIS_FLAG_FINE_MARCH or below ALVIS_GLES_LEVELS_MIN_RES without ALVIS_FLAG_HIER_MARCH. */
-int alvis_gles_voxel_levels_wanted(unsigned flags, int voxel_res);
+ * ALVIS_FLAG_FINE_MARCH or below ALVIS_GLES_LEVELS_MIN_RES without ALVIS_FLAG_HIER_MARCH, and
+ * none where they would add a gather pass at vpls_per_subset (that would cost the visibility
+ * cache). */
+/* llvmpipe ends every loop of an invocation after 65535 iterations in all: a gather pass holds
+ * at most this many march iterations (pass_gather.c splits the subset into passes by it) */
+#define ALVIS_GLES_GATHER_LOOP_BUDGET 48000
+int alvis_gles_voxel_levels_wanted(unsigned flags, int voxel_res, int vpls_per_subset);
 
 typedef struct alvis_gles_voxel_levels {
     int levels;              /* wanted; 0: none (the gather marches the fine grid alone) */

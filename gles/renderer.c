@@ -98,7 +98,9 @@ alvis_status alvis_gles__create(const alvis_renderer_desc *desc, alvis_renderer 
     /* hook (occupancy levels): the pass's program, where the gather marches over levels (its
      * level count also picks the gathers' march in build_programs) */
     alvis_status st = alvis_gles_voxel_levels_create(
-        &r->vox.levels, alvis_gles_voxel_levels_wanted(r->desc.flags, r->p.voxel_res), r->err,
+        &r->vox.levels, alvis_gles_voxel_levels_wanted(
+            r->desc.flags, r->p.voxel_res,
+            (r->p.vpl_budget + r->p.tile_w * r->p.tile_h - 1) / (r->p.tile_w * r->p.tile_h)), r->err,
         sizeof r->err);
     if (st != ALVIS_OK) {
         if (r->desc.log) r->desc.log(r->desc.log_user, r->err);

@@ -73,6 +73,11 @@ alvis_status alvis_gles__set_light_pixels(alvis_renderer *r, uint32_t light, con
 alvis_status alvis_gles__set_light_texture(alvis_renderer *r, uint32_t light,
                                            unsigned int texture, int width, int height,
                                            alvis_texture_encoding encoding);
+alvis_status alvis_gles__set_material_light_pixels(alvis_renderer *r, uint32_t material,
+                                                   const float *rgb, int width, int height);
+alvis_status alvis_gles__set_material_light_texture(alvis_renderer *r, uint32_t material,
+                                                    unsigned int texture, int width, int height,
+                                                    alvis_texture_encoding encoding);
 alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int x, int y,
                                 int width, int height, alvis_frame_stats *stats);
 alvis_status alvis_gles__read_linear(alvis_renderer *r, float *rgb_dest);

@@ -27,6 +27,7 @@
 #include "alvis_context.h"
 #include "alvis_cpu.h"
 #include "alvis_io.h"
+#include "alvis_light_bind.h"
 #include "alvis_video.h"
 
 #define MAX_LIGHT_ARGS 8
@@ -76,7 +77,7 @@ static int usage(FILE *f) {
             "  --size WxH         output size (default 640x360)\n"
             "  --backend B        gles (EGL, default), device, osmesa, cpu\n"
             "  --quality Q        fast | default | high (default: default)\n"
-            "  --vpls N           VPL budget per light (preset: 128/256/512)\n"
+            "  --vpls N           VPL budget shared by all lights (preset: 128/256/512)\n"
             "  --interleave NxM   interleave tile; 1x1 = no interleave (preset: 4x4)\n"
             "  --voxels N         voxel grid resolution along the longest axis (preset 64/128/384)\n"
             "  --coarse N         fine voxels per coarse cell: 2, 4, 8 (preset: 4)\n"
@@ -615,6 +616,8 @@ static int open_lights(job *j, int64_t *video_frames, double *src_fps) {
         alvis_video_get_info(la->video, &la->info);
         int lw, lh;
         light_image_size(&j->scene.lights[la->light], o->light_size, &lw, &lh);
+        /* issue 19: a material's binding decodes at its whole texture's aspect (a wall) */
+        alvis_light_bind_size(&j->scene, la->name, la->light, o->light_size, &lw, &lh);
         la->image.width = lw;
         la->image.height = lh;
         la->image.rgb = malloc((size_t)lw * (size_t)lh * 3 * sizeof(float));
@@ -792,13 +795,11 @@ static int update_lights(job *j, int64_t k) {
                 say("%s", j->err);
                 return st == ALVIS_E_NO_MEMORY ? 1 : 2;
             }
-            if (j->ren) {
-                st = alvis_renderer_set_light_pixels(j->ren, (uint32_t)la->light, la->image.rgb,
-                                                     la->image.width, la->image.height);
-                if (st != ALVIS_OK) return gl_failure(j, st);
-            }
+            /* issue 19: every light of a named material, else light la->light (and the CPU
+             * path's scene lights point at the image) */
+            st = alvis_light_bind_frame(j->ren, &j->scene, la->name, la->light, &la->image);
+            if (st != ALVIS_OK) return gl_failure(j, st);
         }
-        j->scene.lights[la->light].image = &la->image;
     }
     return 0;
 }

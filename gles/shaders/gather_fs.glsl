@@ -24,8 +24,10 @@ uniform int u_cluster_count;      // all lights
 uniform int u_clusters_per_light; // kx * ky
 layout(location = 0) out vec4 o_e;
 layout(location = 1) out vec4 o_u;
-// Visibility cache (static geometry and camera, fixed VPL positions): bit j of component l is
-// the visibility of VPL j of this pixel's subset of light l. u_cache 1 = march and write the
+// Visibility cache (static geometry and camera, fixed VPL positions): bit b of the 128 is the
+// visibility of VPL b of this pixel's subset over all lights (light l's VPL j is b = the VPLs
+// of the lights before l in this subset + j; the lights deal into one set of subsets, so a
+// subset holds about budget / subsets VPLs however many lights there are). u_cache 1 = march and write the
 // bits, 2 = read them instead of marching (visibility does not depend on the video).
 layout(location = 2) out uvec4 o_vis;
 #ifdef ALVIS_VARIANT_CACHE
@@ -36,8 +38,9 @@ uniform int u_cache;
 // VPLs [u_chunk_begin, u_chunk_begin + u_chunk_len) of each subset: the gather is split into
 // passes (added by blending) so no invocation runs more loop iterations than llvmpipe allows
 uniform int u_chunk_begin, u_chunk_len;
-// with the cache also the geometric factor k of each subset VPL (floats per pixel per light:
-// u_kper): written with the bits, then read instead of computing geometry
+// with the cache also the geometric factor k of each subset VPL (floats per pixel, over all
+// lights: u_kper, indexed as the bits): written with the bits, then read instead of computing
+// geometry
 layout(std430, binding = 4) buffer GeomCache { float kcache[]; };
 uniform int u_kper, u_width;
 // the VPL powers alone, as uniforms (cheaper reads than the records' storage buffer)
@@ -61,6 +64,11 @@ uniform highp usampler2D u_prev_g; // a copy of g_pos (common.glsl): position bi
 layout(std430, binding = 5) buffer IncrCount { uint incr_count[]; };
 #endif
 
+
+// bit b of the pixel's cache bits (b >= 128: none)
+bool bit_get(uvec4 bits, int b) { return b < 128 && (bits[b >> 5] & (1u << uint(b & 31))) != 0u; }
+void bit_set(inout uvec4 bits, int b) { if (b < 128) bits[b >> 5] |= 1u << uint(b & 31); }
+void bit_clear(inout uvec4 bits, int b) { if (b < 128) bits[b >> 5] &= ~(1u << uint(b & 31)); }
 
 uint class_of(ivec3 cell, int cluster) {
     int ci = (cell.z * u_coarse_res.y + cell.y) * u_coarse_res.x + cell.x;
@@ -100,8 +108,8 @@ bool vpl_visible(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, float clf, vec
                  inout uint steps) {
     vec3 yv = y;
     if (off.x >= 0.0)
-        yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
-             (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+        yv = u_l_origin(l) + (q3.x + off.x * (q3.z - q3.x)) * u_l_es(l) +
+             (q3.y + off.y * (q3.w - q3.y)) * u_l_et(l);
     vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
     vec3 a = x + n * u_eps;
     vec3 b = yv + ny * u_eps;
@@ -134,7 +142,7 @@ bool segment_swept(vec3 a, vec3 b) {
 // swept box? Every such segment lies in the union over t in [0, 1] of a + t (L - a), L the
 // rectangle's box grown by u_eps: per axis two linear conditions on t, per box.
 bool light_swept(int l, vec3 a) {
-    vec3 c0 = u_l_origin[l], c1 = c0 + u_l_es[l], c2 = c0 + u_l_et[l], c3 = c1 + u_l_et[l];
+    vec3 c0 = u_l_origin(l), c1 = c0 + u_l_es(l), c2 = c0 + u_l_et(l), c3 = c1 + u_l_et(l);
     vec3 llo = min(min(c0, c1), min(c2, c3)) - vec3(u_eps), lhi = max(max(c0, c1), max(c2, c3)) + vec3(u_eps);
     vec3 dlo = llo - a, dhi = lhi - a;
     for (int i = 0; i < u_box_count; i++) {
@@ -159,8 +167,8 @@ bool light_swept(int l, vec3 a) {
 bool vpl_swept(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, vec2 off) {
     vec3 yv = y;
     if (off.x >= 0.0)
-        yv = u_l_origin[l] + (q3.x + off.x * (q3.z - q3.x)) * u_l_es[l] +
-             (q3.y + off.y * (q3.w - q3.y)) * u_l_et[l];
+        yv = u_l_origin(l) + (q3.x + off.x * (q3.z - q3.x)) * u_l_es(l) +
+             (q3.y + off.y * (q3.w - q3.y)) * u_l_et(l);
     vec3 ny = dot(ln, x - y) >= 0.0 ? ln : -ln;
     return segment_swept(x + n * u_eps, yv + ny * u_eps);
 }
@@ -195,13 +203,17 @@ void main() {
     // (the packed values bit for bit: the position's float bits and the octahedral normal)
     bool fresh = any(notEqual(texelFetch(g_pos, px, 0), texelFetch(u_prev_g, px, 0)));
     uint marched = 0u, pairs = 0u;
+    bits_out = fresh ? uvec4(0u) : bits_in;
 #endif
+    int jb = 0; // this subset's VPLs of the lights before l (the bits' and factors' index)
     for (int l = 0; l < u_light_count; l++) {
         ivec4 rg = ranges[l * u_subsets + subset];
         float scale = intBitsToFloat(rg.z);
         vec3 sum = vec3(0.0), usum = vec3(0.0);
-        int i_end = min(rg.x + rg.y, rg.x + u_chunk_begin + u_chunk_len);
-        int kbase = ((px.y * u_width + px.x) * u_light_count + l) * u_kper - rg.x;
+        // a pass takes VPLs [u_chunk_begin, + u_chunk_len) of the subset over all lights
+        int i_begin = rg.x + clamp(u_chunk_begin - jb, 0, rg.y);
+        int i_end = rg.x + clamp(u_chunk_begin + u_chunk_len - jb, 0, rg.y);
+        int kbase = (px.y * u_width + px.x) * u_kper + jb - rg.x;
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 3
         // 1. this step's VPLs, j = j0, j0 + K, ... ((j + subset) % K == done): factor into the
         //    cache, march into the bits. A loop over these alone keeps every SIMD lane marching
@@ -218,8 +230,8 @@ void main() {
             bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
             kcache[kbase + i] = kf;
             if (!contributes) continue;
-            if (j < 32 && vpl_visible(l, x, n, y, ln, q3, vpl[i * VPL_VEC4 + 4].x, off, steps))
-                bits_out[l] |= 1u << uint(j);
+            if (jb + j < 128 && vpl_visible(l, x, n, y, ln, q3, vpl[i * VPL_VEC4 + 4].x, off, steps))
+                bit_set(bits_out, jb + j);
         }
         // 2. the steps so far, summed in VPL order from the cache as a cached frame sums them
         //    (so the last step's frame is the full-quality one bit for bit)
@@ -230,7 +242,7 @@ void main() {
             if ((j + subset) % K > u_refine_done) continue;
             vec3 c = vpow[i].xyz * kcache[kbase + i];
             usum += c;
-            if (j < 32 && (bits_out[l] & (1u << uint(j))) != 0u) sum += c;
+            if (bit_get(bits_out, jb + j)) sum += c;
         }
 #else
         // the paper's filter averages S itself: the marched steps' visible fraction times the
@@ -247,7 +259,7 @@ void main() {
             usum += c;
             if (!done) continue;
             psum += c;
-            if (j < 32 && (bits_out[l] & (1u << uint(j))) != 0u) sum += c;
+            if (bit_get(bits_out, jb + j)) sum += c;
         }
         if (u_refine_done + 1 < K) // (a channel none of the marched VPLs lights: visible)
             sum = vec3(psum.r > 0.0 ? sum.r * (usum.r / psum.r) : usum.r,
@@ -260,28 +272,32 @@ void main() {
         // 1. a pixel showing the surface the cache was written for: which pairs' segments
         //    meet a swept box (a zero factor contributes nothing whatever its bit)
         //    (none where no segment to the light can: most of the image)
-        uint redo = 0u;
-        bits_out[l] = fresh ? 0u : bits_in[l];
+        // (the bits are over the pixel's whole subset: bit jb + j for VPL j of light l; the
+        // pairs to redo go 32 at a time)
         bool near = !fresh && light_swept(l, x + n * u_eps);
-        for (int j = 0; near && j < rg.y; j++) {
-            int i = rg.x + j;
-            if (kcache[kbase + i] == 0.0) continue;
-            if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
-                          vpl[i * VPL_VEC4 + 3], off))
-                redo |= 1u << uint(j);
-        }
-        // 2. march only those, one set bit at a time (a SIMD group runs as many marches as
-        //    its busiest lane needs, not one for every VPL some lane needs)
-        while (redo != 0u) {
-            int j = findLSB(redo);
-            redo &= redo - 1u;
-            int i = rg.x + j;
-            marched++;
-            if (vpl_visible(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
-                            vpl[i * VPL_VEC4 + 3], vpl[i * VPL_VEC4 + 4].x, off, steps))
-                bits_out[l] |= 1u << uint(j);
-            else
-                bits_out[l] &= ~(1u << uint(j));
+        for (int j0 = 0; near && j0 < rg.y; j0 += 32) {
+            uint redo = 0u;
+            int jn = min(rg.y - j0, 32);
+            for (int jj = 0; jj < jn; jj++) {
+                int i = rg.x + j0 + jj;
+                if (kcache[kbase + i] == 0.0) continue;
+                if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                              vpl[i * VPL_VEC4 + 3], off))
+                    redo |= 1u << uint(jj);
+            }
+            // 2. march only those, one set bit at a time (a SIMD group runs as many marches
+            //    as its busiest lane needs, not one for every VPL some lane needs)
+            while (redo != 0u) {
+                int jj = findLSB(redo);
+                redo &= redo - 1u;
+                int j = j0 + jj, i = rg.x + j;
+                marched++;
+                if (vpl_visible(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
+                                vpl[i * VPL_VEC4 + 3], vpl[i * VPL_VEC4 + 4].x, off, steps))
+                    bit_set(bits_out, jb + j);
+                else
+                    bit_clear(bits_out, jb + j);
+            }
         }
         // 3. its sums from the cached factors, in VPL order as a cached frame sums them
         for (int i = rg.x; !fresh && i < rg.x + rg.y; i++) {
@@ -289,7 +305,7 @@ void main() {
             if (kc != 0.0) pairs++;
             vec3 cc = vpow[i].xyz * kc;
             usum += cc;
-            if ((bits_out[l] & (1u << uint(i - rg.x))) != 0u) sum += cc;
+            if (bit_get(bits_out, jb + i - rg.x)) sum += cc;
         }
         // 4. a pixel the moved meshes covered then or now: every pair, as u_cache 1
         for (int i = rg.x; fresh && i < rg.x + rg.y; i++) {
@@ -304,17 +320,17 @@ void main() {
             vec3 c = q2.xyz * kf;
             usum += c;
             if (!vpl_visible(l, x, n, q0.xyz, q1.xyz, q3, q4.x, off, steps)) continue;
-            bits_out[l] |= 1u << uint(i - rg.x);
+            bit_set(bits_out, jb + i - rg.x);
             sum += c;
         }
 #else
-        for (int i = rg.x + u_chunk_begin; i < i_end; i++) {
-            uint bit = i - rg.x < 32 ? 1u << uint(i - rg.x) : 0u;
+        for (int i = i_begin; i < i_end; i++) {
+            int b = jb + i - rg.x;
             if (u_cache == 2) {
                 /* new light content, same geometry: power * cached k, the cached visibility */
                 vec3 cc = vpow[i].xyz * kcache[kbase + i];
                 usum += cc;
-                if ((bits_in[l] & bit) != 0u) sum += cc;
+                if (bit_get(bits_in, b)) sum += cc;
                 continue;
             }
 #endif
@@ -332,7 +348,7 @@ void main() {
             usum += c;
             if (u_visibility != 0 && (u_cache == 1 || c.r > 0.0 || c.g > 0.0 || c.b > 0.0)) {
                 if (!vpl_visible(l, x, n, y, ln, q3, q4.x, off, steps)) continue;
-                bits_out[l] |= bit;
+                bit_set(bits_out, b);
             }
             sum += c;
 #endif
@@ -341,6 +357,7 @@ void main() {
 #endif
         E += sum * scale;
         EU += usum * scale;
+        jb += rg.y;
     }
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
     if (marched > 0u) atomicAdd(incr_count[0], marched);

@@ -184,8 +184,21 @@ static void test_policy(void) {
         CHECK(r->vox.levels.levels == (i ? ALVIS_VOXEL_HIER_LEVELS_DEFAULT : 0));
         alvis_renderer_destroy(r);
     }
-    CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH, 64) > 0);
-    CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_FINE_MARCH, 512) == 0);
+    CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH, 64, 32) > 0);
+    CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_FINE_MARCH, 512, 16) == 0);
+    /* not where the levels would add a gather pass (a static frame then cannot cache): the
+     * high preset, 512 VPLs in 16 subsets at 384 voxels */
+    CHECK(alvis_gles_voxel_levels_wanted(0, ALVIS_GLES_LEVELS_MIN_RES, 16) > 0);
+    CHECK(alvis_gles_voxel_levels_wanted(0, ALVIS_GLES_LEVELS_MIN_RES, 32) == 0);
+    alvis_renderer_desc hd;
+    memset(&hd, 0, sizeof hd);
+    hd.quality = ALVIS_QUALITY_HIGH;
+    alvis_renderer *hr = make(s, &hd);
+    CHECK(hr != NULL);
+    if (hr) {
+        CHECK(hr->vox.levels.levels == 0);
+        alvis_renderer_destroy(hr);
+    }
 }
 
 int main(void) {

@@ -10,6 +10,7 @@
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <string.h>
 #include <time.h>
 
@@ -444,6 +445,27 @@ void alvis_gles__mark(alvis_renderer *r, int timing, double *t, double *dest) {
     *t = n;
 }
 
+/* GL_EXT_disjoint_timer_query's 64-bit result (glvnd's libGLESv2 exports only the 32-bit
+ * glGetQueryObjectuiv, which saturates at 4.29 s): through eglGetProcAddress, looked up with
+ * dlsym as the current context is (libalvis links no EGL); NULL where there is none. */
+typedef void (*query_u64_fn)(GLuint, GLenum, uint64_t *);
+static query_u64_fn query_u64(void) {
+    static int looked;
+    static query_u64_fn fn;
+    if (!looked) {
+        typedef void (*(*gpa_fn)(const char *))(void);
+        void *gpa = dlsym(RTLD_DEFAULT, "eglGetProcAddress");
+        if (gpa) {
+            gpa_fn get;
+            memcpy(&get, &gpa, sizeof get);
+            void (*f)(void) = get("glGetQueryObjectui64vEXT");
+            memcpy(&fn, &f, sizeof fn);
+        }
+        looked = 1;
+    }
+    return fn;
+}
+
 void alvis_gles__timing_end(alvis_renderer *r, int timing, alvis_frame_stats *s) {
     alvis_gles_guard *g = &r->guard;
     s->gpu_timers = 0;
@@ -452,8 +474,15 @@ void alvis_gles__timing_end(alvis_renderer *r, int timing, alvis_frame_stats *s)
     g->query_open = 0;
     double ms[ALVIS_GLES_TIMER_SLOTS], total = 0.0;
     for (int i = 0; i < g->query_count; i++) {
-        GLuint ns = 0;
-        glGetQueryObjectuiv(g->query[i], GL_QUERY_RESULT, &ns); /* waits: the frame's end */
+        uint64_t ns = 0;
+        query_u64_fn q64 = query_u64();
+        if (q64) {
+            q64(g->query[i], GL_QUERY_RESULT, &ns); /* waits: the frame's end */
+        } else {
+            GLuint ns32 = 0;
+            glGetQueryObjectuiv(g->query[i], GL_QUERY_RESULT, &ns32);
+            ns = ns32;
+        }
         ms[i] = (double)ns * 1e-6;
         total += ms[i];
     }

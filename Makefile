@@ -13,11 +13,12 @@ SAN ?=
 WARN := -std=c99 -Wall -Wextra -Werror -Wpedantic -Wshadow -Wstrict-prototypes
 DEPFLAGS = -MMD -MP
 
-# Debian packages the build and the tests need (make deps installs the missing ones).
+# Debian packages the build, the tests and make bench need (make deps installs the missing ones;
+# gnuplot-nox draws the bench's Pareto plot).
 DEB_PKGS := build-essential pkg-config libassimp-dev libembree-dev libcglm-dev \
   libavformat-dev libavcodec-dev libavutil-dev libswscale-dev libegl-dev libgles-dev \
   libegl1-mesa-dev libgl1-mesa-dri libosmesa6-dev libpng-dev libcjson-dev \
-  libsdl2-dev xvfb xauth xdotool groff-base
+  libsdl2-dev xvfb xauth xdotool groff-base gnuplot-nox
 VERSION := 0.1.0
 
 # Two libraries; dependencies point down only (platform -> gles -> core):

@@ -83,6 +83,10 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_RATIO 0x100u      /* deprecated: desc.filter = ALVIS_FILTER_RATIO */
 #define ALVIS_FLAG_PROFILE 0x200u    /* per-pass times in alvis_frame_stats (see there); without
                                         it render() adds no glFinish and no timer query */
+/* Evaluate F at the pixels where it cannot be interpolated inside the filter pass (the path a
+ * driver without fragment storage buffers takes) instead of listing them for a compute pass;
+ * the same image (one merged-VPL chunk; with more the list is kept). */
+#define ALVIS_FLAG_F_IN_FILTER 0x2000u
 #define ALVIS_FLAG_NO_INCREMENTAL 0x1000u /* march every pair again when meshes moved (by default,
                                         with camera and VPL positions held, only the pairs whose
                                         segment passes where the moved meshes were or are) */
@@ -176,6 +180,9 @@ typedef struct alvis_frame_stats {
     int vis_incremental;
     uint32_t swept_boxes;
     uint64_t pairs_remarched, pairs_total;
+    /* with ALVIS_FLAG_PROFILE (reading it waits for the filter): the pixels whose F the
+     * fallback list evaluated (0 when F was evaluated in the filter or not needed) */
+    uint32_t f_listed;
 } alvis_frame_stats;
 
 typedef enum alvis_texture_encoding {

@@ -118,7 +118,8 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
         alvis_gles__filter_f(r, w, h, plan->fcache);
         if (plan->fcache == ALVIS_GLES_CACHE_MARCH_WRITE) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     }
-    alvis_gles__filter_draw(r, w, h);
+    s->f_listed = 0;
+    alvis_gles__filter_draw(r, w, h, timing ? &s->f_listed : NULL);
     alvis_gles__present(r, fb, x, y, w, h);
     alvis_gles__mark(r, timing, t, &s->ms_filter);
     return ALVIS_OK;

@@ -36,10 +36,10 @@ void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode
 /* The filter and composite. With the ratio estimator and fragment storage buffers, the pixels
  * whose F cannot be interpolated are listed by the filter, and a compute pass evaluates F and
  * writes their output; without, the filter evaluates F there itself. */
-void alvis_gles__filter_draw(alvis_renderer *r, int w, int h) {
+void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed) {
     int ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
     /* the filter's own F loop runs all merged VPLs in one invocation: one chunk only */
-    int list = ratio && r->tg.ssbo_flist && (!r->fl.inline_f || r->vpl.f_chunks > 1);
+    int list = ratio && r->tg.ssbo_flist && (!(r->desc.flags & ALVIS_FLAG_F_IN_FILTER) || r->vpl.f_chunks > 1);
     const alvis_gles_program *p = &r->prog[!ratio ? ALVIS_GLES_P_FILTER_PLAIN : list ? ALVIS_GLES_P_FILTER_LIST : ALVIS_GLES_P_FILTER];
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_out);
     glViewport(0, 0, w, h);
@@ -94,4 +94,11 @@ void alvis_gles__filter_draw(alvis_renderer *r, int w, int h) {
     }
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+    if (listed) { /* the list's count (waits for the filter: profiling only) */
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
+        const uint32_t *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, 4, GL_MAP_READ_BIT);
+        if (m) *listed = m[0];
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    }
 }

@@ -231,11 +231,6 @@ typedef struct alvis_gles_gather {
     GLuint ssbo_count;
 } alvis_gles_gather;
 
-/* The filter (pass_filter.c). */
-typedef struct alvis_gles_filter {
-    int inline_f; /* testing aid: evaluate F in the filter (as without fragment SSBOs) */
-} alvis_gles_filter;
-
 struct alvis_renderer {
     alvis_gles_guard guard; /* API checks' state (gles/validate.h) */
     alvis_renderer_desc desc;
@@ -258,7 +253,6 @@ struct alvis_renderer {
     alvis_gles_vpls vpl;
     alvis_gles_voxels vox;
     alvis_gles_gather ga;
-    alvis_gles_filter fl;
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);
@@ -333,7 +327,7 @@ void alvis_gles__gather_keep_gbuffer(alvis_renderer *r, int w, int h);
 
 /* pass_filter.c */
 void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode fcache);
-void alvis_gles__filter_draw(alvis_renderer *r, int w, int h);
+void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed);
 
 /* pass_present.c */
 void alvis_gles__present(alvis_renderer *r, unsigned fb, int x, int y, int w, int h);

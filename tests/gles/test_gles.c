@@ -460,18 +460,20 @@ static void test_fallback_list(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    alvis_renderer *r = make(s, &d), *q = make(s, &d);
+    d.flags = ALVIS_FLAG_PROFILE; /* stats.f_listed */
+    alvis_renderer *r = make(s, &d);
+    d.flags |= ALVIS_FLAG_F_IN_FILTER; /* the path of a driver without fragment SSBOs */
+    alvis_renderer *q = make(s, &d);
     CHECK(r && q);
     if (!r || !q) return;
-    q->fl.inline_f = 1;
-    float *a = render(r, 64, 48, NULL), *b = render(q, 64, 48, NULL);
-    CHECK(a && b && r->tg.ssbo_flist);
+    alvis_frame_stats sr, sq;
+    memset(&sr, 0, sizeof sr);
+    memset(&sq, 0, sizeof sq);
+    float *a = render(r, 64, 48, &sr), *b = render(q, 64, 48, &sq);
+    CHECK(a && b);
     if (a && b) {
-        uint32_t listed = 0;
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
-        const uint32_t *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, 4, GL_MAP_READ_BIT);
-        if (m) listed = m[0];
-        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+        uint32_t listed = sr.f_listed;
+        CHECK(sq.f_listed == 0); /* evaluated in the filter */
         double worst = 0.0;
         for (int i = 0; i < 64 * 48 * 3; i++) {
             double e = fabs((double)a[i] - b[i]) / (fabs((double)b[i]) + 1e-6);

@@ -84,6 +84,9 @@ void alvis_trs_matrix(const float t[3], const float r[4], const float s[3], floa
 
 /* Loops a clock: seconds modulo the duration (seconds itself when duration <= 0). */
 double alvis_anim_loop_time(const alvis_animation *a, double seconds);
+/* Column-major 4x4 product dest = a * b (dest may not alias a or b); the node poses use it,
+ * and so does the importer's rest-pose check. */
+void alvis_mat4_mul(const float *a, const float *b, float *dest);
 
 /* Local TRS scratch per node for alvis_anim_pose. */
 typedef struct alvis_anim_trs {

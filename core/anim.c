@@ -148,7 +148,7 @@ double alvis_anim_loop_time(const alvis_animation *a, double seconds) {
 }
 
 /* column-major dest = a * b (dest may not alias) */
-static void alvis__mul4(const float *a, const float *b, float *dest) {
+void alvis_mat4_mul(const float *a, const float *b, float *dest) {
     int r, c, k;
     for (c = 0; c < 4; c++)
         for (r = 0; r < 4; r++) {
@@ -180,7 +180,7 @@ void alvis_anim_pose(const alvis_animation *a, float t, alvis_anim_trs *scratch,
         float local[16];
         if (nd->has_matrix) memcpy(local, nd->matrix, sizeof local);
         else alvis_trs_matrix(scratch[i].t, scratch[i].r, scratch[i].s, local);
-        if (nd->parent >= 0) alvis__mul4(world_dest + (size_t)nd->parent * 16, local, world_dest + (size_t)i * 16);
+        if (nd->parent >= 0) alvis_mat4_mul(world_dest + (size_t)nd->parent * 16, local, world_dest + (size_t)i * 16);
         else memcpy(world_dest + (size_t)i * 16, local, sizeof local);
     }
 }

@@ -893,17 +893,6 @@ static void alvis__count(alvis__import *im, const struct aiNode *n, int depth) {
     for (i = 0; i < n->mNumChildren; i++) alvis__count(im, n->mChildren[i], depth + 1);
 }
 
-/* column-major 4x4 product dest = a * b */
-static void alvis__mul4(const float *a, const float *b, float *dest) {
-    int r, c, k;
-    for (c = 0; c < 4; c++)
-        for (r = 0; r < 4; r++) {
-            float s = 0.0f;
-            for (k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
-            dest[c * 4 + r] = s;
-        }
-}
-
 static void alvis__from_ai(const struct aiMatrix4x4 *m, float *dest) {
     const float rows[4][4] = {{m->a1, m->a2, m->a3, m->a4},
                               {m->b1, m->b2, m->b3, m->b4},
@@ -990,7 +979,7 @@ static void alvis__walk(alvis__import *im, const struct aiNode *n, const float *
     unsigned i;
     uint32_t dfs = im->dfs_next++;
     alvis__from_ai(&n->mTransformation, local);
-    alvis__mul4(parent, local, global);
+    alvis_mat4_mul(parent, local, global);
     for (i = 0; i < n->mNumMeshes; i++)
         if (n->mMeshes[i] < im->ai->mNumMeshes) {
             if (im->mesh_node) im->mesh_node[im->sc->mesh_count] = (int32_t)dfs;
@@ -1006,7 +995,7 @@ static int alvis__find_node(const struct aiNode *n, const struct aiString *name,
     unsigned i;
     if (depth > ALVIS__MAX_NODE_DEPTH) return 0;
     alvis__from_ai(&n->mTransformation, local);
-    alvis__mul4(parent, local, global);
+    alvis_mat4_mul(parent, local, global);
     if (n->mName.length == name->length && !memcmp(n->mName.data, name->data, name->length)) {
         memcpy(dest, global, sizeof global);
         return 1;

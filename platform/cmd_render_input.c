@@ -40,7 +40,7 @@ static int check_size(job *j) {
         for (int i = 0; i < 3; i++)
             if (lim[i].v > 0 && (o->width > lim[i].v || o->height > lim[i].v)) {
                 alvis__render_say("--size %dx%d: larger than this device's %s of %d", o->width, o->height,
-                    lim[i].name, (int)lim[i].v);
+                                  lim[i].name, (int)lim[i].v);
                 return 2;
             }
     }
@@ -48,7 +48,7 @@ static int check_size(job *j) {
     long long need = (long long)o->width * o->height * per, have = phys_bytes();
     if (have > 0 && need > have / 2) {
         alvis__render_say("--size %dx%d: needs about %.1f GB (%lld bytes a pixel), more than half of this "
-            "machine's %.1f GB", o->width, o->height, need / 1e9, per, have / 1e9);
+                          "machine's %.1f GB", o->width, o->height, need / 1e9, per, have / 1e9);
         return 2;
     }
     return 0;
@@ -133,7 +133,7 @@ int alvis__render_open_lights(job *j, int64_t *video_frames, double *src_fps) {
         la->light = find_light(&j->scene, la->name);
         if (la->light < 0) {
             alvis__render_say("%s: --light %s%s%s matches no light in the scene", o->scene,
-                la->name ? la->name : "", la->name ? "=" : "", la->file);
+                              la->name ? la->name : "", la->name ? "=" : "", la->file);
             return 2;
         }
         alvis_status st = alvis_video_open(la->file, &la->video, j->err, sizeof j->err);

@@ -1,4 +1,4 @@
-/* alvis platform: the animation an imported scene carries (private to platform/import.c, which
+/* alvis platform: the animation an imported scene carries (private to platform/import_anim.c, which
  * fills it from the glTF, and platform/scene_anim.c, which plays it). */
 #ifndef ALVIS_SCENE_ANIM_INTERNAL_H
 #define ALVIS_SCENE_ANIM_INTERNAL_H

@@ -52,7 +52,7 @@ LIBS = $(PLAT_LIBS) $(CORE_LIBS) $(SAN)
 
 CORE_SRC := $(wildcard core/*.c)
 GLES_SRC := $(wildcard gles/*.c)
-PLAT_SRC := $(filter-out platform/main.c platform/player.c,$(wildcard platform/*.c))
+PLAT_SRC := $(filter-out platform/main.c platform/player%,$(wildcard platform/*.c))
 SHADERS := $(wildcard gles/shaders/*.glsl)
 CORE_OBJ := $(CORE_SRC:%.c=$(BUILD)/%.o)
 GLES_OBJ := $(GLES_SRC:%.c=$(BUILD)/%.o)
@@ -64,8 +64,9 @@ PLATLIB := $(BUILD)/libalvis-platform.a
 ALVIS_AR := $(PLATLIB) $(LIB)
 CORELIB := $(BUILD)/libalvis_core.a
 BIN := $(BUILD)/alvis
-# The kiosk player: an SDL2 app on the public API only (platform/player.c).
+# The kiosk player: an SDL2 app on the public API only (platform/player*.c).
 PLAYER := $(BUILD)/alvis-play
+PLAYER_OBJ := $(patsubst platform/%.c,$(BUILD)/player/%.o,$(wildcard platform/player*.c))
 SDL_CFLAGS = $(shell pkg-config --cflags sdl2)
 SDL_LIBS = $(shell pkg-config --libs sdl2)
 
@@ -115,10 +116,10 @@ $(PLATLIB): $(PLAT_OBJ)
 	ar rcs $@ $^
 $(BIN): $(BUILD)/platform/main.o $(ALVIS_AR)
 	$(CC) $^ -o $@ $(LIBS)
-$(BUILD)/player/player.o: platform/player.c
+$(BUILD)/player/%.o: platform/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $(SDL_CFLAGS) $(DEPFLAGS) -c $< -o $@
-$(PLAYER): $(BUILD)/player/player.o $(ALVIS_AR)
+$(PLAYER): $(PLAYER_OBJ) $(ALVIS_AR)
 	$(CC) $^ -o $@ $(LIBS) $(SDL_LIBS)
 
 # the GLES frame planner is GL-free: its unit test links gles/planner.c with core only

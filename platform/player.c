@@ -13,10 +13,11 @@
  * with the camera at rest the renderer returns the previous frame (stats.frame_reused).
  * Overlay: a one-line text (fps and per-pass times) drawn with a built-in 3x5 bitmap font
  * into a small texture and blitted (no shader of our own); the same line goes to the window
- * title. */
+ * title.
+ *
+ * The pieces: player.c (this file: main, the window and the loop), player_options.c,
+ * player_decoder.c, player_view.c; player_internal.h says what each holds. */
 #define _POSIX_C_SOURCE 200809L
-#include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -32,461 +33,12 @@
 #include "alvis.h"
 #include "alvis_io.h"
 #include "alvis_video.h"
-
-#define RING 4            /* decoded frames in flight */
-#define LIGHT_MAX_W 512   /* light textures are at most this wide (VPLs read a 64x36 copy) */
-#define OVERLAY_MAX 160   /* characters in the overlay line */
-
-/* ------------------------------------------------------------------ options */
-
-typedef struct options {
-    const char *scene, *light;
-    int fullscreen;
-    int width, height;
-    alvis_quality quality;
-    double shot_at[8];
-    int shot_count;
-    const char *shot_prefix;
-    double quit_after; /* seconds; 0: run until quit */
-    int overlay;
-    int refine; /* progressive refinement steps (0: off) */
-} options;
-
-static void help(FILE *f) {
-    fprintf(f,
-            "usage: alvis-play SCENE --light VIDEO [options]\n"
-            "Plays VIDEO on the area light of SCENE (glTF/OBJ) in a window, lighting the scene\n"
-            "in real time with soft shadows (OpenGL ES 3.1 through SDL2).\n"
-            "\n"
-            "options (default in brackets; a value may also follow an = sign: --size=1280x720):\n"
-            "  --light VIDEO          video or image shown on the light (required); a file\n"
-            "                         loops; a FIFO, - (stdin), capture device or URL is a live\n"
-            "                         source, shown as it comes (its last frame stays at its end)\n"
-            "  --fullscreen           desktop-sized borderless fullscreen window [off]\n"
-            "  --size WxH             window size in pixels [1280x720]\n"
-            "  --quality Q            fast | default | high [default]\n"
-            "  --stats                start with the overlay line shown [off]\n"
-            "  --refine K             progressive refinement while orbiting: 1/K of the marching\n"
-            "                         per frame, full quality K frames after the camera stops\n"
-            "                         (2..32) [off]\n"
-            "  --screenshot-at T,...  write the window's content to PNG files at these times\n"
-            "                         (seconds since the first frame; up to 8) [none]\n"
-            "  --screenshot-prefix P  screenshot file names P0.png, P1.png, ... [shot]\n"
-            "  --quit-after T         quit after T seconds [0 = never]\n"
-            "  -h, --help             this text\n"
-            "\n"
-            "keys: Esc or q quit, space pause/resume the video, arrows orbit the camera around\n"
-            "the scene centre, s toggle the overlay line (fps, per-pass times in ms).\n"
-            "On exit one line reports frames, seconds, fps and reused (nothing changed) frames.\n"
-            "Exit status: 0 ok, 2 bad usage or input, 1 other failure.\n");
-}
-
-static int usage_error(const char *what) {
-    fprintf(stderr, "alvis-play: %s (alvis-play --help for usage)\n", what);
-    return 2;
-}
-
-enum { OPT_LIGHT = 256, OPT_FULLSCREEN, OPT_SIZE, OPT_QUALITY, OPT_STATS, OPT_REFINE,
-       OPT_SHOT_AT, OPT_SHOT_PREFIX, OPT_QUIT_AFTER };
-
-static const struct option long_opts[] = {
-    {"help", no_argument, NULL, 'h'},
-    {"light", required_argument, NULL, OPT_LIGHT},
-    {"fullscreen", no_argument, NULL, OPT_FULLSCREEN},
-    {"size", required_argument, NULL, OPT_SIZE},
-    {"quality", required_argument, NULL, OPT_QUALITY},
-    {"stats", no_argument, NULL, OPT_STATS},
-    {"refine", required_argument, NULL, OPT_REFINE},
-    {"screenshot-at", required_argument, NULL, OPT_SHOT_AT},
-    {"screenshot-prefix", required_argument, NULL, OPT_SHOT_PREFIX},
-    {"quit-after", required_argument, NULL, OPT_QUIT_AFTER},
-    {NULL, 0, NULL, 0},
-};
-
-/* One option with its value v; returns 0 or 2 (printed). */
-static int set_option(options *o, int c, const char *v) {
-    char *end;
-    switch (c) {
-    case OPT_FULLSCREEN: o->fullscreen = 1; return 0;
-    case OPT_STATS: o->overlay = 1; return 0;
-    case OPT_LIGHT: o->light = v; return 0;
-    case OPT_SHOT_PREFIX: o->shot_prefix = v; return 0;
-    case OPT_SIZE: {
-        char x;
-        int w, h;
-        if (sscanf(v, "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 1 || h < 1 || w > 16384 ||
-            h > 16384)
-            return usage_error("--size must be WxH, e.g. 1280x720");
-        o->width = w;
-        o->height = h;
-        return 0;
-    }
-    case OPT_QUALITY:
-        if (!strcmp(v, "fast")) o->quality = ALVIS_QUALITY_FAST;
-        else if (!strcmp(v, "default")) o->quality = ALVIS_QUALITY_DEFAULT;
-        else if (!strcmp(v, "high")) o->quality = ALVIS_QUALITY_HIGH;
-        else return usage_error("--quality must be fast, default or high");
-        return 0;
-    case OPT_SHOT_AT: {
-        const char *p = v;
-        o->shot_count = 0;
-        while (*p) {
-            double t = strtod(p, &end);
-            if (end == p || !(t >= 0.0) || o->shot_count == 8 || (*end && *end != ','))
-                return usage_error("--screenshot-at must be up to 8 times T1,T2,... >= 0");
-            o->shot_at[o->shot_count++] = t;
-            p = *end ? end + 1 : end;
-        }
-        return o->shot_count ? 0 : usage_error("--screenshot-at needs a time");
-    }
-    case OPT_REFINE: {
-        long k = strtol(v, &end, 10);
-        if (end == v || *end || k < 2 || k > 32) return usage_error("--refine must be 2..32");
-        o->refine = (int)k;
-        return 0;
-    }
-    case OPT_QUIT_AFTER:
-        o->quit_after = strtod(v, &end);
-        if (end == v || *end || !(o->quit_after >= 0.0))
-            return usage_error("--quit-after must be a number of seconds >= 0");
-        return 0;
-    default: return usage_error("internal: unhandled option");
-    }
-}
-
-/* Returns 0 ok, 1 --help printed, 2 error (printed). getopt_long: --opt VALUE or --opt=VALUE. */
-static int parse_options(int argc, char **argv, options *o) {
-    memset(o, 0, sizeof *o);
-    o->width = 1280;
-    o->height = 720;
-    o->quality = ALVIS_QUALITY_DEFAULT;
-    o->shot_prefix = "shot";
-    opterr = 0;
-    optind = 0; /* a full re-initialisation of GNU getopt */
-    int c;
-    while ((c = getopt_long(argc, argv, "-:h", long_opts, NULL)) != -1) {
-        const char *a = argv[optind - 1];
-        char m[96];
-        if (c == 'h') {
-            help(stdout);
-            return 1;
-        } else if (c == ':') {
-            snprintf(m, sizeof m, "%.60s needs a value", a);
-            return usage_error(m);
-        } else if (c == '?') {
-            int flag = optopt && !strncmp(a, "--", 2) && strchr(a, '=');
-            snprintf(m, sizeof m, flag ? "'%.60s': the option takes no value" : "unknown option '%.60s'", a);
-            return usage_error(m);
-        } else if (c == 1) {
-            if (optarg[0] == '-' && optarg[1]) {
-                snprintf(m, sizeof m, "unknown option '%.60s'", optarg);
-                return usage_error(m);
-            }
-            if (o->scene) return usage_error("more than one SCENE");
-            o->scene = optarg;
-        } else if (set_option(o, c, optarg)) {
-            return 2;
-        }
-    }
-    if (!o->scene) return usage_error("missing SCENE");
-    if (!o->light) return usage_error("missing --light VIDEO");
-    return 0;
-}
+#include "player_internal.h"
 
 static double now_s(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
-
-/* ------------------------------------------------------------------ decoder thread + ring */
-
-typedef enum slot_state { SLOT_FREE = 0, SLOT_BUSY, SLOT_READY } slot_state;
-
-typedef struct decoder {
-    alvis_video *video;
-    alvis_video_info info;
-    int w, h;            /* light texture size */
-    float *rgb;          /* decoder scratch, w * h * 3 linear floats */
-    uint8_t lut[4097];   /* linear [0,1] in 1/4096 steps to sRGB bytes */
-    uint8_t *pixels[RING]; /* w * h * 4 bytes each (RGBA8, sRGB) */
-    int64_t seq[RING];   /* unwrapped frame number the slot holds */
-    slot_state state[RING];
-    int64_t next;        /* unwrapped frame number the decoder reads next */
-    int64_t wanted;      /* what the display clock shows now (written by the render thread) */
-    int quit, failed;
-    int ended; /* a live source ended: the last frame stays on the light */
-    char err[256];
-    pthread_mutex_t mu;
-    pthread_cond_t cv;
-} decoder;
-
-static uint8_t to_srgb8(const decoder *d, float v) {
-    if (!(v > 0.0f)) return 0; /* also NaN */
-    if (v >= 1.0f) return 255;
-    return d->lut[(int)(v * 4096.0f + 0.5f)];
-}
-
-static void *decode_main(void *arg) {
-    decoder *d = arg;
-    pthread_mutex_lock(&d->mu);
-    while (!d->quit) {
-        int s = -1;
-        for (int i = 0; i < RING; i++)
-            if (d->state[i] == SLOT_FREE) s = i;
-        if (s < 0) {
-            pthread_cond_wait(&d->cv, &d->mu);
-            continue;
-        }
-        /* fallen behind the clock (a slow decode): jump to what is shown now */
-        if (d->next < d->wanted) d->next = d->wanted;
-        int64_t k = d->next++;
-        d->state[s] = SLOT_BUSY;
-        pthread_mutex_unlock(&d->mu);
-
-        /* only regular files loop; a live source goes on in order until it ends */
-        int64_t src = d->info.live ? k : k % d->info.frame_count;
-        char err[256];
-        alvis_status st = alvis_video_read(d->video, src, d->w, d->h, ALVIS_FIT_STRETCH, d->rgb,
-                                           err, sizeof err);
-        if (st == ALVIS_OK) {
-            uint8_t *p = d->pixels[s];
-            size_t n = (size_t)d->w * (size_t)d->h;
-            for (size_t i = 0; i < n; i++) {
-                p[i * 4 + 0] = to_srgb8(d, d->rgb[i * 3 + 0]);
-                p[i * 4 + 1] = to_srgb8(d, d->rgb[i * 3 + 1]);
-                p[i * 4 + 2] = to_srgb8(d, d->rgb[i * 3 + 2]);
-                p[i * 4 + 3] = 255;
-            }
-        }
-        pthread_mutex_lock(&d->mu);
-        if (st == ALVIS_E_NOT_FOUND && d->info.live) {
-            d->ended = 1;
-            d->state[s] = SLOT_FREE;
-            break;
-        }
-        if (st != ALVIS_OK) {
-            snprintf(d->err, sizeof d->err, "%s", err);
-            d->failed = 1;
-            d->state[s] = SLOT_FREE;
-            break;
-        }
-        d->seq[s] = k;
-        d->state[s] = SLOT_READY;
-    }
-    pthread_mutex_unlock(&d->mu);
-    return NULL;
-}
-
-/* Render thread: the newest ready frame with seq <= wanted, or -1. Older ready frames are
- * dropped (freed for the decoder). Never waits: the lock guards a few stores only. The
- * returned slot stays READY-but-claimed until release_slot. */
-static int take_frame(decoder *d, int64_t wanted) {
-    int best = -1;
-    pthread_mutex_lock(&d->mu);
-    d->wanted = wanted;
-    for (int i = 0; i < RING; i++)
-        if (d->state[i] == SLOT_READY && d->seq[i] <= wanted && (best < 0 || d->seq[i] > d->seq[best]))
-            best = i;
-    if (best >= 0) {
-        for (int i = 0; i < RING; i++)
-            if (i != best && d->state[i] == SLOT_READY && d->seq[i] < d->seq[best])
-                d->state[i] = SLOT_FREE;
-        d->state[best] = SLOT_BUSY;
-    }
-    pthread_cond_signal(&d->cv);
-    pthread_mutex_unlock(&d->mu);
-    return best;
-}
-
-static void release_slot(decoder *d, int s) {
-    pthread_mutex_lock(&d->mu);
-    d->state[s] = SLOT_FREE;
-    pthread_cond_signal(&d->cv);
-    pthread_mutex_unlock(&d->mu);
-}
-
-static int decoder_open(decoder *d, const char *path, char *err, size_t errlen) {
-    memset(d, 0, sizeof *d);
-    alvis_status st = alvis_video_open(path, &d->video, err, errlen);
-    if (st != ALVIS_OK) return st == ALVIS_E_NO_MEMORY ? 1 : 2;
-    alvis_video_get_info(d->video, &d->info);
-    d->w = d->info.width;
-    d->h = d->info.height;
-    if (d->w > LIGHT_MAX_W) {
-        d->h = (int)((double)d->h * LIGHT_MAX_W / d->w + 0.5);
-        d->w = LIGHT_MAX_W;
-        if (d->h < 1) d->h = 1;
-    }
-    for (int i = 0; i <= 4096; i++) {
-        double v = i / 4096.0;
-        double e = v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
-        d->lut[i] = (uint8_t)(e * 255.0 + 0.5);
-    }
-    d->rgb = malloc((size_t)d->w * (size_t)d->h * 3 * sizeof(float));
-    int ok = d->rgb != NULL;
-    for (int i = 0; i < RING; i++) {
-        d->pixels[i] = malloc((size_t)d->w * (size_t)d->h * 4);
-        ok = ok && d->pixels[i];
-    }
-    if (!ok) {
-        snprintf(err, errlen, "%s: out of memory for %dx%d frames", path, d->w, d->h);
-        return 1;
-    }
-    pthread_mutex_init(&d->mu, NULL);
-    pthread_cond_init(&d->cv, NULL);
-    return 0;
-}
-
-static void decoder_free(decoder *d) {
-    free(d->rgb);
-    for (int i = 0; i < RING; i++) free(d->pixels[i]);
-    alvis_video_close(d->video);
-}
-
-/* ------------------------------------------------------------------ overlay text */
-
-/* 3x5 glyphs, rows top to bottom, 3 bits each (bit 2 = left column). Lower case is drawn as
- * upper case; characters without a glyph are blank. */
-static const char font_chars[] = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZ.:/-=%()+,";
-static const uint8_t font_rows[][5] = {
-    {7, 5, 5, 5, 7}, {2, 6, 2, 2, 7}, {7, 1, 7, 4, 7}, {7, 1, 7, 1, 7}, {5, 5, 7, 1, 1},
-    {7, 4, 7, 1, 7}, {7, 4, 7, 5, 7}, {7, 1, 1, 2, 2}, {7, 5, 7, 5, 7}, {7, 5, 7, 1, 7},
-    {2, 5, 7, 5, 5}, {6, 5, 6, 5, 6}, {7, 4, 4, 4, 7}, {6, 5, 5, 5, 6}, {7, 4, 6, 4, 7},
-    {7, 4, 6, 4, 4}, {7, 4, 5, 5, 7}, {5, 5, 7, 5, 5}, {7, 2, 2, 2, 7}, {1, 1, 1, 5, 7},
-    {5, 5, 6, 5, 5}, {4, 4, 4, 4, 7}, {5, 7, 7, 5, 5}, {6, 5, 5, 5, 5}, {7, 5, 5, 5, 7},
-    {7, 5, 7, 4, 4}, {7, 5, 5, 7, 1}, {6, 5, 6, 5, 5}, {7, 4, 7, 1, 7}, {7, 2, 2, 2, 2},
-    {5, 5, 5, 5, 7}, {5, 5, 5, 5, 2}, {5, 5, 7, 7, 5}, {5, 5, 2, 5, 5}, {5, 5, 2, 2, 2},
-    {7, 1, 2, 4, 7}, {0, 0, 0, 0, 2}, {0, 2, 0, 2, 0}, {1, 1, 2, 4, 4}, {0, 0, 7, 0, 0},
-    {0, 7, 0, 7, 0}, {5, 1, 2, 4, 5}, {1, 2, 2, 2, 1}, {4, 2, 2, 2, 4}, {0, 2, 7, 2, 0},
-    {0, 0, 0, 2, 4},
-};
-
-typedef struct overlay {
-    GLuint tex, fbo;
-    int w, h; /* texture size in pixels: 4 per character (glyph + gap) by 7 rows */
-    uint8_t px[OVERLAY_MAX * 4 * 7 * 4];
-} overlay;
-
-static void overlay_init(overlay *ov) {
-    ov->w = OVERLAY_MAX * 4;
-    ov->h = 7;
-    glGenTextures(1, &ov->tex);
-    glBindTexture(GL_TEXTURE_2D, ov->tex);
-    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, ov->w, ov->h);
-    glGenFramebuffers(1, &ov->fbo);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, ov->fbo);
-    glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, ov->tex, 0);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-}
-
-/* Draws text at the top-left of the default framebuffer (fb_w x fb_h), scaled by `scale`. */
-static void overlay_draw(overlay *ov, const char *text, int fb_w, int fb_h, int scale) {
-    int n = (int)strlen(text);
-    if (n > OVERLAY_MAX) n = OVERLAY_MAX;
-    int tw = n * 4 + 1;
-    memset(ov->px, 0, sizeof ov->px);
-    for (int c = 0; c < n; c++) {
-        char ch = text[c];
-        if (ch >= 'a' && ch <= 'z') ch = (char)(ch - 'a' + 'A');
-        const char *f = ch ? strchr(font_chars, ch) : NULL;
-        if (!f) continue;
-        const uint8_t *g = font_rows[f - font_chars];
-        for (int row = 0; row < 5; row++)
-            for (int col = 0; col < 3; col++) {
-                if (!(g[row] & (4 >> col))) continue;
-                /* texture row 0 is the bottom in GL: glyph row 0 (top) goes to row 5 */
-                size_t o = ((size_t)(5 - row) * (size_t)ov->w + (size_t)(c * 4 + 1 + col)) * 4;
-                ov->px[o] = ov->px[o + 1] = ov->px[o + 2] = 255;
-            }
-    }
-    for (int i = 0; i < ov->w * ov->h; i++) ov->px[i * 4 + 3] = 255;
-    glBindTexture(GL_TEXTURE_2D, ov->tex);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, ov->w, ov->h, GL_RGBA, GL_UNSIGNED_BYTE, ov->px);
-    glDisable(GL_SCISSOR_TEST);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, ov->fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-    int dw = tw * scale, dh = ov->h * scale;
-    if (dw > fb_w) dw = fb_w;
-    glBlitFramebuffer(0, 0, dw / scale, ov->h, 0, fb_h - dh, dw, fb_h, GL_COLOR_BUFFER_BIT,
-                      GL_NEAREST);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-}
-
-/* ------------------------------------------------------------------ screenshots, camera */
-
-/* Reads the default framebuffer's back buffer (what the next swap shows) and writes it as PNG
- * (whole or not at all: alvis_png_write renames a temporary file). */
-static int screenshot(const char *path, int w, int h, char *err, size_t errlen) {
-    uint8_t *px = malloc((size_t)w * (size_t)h * 4);
-    float *rgb = malloc((size_t)w * (size_t)h * 3 * sizeof(float));
-    float lut[256];
-    if (!px || !rgb) {
-        free(px);
-        free(rgb);
-        snprintf(err, errlen, "%.200s: out of memory", path);
-        return 1;
-    }
-    for (int i = 0; i < 256; i++) {
-        double e = i / 255.0;
-        lut[i] = (float)(e <= 0.04045 ? e / 12.92 : pow((e + 0.055) / 1.055, 2.4));
-    }
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, px);
-    for (int j = 0; j < h; j++) /* GL row 0 is the bottom; images keep row 0 at the top */
-        for (int i = 0; i < w; i++)
-            for (int c = 0; c < 3; c++)
-                rgb[((size_t)j * (size_t)w + (size_t)i) * 3 + (size_t)c] =
-                    lut[px[((size_t)(h - 1 - j) * (size_t)w + (size_t)i) * 4 + (size_t)c]];
-    alvis_status st = alvis_png_write(path, rgb, w, h, err, errlen);
-    free(px);
-    free(rgb);
-    return st == ALVIS_OK ? 0 : 1;
-}
-
-/* 4x4 column-major helpers (plain C: the player is the example, keep it dependency-light). */
-static void mat4_mul(const float a[16], const float b[16], float dest[16]) {
-    float r[16];
-    for (int c = 0; c < 4; c++)
-        for (int rw = 0; rw < 4; rw++) {
-            float s = 0.0f;
-            for (int k = 0; k < 4; k++) s += a[k * 4 + rw] * b[c * 4 + k];
-            r[c * 4 + rw] = s;
-        }
-    memcpy(dest, r, sizeof r);
-}
-
-/* Rotation by angle about the unit axis through point p. */
-static void mat4_rotate_about(const float p[3], const float axis[3], float angle, float dest[16]) {
-    float c = cosf(angle), s = sinf(angle), t = 1.0f - c;
-    float x = axis[0], y = axis[1], z = axis[2];
-    float r[9] = {t * x * x + c,     t * x * y + s * z, t * x * z - s * y,
-                  t * x * y - s * z, t * y * y + c,     t * y * z + s * x,
-                  t * x * z + s * y, t * y * z - s * x, t * z * z + c};
-    memset(dest, 0, 16 * sizeof(float));
-    for (int col = 0; col < 3; col++)
-        for (int row = 0; row < 3; row++) dest[col * 4 + row] = r[col * 3 + row];
-    dest[15] = 1.0f;
-    for (int row = 0; row < 3; row++) /* translation p - R p */
-        dest[12 + row] = p[row] - (r[row] * p[0] + r[3 + row] * p[1] + r[6 + row] * p[2]);
-}
-
-/* Orbit: yaw about world +Y, then pitch about the original camera's right axis, both through
- * the centre. */
-static void orbit_camera(const alvis_camera *base, const float centre[3], float yaw, float pitch,
-                         alvis_camera *dest) {
-    float right[3] = {base->world[0], base->world[1], base->world[2]};
-    float len = sqrtf(right[0] * right[0] + right[1] * right[1] + right[2] * right[2]);
-    float up[3] = {0.0f, 1.0f, 0.0f}, ry[16], rp[16];
-    *dest = *base;
-    if (len > 0.0f)
-        for (int i = 0; i < 3; i++) right[i] /= len;
-    mat4_rotate_about(centre, up, yaw, ry);
-    mat4_rotate_about(centre, right, pitch, rp);
-    mat4_mul(rp, base->world, dest->world);
-    mat4_mul(ry, dest->world, dest->world);
 }
 
 /* ------------------------------------------------------------------ main */
@@ -528,7 +80,7 @@ static int load_inputs(app *a, char *err, size_t errlen) {
     }
     if (!a->scene.has_camera)
         alvis_camera_fit(a->scene.bounds_min, a->scene.bounds_max, &a->scene.camera);
-    int rc = decoder_open(&a->dec, o->light, err, errlen);
+    int rc = play_decoder_open(&a->dec, o->light, err, errlen);
     a->dec_open = a->dec.video != NULL;
     if (rc) fprintf(stderr, "%s\n", err);
     return rc;
@@ -603,8 +155,8 @@ static int start_renderer(app *a) {
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     }
-    overlay_init(&a->ov);
-    if (pthread_create(&a->thread, NULL, decode_main, &a->dec) != 0) {
+    play_overlay_init(&a->ov);
+    if (pthread_create(&a->thread, NULL, play_decode_main, &a->dec) != 0) {
         fprintf(stderr, "alvis-play: cannot start the decoder thread\n");
         return 1;
     }
@@ -652,7 +204,7 @@ static int update_light(app *a, loop_state *ls) {
     int64_t wanted = (int64_t)floor(ls->video_clock * a->dec.info.fps + 1e-6);
     int slot, failed, ended;
     do {
-        slot = take_frame(&a->dec, wanted);
+        slot = play_take_frame(&a->dec, wanted);
         pthread_mutex_lock(&a->dec.mu);
         failed = a->dec.failed;
         ended = a->dec.ended;
@@ -675,7 +227,7 @@ static int update_light(app *a, loop_state *ls) {
         }
         ls->have_light = 1;
     }
-    if (slot >= 0) release_slot(&a->dec, slot);
+    if (slot >= 0) play_release_slot(&a->dec, slot);
     pthread_mutex_lock(&a->dec.mu);
     failed = a->dec.failed;
     ended = a->dec.ended && !ls->have_light;
@@ -702,7 +254,7 @@ static int present_extras(app *a, loop_state *ls, int fw, int fh) {
              ls->fps, s->ms_light, s->ms_voxelize, s->ms_coarse, s->ms_gbuffer, s->ms_gather,
              s->ms_filter, s->ms_total, (unsigned)s->vpls, s->frame_reused ? "  reused" : "",
              ls->paused ? "  paused" : "", s->refine_done < s->refine_steps ? "  refining" : "");
-    if (ls->overlay_on) overlay_draw(&a->ov, ls->line, fw, fh, fh >= 720 ? 3 : 2);
+    if (ls->overlay_on) play_overlay_draw(&a->ov, ls->line, fw, fh, fh >= 720 ? 3 : 2);
     if (ls->t - ls->title_t >= 0.25 || s->frame_reused != ls->title_reused) {
         char title[OVERLAY_MAX + 16];
         snprintf(title, sizeof title, "alvis-play  %s", ls->line);
@@ -714,7 +266,7 @@ static int present_extras(app *a, loop_state *ls, int fw, int fh) {
     while (ls->shots_done < o->shot_count && ls->t - ls->t0 >= o->shot_at[ls->shots_done]) {
         char path[1024];
         snprintf(path, sizeof path, "%s%d.png", o->shot_prefix, ls->shots_done);
-        if (screenshot(path, fw, fh, err, sizeof err)) {
+        if (play_screenshot(path, fw, fh, err, sizeof err)) {
             fprintf(stderr, "%s\n", err);
             return 1;
         }
@@ -738,7 +290,7 @@ static int loop_step(app *a, loop_state *ls) {
     ls->last = ls->t;
     if (ls->camera_dirty) {
         alvis_camera cam;
-        orbit_camera(&ls->base, ls->centre, ls->yaw, ls->pitch, &cam);
+        play_orbit_camera(&ls->base, ls->centre, ls->yaw, ls->pitch, &cam);
         if ((st = alvis_renderer_set_camera(a->r, &cam)) != ALVIS_OK) {
             fprintf(stderr, "alvis-play: camera: %s\n", alvis_renderer_last_error(a->r));
             return 1;
@@ -820,7 +372,7 @@ static int run(app *a) {
 int main(int argc, char **argv) {
     app *a = calloc(1, sizeof *a);
     if (!a) return 1;
-    int rc = parse_options(argc, argv, &a->o);
+    int rc = play_parse_options(argc, argv, &a->o);
     if (rc == 1) rc = 0;
     else if (rc == 0) rc = run(a);
     if (a->thread_started) {
@@ -839,7 +391,7 @@ int main(int argc, char **argv) {
     }
     if (a->win) SDL_DestroyWindow(a->win);
     if (a->win || a->gl) SDL_Quit();
-    if (a->dec_open) decoder_free(&a->dec);
+    if (a->dec_open) play_decoder_free(&a->dec);
     if (a->scene_loaded) alvis_scene_free(&a->scene);
     alvis_scene_anim_free(a->anim);
     free(a);

@@ -21,6 +21,7 @@
 #include "alvis_io.h"
 #include "alvis_reference.h"
 #include "alvis_render.h"
+#include "child.h"
 #include "harness.h"
 
 #define W 96
@@ -35,12 +36,7 @@
 
 static char bin[512], dir[64];
 
-static int run(const char *args) {
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s/err.txt", bin, args, dir);
-    int st = system(cmd);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+static int run(const char *args) { return child_run(bin, args, child_path(dir, "err.txt")); }
 
 static const float LIGHT[4][3] = {{-0.5f, 2, -0.5f}, {0.5f, 2, -0.5f}, {0.5f, 2, 0.5f}, {-0.5f, 2, 0.5f}};
 
@@ -286,19 +282,6 @@ static void test_reference_moved_light(void) {
     alvis_scene_free(&sc);
 }
 
-static int files_equal(const char *a, const char *b) {
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int eq = fa && fb;
-    while (eq) {
-        int x = fgetc(fa), y = fgetc(fb);
-        if (x != y) eq = 0;
-        if (x == EOF || y == EOF) break;
-    }
-    if (fa) fclose(fa);
-    if (fb) fclose(fb);
-    return eq;
-}
-
 /* --frames 2:4 and 4:5 in separate processes are frames 2..4 of the whole run */
 static void test_split_frames(void) {
     char args[1024], a[512], s[512];
@@ -312,26 +295,18 @@ static void test_split_frames(void) {
     for (k = 2; k < 5; k++) {
         snprintf(a, sizeof a, "%s/ocpu_%04d.pfm", dir, k);
         snprintf(s, sizeof s, "%s/split_%04d.pfm", dir, k);
-        CHECK(files_equal(a, s));
+        CHECK(child_files_equal(a, s));
     }
     snprintf(a, sizeof a, "%s/ocpu_0002.pfm", dir);
     snprintf(s, sizeof s, "%s/ocpu_0003.pfm", dir);
-    CHECK(!files_equal(a, s));
+    CHECK(!child_files_equal(a, s));
 }
 
 int main(int argc, char **argv) {
     char cmd[1024];
     (void)argc;
     /* BUILD/tests/accuracy/test_anim_closed_form -> BUILD/alvis */
-    snprintf(bin, sizeof bin, "%s", argv[0]);
-    {
-        char *p = strstr(bin, "/tests/accuracy/");
-        if (!p) {
-            printf("SKIP cannot find the alvis binary from %s\n0 passed, 0 failed\n", argv[0]);
-            return 0;
-        }
-        strcpy(p, "/alvis");
-    }
+    if (!child_find_bin(argv[0], "/tests/accuracy/", bin, sizeof bin)) return 0;
     snprintf(dir, sizeof dir, "/tmp/alvis_anim_cf_XXXXXX");
     if (!mkdtemp(dir)) return 1;
     snprintf(cmd, sizeof cmd, "render data/scenes/quad_light.gltf --size 8x8 --out %s/probe.pfm --quiet", dir);
@@ -341,7 +316,6 @@ int main(int argc, char **argv) {
     RUN(test_moving_light);
     RUN(test_split_frames);
     RUN(test_reference_moved_light);
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+    child_rm_tree(dir);
     TEST_MAIN_END();
 }

@@ -11,16 +11,12 @@
 #include <unistd.h>
 
 #include "alvis_io.h"
+#include "child.h"
 #include "harness.h"
 
 static char bin[512], dir[64];
 
-static int run(const char *args, const char *err) {
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s/%s", bin, args, dir, err);
-    int st = system(cmd);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+static int run(const char *args, const char *err) { return child_run(bin, args, child_path(dir, err)); }
 
 static double rel_rmse_files(const char *a, const char *b) {
     alvis_image ia, ib;
@@ -113,19 +109,11 @@ static void test_too_many_lights(void) {
 int main(int argc, char **argv) {
     (void)argc;
     /* BUILD/tests/accuracy/test_lights_cli -> BUILD/alvis */
-    snprintf(bin, sizeof bin, "%s", argv[0]);
-    char *p = strstr(bin, "/tests/accuracy/");
-    if (!p) {
-        printf("SKIP cannot find the alvis binary from %s\n0 passed, 0 failed\n", argv[0]);
-        return 0;
-    }
-    strcpy(p, "/alvis");
+    if (!child_find_bin(argv[0], "/tests/accuracy/", bin, sizeof bin)) return 0;
     snprintf(dir, sizeof dir, "/tmp/alvis_lights_cli_XXXXXX");
     if (!mkdtemp(dir)) return 1;
     RUN(test_wall_material_binding);
     RUN(test_too_many_lights);
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+    child_rm_tree(dir);
     TEST_MAIN_END();
 }

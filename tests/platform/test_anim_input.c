@@ -16,39 +16,14 @@
 #include <unistd.h>
 
 #include "alvis_io.h"
+#include "child.h"
 #include "harness.h"
 
 static char bin[512], dir[64], outdir[128];
 
-static const char *in_dir(const char *name) {
-    static char buf[8][400];
-    static int k;
-    k = (k + 1) & 7;
-    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
-    return buf[k];
-}
+static const char *in_dir(const char *name) { return child_path(dir, name); }
 
-static void write_file(const char *name, const void *p, size_t n) {
-    FILE *f = fopen(in_dir(name), "wb");
-    if (f) {
-        fwrite(p, 1, n, f);
-        fclose(f);
-    }
-}
-
-static const char b64chars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-static void base64(const unsigned char *p, size_t n, char *dest) {
-    size_t i, o = 0;
-    for (i = 0; i < n; i += 3) {
-        unsigned v = (unsigned)p[i] << 16 | (i + 1 < n ? (unsigned)p[i + 1] << 8 : 0) |
-                     (i + 2 < n ? p[i + 2] : 0);
-        dest[o++] = b64chars[(v >> 18) & 63];
-        dest[o++] = b64chars[(v >> 12) & 63];
-        dest[o++] = i + 1 < n ? b64chars[(v >> 6) & 63] : '=';
-        dest[o++] = i + 2 < n ? b64chars[v & 63] : '=';
-    }
-    dest[o] = 0;
-}
+static void write_file(const char *name, const void *p, size_t n) { child_write_file(in_dir(name), p, n); }
 
 /* ---- the scene ----
  * buffer: floor positions (48), normals (48), indices (24); lamp positions, normals, indices
@@ -149,7 +124,7 @@ static void write_gltf(const char *name, const anim_opts *o) {
     char uri[600];
     build_buffer(o);
     strcpy(uri, "data:application/octet-stream;base64,");
-    base64(buf, buf_len, uri + strlen(uri));
+    child_base64(buf, buf_len, uri + strlen(uri));
     scene_json(json, sizeof json, o, uri);
     write_file(name, json, strlen(json));
 }
@@ -295,17 +270,6 @@ static void test_hierarchy_camera_demo(void) {
     alvis_scene_free(&sc);
 }
 
-static int out_files(void) {
-    DIR *d = opendir(outdir);
-    struct dirent *e;
-    int n = 0;
-    if (!d) return -1;
-    while ((e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-    closedir(d);
-    return n;
-}
-
 /* `alvis render NAME --backend cpu` exits 2 with one line naming the file and `needle` */
 static void expect_bad(const char *name, const char *needle) {
     char cmd[2048], e[4096];
@@ -323,9 +287,9 @@ static void expect_bad(const char *name, const char *needle) {
     }
     e[n] = 0;
     for (i = 0; i < n; i++) lines += e[i] == '\n';
-    if (rc != 2 || lines != 1 || !strstr(e, name) || !strstr(e, needle) || out_files() != 0) {
+    if (rc != 2 || lines != 1 || !strstr(e, name) || !strstr(e, needle) || child_count_entries(outdir) != 0) {
         fprintf(stderr, "FAIL %s: %s: exit %d, %d lines, %d files, stderr: %s\n", th_cur, name, rc, lines,
-                out_files(), e);
+                child_count_entries(outdir), e);
         th_cur_failed = 1;
     }
 }
@@ -415,15 +379,7 @@ static void test_deep_and_cyclic_nodes(void) {
 int main(int argc, char **argv) {
     char cmd[256];
     (void)argc;
-    snprintf(bin, sizeof bin, "%s", argv[0]);
-    {
-        char *p = strstr(bin, "/tests/platform/");
-        if (!p) {
-            printf("SKIP cannot find the alvis binary from %s\n0 passed, 0 failed\n", argv[0]);
-            return 0;
-        }
-        strcpy(p, "/alvis");
-    }
+    if (!child_find_bin(argv[0], "/tests/platform/", bin, sizeof bin)) return 0;
     snprintf(dir, sizeof dir, "/tmp/alvis_anim_in_XXXXXX");
     if (!mkdtemp(dir)) return 1;
     snprintf(outdir, sizeof outdir, "%s/out", dir);
@@ -433,7 +389,6 @@ int main(int argc, char **argv) {
     RUN(test_hierarchy_camera_demo);
     RUN(test_bad_animation);
     RUN(test_deep_and_cyclic_nodes);
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+    child_rm_tree(dir);
     TEST_MAIN_END();
 }

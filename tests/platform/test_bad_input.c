@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "child.h"
 #include "harness.h"
 
 static char tmp[256], outdir[300], bin[256];
@@ -23,28 +24,10 @@ static size_t gltf_len;
 static int have_render;
 
 static void write_file(const char *name, const void *data, size_t n) {
-    char p[600];
-    FILE *f;
-    snprintf(p, sizeof p, "%s/%s", tmp, name);
-    f = fopen(p, "wb");
-    if (!f) return;
-    fwrite(data, 1, n, f);
-    fclose(f);
+    child_write_file(child_path(tmp, name), data, n);
 }
 
 static void write_str(const char *name, const char *s) { write_file(name, s, strlen(s)); }
-
-/* count of files in outdir */
-static int out_files(void) {
-    DIR *d = opendir(outdir);
-    struct dirent *e;
-    int n = 0;
-    if (!d) return -1;
-    while ((e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-    closedir(d);
-    return n;
-}
 
 /* Runs bin with argv (NULL-terminated), stderr captured into errbuf. Returns the exit code
  * (-1 if it did not exit normally). */
@@ -84,9 +67,9 @@ static void expect_bad(const char *what, char *const argv[], const char *name) {
     for (i = 0; i < len; i++) lines += e[i] == '\n';
     if (getenv("ALVIS_BAD_INPUT_VERBOSE")) fprintf(stderr, "  %-32s exit %d: %s", what, rc, e);
     if (rc != 2 || lines != 1 || e[len ? len - 1 : 0] != '\n' || !strstr(e, name) ||
-        out_files() != 0) {
+        child_count_entries(outdir) != 0) {
         fprintf(stderr, "FAIL %s: %s: exit %d, %d lines, out files %d, stderr: %s\n", th_cur, what,
-                rc, lines, out_files(), e);
+                rc, lines, child_count_entries(outdir), e);
         th_cur_failed = 1;
     }
 }
@@ -130,7 +113,7 @@ static void test_baseline(void) {
     argv[5] = "--out"; argv[6] = out; argv[7] = NULL;
     rc = run(argv, e, sizeof e);
     CHECK(rc == 0);
-    CHECK(out_files() == 1);
+    CHECK(child_count_entries(outdir) == 1);
     unlink(out);
 }
 
@@ -389,10 +372,6 @@ int main(void) {
     RUN(test_pfm);
     RUN(test_options);
     RUN(test_render);
-    {
-        char cmd[600];
-        snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmp);
-        if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tmp);
-    }
+    child_rm_tree(tmp);
     TEST_MAIN_END();
 }

@@ -13,17 +13,12 @@
 #include "alvis_io.h"
 #include "alvis_metrics.h"
 #include "alvis_reference.h"
+#include "child.h"
 #include "harness.h"
 
 static char bin[512], dir[64];
 
-static const char *in_dir(const char *name) {
-    static char buf[4][300];
-    static int k;
-    k = (k + 1) & 3;
-    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
-    return buf[k];
-}
+static const char *in_dir(const char *name) { return child_path(dir, name); }
 
 /* Runs "alvis ARGS" (stderr to DIR/err.txt), stdout into out; returns the exit status. */
 static int run(const char *args, char *out, size_t cap) {
@@ -264,10 +259,6 @@ int main(int argc, char **argv) {
     RUN(test_compare_bad_input);
     RUN(test_reference_matches_library);
     RUN(test_reference_bad_usage);
-    {
-        char cmd[128];
-        snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-        if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
-    }
+    child_rm_tree(dir);
     TEST_MAIN_END();
 }

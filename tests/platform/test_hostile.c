@@ -22,19 +22,14 @@
 #include <unistd.h>
 
 #include "alvis_video.h"
+#include "child.h"
 #include "harness.h"
 
 #define SCENE "data/scenes/quad_light.gltf"
 
 static char bin[512], dir[64];
 
-static const char *in_dir(const char *name) {
-    static char buf[8][400];
-    static int k;
-    k = (k + 1) & 7;
-    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
-    return buf[k];
-}
+static const char *in_dir(const char *name) { return child_path(dir, name); }
 
 /* Runs "timeout 120 BIN ARGS" (printf-style args; stderr to DIR/err.txt, stdout dropped);
  * `pre` is a shell prefix ending in a pipe ("cat F | "), or "". Returns the exit status. */
@@ -65,38 +60,9 @@ static int one_line(const char *needle) {
     return lines == 1 && strstr(buf, needle) != NULL;
 }
 
-static int exists(const char *p) {
-    struct stat st;
-    return stat(p, &st) == 0;
-}
-
-/* entries of a folder, hidden ones included (-1: no folder) */
-static int entries(const char *path) {
-    DIR *d = opendir(path);
-    if (!d) return -1;
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) n += strcmp(e->d_name, ".") && strcmp(e->d_name, "..");
-    closedir(d);
-    return n;
-}
-
 static long file_size(const char *p) {
     struct stat st;
     return stat(p, &st) == 0 ? (long)st.st_size : -1;
-}
-
-static int files_equal(const char *a, const char *b) {
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int eq = fa && fb;
-    while (eq) {
-        int x = fgetc(fa), y = fgetc(fb);
-        if (x != y) eq = 0;
-        if (x == EOF || y == EOF) break;
-    }
-    if (fa) fclose(fa);
-    if (fb) fclose(fb);
-    return eq;
 }
 
 static void sh(const char *fmt, ...) {
@@ -125,19 +91,20 @@ static void make_video(const char *path, int frames, int shift) {
 static void test_gnu_options(void) {
     CHECK(run("render " SCENE " --size=24x16 --quality=fast --out=%s --quiet", in_dir("eq.png")) == 0);
     CHECK(run("render " SCENE " --size 24x16 --quality fast --out %s --quiet", in_dir("sp.png")) == 0);
-    CHECK(exists(in_dir("eq.png")) && files_equal(in_dir("eq.png"), in_dir("sp.png")));
+    CHECK(child_exists(in_dir("eq.png")) && child_files_equal(in_dir("eq.png"), in_dir("sp.png")));
     CHECK(run("render " SCENE " --size=0x0 --out=%s", in_dir("x.png")) == 2 && one_line("0x0"));
     CHECK(run("render " SCENE " --quiet=yes --out=%s", in_dir("x.png")) == 2 && one_line("--quiet"));
     CHECK(run("render " SCENE " --nosuch=1 --out=%s", in_dir("x.png")) == 2 && one_line("--nosuch"));
     CHECK(run("render " SCENE " --size 24x16 --out %s --stats=%s --quiet", in_dir("st.png"),
-              in_dir("st.json")) == 0 && exists(in_dir("st.json")));
+              in_dir("st.json")) == 0 && child_exists(in_dir("st.json")));
     CHECK(run("reference " SCENE " --size=16x8 --spp=1 --out=%s --quiet", in_dir("ref.pfm")) == 0);
     CHECK(run("reference " SCENE " --size=0x8 --out=%s", in_dir("x.pfm")) == 2 && one_line("0x8"));
     CHECK(run("compare %s %s --mask=%s", in_dir("ref.pfm"), in_dir("ref.pfm"), in_dir("ref.pfm")) == 0);
     CHECK(run("montage %s %s %s --columns=2", in_dir("m.png"), in_dir("ref.pfm"), in_dir("ref.pfm")) == 0);
-    CHECK(exists(in_dir("m.png")));
+    CHECK(child_exists(in_dir("m.png")));
     CHECK(run("montage %s %s --columns=0", in_dir("m2.png"), in_dir("ref.pfm")) == 2 && one_line("--columns"));
-    CHECK(!exists(in_dir("x.png")) && !exists(in_dir("x.pfm")) && !exists(in_dir("m2.png")));
+    CHECK(!child_exists(in_dir("x.png")) && !child_exists(in_dir("x.pfm")) &&
+          !child_exists(in_dir("m2.png")));
 }
 
 /* absurd frame counts and sizes: exit 2, one line, at once, nothing written */
@@ -149,7 +116,7 @@ static void test_absurd_counts(void) {
           one_line("2147483647"));
     CHECK(run("render " SCENE " --size 16384x16384 --out %s", in_dir("huge.png")) == 2 &&
           one_line("16384x16384"));
-    CHECK(!exists(in_dir("huge.png")) && !exists(in_dir("f0000.png")));
+    CHECK(!child_exists(in_dir("huge.png")) && !child_exists(in_dir("f0000.png")));
     CHECK(time(NULL) - t0 < 30);
 }
 
@@ -162,7 +129,7 @@ static void test_output_paths(void) {
     CHECK(run("render " SCENE " --size 16x16 --out %s", in_dir("sub.png")) == 2 && one_line("sub.png"));
     CHECK(run("render " SCENE " --size 16x16 --out %s/", in_dir("sub.mp4")) == 2 && one_line("sub.mp4"));
     CHECK(run("render " SCENE " --size 16x16 --out %s", in_dir("sub.mp4")) == 2 && one_line("sub.mp4"));
-    CHECK(entries(in_dir("sub.png")) == 0 && entries(in_dir("sub.mp4")) == 0);
+    CHECK(child_count_entries(in_dir("sub.png")) == 0 && child_count_entries(in_dir("sub.mp4")) == 0);
     memset(longname, 'a', 300);
     longname[300] = 0;
     CHECK(run("render " SCENE " --size 16x16 --out %s/%s.png", in_dir("outs"), longname) == 2 &&
@@ -170,7 +137,7 @@ static void test_output_paths(void) {
     /* --stats in a missing folder: refused before the video is written */
     CHECK(run("render " SCENE " --light data/video/demo.mp4 --frames 2 --size 16x16 --out %s "
               "--stats %s/nofolder/s.json", in_dir("outs/v.mp4"), dir) == 2 && one_line("nofolder"));
-    CHECK(entries(in_dir("outs")) == 0);
+    CHECK(child_count_entries(in_dir("outs")) == 0);
 }
 
 /* a light that fails at frame 3: one line on stderr (no context or progress lines when
@@ -197,23 +164,23 @@ static void test_mid_run_failure(void) {
         snprintf(pat, sizeof pat, "%s/%s/%%02d.%s", dir, ext[e], ext[e]);
         CHECK(run("render " SCENE " --light %s --size 16x16 --frames 0:8 --out %s --quiet",
                   in_dir("good.mkv"), pat) == 0);
-        CHECK(entries(in_dir(ext[e])) == 8);
+        CHECK(child_count_entries(in_dir(ext[e])) == 8);
         snprintf(keep, sizeof keep, "cp -r %s/%s %s/keep_%s", dir, ext[e], dir, ext[e]);
         sh("%s", keep);
         /* no --quiet: the failure is still the only line */
         CHECK(run("render " SCENE " --light %s --size 16x16 --frames 0:8 --out %s",
                   in_dir("lt/%02d.png"), pat) == 2 && one_line("frame 3"));
-        CHECK(entries(in_dir(ext[e])) == 8);
+        CHECK(child_count_entries(in_dir(ext[e])) == 8);
         for (int k = 0; k < 8; k++) {
             char a[300], b[300];
             snprintf(a, sizeof a, "%s/%s/%02d.%s", dir, ext[e], k, ext[e]);
             snprintf(b, sizeof b, "%s/keep_%s/%02d.%s", dir, ext[e], k, ext[e]);
-            CHECK(files_equal(a, b));
+            CHECK(child_files_equal(a, b));
         }
         snprintf(pat, sizeof pat, "%s/empty/%%02d.%s", dir, ext[e]);
         CHECK(run("render " SCENE " --light %s --size 16x16 --frames 0:8 --out %s --quiet",
                   in_dir("lt/%02d.png"), pat) == 2 && one_line("frame 3"));
-        CHECK(entries(in_dir("empty")) == 0);
+        CHECK(child_count_entries(in_dir("empty")) == 0);
     }
 }
 
@@ -242,7 +209,7 @@ static void signal_case(const char *out, const char *watch, int sig, int want_en
     int st = 0;
     waitpid(pid, &st, 0);
     CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 128 + sig);
-    CHECK(entries(watch) == want_entries);
+    CHECK(child_count_entries(watch) == want_entries);
 }
 
 static void test_signals(void) {
@@ -255,7 +222,7 @@ static void test_signals(void) {
     sh("cp %s %s", in_dir("sig/0000.png"), in_dir("keep0000.png"));
     signal_case(in_dir("sig/%04d.png"), in_dir("sig"), SIGINT, 1);
     CHECK(file_size(in_dir("sig/0000.png")) == before &&
-          files_equal(in_dir("sig/0000.png"), in_dir("keep0000.png")));
+          child_files_equal(in_dir("sig/0000.png"), in_dir("keep0000.png")));
 }
 
 /* a truncated mkv exits 2 with one line, like a truncated mp4 */
@@ -265,7 +232,7 @@ static void test_truncated_mkv(void) {
     sh("head -c %ld %s > %s", n * 2 / 5, in_dir("full.mkv"), in_dir("cut.mkv"));
     CHECK(run("render " SCENE " --light %s --size 16x16 --out %s --quiet", in_dir("cut.mkv"),
               in_dir("cut.mp4")) == 2 && one_line("cut.mkv"));
-    CHECK(!exists(in_dir("cut.mp4")));
+    CHECK(!child_exists(in_dir("cut.mp4")));
 }
 
 /* a light video through a FIFO and through stdin: the same frames as from the file */
@@ -284,22 +251,22 @@ static void test_live_light(void) {
     snprintf(pre, sizeof pre, "(cat %s > %s &) ; ", in_dir("src.mkv"), in_dir("light.fifo"));
     CHECK(run_pre(pre, "render " SCENE " --light %s --size 16x16 --out %s/fifo/%%02d.pfm --quiet",
                   in_dir("light.fifo"), dir) == 0);
-    CHECK(entries(in_dir("file")) == 12 && entries(in_dir("stdin")) == 12 && entries(in_dir("fifo")) == 12);
+    CHECK(child_count_entries(in_dir("file")) == 12 && child_count_entries(in_dir("stdin")) == 12 && child_count_entries(in_dir("fifo")) == 12);
     for (int k = 0; k < 12; k++) {
         char a[300], b[300], c[300];
         snprintf(a, sizeof a, "%s/file/%02d.pfm", dir, k);
         snprintf(b, sizeof b, "%s/stdin/%02d.pfm", dir, k);
         snprintf(c, sizeof c, "%s/fifo/%02d.pfm", dir, k);
-        CHECK(files_equal(a, b) && files_equal(a, c));
+        CHECK(child_files_equal(a, b) && child_files_equal(a, c));
     }
-    CHECK(!files_equal(in_dir("file/00.pfm"), in_dir("file/05.pfm")));
+    CHECK(!child_files_equal(in_dir("file/00.pfm"), in_dir("file/05.pfm")));
     /* --frames bounds a live source; asking for more than it holds is an error */
     snprintf(pre, sizeof pre, "cat %s | ", in_dir("src.mkv"));
     CHECK(run_pre(pre, "render " SCENE " --light - --size 16x16 --frames 5 --out %s/five/%%02d.pfm --quiet", dir) == 0);
-    CHECK(entries(in_dir("five")) == 5 && files_equal(in_dir("file/04.pfm"), in_dir("five/04.pfm")));
+    CHECK(child_count_entries(in_dir("five")) == 5 && child_files_equal(in_dir("file/04.pfm"), in_dir("five/04.pfm")));
     CHECK(run_pre(pre, "render " SCENE " --light - --size 16x16 --frames 20 --out %s/five/x%%02d.pfm --quiet", dir) == 2 &&
           one_line("ended after 12 frames"));
-    CHECK(entries(in_dir("five")) == 5);
+    CHECK(child_count_entries(in_dir("five")) == 5);
 }
 
 /* a scene that is a FIFO (even with a writer): exit 2 with one line, no hang */
@@ -309,7 +276,7 @@ static void test_scene_fifo(void) {
     snprintf(pre, sizeof pre, "(timeout 20 cp " SCENE " %s 2>/dev/null &) ; ", in_dir("scene.gltf"));
     CHECK(run_pre(pre, "render %s --size 16x16 --out %s", in_dir("scene.gltf"), in_dir("fifo.png")) == 2 &&
           one_line("scene.gltf"));
-    CHECK(!exists(in_dir("fifo.png")));
+    CHECK(!child_exists(in_dir("fifo.png")));
     sh("timeout 5 cat %s > /dev/null 2>&1 || true", in_dir("scene.gltf")); /* unblocks the writer */
 }
 
@@ -319,7 +286,7 @@ int main(int argc, char **argv) {
     snprintf(bin, sizeof bin, "%s", b ? b : "build/alvis");
     char *p = b ? NULL : strstr(argv[0], "/tests/platform/");
     if (p) snprintf(bin, sizeof bin, "%.*s/alvis", (int)(p - argv[0]), argv[0]);
-    if (!exists(bin) || !exists(SCENE)) {
+    if (!child_exists(bin) || !child_exists(SCENE)) {
         printf("SKIP no %s or not run from the repository root\n0 passed, 0 failed\n", bin);
         return 0;
     }
@@ -333,8 +300,6 @@ int main(int argc, char **argv) {
     RUN(test_truncated_mkv);
     RUN(test_live_light);
     RUN(test_scene_fifo);
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+    child_rm_tree(dir);
     TEST_MAIN_END();
 }

@@ -11,6 +11,7 @@
 #include <libavcodec/avcodec.h>
 
 #include "alvis_io.h"
+#include "child.h"
 #include "harness.h"
 
 typedef struct membuf {
@@ -63,14 +64,6 @@ static double eotf(double v) {
 
 static char tmpdir[256];
 
-static void write_file(const char *path, const void *p, size_t n) {
-    FILE *f = fopen(path, "wb");
-    if (f) {
-        fwrite(p, 1, n, f);
-        fclose(f);
-    }
-}
-
 static void test_png_rgb8_srgb(void) {
     /* 3x2: row 0 = (0,0,0) (10,128,255) (255,1,64); row 1 = (200,100,50) (11,12,13) (4,5,6) */
     static const unsigned char px[] = {0, 0, 0, 10, 128, 255, 255, 1, 64,
@@ -81,7 +74,7 @@ static void test_png_rgb8_srgb(void) {
     int i;
     CHECK(m.n > 0);
     snprintf(path, sizeof path, "%s/rgb8.png", tmpdir);
-    write_file(path, m.p, m.n);
+    child_write_file(path, m.p, m.n);
     CHECK(alvis_image_load(path, 1, &img, err, sizeof err) == ALVIS_OK);
     CHECK(img.width == 3 && img.height == 2);
     if (img.rgb)
@@ -273,10 +266,6 @@ int main(void) {
     RUN(test_garbage_and_empty);
     RUN(test_jpeg_flat);
     RUN(test_missing_file);
-    {
-        char cmd[300];
-        snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
-        if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tmpdir);
-    }
+    child_rm_tree(tmpdir);
     TEST_MAIN_END();
 }

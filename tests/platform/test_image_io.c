@@ -11,24 +11,12 @@
 #include <unistd.h>
 
 #include "alvis_io.h"
+#include "child.h"
 #include "harness.h"
 
 static char dir[64];
 
-static const char *path_in(const char *name) {
-    static char buf[4][256];
-    static int k;
-    k = (k + 1) & 3;
-    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
-    return buf[k];
-}
-
-static void write_bytes(const char *path, const void *data, size_t n) {
-    FILE *f = fopen(path, "wb");
-    if (!f) return;
-    fwrite(data, 1, n, f);
-    fclose(f);
-}
+static const char *path_in(const char *name) { return child_path(dir, name); }
 
 static size_t read_bytes(const char *path, unsigned char *dest, size_t cap) {
     FILE *f = fopen(path, "rb");
@@ -40,17 +28,6 @@ static size_t read_bytes(const char *path, unsigned char *dest, size_t cap) {
 }
 
 /* number of directory entries other than . and .. */
-static int entries(void) {
-    DIR *d = opendir(dir);
-    struct dirent *e;
-    int n = 0;
-    if (!d) return -1;
-    while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-    closedir(d);
-    return n;
-}
-
 static void clear_dir(void) {
     DIR *d = opendir(dir);
     struct dirent *e;
@@ -93,7 +70,7 @@ static void test_pfm_write_bytes(void) {
     CHECK(memcmp(buf + h, expect, 4) == 0);
     put_le(expect, rgb[0]); /* top row starts after the bottom row's 9 floats */
     CHECK(memcmp(buf + h + 9 * 4, expect, 4) == 0);
-    CHECK(entries() == 1); /* no temporary left behind */
+    CHECK(child_count_entries(dir) == 1); /* no temporary left behind */
 }
 
 static void test_pfm_round_trip_keeps_nonfinite(void) {
@@ -135,7 +112,7 @@ static void test_pfm_read_byte_orders_and_gray(void) {
     int i;
     memcpy(buf, h1, n1);
     for (i = 0; i < 6; i++) put_be(buf + n1 + 4 * i, v[i]);
-    write_bytes(path_in("be.pfm"), buf, n1 + 24);
+    child_write_file(path_in("be.pfm"), buf, n1 + 24);
     CHECK(alvis_pfm_read(path_in("be.pfm"), &im, err, sizeof err) == ALVIS_OK);
     CHECK(im.width == 2 && im.height == 1);
     if (im.rgb) {
@@ -145,7 +122,7 @@ static void test_pfm_read_byte_orders_and_gray(void) {
     /* gray 2x2: file rows bottom first: bottom = {1,2}, top = {3,4} */
     memcpy(buf, h2, n2);
     for (i = 0; i < 4; i++) put_le(buf + n2 + 4 * i, (float)(i + 1));
-    write_bytes(path_in("g.pfm"), buf, n2 + 16);
+    child_write_file(path_in("g.pfm"), buf, n2 + 16);
     CHECK(alvis_pfm_read(path_in("g.pfm"), &im, err, sizeof err) == ALVIS_OK);
     CHECK(im.width == 2 && im.height == 2);
     if (im.rgb) {
@@ -163,7 +140,7 @@ static alvis_status read_text(const char *text, size_t extra_bytes, char *err) {
     alvis_status st;
     memcpy(buf, text, n);
     memset(buf + n, 0, extra_bytes);
-    write_bytes(path_in("bad.pfm"), buf, n + extra_bytes);
+    child_write_file(path_in("bad.pfm"), buf, n + extra_bytes);
     st = alvis_pfm_read(path_in("bad.pfm"), &im, err, 256);
     if (st == ALVIS_OK) alvis_image_free(&im);
     else CHECK(im.rgb == NULL && im.width == 0);
@@ -214,7 +191,7 @@ static void test_png_srgb_encoding(void) {
     CHECK(px[15] == 255);
     CHECK(px[16] == 10); /* 255 * 12.92 * 0.0031308 = 10.31 */
     CHECK(px[17] == 124); /* 255 * (1.055 * 0.2^(1/2.4) - 0.055) = 123.9 */
-    CHECK(entries() == 1);
+    CHECK(child_count_entries(dir) == 1);
 }
 
 static void test_write_dispatch_and_failures(void) {
@@ -239,16 +216,16 @@ static void test_write_dispatch_and_failures(void) {
         CHECK_NEAR(im.rgb[2], 1.0, 1e-6);
     }
     alvis_image_free(&im);
-    CHECK(entries() == 2);
+    CHECK(child_count_entries(dir) == 2);
     CHECK(alvis_image_write(path_in("x.txt"), rgb, 1, 1, err, sizeof err) == ALVIS_E_UNSUPPORTED);
     CHECK(alvis_image_write(path_in("x.pfm"), rgb, 0, 1, err, sizeof err) == ALVIS_E_ARGUMENT);
     CHECK(alvis_image_write(path_in("x.pfm"), NULL, 1, 1, err, sizeof err) == ALVIS_E_ARGUMENT);
     CHECK(alvis_pfm_write(path_in("no/such/dir/x.pfm"), rgb, 1, 1, err, sizeof err) == ALVIS_E_IO);
     CHECK(alvis_png_write(path_in("no/such/dir/x.png"), rgb, 1, 1, err, sizeof err) == ALVIS_E_IO);
-    CHECK(entries() == 2); /* failures leave nothing */
+    CHECK(child_count_entries(dir) == 2); /* failures leave nothing */
     /* replacing an existing file is whole: the old one stays until the new one is complete */
     CHECK(alvis_pfm_write(path_in("x.PFM"), rgb, 1, 1, err, sizeof err) == ALVIS_OK);
-    CHECK(entries() == 2);
+    CHECK(child_count_entries(dir) == 2);
 }
 
 int main(void) {

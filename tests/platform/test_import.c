@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "alvis_io.h"
+#include "child.h"
 #include "harness.h"
 
 static char tmpdir[256];
@@ -23,13 +24,8 @@ static void path_in(char *dest, size_t cap, const char *name) {
 
 static void write_file(const char *name, const void *p, size_t n) {
     char path[400];
-    FILE *f;
     path_in(path, sizeof path, name);
-    f = fopen(path, "wb");
-    if (f) {
-        fwrite(p, 1, n, f);
-        fclose(f);
-    }
+    child_write_file(path, p, n);
 }
 
 /* ---- the test scene's binary buffer ----
@@ -59,20 +55,6 @@ static void build_buffer(float lamp_bump) {
     memcpy(buf + 200, ln, 48);
     memcpy(buf + 248, lamp_uv, 32);
     memcpy(buf + 280, idx, 24);
-}
-
-static const char b64chars[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-static void base64(const unsigned char *p, size_t n, char *dest) {
-    size_t i, o = 0;
-    for (i = 0; i < n; i += 3) {
-        unsigned v = (unsigned)p[i] << 16 | (i + 1 < n ? (unsigned)p[i + 1] << 8 : 0) |
-                     (i + 2 < n ? p[i + 2] : 0);
-        dest[o++] = b64chars[(v >> 18) & 63];
-        dest[o++] = b64chars[(v >> 12) & 63];
-        dest[o++] = i + 1 < n ? b64chars[(v >> 6) & 63] : '=';
-        dest[o++] = i + 2 < n ? b64chars[v & 63] : '=';
-    }
-    dest[o] = 0;
 }
 
 /* 2x2 sRGB PNG: row 0 = red-ish, green-ish; row 1 = blue-ish, grey */
@@ -320,9 +302,9 @@ static void test_gltf_embedded(void) {
     membuf png = tex_png();
     build_buffer(0);
     strcpy(buf_uri, "data:application/octet-stream;base64,");
-    base64(buf, sizeof buf, buf_uri + strlen(buf_uri));
+    child_base64(buf, sizeof buf, buf_uri + strlen(buf_uri));
     strcpy(img_uri, "data:image/png;base64,");
-    base64(png.p, png.n, img_uri + strlen(img_uri));
+    child_base64(png.p, png.n, img_uri + strlen(img_uri));
     free(png.p);
     gltf_json(json, sizeof json, buf_uri, img_uri);
     write_file("emb.gltf", json, strlen(json));
@@ -645,10 +627,6 @@ int main(void) {
     RUN(test_missing_texture);
     RUN(test_demo_scene);
     RUN(test_small_scenes);
-    {
-        char cmd[300];
-        snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
-        if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tmpdir);
-    }
+    child_rm_tree(tmpdir);
     TEST_MAIN_END();
 }

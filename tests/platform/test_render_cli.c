@@ -14,25 +14,15 @@
 
 #include "alvis_io.h"
 #include "alvis_video.h"
+#include "child.h"
 #include "harness.h"
 
 static char bin[512], dir[64];
 
-static const char *in_dir(const char *name) {
-    static char buf[8][400];
-    static int k;
-    k = (k + 1) & 7;
-    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
-    return buf[k];
-}
+static const char *in_dir(const char *name) { return child_path(dir, name); }
 
 /* runs alvis with args (stderr to DIR/err.txt); returns the exit status */
-static int run(const char *args) {
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", bin, args, in_dir("err.txt"));
-    int st = system(cmd);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+static int run(const char *args) { return child_run(bin, args, in_dir("err.txt")); }
 
 /* number of lines on stderr and whether the first mentions `needle` */
 static int err_mentions(const char *needle) {
@@ -48,11 +38,6 @@ static int err_mentions(const char *needle) {
     return lines == 1 && strstr(buf, needle) != NULL;
 }
 
-static int exists(const char *p) {
-    struct stat st;
-    return stat(p, &st) == 0;
-}
-
 static const float colours[4][3] = {{0.8f, 0.05f, 0.05f}, {0.05f, 0.8f, 0.05f},
                                     {0.05f, 0.05f, 0.8f}, {0.7f, 0.7f, 0.7f}};
 
@@ -60,19 +45,6 @@ static void solid(int64_t k, int w, int h, float *rgb, void *user) {
     (void)user;
     for (int i = 0; i < w * h; i++)
         for (int c = 0; c < 3; c++) rgb[i * 3 + c] = colours[(k / 2) % 4][c];
-}
-
-static int files_equal(const char *a, const char *b) {
-    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
-    int eq = fa && fb;
-    while (eq) {
-        int x = fgetc(fa), y = fgetc(fb);
-        if (x != y) eq = 0;
-        if (x == EOF || y == EOF) break;
-    }
-    if (fa) fclose(fa);
-    if (fb) fclose(fb);
-    return eq;
 }
 
 /* frames k = 0..7 of a 4 fps video: colour k / 2; the floor's mean colour must follow */
@@ -125,11 +97,11 @@ static void test_frame_split(void) {
         char a[32], b[32];
         snprintf(a, sizeof a, "w%04d.pfm", k);
         snprintf(b, sizeof b, "s%04d.pfm", k);
-        CHECK(exists(in_dir(a)));
-        CHECK(files_equal(in_dir(a), in_dir(b)));
+        CHECK(child_exists(in_dir(a)));
+        CHECK(child_files_equal(in_dir(a), in_dir(b)));
     }
     /* the frames differ as the video plays */
-    CHECK(!files_equal(in_dir("w0010.pfm"), in_dir("w0013.pfm")));
+    CHECK(!child_files_equal(in_dir("w0010.pfm"), in_dir("w0013.pfm")));
 }
 
 static void test_video_out(void) {
@@ -148,7 +120,7 @@ static void test_video_out(void) {
         CHECK(info.width == 48 && info.height == 28);
         alvis_video_close(v);
     }
-    CHECK(exists(in_dir("stats.json")));
+    CHECK(child_exists(in_dir("stats.json")));
 }
 
 static void test_bad_input(void) {
@@ -161,7 +133,7 @@ static void test_bad_input(void) {
              in_dir("none.mp4"), in_dir("bad1.png"));
     CHECK(run(args) == 2);
     CHECK(err_mentions("none.mp4"));
-    CHECK(!exists(in_dir("bad1.png")));
+    CHECK(!child_exists(in_dir("bad1.png")));
     /* a truncated video */
     FILE *f = fopen(in_dir("solid.mp4"), "rb"), *g = fopen(in_dir("trunc.mp4"), "wb");
     char buf[512];
@@ -173,7 +145,7 @@ static void test_bad_input(void) {
              in_dir("trunc.mp4"), in_dir("bad2.png"));
     CHECK(run(args) == 2);
     CHECK(err_mentions("trunc.mp4"));
-    CHECK(!exists(in_dir("bad2.png")));
+    CHECK(!child_exists(in_dir("bad2.png")));
     /* a zero-frame "video" (not a media file) */
     g = fopen(in_dir("empty.mkv"), "wb");
     if (g) fclose(g);
@@ -187,7 +159,7 @@ static void test_bad_input(void) {
              in_dir("bad4.png"));
     CHECK(run(args) == 2);
     CHECK(err_mentions("nosuchlight"));
-    CHECK(!exists(in_dir("bad4.png")));
+    CHECK(!child_exists(in_dir("bad4.png")));
     /* an output folder that does not exist */
     CHECK(run("render data/scenes/quad_light.gltf --size 8x8 --out /nonexistent/dir/x.mp4") == 2);
     CHECK(err_mentions("/nonexistent/dir/x.mp4"));
@@ -203,21 +175,13 @@ static void test_bad_input(void) {
 int main(int argc, char **argv) {
     (void)argc;
     /* BUILD/tests/platform/test_render_cli -> BUILD/alvis */
-    snprintf(bin, sizeof bin, "%s", argv[0]);
-    char *p = strstr(bin, "/tests/platform/");
-    if (!p) {
-        printf("SKIP cannot find the alvis binary from %s\n0 passed, 0 failed\n", argv[0]);
-        return 0;
-    }
-    strcpy(p, "/alvis");
+    if (!child_find_bin(argv[0], "/tests/platform/", bin, sizeof bin)) return 0;
     snprintf(dir, sizeof dir, "/tmp/alvis_render_cli_XXXXXX");
     if (!mkdtemp(dir)) return 1;
     RUN(test_colour_follows);
     RUN(test_frame_split);
     RUN(test_video_out);
     RUN(test_bad_input);
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+    child_rm_tree(dir);
     TEST_MAIN_END();
 }

@@ -17,18 +17,13 @@
 
 #include "alvis_io.h"
 #include "alvis_video.h"
+#include "child.h"
 #include "harness.h"
 
 static char tdir[256];
 static char errbuf[1024];
 
-static const char *tpath(const char *name) {
-    static char buf[8][512];
-    static int slot;
-    char *b = buf[slot++ & 7];
-    snprintf(b, 512, "%s/%s", tdir, name);
-    return b;
-}
+static const char *tpath(const char *name) { return child_path(tdir, name); }
 
 static double eotf(double c) { return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4); }
 
@@ -71,22 +66,6 @@ static double frame_err(const float *rgb, int w, int h, int64_t k) {
         if (d > e) e = d;
     }
     return e;
-}
-
-static int file_exists(const char *p) {
-    struct stat sb;
-    return stat(p, &sb) == 0;
-}
-
-static int dir_entries(const char *d) { /* entries other than . and .. */
-    DIR *dp = opendir(d);
-    if (!dp) return -1;
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(dp)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-    closedir(dp);
-    return n;
 }
 
 static void rm_tree(const char *d) {
@@ -162,12 +141,6 @@ static void copy_half(const char *src, const char *dst) {
     fwrite(b, 1, got / 2, g);
     fclose(g);
     free(b);
-}
-
-static void write_bytes(const char *path, const void *data, size_t n) {
-    FILE *f = fopen(path, "wb");
-    fwrite(data, 1, n, f);
-    fclose(f);
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -348,7 +321,7 @@ static void test_y4m(void) {
     /* a y4m header with no frame is a file with zero frames */
     const char *z = tpath("empty.y4m");
     const char hdr[] = "YUV4MPEG2 W64 H48 F30:1 Ip A1:1 C420jpeg\n";
-    write_bytes(z, hdr, sizeof hdr - 1);
+    child_write_file(z, hdr, sizeof hdr - 1);
     v = NULL;
     CHECK(alvis_video_open(z, &v, errbuf, sizeof errbuf) == ALVIS_E_PARSE && !v);
     CHECK(err_names(z));
@@ -425,8 +398,8 @@ static void test_png_sequence(void) {
     alvis_video_writer_desc d = {0};
     d.first_index = 1;
     CHECK(alvis_video_encode(pat, 6, 4, 24.0, 3, &d, solid_gen, NULL, errbuf, sizeof errbuf) == ALVIS_OK);
-    CHECK(file_exists(tpath("seq/001.png")) && file_exists(tpath("seq/003.png")));
-    CHECK(!file_exists(tpath("seq/000.png")) && dir_entries(dir) == 3); /* no temporaries left */
+    CHECK(child_exists(tpath("seq/001.png")) && child_exists(tpath("seq/003.png")));
+    CHECK(!child_exists(tpath("seq/000.png")) && child_count_entries(dir) == 3); /* no temporaries left */
     alvis_video *v;
     CHECK(alvis_video_open(pat, &v, errbuf, sizeof errbuf) == ALVIS_OK);
     if (!v) return;
@@ -446,9 +419,9 @@ static void test_png_sequence(void) {
     CHECK(alvis_video_writer_open(pat2, 6, 4, 24.0, NULL, &w, errbuf, sizeof errbuf) == ALVIS_OK);
     solid_gen(0, 6, 4, rgb, NULL);
     CHECK(alvis_video_writer_write(w, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
-    CHECK(!file_exists(tpath("seq/b0.png")) && dir_entries(dir) == 4); /* + the staging folder */
+    CHECK(!child_exists(tpath("seq/b0.png")) && child_count_entries(dir) == 4); /* + the staging folder */
     alvis_video_writer_abort(w);
-    CHECK(!file_exists(tpath("seq/b0.png")) && dir_entries(dir) == 3);
+    CHECK(!child_exists(tpath("seq/b0.png")) && child_count_entries(dir) == 3);
     /* an aborted rerun over an existing sequence keeps the earlier frames as they were */
     CHECK(alvis_video_writer_open(pat, 6, 4, 24.0, &d, &w, errbuf, sizeof errbuf) == ALVIS_OK);
     solid_gen(7, 6, 4, rgb, NULL);
@@ -459,7 +432,7 @@ static void test_png_sequence(void) {
     CHECK(alvis_video_read(v, 0, 6, 4, ALVIS_FIT_CONTAIN, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
     CHECK(frame_err(rgb, 6, 4, 0) <= 1e-5);
     alvis_video_close(v);
-    CHECK(dir_entries(dir) == 3);
+    CHECK(child_count_entries(dir) == 3);
     /* a PFM sequence: the same staging, the floats kept */
     snprintf(pat2, sizeof pat2, "%s/f%%d.pfm", dir);
     CHECK(alvis_video_encode(pat2, 6, 4, 24.0, 2, NULL, solid_gen, NULL, errbuf, sizeof errbuf) == ALVIS_OK);
@@ -471,7 +444,7 @@ static void test_png_sequence(void) {
         CHECK(img.width == 6 && img.height == 4 && !memcmp(img.rgb, want, sizeof want));
         alvis_image_free(&img);
     }
-    CHECK(dir_entries(dir) == 5);
+    CHECK(child_count_entries(dir) == 5);
 }
 
 /* the demo generator through the same encoder path: decoded frames match the generator */
@@ -516,7 +489,7 @@ static void test_demo_content(void) {
 /* the committed demo video, when the test runs from the repository root */
 static void test_shipped_demo(void) {
     const char *p = "data/video/demo.mp4";
-    if (!file_exists(p)) SKIP("data/video/demo.mp4 not found (not run from the repository root)");
+    if (!child_exists(p)) SKIP("data/video/demo.mp4 not found (not run from the repository root)");
     alvis_video *v;
     CHECK(alvis_video_open(p, &v, errbuf, sizeof errbuf) == ALVIS_OK);
     if (!v) return;
@@ -546,12 +519,12 @@ static void test_bad_inputs(void) {
     char g[4096];
     uint32_t x = 12345;
     for (size_t i = 0; i < sizeof g; i++) { x = x * 1664525u + 1013904223u; g[i] = (char)(x >> 24); }
-    write_bytes(garbage, g, sizeof g);
+    child_write_file(garbage, g, sizeof g);
     CHECK(alvis_video_open(garbage, &v, errbuf, sizeof errbuf) == ALVIS_E_PARSE && !v);
     CHECK(err_names(garbage));
 
     const char *empty = tpath("empty.mp4");
-    write_bytes(empty, "", 0);
+    child_write_file(empty, "", 0);
     CHECK(alvis_video_open(empty, &v, errbuf, sizeof errbuf) == ALVIS_E_PARSE && !v);
     CHECK(err_names(empty));
 
@@ -565,7 +538,7 @@ static void test_bad_inputs(void) {
     memcpy(hdr + 20, &pcm, 2); memcpy(hdr + 22, &ch, 2); memcpy(hdr + 24, &rate, 4);
     memcpy(hdr + 28, &brate, 4); memcpy(hdr + 32, &align, 2); memcpy(hdr + 34, &bits, 2);
     memcpy(hdr + 36, "data", 4); memcpy(hdr + 40, &dlen, 4);
-    write_bytes(wav, hdr, sizeof hdr);
+    child_write_file(wav, hdr, sizeof hdr);
     CHECK(alvis_video_open(wav, &v, errbuf, sizeof errbuf) == ALVIS_E_PARSE && !v);
     CHECK(err_names(wav) && strstr(errbuf, "no video stream"));
 
@@ -576,12 +549,12 @@ static void test_writer_errors(void) {
     alvis_video_writer *w = (alvis_video_writer *)&w;
     char nodir[300];
     snprintf(nodir, sizeof nodir, "%s/no_such_folder/out.mp4", tdir);
-    int before = dir_entries(tdir);
+    int before = child_count_entries(tdir);
     CHECK(alvis_video_writer_open(nodir, 64, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_E_IO && !w);
     CHECK(err_names(nodir));
     snprintf(nodir, sizeof nodir, "%s/no_such_folder/%%04d.png", tdir);
     CHECK(alvis_video_writer_open(nodir, 64, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_E_IO && !w);
-    CHECK(dir_entries(tdir) == before);
+    CHECK(child_count_entries(tdir) == before);
 
     /* abort after some frames: nothing left, no temporary either */
     char sub[300];
@@ -592,21 +565,21 @@ static void test_writer_errors(void) {
     static float rgb[64 * 48 * 3];
     solid_gen(1, 64, 48, rgb, NULL);
     CHECK(alvis_video_writer_open(out, 64, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_OK);
-    CHECK(dir_entries(sub) == 1); /* the temporary, under a hidden name */
+    CHECK(child_count_entries(sub) == 1); /* the temporary, under a hidden name */
     for (int k = 0; k < 5; k++) CHECK(alvis_video_writer_write(w, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
     CHECK(alvis_video_writer_frames(w) == 5);
-    CHECK(!file_exists(out));
+    CHECK(!child_exists(out));
     alvis_video_writer_abort(w);
-    CHECK(dir_entries(sub) == 0);
+    CHECK(child_count_entries(sub) == 0);
     /* closing with no frame is an error and leaves nothing */
     CHECK(alvis_video_writer_open(out, 64, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_OK);
     CHECK(alvis_video_writer_close(w, errbuf, sizeof errbuf) == ALVIS_E_ARGUMENT);
-    CHECK(err_names(out) && dir_entries(sub) == 0);
+    CHECK(err_names(out) && child_count_entries(sub) == 0);
     /* a closed video appears under its name only, readable by others per the umask */
     CHECK(alvis_video_writer_open(out, 64, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_OK);
     CHECK(alvis_video_writer_write(w, rgb, errbuf, sizeof errbuf) == ALVIS_OK);
     CHECK(alvis_video_writer_close(w, errbuf, sizeof errbuf) == ALVIS_OK);
-    CHECK(file_exists(out) && dir_entries(sub) == 1);
+    CHECK(child_exists(out) && child_count_entries(sub) == 1);
 
     /* argument errors */
     CHECK(alvis_video_writer_open(out, 63, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_E_ARGUMENT);
@@ -620,12 +593,12 @@ static void test_writer_errors(void) {
     CHECK(alvis_video_writer_open(out, 64, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_E_ARGUMENT);
     snprintf(out, sizeof out, "%s/still.png", sub);
     CHECK(alvis_video_writer_open(out, 64, 48, 24, NULL, &w, errbuf, sizeof errbuf) == ALVIS_E_UNSUPPORTED);
-    CHECK(dir_entries(sub) == 1);
+    CHECK(child_count_entries(sub) == 1);
     alvis_video_writer_desc d = {0};
     d.codec = "no_such_codec";
     snprintf(out, sizeof out, "%s/c.mkv", sub);
     CHECK(alvis_video_writer_open(out, 64, 48, 24, &d, &w, errbuf, sizeof errbuf) == ALVIS_E_UNSUPPORTED);
-    CHECK(dir_entries(sub) == 1);
+    CHECK(child_count_entries(sub) == 1);
 }
 
 /* a live source through the API: a FIFO with a writer process is opened once, not counted

@@ -456,6 +456,40 @@ static void make_checker(unsigned char *px) {
 
 /* ---- the scenes ---- */
 
+/* A root node `name` showing the parallelogram p0, p1, p3 (mesh_quad) in material mat; returns
+ * the node's index. */
+static int add_quad(doc *d, mesh *m, const char *name, const float p0[3], const float p1[3],
+                    const float p3[3], int mat) {
+    mesh_reset(m);
+    mesh_quad(m, p0, p1, p3, 1.0f);
+    return doc_node(d, name, doc_mesh(d, name, m, mat), -1, NULL, 0, 0, NULL, 0, 1);
+}
+
+/* A root node `name` at t, turned yaw degrees about +Y, showing the box [lo, hi] in material
+ * mat; returns the node's index. */
+static int add_box(doc *d, mesh *m, const char *name, const float lo[3], const float hi[3], int mat,
+                   const float t[3], double yaw) {
+    mesh_reset(m);
+    mesh_box(m, lo, hi);
+    return doc_node(d, name, doc_mesh(d, name, m, mat), -1, t, yaw, 0, NULL, 0, 1);
+}
+
+/* The quad_light set-up's geometry: the 4 x 4 m floor (material mf) and the 1 x 1 m light 2 m
+ * up, facing down ((p1 - p0) x (p3 - p0) = -Y; material ml). Returns the light's node. */
+static int quad_light_room(doc *d, mesh *m, int mf, int ml) {
+    const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
+    add_quad(d, m, "floor", f0, f1, f3, mf);
+    return add_quad(d, m, "light", l0, l1, l3, ml);
+}
+
+/* The quad_light set-up's camera: 3 m up and 4.5 m in front, looking at the origin. */
+static void quad_light_camera(doc *d) {
+    const float eye[3] = {0, 3.0f, 4.5f};
+    double pitch = atan2(-3.0, 4.5) * 180.0 / PI;
+    doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
+}
+
 /* The animated demo (demo_anim.gltf): over a 4 s loop the sphere rolls 1.6 m along x and back
  * (LINEAR translation, rotation about -Z by the distance over the radius, keys every 0.25 s),
  * while the small box slides 0.8 m towards the middle and back (CUBICSPLINE, eased). */
@@ -537,63 +571,29 @@ static int demo(doc *d, mesh *m, const char *dir, int animated, int screens) {
     /* room: x in [-4, 4], y in [0, 3], z in [-3, 3], open at z = +3; surfaces face inward */
     {
         const float f0[3] = {-4, 0, 3}, f1[3] = {4, 0, 3}, f3[3] = {-4, 0, -3};
-        mesh_reset(m);
-        mesh_quad(m, f0, f1, f3, 1.0f);
-        me = doc_mesh(d, "floor", m, mat_floor);
-        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
-    {
         const float b0[3] = {-4, 0, -3}, b1[3] = {4, 0, -3}, b3[3] = {-4, 3, -3};
-        mesh_reset(m);
-        mesh_quad(m, b0, b1, b3, 1.0f);
-        me = doc_mesh(d, "back_wall", m, mat_wall);
-        doc_node(d, "back_wall", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
-    {
         const float l0[3] = {-4, 0, 3}, l1[3] = {-4, 0, -3}, l3[3] = {-4, 3, 3};
         const float r0[3] = {4, 0, -3}, r1[3] = {4, 0, 3}, r3[3] = {4, 3, -3};
-        mesh_reset(m);
-        mesh_quad(m, l0, l1, l3, 1.0f);
-        me = doc_mesh(d, "left_wall", m, mat_wall);
-        doc_node(d, "left_wall", me, -1, NULL, 0, 0, NULL, 0, 1);
-        mesh_reset(m);
-        mesh_quad(m, r0, r1, r3, 1.0f);
-        me = doc_mesh(d, "right_wall", m, mat_wall);
-        doc_node(d, "right_wall", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
-    {
         const float c0[3] = {-4, 3, -3}, c1[3] = {4, 3, -3}, c3[3] = {-4, 3, 3};
-        mesh_reset(m);
-        mesh_quad(m, c0, c1, c3, 1.0f);
-        me = doc_mesh(d, "ceiling", m, mat_ceil);
-        doc_node(d, "ceiling", me, -1, NULL, 0, 0, NULL, 0, 1);
+        add_quad(d, m, "floor", f0, f1, f3, mat_floor);
+        add_quad(d, m, "back_wall", b0, b1, b3, mat_wall);
+        add_quad(d, m, "left_wall", l0, l1, l3, mat_wall);
+        add_quad(d, m, "right_wall", r0, r1, r3, mat_wall);
+        add_quad(d, m, "ceiling", c0, c1, c3, mat_ceil);
     }
     /* the screen, facing +Z into the room; image upright seen from the room */
     if (screens) {
         demo_screens(d, m, screens, tex_card_i, strength, sx, sy0, sy1, sz);
     } else {
         const float s0[3] = {-sx, sy0, sz}, s1[3] = {sx, sy0, sz}, s3[3] = {-sx, sy1, sz};
-        mesh_reset(m);
-        mesh_quad(m, s0, s1, s3, 1.0f);
-        me = doc_mesh(d, "screen", m, mat_screen);
-        doc_node(d, "screen", me, -1, NULL, 0, 0, NULL, 0, 1);
+        add_quad(d, m, "screen", s0, s1, s3, mat_screen);
     }
     /* a large textured box, rotated 30 degrees, and a small red one */
     {
-        const float lo[3] = {-0.4f, 0, -0.4f}, hi[3] = {0.4f, 0.8f, 0.4f};
-        mesh_reset(m);
-        mesh_box(m, lo, hi);
-        me = doc_mesh(d, "box_large", m, mat_check);
-        t[0] = -1.6f; t[1] = 0; t[2] = -0.9f;
-        doc_node(d, "box_large", me, -1, t, 30.0, 0, NULL, 0, 1);
-    }
-    {
-        const float lo[3] = {-0.25f, 0, -0.25f}, hi[3] = {0.25f, 0.5f, 0.25f};
-        mesh_reset(m);
-        mesh_box(m, lo, hi);
-        me = doc_mesh(d, "box_small", m, mat_red);
-        t[0] = 1.1f; t[1] = 0; t[2] = -1.4f;
-        box_node = doc_node(d, "box_small", me, -1, t, 0, 0, NULL, 0, 1);
+        const float lo[3] = {-0.4f, 0, -0.4f}, hi[3] = {0.4f, 0.8f, 0.4f}, at[3] = {-1.6f, 0, -0.9f};
+        const float slo[3] = {-0.25f, 0, -0.25f}, shi[3] = {0.25f, 0.5f, 0.25f}, sat[3] = {1.1f, 0, -1.4f};
+        add_box(d, m, "box_large", lo, hi, mat_check, at, 30.0);
+        box_node = add_box(d, m, "box_small", slo, shi, mat_red, sat, 0);
     }
     /* sphere, 24 x 16 */
     {
@@ -606,12 +606,8 @@ static int demo(doc *d, mesh *m, const char *dir, int animated, int screens) {
     }
     /* a thin pole, 5 cm square, 2.2 m tall */
     {
-        const float lo[3] = {-0.025f, 0, -0.025f}, hi[3] = {0.025f, 2.2f, 0.025f};
-        mesh_reset(m);
-        mesh_box(m, lo, hi);
-        me = doc_mesh(d, "pole", m, mat_pole);
-        t[0] = -0.5f; t[1] = 0; t[2] = -1.9f;
-        doc_node(d, "pole", me, -1, t, 0, 0, NULL, 0, 1);
+        const float lo[3] = {-0.025f, 0, -0.025f}, hi[3] = {0.025f, 2.2f, 0.025f}, at[3] = {-0.5f, 0, -1.9f};
+        add_box(d, m, "pole", lo, hi, mat_pole, at, 0);
     }
     /* table: a top and four instances of one leg mesh under a rotated "table" node */
     {
@@ -691,10 +687,7 @@ static void demo_screens(doc *d, mesh *m, int variant, int tex_card, double stre
             p1[0] = x; p1[1] = 1.2f; p1[2] = zb;
             p3[0] = x; p3[1] = 1.7f; p3[2] = za;
         }
-        mesh_reset(m);
-        mesh_quad(m, p0, p1, p3, 1.0f);
-        me = doc_mesh(d, nm, m, mat);
-        doc_node(d, nm, me, -1, NULL, 0, 0, NULL, 0, 1);
+        add_quad(d, m, nm, p0, p1, p3, mat);
     }
 }
 
@@ -703,38 +696,17 @@ static void demo_screens(doc *d, mesh *m, int variant, int tex_card, double stre
 static int small_scene(doc *d, mesh *m, const char *dir, const char *name, int with_box) {
     static const float grey[3] = {0.8f, 0.8f, 0.8f}, box_c[3] = {0.6f, 0.5f, 0.4f},
                        black[3] = {0, 0, 0}, one[3] = {1, 1, 1};
-    int mf, ml, mb, me;
+    int mf, ml, mb;
     doc_reset(d);
     mf = doc_material(d, "floor", grey, -1, NULL, -1, 1.0);
     ml = doc_material(d, "light", black, -1, one, -1, 4.0);
     mb = with_box ? doc_material(d, "box", box_c, -1, NULL, -1, 1.0) : -1;
-    {
-        const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
-        mesh_reset(m);
-        mesh_quad(m, f0, f1, f3, 1.0f);
-        me = doc_mesh(d, "floor", m, mf);
-        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
-    {
-        /* facing down: (p1 - p0) x (p3 - p0) = -Y */
-        const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
-        mesh_reset(m);
-        mesh_quad(m, l0, l1, l3, 1.0f);
-        me = doc_mesh(d, "light", m, ml);
-        doc_node(d, "light", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
+    quad_light_room(d, m, mf, ml);
     if (with_box) {
         const float lo[3] = {-0.3f, 0.6f, -0.3f}, hi[3] = {0.3f, 1.2f, 0.3f};
-        mesh_reset(m);
-        mesh_box(m, lo, hi);
-        me = doc_mesh(d, "box", m, mb);
-        doc_node(d, "box", me, -1, NULL, 0, 0, NULL, 0, 1);
+        add_box(d, m, "box", lo, hi, mb, NULL, 0);
     }
-    {
-        const float eye[3] = {0, 3.0f, 4.5f};
-        double pitch = atan2(-3.0, 4.5) * 180.0 / PI; /* at the origin */
-        doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
-    }
+    quad_light_camera(d);
     return doc_write(d, dir, name, 50.0 * PI / 180.0, 1.0);
 }
 
@@ -750,24 +722,11 @@ static int anim_scene(doc *d, mesh *m, const char *dir, const char *name, int mo
     static const float grey[3] = {0.8f, 0.8f, 0.8f}, plate_c[3] = {0.5f, 0.5f, 0.5f},
                        black[3] = {0, 0, 0}, one[3] = {1, 1, 1};
     const float times[2] = {0.0f, 2.0f};
-    int mf, ml, me, node;
+    int mf, ml, node;
     doc_reset(d);
     mf = doc_material(d, "floor", grey, -1, NULL, -1, 1.0);
     ml = doc_material(d, "light", black, -1, one, -1, 4.0);
-    {
-        const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
-        mesh_reset(m);
-        mesh_quad(m, f0, f1, f3, 1.0f);
-        me = doc_mesh(d, "floor", m, mf);
-        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
-    {
-        const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
-        mesh_reset(m);
-        mesh_quad(m, l0, l1, l3, 1.0f);
-        me = doc_mesh(d, "light", m, ml);
-        node = doc_node(d, "light", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
+    node = quad_light_room(d, m, mf, ml);
     if (moving_light) {
         float tv[2 * 9], rv[2 * 4], h = (float)(10.0 * PI / 180.0);
         memset(tv, 0, sizeof tv);
@@ -784,17 +743,10 @@ static int anim_scene(doc *d, mesh *m, const char *dir, const char *name, int mo
         const float p0[3] = {-0.25f, 1, 0.25f}, p1[3] = {0.25f, 1, 0.25f}, p3[3] = {-0.25f, 1, -0.25f};
         float tv[6] = {-0.8f, 0, 0, 0.8f, 0, 0};
         int mp = doc_material(d, "plate", plate_c, -1, NULL, -1, 1.0);
-        mesh_reset(m);
-        mesh_quad(m, p0, p1, p3, 1.0f);
-        me = doc_mesh(d, "plate", m, mp);
-        node = doc_node(d, "plate", me, -1, NULL, 0, 0, NULL, 0, 1);
+        node = add_quad(d, m, "plate", p0, p1, p3, mp);
         doc_anim(d, node, "translation", "LINEAR", 2, times, tv);
     }
-    {
-        const float eye[3] = {0, 3.0f, 4.5f};
-        double pitch = atan2(-3.0, 4.5) * 180.0 / PI;
-        doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
-    }
+    quad_light_camera(d);
     return doc_write(d, dir, name, 50.0 * PI / 180.0, 1.0);
 }
 
@@ -811,20 +763,7 @@ static int highpoly(doc *d, mesh *m, const char *dir, int slices) {
     mf = doc_material(d, "floor", grey, -1, NULL, -1, 1.0);
     ml = doc_material(d, "light", black, -1, one, -1, 4.0);
     mb = doc_material(d, "spheres", blue, -1, NULL, -1, 1.0);
-    {
-        const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
-        mesh_reset(m);
-        mesh_quad(m, f0, f1, f3, 1.0f);
-        me = doc_mesh(d, "floor", m, mf);
-        doc_node(d, "floor", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
-    {
-        const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
-        mesh_reset(m);
-        mesh_quad(m, l0, l1, l3, 1.0f);
-        me = doc_mesh(d, "light", m, ml);
-        doc_node(d, "light", me, -1, NULL, 0, 0, NULL, 0, 1);
-    }
+    quad_light_room(d, m, mf, ml);
     mesh_reset(m);
     for (j = 0; j < 4; j++)
         for (i = 0; i < 4; i++) {
@@ -834,11 +773,7 @@ static int highpoly(doc *d, mesh *m, const char *dir, int slices) {
         }
     me = doc_mesh(d, "spheres", m, mb);
     doc_node(d, "spheres", me, -1, NULL, 0, 0, NULL, 0, 1);
-    {
-        const float eye[3] = {0, 3.0f, 4.5f};
-        double pitch = atan2(-3.0, 4.5) * 180.0 / PI;
-        doc_node(d, "camera", -1, 0, eye, 0, pitch, NULL, 0, 1);
-    }
+    quad_light_camera(d);
     snprintf(name, sizeof name, "highpoly_%d", slices);
     return doc_write(d, dir, name, 50.0 * PI / 180.0, 16.0 / 9.0);
 }

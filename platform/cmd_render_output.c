@@ -181,28 +181,22 @@ static void print_stats(const job *j) {
                 j->marches ? (double)j->fine_steps / (double)j->marches : 0.0);
         return;
     }
+/* a field's median over the frames, the frames where a flag field is set */
+#define MEDIAN(field) median_of(t, n, offsetof(frame_times, field))
+#define COUNT(field) count_of(t, n, offsetof(frame_times, field))
     fprintf(stderr,
             "stats: backend=%s median_ms light=%.2f voxelize=%.2f coarse=%.2f gbuffer=%.2f "
             "gather=%.2f filter=%.2f total=%.2f wall=%.2f coarse_unoccluded=%.3f "
             "gpu_bytes=%llu\nstats: frames=%d reused=%d voxelized=%d classified=%d "
             "vpls_reselected=%d vis_cached=%d gbuffer_reused=%d classify_deferred=%d "
             "refining=%d\n",
-            j->o.backend, median_of(t, n, offsetof(frame_times, light)),
-            median_of(t, n, offsetof(frame_times, voxelize)),
-            median_of(t, n, offsetof(frame_times, coarse)),
-            median_of(t, n, offsetof(frame_times, gbuffer)),
-            median_of(t, n, offsetof(frame_times, gather)),
-            median_of(t, n, offsetof(frame_times, filter)),
-            median_of(t, n, offsetof(frame_times, total)),
-            median_of(t, n, offsetof(frame_times, wall)), j->unocc,
-            (unsigned long long)alvis_renderer_gpu_bytes(j->ren), n,
-            count_of(t, n, offsetof(frame_times, reused)),
-            count_of(t, n, offsetof(frame_times, voxelized)),
-            count_of(t, n, offsetof(frame_times, classified)),
-            count_of(t, n, offsetof(frame_times, reselected)),
-            count_of(t, n, offsetof(frame_times, vis_cached)),
-            count_of(t, n, offsetof(frame_times, gbuffer_reused)),
-            count_of(t, n, offsetof(frame_times, deferred)), refining_of(t, n));
+            j->o.backend, MEDIAN(light), MEDIAN(voxelize), MEDIAN(coarse), MEDIAN(gbuffer),
+            MEDIAN(gather), MEDIAN(filter), MEDIAN(total), MEDIAN(wall), j->unocc,
+            (unsigned long long)alvis_renderer_gpu_bytes(j->ren), n, COUNT(reused), COUNT(voxelized),
+            COUNT(classified), COUNT(reselected), COUNT(vis_cached), COUNT(gbuffer_reused),
+            COUNT(deferred), refining_of(t, n));
+#undef MEDIAN
+#undef COUNT
 }
 
 static int write_stats_json(const job *j) {

@@ -73,6 +73,21 @@ static inline int child_count_entries(const char *path) {
     return n;
 }
 
+/* Reads a file (at most cap - 1 bytes) into buf, NUL-terminated ("" if it cannot be read);
+ * returns its number of lines, -1 if it cannot be read. */
+static inline int child_read_lines(const char *path, char *buf, size_t cap) {
+    FILE *f = fopen(path, "r");
+    size_t n, i;
+    int lines = 0;
+    buf[0] = 0;
+    if (!f) return -1;
+    n = fread(buf, 1, cap - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    for (i = 0; i < n; i++) lines += buf[i] == '\n';
+    return lines;
+}
+
 /* Writes n bytes to path (nothing if it cannot be created: the test's checks then fail). */
 static inline void child_write_file(const char *path, const void *data, size_t n) {
     FILE *f = fopen(path, "wb");

@@ -272,21 +272,13 @@ static void test_hierarchy_camera_demo(void) {
 
 /* `alvis render NAME --backend cpu` exits 2 with one line naming the file and `needle` */
 static void expect_bad(const char *name, const char *needle) {
-    char cmd[2048], e[4096];
-    FILE *f;
-    size_t n = 0, i;
-    int st, rc, lines = 0;
-    snprintf(cmd, sizeof cmd, "%s render %s --backend cpu --size 8x8 --frames 0:3 --out %s/f%%04d.pfm >/dev/null 2>%s",
-             bin, in_dir(name), outdir, in_dir("err.txt"));
-    st = system(cmd);
-    rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    f = fopen(in_dir("err.txt"), "r");
-    if (f) {
-        n = fread(e, 1, sizeof e - 1, f);
-        fclose(f);
-    }
-    e[n] = 0;
-    for (i = 0; i < n; i++) lines += e[i] == '\n';
+    char args[2048], e[4096];
+    int rc, lines;
+    snprintf(args, sizeof args, "render %s --backend cpu --size 8x8 --frames 0:3 --out %s/f%%04d.pfm",
+             in_dir(name), outdir);
+    rc = child_run(bin, args, in_dir("err.txt"));
+    lines = child_read_lines(in_dir("err.txt"), e, sizeof e);
+    if (lines < 0) lines = 0;
     if (rc != 2 || lines != 1 || !strstr(e, name) || !strstr(e, needle) || child_count_entries(outdir) != 0) {
         fprintf(stderr, "FAIL %s: %s: exit %d, %d lines, %d files, stderr: %s\n", th_cur, name, rc, lines,
                 child_count_entries(outdir), e);

@@ -43,15 +43,9 @@ static int run(const char *args, char *out, size_t cap) {
 
 static int stderr_lines(char *first, size_t cap) {
     char buf[4096];
-    FILE *f = fopen(in_dir("err.txt"), "r");
-    size_t n;
-    int lines = 0;
-    size_t i;
-    if (!f) return -1;
-    n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = 0;
-    for (i = 0; i < n; i++) lines += buf[i] == '\n';
+    int lines = child_read_lines(in_dir("err.txt"), buf, sizeof buf);
+    size_t n = strlen(buf);
+    if (lines < 0) return -1;
     if (first && cap) {
         size_t m = n < cap - 1 ? n : cap - 1;
         memcpy(first, buf, m);

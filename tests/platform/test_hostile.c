@@ -48,13 +48,8 @@ static int run_pre(const char *pre, const char *fmt, ...) {
 /* stderr was exactly one line and it mentions needle */
 static int one_line(const char *needle) {
     char buf[8192];
-    FILE *f = fopen(in_dir("err.txt"), "r");
-    if (!f) return 0;
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = 0;
-    int lines = 0;
-    for (size_t i = 0; i < n; i++) lines += buf[i] == '\n';
+    int lines = child_read_lines(in_dir("err.txt"), buf, sizeof buf);
+    if (lines < 0) return 0;
     if (lines != 1 || !strstr(buf, needle))
         fprintf(stderr, "  stderr (%d lines, want 1 with '%s'): %s", lines, needle, buf);
     return lines == 1 && strstr(buf, needle) != NULL;

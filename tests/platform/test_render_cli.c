@@ -27,13 +27,8 @@ static int run(const char *args) { return child_run(bin, args, in_dir("err.txt")
 /* number of lines on stderr and whether the first mentions `needle` */
 static int err_mentions(const char *needle) {
     char buf[4096];
-    FILE *f = fopen(in_dir("err.txt"), "r");
-    if (!f) return 0;
-    size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = 0;
-    int lines = 0;
-    for (size_t i = 0; i < n; i++) lines += buf[i] == '\n';
+    int lines = child_read_lines(in_dir("err.txt"), buf, sizeof buf);
+    if (lines < 0) return 0;
     if (lines != 1) fprintf(stderr, "stderr had %d lines: %s", lines, buf);
     return lines == 1 && strstr(buf, needle) != NULL;
 }

@@ -73,7 +73,8 @@ SDL_LIBS = $(shell pkg-config --libs sdl2)
 # Test programs: one per tests/<suite>/test_*.c. unit tests link core only (no GPU, no I/O).
 UNIT_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/unit/test_*.c))
 OTHER_TESTS := $(patsubst %.c,$(BUILD)/%,$(wildcard tests/accuracy/test_*.c tests/gles/test_*.c tests/stress/test_*.c tests/platform/test_*.c tests/player/test_*.c))
-DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(wildcard data/*.c))
+# data/gltf_doc.c is no program: mkscene's glTF writer, linked into it
+DATA_TOOLS := $(patsubst data/%.c,$(BUILD)/data/%,$(filter-out data/gltf_doc.c,$(wildcard data/*.c)))
 
 .PHONY: all test bench demo deps install clean fuzz fuzz-build check-asan check-broken soak _all _test _demo _bench _install _fuzz
 all: deps
@@ -141,6 +142,12 @@ $(BUILD)/tests/%: tests/%.c $(ALVIS_AR) tests/harness.h
 $(BUILD)/data/%: data/%.c $(ALVIS_AR)
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) $< -o $@ $(ALVIS_AR) $(LIBS)
+$(BUILD)/data/gltf_doc.o: data/gltf_doc.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(BUILD)/data/mkscene: data/mkscene.c $(BUILD)/data/gltf_doc.o $(ALVIS_AR)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) $(DEPFLAGS) $< $(BUILD)/data/gltf_doc.o -o $@ $(ALVIS_AR) $(LIBS)
 
 test: deps
 	@$(MAKE) --no-print-directory _test

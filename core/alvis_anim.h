@@ -87,6 +87,10 @@ double alvis_anim_loop_time(const alvis_animation *a, double seconds);
 /* Column-major 4x4 product dest = a * b (dest may not alias a or b); the node poses use it,
  * and so does the importer's rest-pose check. */
 void alvis_mat4_mul(const float *a, const float *b, float *dest);
+/* The normal matrix of column-major 4x4 w: the cofactors of its upper 3x3 (= det times the
+ * inverse transpose), column-major, into nm_dest[9]; returns the 3x3's determinant (its sign
+ * says whether w mirrors, which flips the cofactor normals). */
+float alvis_mat4_normal_cofactors(const float *w, float *nm_dest);
 
 /* Local TRS scratch per node for alvis_anim_pose. */
 typedef struct alvis_anim_trs {

@@ -148,6 +148,19 @@ double alvis_anim_loop_time(const alvis_animation *a, double seconds) {
 }
 
 /* column-major dest = a * b (dest may not alias) */
+float alvis_mat4_normal_cofactors(const float *w, float *nm) {
+    nm[0] = w[5] * w[10] - w[6] * w[9];
+    nm[1] = w[6] * w[8] - w[4] * w[10];
+    nm[2] = w[4] * w[9] - w[5] * w[8];
+    nm[3] = w[9] * w[2] - w[10] * w[1];
+    nm[4] = w[10] * w[0] - w[8] * w[2];
+    nm[5] = w[8] * w[1] - w[9] * w[0];
+    nm[6] = w[1] * w[6] - w[2] * w[5];
+    nm[7] = w[2] * w[4] - w[0] * w[6];
+    nm[8] = w[0] * w[5] - w[1] * w[4];
+    return w[0] * nm[0] + w[1] * nm[1] + w[2] * nm[2];
+}
+
 void alvis_mat4_mul(const float *a, const float *b, float *dest) {
     int r, c, k;
     for (c = 0; c < 4; c++)
@@ -210,17 +223,7 @@ static void alvis__move_mesh(alvis_scene *sc, const alvis_anim_binding *b, uint3
     float nm[9], det, sgn;
     uint32_t v;
     int k;
-    /* cofactor matrix of the upper 3x3 (= det * inverse transpose), as the importer does */
-    nm[0] = w[5] * w[10] - w[6] * w[9];
-    nm[1] = w[6] * w[8] - w[4] * w[10];
-    nm[2] = w[4] * w[9] - w[5] * w[8];
-    nm[3] = w[9] * w[2] - w[10] * w[1];
-    nm[4] = w[10] * w[0] - w[8] * w[2];
-    nm[5] = w[8] * w[1] - w[9] * w[0];
-    nm[6] = w[1] * w[6] - w[2] * w[5];
-    nm[7] = w[2] * w[4] - w[0] * w[6];
-    nm[8] = w[0] * w[5] - w[1] * w[4];
-    det = w[0] * nm[0] + w[1] * nm[1] + w[2] * nm[2];
+    det = alvis_mat4_normal_cofactors(w, nm);
     sgn = det < 0.0f ? -1.0f : 1.0f;
     for (v = me->first_vertex; v < me->first_vertex + me->vertex_count && v < sc->vertex_count; v++) {
         const float *p = b->rest_positions + (size_t)v * 3;

@@ -10,9 +10,9 @@
 #include "gl_util.h"
 #include "renderer_internal.h"
 
-static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
-    /* the app's texture: GPU box downsample to <= ALVIS_GLES_SMALL_MAX on the long side,
-     * then a readback of that small image only */
+/* The app's texture: a GPU box downsample into the light's small target, <= ALVIS_GLES_SMALL_MAX
+ * on the long side (made again when the size changes). No readback. */
+alvis_status alvis_gles__light_downsample(alvis_renderer *r, alvis_gles_light *gl) {
     int w = gl->app_w, h = gl->app_h;
     if (w > ALVIS_GLES_SMALL_MAX || h > ALVIS_GLES_SMALL_MAX) {
         double s = (double)ALVIS_GLES_SMALL_MAX / (double)(w > h ? w : h);
@@ -42,7 +42,18 @@ static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
     glUniform2i(ALVIS_UNI(p, u_out_size), w, h);
     glBindVertexArray(r->empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    return ALVIS_OK;
+}
+
+/* The small image for core's selection: the downsample, then a readback of it (the CPU path:
+ * the first selection, centroid VPLs, a change of the lights' budget shares). */
+static alvis_status light_small_image(alvis_renderer *r, alvis_gles_light *gl) {
+    alvis_status st = alvis_gles__light_downsample(r, gl);
+    if (st != ALVIS_OK) return st;
+    int w = gl->small_w, h = gl->small_h;
     glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, gl->small_rgb);
+    r->vpl.readbacks++;
+    gl->image_stale = 0;
     /* RGBA -> RGB in place */
     for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
         for (int c = 0; c < 3; c++) gl->small_rgb[i * 3 + (size_t)c] = gl->small_rgb[i * 4 + (size_t)c];
@@ -104,10 +115,9 @@ static alvis_status select_light(alvis_renderer *r, uint32_t l) {
     if (st != ALVIS_OK)
         return alvis_gles__fail(r, st, "gles: interleave %dx%d: %s", r->p.tile_w, r->p.tile_h,
                                 alvis_status_message(st));
-    int *scratch = malloc((size_t)(2 * (gl->vpl_count + 1)) * sizeof(int));
+    int *scratch = alvis_gles__vpl_tmp(r, 0, (size_t)(2 * (gl->vpl_count + 1)) * sizeof(int));
     if (!scratch) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     alvis_interleave_assign(gl->vpls, gl->vpl_count, scratch, &gl->ilv);
-    free(scratch);
     gl->dealt = 0;
     gl->selected_serial = gl->content_serial;
     gl->share_selected = gl->share;
@@ -119,15 +129,11 @@ static alvis_status select_light(alvis_renderer *r, uint32_t l) {
  * strata and the visibility cache). */
 static alvis_status share_budget(alvis_renderer *r) {
     uint32_t n = r->sc.light_count;
-    alvis_light *ls = malloc((n ? n : 1) * sizeof *ls);
-    int *prev = malloc((n ? n : 1) * sizeof *prev), *dest = malloc((n ? n : 1) * sizeof *dest);
+    alvis_light *ls = alvis_gles__vpl_tmp(r, 1, (n ? n : 1) * sizeof *ls);
+    int *prev = alvis_gles__vpl_tmp(r, 2, (n ? n : 1) * sizeof *prev);
+    int *dest = alvis_gles__vpl_tmp(r, 3, (n ? n : 1) * sizeof *dest);
     int have_prev = r->p.vpl_position_mode == ALVIS_VPL_FIXED;
-    if (!ls || !prev || !dest) {
-        free(ls);
-        free(prev);
-        free(dest);
-        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    }
+    if (!ls || !prev || !dest) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     for (uint32_t l = 0; l < n; l++) {
         ls[l] = r->sc.lights[l].light;
         prev[l] = r->sc.lights[l].share_selected;
@@ -135,9 +141,6 @@ static alvis_status share_budget(alvis_renderer *r) {
     }
     alvis_vpl_share_budget(ls, (int)n, r->p.vpl_budget, 0, have_prev ? prev : NULL, dest);
     for (uint32_t l = 0; l < n; l++) r->sc.lights[l].share = dest[l];
-    free(ls);
-    free(prev);
-    free(dest);
     return ALVIS_OK;
 }
 
@@ -151,7 +154,7 @@ static alvis_status upload_merged(alvis_renderer *r) {
         mcap += (size_t)((r->sc.lights[l].vstats.base_x + 2) / 2) *
                 (size_t)((r->sc.lights[l].vstats.base_y + 2) / 2);
     int mtotal = 0;
-    alvis_vpl *merged = malloc(mcap * sizeof *merged);
+    alvis_vpl *merged = alvis_gles__vpl_tmp(r, 4, mcap * sizeof *merged);
     if (!merged) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     for (uint32_t l = 0; l < r->sc.light_count; l++) {
         alvis_gles_light *gl = &r->sc.lights[l];
@@ -162,11 +165,10 @@ static alvis_status upload_merged(alvis_renderer *r) {
         mtotal += gl->fvpl_count;
     }
     int chunks = mtotal > 0 ? (mtotal + ALVIS_GLES_F_CHUNK - 1) / ALVIS_GLES_F_CHUNK : 1;
-    float *cmp = calloc((size_t)chunks * ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
-    if (!cmp) {
-        free(merged);
-        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    }
+    size_t cmp_bytes = (size_t)chunks * ALVIS_GLES_COMPACT_VEC4 * 4 * sizeof(float);
+    float *cmp = alvis_gles__vpl_tmp(r, 5, cmp_bytes);
+    if (!cmp) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    memset(cmp, 0, cmp_bytes);
     for (int i = 0; i < mtotal; i++) {
         float *c = cmp + ((size_t)(i / ALVIS_GLES_F_CHUNK) * ALVIS_GLES_COMPACT_VEC4 +
                           (size_t)(i % ALVIS_GLES_F_CHUNK) * 3) * 4;
@@ -176,7 +178,6 @@ static alvis_status upload_merged(alvis_renderer *r) {
         c[7] = (float)merged[i].light;
         memcpy(c + 8, merged[i].rect, 16);
     }
-    free(merged);
     r->vpl.f_chunks = chunks;
     r->vpl.merged_total = mtotal;
     r->vpl.merged_bytes = (uint64_t)chunks * ALVIS_GLES_COMPACT_VEC4 * 16;
@@ -184,8 +185,8 @@ static alvis_status upload_merged(alvis_renderer *r) {
     glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_merged);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)chunks * ALVIS_GLES_COMPACT_VEC4 * 16, cmp,
                  GL_DYNAMIC_DRAW);
-    free(cmp);
-    return ALVIS_OK;
+    /* which records each merged VPL sums, for the GPU power path */
+    return alvis_gles__members_upload(r);
 }
 
 /* What the planner and the passes read of the records: the hash of what visibility depends
@@ -225,15 +226,12 @@ static alvis_status upload_records(alvis_renderer *r) {
     for (uint32_t l = 0; l < r->sc.light_count; l++) total += r->sc.lights[l].vpl_count;
     int subsets = r->p.tile_w * r->p.tile_h;
     size_t lights = r->sc.light_count ? r->sc.light_count : 1;
-    float *rec = malloc((size_t)(total + 1) * ALVIS_VPL_FLOATS * sizeof(float));
-    int32_t *rg = calloc(lights * (size_t)subsets * 4, sizeof(int32_t));
-    float *pw4 = calloc((size_t)ALVIS_GLES_COMPACT_VEC4 * 4, sizeof(float));
-    if (!rec || !rg || !pw4) {
-        free(rec);
-        free(rg);
-        free(pw4);
-        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    }
+    float *rec = alvis_gles__vpl_tmp(r, 6, (size_t)(total + 1) * ALVIS_VPL_FLOATS * sizeof(float));
+    int32_t *rg = alvis_gles__vpl_tmp(r, 7, lights * (size_t)subsets * 4 * sizeof(int32_t));
+    float *pw4 = alvis_gles__vpl_tmp(r, 8, (size_t)ALVIS_GLES_COMPACT_VEC4 * 4 * sizeof(float));
+    if (!rec || !rg || !pw4) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    memset(rg, 0, lights * (size_t)subsets * 4 * sizeof(int32_t));
+    memset(pw4, 0, (size_t)ALVIS_GLES_COMPACT_VEC4 * 4 * sizeof(float));
     int base = 0;
     for (uint32_t l = 0; l < r->sc.light_count; l++) {
         alvis_gles_light *gl = &r->sc.lights[l];
@@ -262,7 +260,6 @@ static alvis_status upload_records(alvis_renderer *r) {
     if (!r->vpl.ubo_power) glGenBuffers(1, &r->vpl.ubo_power);
     glBindBuffer(GL_UNIFORM_BUFFER, r->vpl.ubo_power);
     glBufferData(GL_UNIFORM_BUFFER, (GLsizeiptr)ALVIS_GLES_COMPACT_VEC4 * 16, pw4, GL_DYNAMIC_DRAW);
-    free(pw4);
     r->vpl.power_ok = total <= ALVIS_GLES_COMPACT_VEC4;
     if (!r->vpl.ssbo) glGenBuffers(1, &r->vpl.ssbo);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.ssbo);
@@ -275,8 +272,6 @@ static alvis_status upload_records(alvis_renderer *r) {
     r->vpl.bytes = (uint64_t)(total + 1) * ALVIS_VPL_FLOATS * 4 + (uint64_t)lights * (uint64_t)subsets * 16 +
                    (uint64_t)ALVIS_GLES_COMPACT_VEC4 * 16; /* and the powers' block */
     record_facts(r, rec, total);
-    free(rec);
-    free(rg);
     return ALVIS_OK;
 }
 
@@ -336,6 +331,21 @@ alvis_status alvis_gles__vpls_update(alvis_renderer *r, uint32_t reselect, int *
                                      uint32_t *skipped) {
     int any = 0;
     alvis_status st = ALVIS_OK;
+    if (reselect && alvis_gles__powers_eligible(r, reselect)) {
+        /* only fixed-strata texture lights have new content: their powers on the GPU, no
+         * readback, no selection, nothing allocated (pass_vpl_power.c) */
+        st = alvis_gles__powers_update(r, reselect);
+        if (st != ALVIS_OK) return st;
+        for (uint32_t l = 0; l < r->sc.light_count; l++)
+            *skipped += (uint32_t)r->sc.lights[l].vstats.dark_strata;
+        *reselected = 1;
+        upload_lights(r);
+        return alvis_gles__check("gles: VPL powers", r->err, sizeof r->err);
+    }
+    /* core's selection reads every light's image: the ones the GPU path left are read back
+     * (and selected again: their CPU records hold older powers) */
+    for (uint32_t l = 0; l < r->sc.light_count; l++)
+        if (r->sc.lights[l].image_stale) reselect |= light_bit(l);
     for (uint32_t l = 0; l < r->sc.light_count && st == ALVIS_OK; l++) {
         if (!(reselect & light_bit(l)) && r->sc.lights[l].vpls) continue;
         int copied = 0;
@@ -412,8 +422,16 @@ void alvis_gles__vpls_free(alvis_renderer *r) {
     glDeleteBuffers(1, &r->vpl.ubo_merged);
     glDeleteBuffers(1, &r->vpl.ubo_power);
     glDeleteBuffers(1, &r->vpl.ubo_lights);
+    glDeleteBuffers(1, &r->vpl.members);
     r->vpl.ssbo = r->vpl.ranges = r->vpl.ubo_merged = r->vpl.ubo_power = r->vpl.ubo_lights = 0;
+    r->vpl.members = 0;
+    r->vpl.members_ok = 0;
     r->vpl.bytes = r->vpl.merged_bytes = 0;
+    for (int k = 0; k < ALVIS_GLES_VPL_TMP; k++) {
+        free(r->vpl.tmp[k]);
+        r->vpl.tmp[k] = NULL;
+        r->vpl.tmp_cap[k] = 0;
+    }
     for (uint32_t i = 0; i < r->sc.light_count; i++) {
         alvis_gles_light *l = &r->sc.lights[i];
         glDeleteTextures(1, &l->small_tex);
@@ -423,6 +441,7 @@ void alvis_gles__vpls_free(alvis_renderer *r) {
         l->small_tex = l->small_fbo = 0;
         l->small_rgb = NULL;
         l->vpls = NULL;
+        l->image_stale = 0;
     }
 }
 

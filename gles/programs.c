@@ -65,6 +65,9 @@ static const program_def defs[ALVIS_GLES_P_COUNT] = {
     [ALVIS_GLES_P_DOWN] = {"downsample", "", 0, 0, FS_VS, alvis_shader_downsample_fs},
     [ALVIS_GLES_P_VOX_CS] = {"voxelize_cs", "", 0, 0, GL_COMPUTE_SHADER, alvis_shader_voxelize_cs, 0,
                              NULL},
+    /* the VPL powers of fixed strata from the light image (pass_light.c: no readback) */
+    [ALVIS_GLES_P_VPL_POWER] = {"vpl_power", "", 0, 0, GL_COMPUTE_SHADER, alvis_shader_vpl_power_cs, 0,
+                                NULL},
     [ALVIS_GLES_P_VOX_FS] = {"voxelize_fs", "", 0, 1, GL_VERTEX_SHADER, alvis_shader_voxelize_vs,
                              GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs},
 };
@@ -110,6 +113,7 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
         const char *name = d->name, *extra = "";
         if (d->fragment_only && !r->fragment_ssbo) continue;
         if (i == ALVIS_GLES_P_GATHER_INCR && !ALVIS_GLES_INCREMENTAL(r)) continue;
+        if (i == ALVIS_GLES_P_VPL_POWER && r->p.vpl_position_mode != ALVIS_VPL_FIXED) continue;
         if (i == ALVIS_GLES_P_GATHER_REFINE) {
             if (!r->ga.refine_steps) continue;
             extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";

@@ -53,6 +53,7 @@ typedef struct alvis_gles_light {
     GLuint small_fbo, small_tex; /* downsample target of the app's texture */
     int small_w, small_h;
     float *small_rgb;
+    int image_stale;            /* small_rgb predates the content (its powers came from the GPU) */
     uint64_t content_serial, selected_serial;
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
@@ -71,7 +72,7 @@ typedef struct alvis_gles_light {
 #define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
-    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR)
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(VPL_POWER)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
@@ -82,7 +83,8 @@ typedef enum alvis_gles_program_id {
 /* Every uniform any program sets, resolved once per program at link time (-1 where a
  * program does not have it: glUniform* ignores that location, as it ignores a name lookup
  * that fails). Arrays resolve to element 0 and are set with glUniform*v. */
-#define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_base) X(u_cache) \
+#define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_area) X(u_base) X(u_cache) \
+    X(u_count) X(u_first) X(u_step) \
     X(u_box_count) X(u_box_hi) X(u_box_lo) X(u_prev_g) \
     X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
     X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
@@ -170,6 +172,9 @@ typedef struct alvis_gles_target_features {
 } alvis_gles_target_features;
 
 /* The VPLs on the GPU (pass_light.c). */
+#define ALVIS_GLES_VPL_TMP 10
+#define ALVIS_GLES_POWERS_GPU 1 /* new content of a fixed-strata texture light: GPU powers */
+#define ALVIS_GLES_POWERS_CPU 2 /* always the readback and core's selection */
 typedef struct alvis_gles_vpls {
     GLuint ssbo, ranges;  /* records (ALVIS_VPL_FLOATS each); (light, subset) ranges + scale */
     GLuint ubo_merged;    /* merged VPLs for F, f_chunks chunks of ALVIS_GLES_F_CHUNK */
@@ -185,6 +190,15 @@ typedef struct alvis_gles_vpls {
     int dark;             /* VPLs of zero power this frame (fixed positions keep dark strata) */
     uint64_t hash;        /* of the VPL positions and subsets, after selection */
     double power;         /* sum of all VPL powers (0: an all-black light) */
+    /* the GPU power path (fixed strata, app textures): ALVIS_GLES_POWERS_*, decided at the
+     * first update (env ALVIS_VPL_POWERS=cpu: the readback path, for comparison) */
+    int powers;
+    GLuint members;       /* merged VPL j: first, count into the member list, then the list */
+    int members_ok;       /* the list matches alvis_vpl_merge's groups of this selection */
+    uint64_t gpu_updates, readbacks; /* counts (tests, measurement) */
+    /* the CPU path's working arrays, kept between updates (no heap churn per frame) */
+    void *tmp[ALVIS_GLES_VPL_TMP];
+    size_t tmp_cap[ALVIS_GLES_VPL_TMP];
 } alvis_gles_vpls;
 
 /* The voxel grid and the coarse classes (pass_voxels.c). */
@@ -293,6 +307,17 @@ void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer 
 alvis_status alvis_gles__vpls_update(alvis_renderer *r, uint32_t reselect, int *reselected,
                                      uint32_t *skipped);
 uint32_t alvis_gles__vpls_stale(const alvis_renderer *r);
+/* the app texture's downsample into gl->small_tex (no readback) */
+alvis_status alvis_gles__light_downsample(alvis_renderer *r, alvis_gles_light *gl);
+/* pass_vpl_power.c: the GPU power path. eligible: every light in reselect is a fixed-strata
+ * texture light whose selection stands (only its powers change); update: their powers on the
+ * GPU into the records, the powers' block and the merged VPLs; members_upload: which records
+ * each merged VPL sums (after a CPU selection); vpl_tmp: the CPU path's kept arrays (slot
+ * < ALVIS_GLES_VPL_TMP, grown to bytes, contents undefined). */
+int alvis_gles__powers_eligible(alvis_renderer *r, uint32_t reselect);
+alvis_status alvis_gles__powers_update(alvis_renderer *r, uint32_t reselect);
+alvis_status alvis_gles__members_upload(alvis_renderer *r);
+void *alvis_gles__vpl_tmp(alvis_renderer *r, int slot, size_t bytes);
 void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p);
 void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c);
 void alvis_gles__vpls_free(alvis_renderer *r);

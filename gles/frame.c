@@ -46,6 +46,8 @@ static void plan_input(const alvis_renderer *r, int w, int h, int targets_new,
     in->refine_steps = r->ga.refine_steps;
     in->incremental = ALVIS_GLES_INCREMENTAL(r);
     in->swept = -1; /* (after voxelizing) */
+    in->classes_done = r->vox.classes_ready;
+    in->classify_busy = alvis_gles__classify_busy(r);
     /* only a frame that voxelizes asks whether the static voxels still fit */
     in->static_voxels_match = in->visibility && in->has_dynamic && !in->no_skip &&
                               r->st.geometry_dirty && alvis_gles__voxels_static_match(r);
@@ -87,8 +89,8 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     r->st.gbuf_emitters = alvis_gles__gbuffer_draw(r, w, h, plan->keep_gbuffer);
     s->gbuffer_reused = plan->keep_gbuffer;
     alvis_gles__mark(r, timing, t, &s->ms_gbuffer);
-    if (plan->classify) {
-        alvis_status st = alvis_gles__classify(r);
+    if (plan->classify) { /* started on a worker (NO_SKIP: waited for) */
+        alvis_status st = alvis_gles__classify(r, plan->classify_wait);
         if (st != ALVIS_OK) return st;
     }
     s->classified = plan->classify;
@@ -132,15 +134,18 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     memset(&s, 0, sizeof s);
     if (!r) return ALVIS_E_ARGUMENT;
     if (!r->has_scene) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: no scene set");
+    alvis_status st;
     GLint maxdim = 0;
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxdim);
     if (w < 1 || h < 1 || w > maxdim || h > maxdim)
         return alvis_gles__fail(r, ALVIS_E_LIMIT, "gles: size %dx%d outside 1..%d", w, h, maxdim);
     default_state();
+    /* a background classification that finished: its classes uploaded (or discarded) */
+    st = alvis_gles__classify_poll(r);
+    if (st != ALVIS_OK) return st;
     /* the targets are made (or remade) after the VPL selection, when the memory plan knows
      * this frame's counts: a budget it cannot meet refuses before anything is allocated */
     int targets_new = alvis_gles__targets_stale(r, w, h);
-    alvis_status st;
     /* API hook: times only with ALVIS_FLAG_PROFILE (timer queries or glFinish, gles/api.c) */
     int timing = stats != NULL && (r->desc.flags & ALVIS_FLAG_PROFILE) != 0;
     double t, t_start;
@@ -201,6 +206,7 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     st = alvis_gles__check("gles: render", r->err, sizeof r->err);
     if (st != ALVIS_OK) return st;
     alvis_gles_plan_commit(&r->st, &in, &v, &plan);
+    r->vox.classes_ready = 0; /* the planner knows */
     /* the cache now holds this frame's visibility: what later moves are measured against */
     if (plan.cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan.cache == ALVIS_GLES_CACHE_REFINE ||
         plan.cache == ALVIS_GLES_CACHE_INCREMENTAL)

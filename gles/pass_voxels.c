@@ -126,6 +126,7 @@ alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mo
     g.words = r->vox.cpu_words;
     g.word_capacity = g.word_count;
     r->vox.grid = g;
+    r->vox.generation++; /* a classification of the grid before is stale */
     GLsizeiptr bytes = (GLsizeiptr)(g.word_count * 4);
     if (!r->vox.ssbo) glGenBuffers(1, &r->vox.ssbo);
     r->vox.bytes = (uint64_t)g.word_count * 4;
@@ -160,98 +161,230 @@ alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mo
     return alvis_gles__check("gles: voxelize", r->err, sizeof r->err);
 }
 
-typedef struct classify_job {
-    const alvis_renderer *r;
-    const alvis_light *lights;
-    size_t begin, end, words, unocc;
+/* ---- the coarse classes, off the render thread ----
+ * The frame the planner says classify maps the grid back (a few hundred KB) and starts a
+ * worker thread on its own copy of everything it reads (grid, lights, parameters) and writes
+ * (coarse flags, mask, classes); frames go on marching without classes. The start of each
+ * later frame polls it (alvis_gles__classify_poll): a finished job of the current grid
+ * (generation: voxelizations so far) has its classes uploaded, one of an older grid is
+ * discarded. The worker splits the cells over the cores as before, in slices, and stops
+ * between slices when destroy (or a newer job) cancels it. */
+typedef struct alvis_gles_classify_job {
+    pthread_t th;
+    int threaded;
+    pthread_mutex_t mu;
+    int done, cancel; /* under mu */
+    uint64_t generation;
+    alvis_voxel_grid grid; /* words: this job's copy */
+    alvis_coarse_grid coarse;
+    uint8_t *flags, *mask;
+    uint32_t *classes;
+    size_t cells, class_words, unocc, masked;
+    alvis_light lights[ALVIS_GLES_MAX_LIGHTS];
+    uint32_t light_count, cluster_count;
+    int kx, ky, factor;
     float eps;
     alvis_status st;
 } classify_job;
 
-static void *classify_run(void *arg) {
-    classify_job *j = arg;
-    const alvis_renderer *r = j->r;
-    j->st = alvis_coarse_classify_range(&r->vox.grid, &r->vox.coarse, j->lights, r->sc.light_count,
-                                        r->p.cluster_x, r->p.cluster_y, j->eps, r->vox.cell_mask,
-                                        j->begin, j->end, r->vox.classes, j->words, &j->unocc);
+typedef struct range_job {
+    classify_job *j;
+    size_t begin, end, unocc;
+    alvis_status st;
+} range_job;
+
+static int cancelled(classify_job *j) {
+    pthread_mutex_lock(&j->mu);
+    int c = j->cancel;
+    pthread_mutex_unlock(&j->mu);
+    return c;
+}
+
+/* a split point c must make c * cluster_count a multiple of 16 (neighbouring pairs share
+ * 32-bit class words) */
+static size_t aligned(const classify_job *j, size_t c) {
+    while (c < j->cells && (c * j->cluster_count) % 16) c++;
+    return c;
+}
+
+static void *range_run(void *arg) {
+    range_job *q = arg;
+    classify_job *j = q->j;
+    size_t slice = (q->end - q->begin) / 16 + 1;
+    for (size_t c = q->begin; c < q->end && q->st == ALVIS_OK;) {
+        size_t e = aligned(j, c + slice);
+        if (e > q->end) e = q->end;
+        size_t u = 0;
+        if (cancelled(j)) {
+            q->st = ALVIS_E_ARGUMENT; /* (discarded) */
+            break;
+        }
+        q->st = alvis_coarse_classify_range(&j->grid, &j->coarse, j->lights, j->light_count, j->kx,
+                                            j->ky, j->eps, j->mask, c, e, j->classes, j->class_words, &u);
+        q->unocc += u;
+        c = e;
+    }
     return NULL;
 }
 
-alvis_status alvis_gles__classify(alvis_renderer *r) {
-    /* the grid back from the GPU (a few hundred KB, only when geometry changed), then core's
-     * conservative classification, whose classes the gather reads */
+static void *classify_run(void *arg) {
+    classify_job *j = arg;
+    j->st = alvis_coarse_build(&j->grid, j->factor, j->flags, j->cells, &j->coarse);
+    if (j->st == ALVIS_OK) {
+        alvis_coarse_mask_near_occupied(&j->coarse, j->mask);
+        enum { MAX_JOBS = 16 };
+        long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+        int jobs = ncpu < 1 ? 1 : (ncpu > MAX_JOBS ? MAX_JOBS : (int)ncpu);
+        range_job q[MAX_JOBS];
+        pthread_t th[MAX_JOBS];
+        int started[MAX_JOBS];
+        size_t prev = 0;
+        for (int i = 0; i < jobs; i++) {
+            size_t end = i == jobs - 1 ? j->cells : aligned(j, j->cells * (size_t)(i + 1) / (size_t)jobs);
+            if (end < prev) end = prev;
+            q[i].j = j;
+            q[i].begin = prev;
+            q[i].end = end;
+            q[i].unocc = 0;
+            q[i].st = ALVIS_OK;
+            prev = end;
+            started[i] = i > 0 && pthread_create(&th[i], NULL, range_run, &q[i]) == 0;
+        }
+        for (int i = 0; i < jobs; i++)
+            if (!started[i]) range_run(&q[i]);
+        for (int i = 0; i < jobs; i++) {
+            if (started[i]) pthread_join(th[i], NULL);
+            j->unocc += q[i].unocc;
+            if (q[i].st != ALVIS_OK) j->st = q[i].st;
+        }
+        for (size_t c = 0; c < j->cells; c++) j->masked += j->mask[c] != 0;
+    }
+    pthread_mutex_lock(&j->mu);
+    j->done = 1;
+    pthread_mutex_unlock(&j->mu);
+    return NULL;
+}
+
+static void job_free(classify_job *j) {
+    if (!j) return;
+    pthread_mutex_destroy(&j->mu);
+    free(j->grid.words);
+    free(j->flags);
+    free(j->mask);
+    free(j->classes);
+    free(j);
+}
+
+/* Cancels and joins the running job (if any) and frees it. */
+static void job_stop(alvis_renderer *r) {
+    classify_job *j = r->vox.job;
+    if (!j) return;
+    pthread_mutex_lock(&j->mu);
+    j->cancel = 1;
+    pthread_mutex_unlock(&j->mu);
+    if (j->threaded) pthread_join(j->th, NULL);
+    job_free(j);
+    r->vox.job = NULL;
+}
+
+/* The job's classes become the gather's (its buffers move into r->vox). */
+static alvis_status job_install(alvis_renderer *r, classify_job *j) {
+    if (j->st != ALVIS_OK)
+        return alvis_gles__fail(r, j->st, "gles: coarse classes: %s", alvis_status_message(j->st));
+    free(r->vox.coarse_flags);
+    free(r->vox.cell_mask);
+    free(r->vox.classes);
+    r->vox.coarse_flags = j->flags;
+    r->vox.cell_mask = j->mask;
+    r->vox.classes = j->classes;
+    j->flags = j->mask = NULL;
+    j->classes = NULL;
+    r->vox.coarse = j->coarse;
+    r->vox.cluster_count = j->cluster_count;
+    r->vox.class_words = j->class_words;
+    r->vox.unoccluded_fraction = j->masked && j->cluster_count
+                                     ? (double)j->unocc / ((double)j->masked * (double)j->cluster_count)
+                                     : 0.0;
+    size_t words = j->class_words ? j->class_words : 1;
+    if (!r->vox.ssbo_classes) glGenBuffers(1, &r->vox.ssbo_classes);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo_classes);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(words * 4), r->vox.classes, GL_DYNAMIC_DRAW);
+    r->vox.class_bytes = (uint64_t)words * 4;
+    return alvis_gles__check("gles: classes", r->err, sizeof r->err);
+}
+
+alvis_status alvis_gles__classify_poll(alvis_renderer *r) {
+    classify_job *j = r->vox.job;
+    if (!j) return ALVIS_OK;
+    pthread_mutex_lock(&j->mu);
+    int done = j->done;
+    pthread_mutex_unlock(&j->mu);
+    if (!done) return ALVIS_OK;
+    if (j->threaded) pthread_join(j->th, NULL);
+    j->threaded = 0;
+    r->vox.job = NULL;
+    alvis_status st = ALVIS_OK;
+    if (j->generation == r->vox.generation) { /* else an older grid's: discarded */
+        st = job_install(r, j);
+        r->vox.classes_ready = st == ALVIS_OK;
+    }
+    job_free(j);
+    return st;
+}
+
+static classify_job *job_new(alvis_renderer *r) {
+    classify_job *j = calloc(1, sizeof *j);
+    if (!j) return NULL;
+    pthread_mutex_init(&j->mu, NULL);
+    j->generation = r->vox.generation;
+    j->grid = r->vox.grid;
+    j->factor = r->p.coarse_factor;
+    j->kx = r->p.cluster_x;
+    j->ky = r->p.cluster_y;
+    j->light_count = r->sc.light_count;
+    j->cluster_count = r->sc.light_count * (uint32_t)(j->kx * j->ky);
+    j->eps = ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell;
+    for (uint32_t l = 0; l < r->sc.light_count; l++) {
+        j->lights[l] = r->sc.lights[l].light;
+        j->lights[l].image = NULL; /* (geometry only; the image is the render thread's) */
+    }
+    j->cells = alvis_coarse_cell_count(&r->vox.grid, j->factor);
+    j->class_words = alvis_vis_class_words(j->cells, j->cluster_count ? j->cluster_count : 1);
+    j->grid.words = malloc(r->vox.grid.word_count * 4 + 4);
+    j->flags = malloc(j->cells ? j->cells : 1);
+    j->mask = malloc(j->cells ? j->cells : 1);
+    j->classes = calloc(j->class_words ? j->class_words : 1, 4);
+    if (!j->grid.words || !j->flags || !j->mask || !j->classes) {
+        job_free(j);
+        return NULL;
+    }
+    return j;
+}
+
+alvis_status alvis_gles__classify(alvis_renderer *r, int wait) {
+    job_stop(r); /* an older grid's (the planner waits for it; NO_SKIP does not) */
+    classify_job *j = job_new(r);
+    if (!j) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo);
     const void *m = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0,
                                      (GLsizeiptr)(r->vox.grid.word_count * 4), GL_MAP_READ_BIT);
-    if (!m) return alvis_gles__fail(r, ALVIS_E_GL, "gles: cannot map the voxel grid");
-    memcpy(r->vox.cpu_words, m, r->vox.grid.word_count * 4);
+    if (!m) {
+        job_free(j);
+        return alvis_gles__fail(r, ALVIS_E_GL, "gles: cannot map the voxel grid");
+    }
+    memcpy(j->grid.words, m, r->vox.grid.word_count * 4);
     glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
-    size_t cells = alvis_coarse_cell_count(&r->vox.grid, r->p.coarse_factor);
-    free(r->vox.coarse_flags);
-    free(r->vox.cell_mask);
-    r->vox.coarse_flags = malloc(cells ? cells : 1);
-    r->vox.cell_mask = malloc(cells ? cells : 1);
-    if (!r->vox.coarse_flags || !r->vox.cell_mask)
-        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    alvis_status st = alvis_coarse_build(&r->vox.grid, r->p.coarse_factor, r->vox.coarse_flags, cells,
-                                         &r->vox.coarse);
-    if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse grid: %s", alvis_status_message(st));
-    alvis_coarse_mask_near_occupied(&r->vox.coarse, r->vox.cell_mask);
-    int kx = r->p.cluster_x, ky = r->p.cluster_y;
-    r->vox.cluster_count = r->sc.light_count * (uint32_t)(kx * ky);
-    size_t words = alvis_vis_class_words(cells, r->vox.cluster_count ? r->vox.cluster_count : 1);
-    free(r->vox.classes);
-    r->vox.classes = calloc(words ? words : 1, 4);
-    if (!r->vox.classes) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    alvis_light lights[ALVIS_GLES_MAX_LIGHTS];
-    for (uint32_t l = 0; l < r->sc.light_count; l++) lights[l] = r->sc.lights[l].light;
-    size_t unocc = 0;
-    float eps = ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell;
-    /* cell ranges over the cores; a split point c must make c * cluster_count a multiple of 16
-     * (neighbouring pairs share 32-bit class words) */
-    enum { MAX_JOBS = 16 };
-    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    int jobs = ncpu < 1 ? 1 : (ncpu > MAX_JOBS ? MAX_JOBS : (int)ncpu);
-    classify_job job[MAX_JOBS];
-    pthread_t th[MAX_JOBS];
-    int started[MAX_JOBS];
-    size_t prev = 0;
-    for (int i = 0; i < jobs; i++) {
-        size_t end = i == jobs - 1 ? cells : cells * (size_t)(i + 1) / (size_t)jobs;
-        while (end < cells && (end * r->vox.cluster_count) % 16) end++;
-        if (end < prev) end = prev;
-        job[i].r = r;
-        job[i].lights = lights;
-        job[i].begin = prev;
-        job[i].end = end;
-        job[i].words = words;
-        job[i].unocc = 0;
-        job[i].eps = eps;
-        job[i].st = ALVIS_OK;
-        prev = end;
-        started[i] = i > 0 && pthread_create(&th[i], NULL, classify_run, &job[i]) == 0;
-    }
-    for (int i = 0; i < jobs; i++)
-        if (!started[i]) classify_run(&job[i]);
-    st = ALVIS_OK;
-    for (int i = 0; i < jobs; i++) {
-        if (started[i]) pthread_join(th[i], NULL);
-        unocc += job[i].unocc;
-        if (job[i].st != ALVIS_OK) st = job[i].st;
-    }
-    if (st != ALVIS_OK) return alvis_gles__fail(r, st, "gles: coarse classes: %s", alvis_status_message(st));
-    size_t masked = 0;
-    for (size_t c = 0; c < cells; c++) masked += r->vox.cell_mask[c] != 0;
-    r->vox.unoccluded_fraction = masked && r->vox.cluster_count
-                                 ? (double)unocc / ((double)masked * (double)r->vox.cluster_count)
-                                 : 0.0;
-    if (!r->vox.ssbo_classes) glGenBuffers(1, &r->vox.ssbo_classes);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vox.ssbo_classes);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((words ? words : 1) * 4), r->vox.classes,
-                 GL_DYNAMIC_DRAW);
-    r->vox.class_bytes = (uint64_t)(words ? words : 1) * 4;
-    return alvis_gles__check("gles: classes", r->err, sizeof r->err);
+    j->grid.word_capacity = r->vox.grid.word_count;
+    r->vox.job = j;
+    j->threaded = !wait && pthread_create(&j->th, NULL, classify_run, j) == 0;
+    if (!j->threaded) classify_run(j);
+    if (!wait) return ALVIS_OK;
+    alvis_status st = alvis_gles__classify_poll(r);
+    r->vox.classes_ready = 0; /* (used this frame: the planner's commit marks them current) */
+    return st;
 }
+
+int alvis_gles__classify_busy(const alvis_renderer *r) { return r->vox.job != NULL; }
 
 alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,
                                      alvis_voxel_grid *grid) {
@@ -273,6 +406,8 @@ alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t c
 
 /* The grids' buffers and the classification's CPU copies. */
 void alvis_gles__voxels_free(alvis_renderer *r) {
+    job_stop(r); /* joins the worker */
+    r->vox.classes_ready = 0;
     glDeleteBuffers(1, &r->vox.ssbo);
     glDeleteBuffers(1, &r->vox.ssbo_static);
     glDeleteBuffers(1, &r->vox.ssbo_classes);

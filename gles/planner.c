@@ -84,19 +84,27 @@ void alvis_gles_plan_gather(const alvis_gles_plan_state *st, const alvis_gles_pl
                  : plan->cache == ALVIS_GLES_CACHE_CACHED ? 0.0
                  : plan->cache == ALVIS_GLES_CACHE_REFINE ? 1.0 / (double)plan->refine
                                                           : 1.0;
+    /* The classification runs on a worker thread (pass_voxels.c): the frame that starts it and
+     * the ones after march without classes (the same image: classes only skip steps) until
+     * its classes are uploaded at the start of a later frame (classes_done). NO_SKIP waits. */
     int voxelized = plan->voxelize != ALVIS_GLES_VOX_NONE;
-    int dirty = voxelized || st->classes_dirty;
+    int dirty = voxelized || (st->classes_dirty && !in->classes_done);
+    int pending = !voxelized && st->classes_pending && !in->classes_done;
     double marched = voxelized ? 0.0 : st->march_work;
-    plan->classify = plan->classify_deferred = 0;
-    if (vis && in->coarse && (dirty || !skip)) {
-        if (!skip || (plan->work > 0.0 && marched + plan->work >= ALVIS_GLES_CLASSIFY_AFTER - 1e-9))
+    plan->classify = plan->classify_deferred = plan->classify_wait = 0;
+    if (vis && in->coarse && (dirty || !skip) && !pending) {
+        int due = !skip || (plan->work > 0.0 && marched + plan->work >= ALVIS_GLES_CLASSIFY_AFTER - 1e-9);
+        if (due && (!skip || !in->classify_busy)) {
             plan->classify = 1;
-        else if (plan->work > 0.0)
-            plan->classify_deferred = 1;
+            plan->classify_wait = !skip;
+        } else if (plan->work > 0.0) {
+            plan->classify_deferred = 1; /* (or an older grid's classification still runs) */
+        }
     }
-    plan->use_classes = vis && in->coarse && (plan->classify || !dirty);
+    plan->use_classes = vis && in->coarse && (plan->classify_wait || !dirty);
     /* (an incremental frame follows a move, so its classes are only current if built now) */
-    if (plan->cache == ALVIS_GLES_CACHE_INCREMENTAL) plan->use_classes = vis && in->coarse && plan->classify;
+    if (plan->cache == ALVIS_GLES_CACHE_INCREMENTAL)
+        plan->use_classes = vis && in->coarse && plan->classify_wait;
     plan->refine_total = plan->refine ? plan->refine : 1;
     plan->refine_done = !plan->refine ? 1
                         : plan->cache == ALVIS_GLES_CACHE_REFINE ? plan->refine_step + 1
@@ -106,9 +114,11 @@ void alvis_gles_plan_gather(const alvis_gles_plan_state *st, const alvis_gles_pl
 void alvis_gles_plan_commit(alvis_gles_plan_state *st, const alvis_gles_plan_input *in,
                             const alvis_gles_plan_vpls *v, const alvis_gles_plan *plan) {
     if (plan->reuse) return;
+    if (in->classes_done) st->classes_dirty = st->classes_pending = 0;
     if (plan->voxelize != ALVIS_GLES_VOX_NONE) {
         st->geometry_dirty = 0;
         st->classes_dirty = 1;
+        st->classes_pending = 0; /* a result for the old grid is discarded */
         st->march_work = 0.0;
     }
     st->gbuf_valid = 1;
@@ -119,7 +129,8 @@ void alvis_gles_plan_commit(alvis_gles_plan_state *st, const alvis_gles_plan_inp
     st->last_geometry = in->geometry;
     st->last_vpl_hash = v->hash;
     st->frames_done++;
-    if (plan->classify) st->classes_dirty = 0;
+    if (plan->classify && plan->classify_wait) st->classes_dirty = 0;
+    else if (plan->classify) st->classes_pending = 1;
     st->march_work += plan->work;
     if (plan->cache == ALVIS_GLES_CACHE_MARCH) st->vis_valid = 0; /* its bits were overwritten */
     if (plan->cache == ALVIS_GLES_CACHE_REFINE) st->refine_have = plan->refine_step + 1;

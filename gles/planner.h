@@ -51,6 +51,7 @@ typedef struct alvis_gles_plan_state {
     uint64_t gbuf_camera, gbuf_geometry;
     /* voxels and classes */
     int geometry_dirty, classes_dirty;
+    int classes_pending; /* a classification of this grid runs off the render thread */
     double march_work; /* full gathers marched since the last voxelization (classes pay later) */
     /* the visibility cache */
     int vis_valid;
@@ -70,6 +71,9 @@ typedef struct alvis_gles_plan_input {
     uint32_t stale_lights;   /* bit l: light l's content changed since its VPLs were selected */
     int has_dynamic;         /* the scene has dynamic meshes (their voxels go on top) */
     int static_voxels_match; /* the kept static voxels fit this grid and the static transforms */
+    int classes_done;        /* the background classification of the current grid finished and
+                                its classes were uploaded (before this frame's passes) */
+    int classify_busy;       /* a classification (of an older grid) still runs */
     /* parameters */
     int no_skip;             /* ALVIS_FLAG_NO_SKIP: do everything every frame */
     int visibility;          /* voxel visibility on */
@@ -104,7 +108,9 @@ typedef struct alvis_gles_plan {
     alvis_gles_cache_mode fcache; /* the F samples' factor cache: MARCH, MARCH_WRITE or CACHED */
     int refine;           /* K of this frame (0: off) */
     int refine_step;      /* the step this frame marches (REFINE), steps the cache holds */
-    int classify;         /* build the coarse classes this frame */
+    int classify;         /* start building the coarse classes (on a worker thread; frames march
+                             without them until they are done) */
+    int classify_wait;    /* ... and wait for them: this frame uses them (NO_SKIP) */
     int classify_deferred;
     int use_classes;      /* the gather skips UNOCCLUDED pairs (classes current) */
     double work;          /* full marches this frame does (classification's budget) */

@@ -221,6 +221,12 @@ typedef struct alvis_gles_voxels {
     double unoccluded_fraction;
     GLuint ssbo_classes;
     uint64_t class_bytes;
+    /* the classification off the render thread (pass_voxels.c): the running job, the
+     * voxelizations so far (a job of an older grid is discarded), classes uploaded by a
+     * poll that the planner has not yet been told of */
+    struct alvis_gles_classify_job *job;
+    uint64_t generation;
+    int classes_ready;
     /* the occupancy levels the gather marches over (pass_voxel_levels.c: its own program and
      * buffer, created and destroyed with the renderer, built after each voxelization) */
     alvis_gles_voxel_levels levels;
@@ -331,7 +337,12 @@ alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */
 alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
 int alvis_gles__voxels_static_match(const alvis_renderer *r);
-alvis_status alvis_gles__classify(alvis_renderer *r);
+/* starts the classification of the current grid on a worker thread (wait: and waits for it,
+ * its classes current when it returns); poll (at the start of a frame): a finished job's
+ * classes are uploaded (vox.classes_ready) or discarded (an older grid's); busy: one runs */
+alvis_status alvis_gles__classify(alvis_renderer *r, int wait);
+alvis_status alvis_gles__classify_poll(alvis_renderer *r);
+int alvis_gles__classify_busy(const alvis_renderer *r);
 void alvis_gles__voxels_free(alvis_renderer *r);
 /* Testing aid: the current GPU voxel grid words (and its geometry in *grid, words = dest). */
 alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,

@@ -14,6 +14,10 @@ typedef struct sim {
     alvis_gles_plan_input in;
     alvis_gles_plan_vpls v;
     alvis_gles_plan plan;
+    /* the background classification (pass_voxels.c): frames until it finishes (-1: none),
+     * how long one takes (1: done by the next frame), whether its grid has been voxelized
+     * since (the renderer then discards it: no classes_done) */
+    int job, job_len, job_stale;
 } sim;
 
 /* a renderer after set_scene: every serial new, geometry to voxelize; one light, fixed VPLs
@@ -32,18 +36,34 @@ static void sim_init(sim *s) {
     s->v.power_ok = 1;
     s->v.total = 256;
     s->v.hash = 100;
+    s->job = -1;
+    s->job_len = 1;
 }
 
 /* one frame: plan it, "render" it, commit (the G-buffer pass drew one emitter; the VPLs the
  * frame reselected are no longer stale; voxelizing cleans the geometry) */
 static const alvis_gles_plan *frame(sim *s) {
+    /* the frame's start polls the job: a finished one of the current grid is uploaded (and
+     * stays news for the planner until a frame that is not a reuse commits it) */
+    if (s->job == 0) {
+        s->in.classes_done = s->in.classes_done || !s->job_stale;
+        s->job = -1;
+    }
+    s->in.classify_busy = s->job > 0;
     alvis_gles_plan_frame(&s->st, &s->in, &s->plan);
     if (!s->plan.reuse) {
         alvis_gles_plan_gather(&s->st, &s->in, &s->v, &s->plan);
         alvis_gles_plan_commit(&s->st, &s->in, &s->v, &s->plan);
         s->st.gbuf_emitters = 1;
         s->in.stale_lights &= ~s->plan.reselect;
+        s->in.classes_done = 0;
+        if (s->plan.voxelize != ALVIS_GLES_VOX_NONE) s->job_stale = 1;
+        if (s->plan.classify && !s->plan.classify_wait) {
+            s->job = s->job_len; /* (a running one is cancelled first) */
+            s->job_stale = 0;
+        }
     }
+    if (s->job > 0) s->job--;
     s->in.targets_new = 0;
     s->v.storage_new = 0;
     return &s->plan;
@@ -116,10 +136,10 @@ static void test_row_classification(void) {
     CHECK(!p->classify && p->classify_deferred);
     move_camera(&s);
     p = frame(&s);
-    CHECK(p->classify && !p->classify_deferred); /* the third march */
+    CHECK(p->classify && !p->classify_wait && !p->classify_deferred); /* the third march starts it */
     move_camera(&s);
     p = frame(&s);
-    CHECK(!p->classify && !p->classify_deferred); /* classes current */
+    CHECK(!p->classify && !p->classify_deferred); /* classes current (done in the background) */
     move_geometry(&s);                            /* a new geometry starts over */
     CHECK(!frame(&s)->classify);
     /* cached frames march nothing: never classified by them */
@@ -140,10 +160,42 @@ static void test_row_classification(void) {
         if (frame(&s)->classify) classified_at = f;
     }
     CHECK(classified_at == 11);
-    /* NO_SKIP classifies every frame */
+    /* NO_SKIP classifies every frame, and waits for it */
     sim_init(&s);
     s.in.no_skip = 1;
-    CHECK(frame(&s)->classify && frame(&s)->classify);
+    CHECK(frame(&s)->classify && s.plan.classify_wait && frame(&s)->classify && s.plan.classify_wait);
+    /* a classification of 3 frames: started once, none while it runs, then current */
+    sim_init(&s);
+    s.in.vis_cache = 0;
+    s.job_len = 3;
+    int started = 0;
+    for (int f = 0; f < 6; f++) { /* started at the third, delivered at the sixth */
+        move_camera(&s);
+        started += frame(&s)->classify;
+    }
+    CHECK(started == 1 && !s.plan.classify && !s.st.classes_dirty);
+    /* the geometry changes while it runs: its result is discarded; the new grid's third march
+     * waits (deferred) while the old job still runs, and starts the frame after it ends */
+    sim_init(&s);
+    s.in.vis_cache = 0;
+    s.job_len = 6;
+    for (int f = 0; f < 3; f++) {
+        move_camera(&s);
+        frame(&s);
+    }
+    CHECK(s.plan.classify && s.job > 0);
+    move_geometry(&s);
+    int at = -1, deferred_busy = 0;
+    for (int f = 0; f < 10 && at < 0; f++) {
+        move_camera(&s);
+        p = frame(&s);
+        CHECK(!p->use_classes);
+        if (p->classify) at = f;
+        deferred_busy += f >= 2 && p->classify_deferred && s.in.classify_busy;
+    }
+    /* the old job runs until the start of the new grid's sixth frame: its third, fourth and
+     * fifth are due but wait */
+    CHECK(at == 5 && deferred_busy == 3);
 }
 
 /* Row "fine marches of UNOCCLUDED pairs": the gather skips them whenever the classes are
@@ -156,7 +208,9 @@ static void test_row_unoccluded_pairs(void) {
     move_camera(&s);
     CHECK(!frame(&s)->use_classes);
     move_camera(&s);
-    CHECK(frame(&s)->use_classes); /* classified this frame */
+    CHECK(!frame(&s)->use_classes); /* started this frame, off the render thread */
+    move_camera(&s);
+    CHECK(frame(&s)->use_classes);  /* uploaded at this frame's start */
     move_camera(&s);
     CHECK(frame(&s)->use_classes);
     move_geometry(&s);
@@ -405,8 +459,9 @@ static void test_row_incremental(void) {
     s.in.vis_cache = 1;
     move_geometry(&s);
     CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH_WRITE);
-    /* current classes: the camera marches three times; then a move makes them stale */
-    for (int i = 0; i < 3; i++) {
+    /* current classes: the camera marches three times (and one more frame for the job);
+     * then a move makes them stale */
+    for (int i = 0; i < 4; i++) {
         move_camera(&s);
         frame(&s);
     }

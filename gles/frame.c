@@ -1,4 +1,5 @@
 /* alvis gles: one frame (alvis_renderer_render): the planner says what it does, the passes do it. */
+#include <stdlib.h>
 #include <string.h>
 
 #include <GLES3/gl31.h>
@@ -27,9 +28,14 @@ static void default_state(void) {
 }
 
 /* What changed since the last frame, and the parameters, for the planner. */
-static void plan_input(const alvis_renderer *r, int w, int h, int targets_new,
+static void plan_input(alvis_renderer *r, int w, int h, int targets_new,
                        alvis_gles_plan_input *in) {
     memset(in, 0, sizeof *in);
+    if (!r->vox.classify_mode) { /* once per renderer: ALVIS_CLASSIFY=inline, the old way */
+        const char *e = getenv("ALVIS_CLASSIFY");
+        r->vox.classify_mode = e && !strcmp(e, "inline") ? 2 : 1;
+    }
+    in->classify_inline = r->vox.classify_mode == 2;
     in->camera = r->camera_serial;
     in->geometry = r->geometry_serial;
     in->light = r->light_serial;

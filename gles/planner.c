@@ -86,7 +86,8 @@ void alvis_gles_plan_gather(const alvis_gles_plan_state *st, const alvis_gles_pl
                                                           : 1.0;
     /* The classification runs on a worker thread (pass_voxels.c): the frame that starts it and
      * the ones after march without classes (the same image: classes only skip steps) until
-     * its classes are uploaded at the start of a later frame (classes_done). NO_SKIP waits. */
+     * its classes are uploaded at the start of a later frame (classes_done). NO_SKIP and
+     * ALVIS_CLASSIFY=inline wait. */
     int voxelized = plan->voxelize != ALVIS_GLES_VOX_NONE;
     int dirty = voxelized || (st->classes_dirty && !in->classes_done);
     int pending = !voxelized && st->classes_pending && !in->classes_done;
@@ -94,9 +95,10 @@ void alvis_gles_plan_gather(const alvis_gles_plan_state *st, const alvis_gles_pl
     plan->classify = plan->classify_deferred = plan->classify_wait = 0;
     if (vis && in->coarse && (dirty || !skip) && !pending) {
         int due = !skip || (plan->work > 0.0 && marched + plan->work >= ALVIS_GLES_CLASSIFY_AFTER - 1e-9);
-        if (due && (!skip || !in->classify_busy)) {
+        int wait = !skip || in->classify_inline;
+        if (due && (wait || !in->classify_busy)) {
             plan->classify = 1;
-            plan->classify_wait = !skip;
+            plan->classify_wait = wait;
         } else if (plan->work > 0.0) {
             plan->classify_deferred = 1; /* (or an older grid's classification still runs) */
         }

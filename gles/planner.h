@@ -74,6 +74,8 @@ typedef struct alvis_gles_plan_input {
     int classes_done;        /* the background classification of the current grid finished and
                                 its classes were uploaded (before this frame's passes) */
     int classify_busy;       /* a classification (of an older grid) still runs */
+    int classify_inline;     /* wait for every classification (ALVIS_CLASSIFY=inline: the old
+                                behaviour, for comparison) */
     /* parameters */
     int no_skip;             /* ALVIS_FLAG_NO_SKIP: do everything every frame */
     int visibility;          /* voxel visibility on */

@@ -227,6 +227,7 @@ typedef struct alvis_gles_voxels {
     struct alvis_gles_classify_job *job;
     uint64_t generation;
     int classes_ready;
+    int classify_mode; /* 1: background, 2: inline (env ALVIS_CLASSIFY=inline); 0: not read yet */
     /* the occupancy levels the gather marches over (pass_voxel_levels.c: its own program and
      * buffer, created and destroyed with the renderer, built after each voxelization) */
     alvis_gles_voxel_levels levels;

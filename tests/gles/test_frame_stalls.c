@@ -204,8 +204,10 @@ static void test_classify_background(void) {
     alvis_renderer *none = make(s, &d);
     d.flags = ALVIS_FLAG_NO_SKIP;
     alvis_renderer *inl = make(s, &d);
-    CHECK(r && none && inl);
-    if (!r || !none || !inl) return;
+    d.flags = 0;
+    alvis_renderer *old = make(s, &d); /* ALVIS_CLASSIFY=inline: the render thread waits */
+    CHECK(r && none && inl && old);
+    if (!r || !none || !inl || !old) return;
     const int w = 64, h = 48, frames = 6;
     int started = -1, bad = 0;
     double frac[6] = {0};
@@ -214,9 +216,16 @@ static void test_classify_background(void) {
         orbit(r, s, f);
         orbit(none, s, f);
         orbit(inl, s, f);
-        alvis_frame_stats st;
+        orbit(old, s, f);
+        alvis_frame_stats st, so;
         float *a = render(r, w, h, &st), *b = render(none, w, h, NULL), *c = render(inl, w, h, NULL);
-        CHECK(a && b && c);
+        if (f == 0) setenv("ALVIS_CLASSIFY", "inline", 1); /* (read at old's first frame) */
+        float *o = render(old, w, h, &so);
+        if (f == 0) unsetenv("ALVIS_CLASSIFY");
+        CHECK(a && b && c && o);
+        /* inline: the classes in use in the frame that builds them */
+        if (f == 2) CHECK(so.classified && so.coarse_unoccluded_fraction > 0.0);
+        if (a && o) CHECK(!memcmp(a, o, (size_t)w * h * 12));
         if (st.classified && started < 0) started = f;
         frac[f] = st.coarse_unoccluded_fraction;
         double mean = 0.0, e1 = a && b ? max_rel(a, b, (size_t)w * h * 3, &mean) : 1.0;
@@ -227,6 +236,7 @@ static void test_classify_background(void) {
         free(a);
         free(b);
         free(c);
+        free(o);
     }
     CHECK(bad == 0);
     /* started at the third march, without its classes in that frame; there the next */
@@ -234,6 +244,7 @@ static void test_classify_background(void) {
     alvis_renderer_destroy(r);
     alvis_renderer_destroy(none);
     alvis_renderer_destroy(inl);
+    alvis_renderer_destroy(old);
 }
 
 /* The geometry changes while a classification runs (a fine grid: it takes a few frames): its

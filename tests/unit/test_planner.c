@@ -164,6 +164,15 @@ static void test_row_classification(void) {
     sim_init(&s);
     s.in.no_skip = 1;
     CHECK(frame(&s)->classify && s.plan.classify_wait && frame(&s)->classify && s.plan.classify_wait);
+    /* ALVIS_CLASSIFY=inline: the third march classifies and waits, its classes in use */
+    sim_init(&s);
+    s.in.vis_cache = 0;
+    s.in.classify_inline = 1;
+    for (int f = 0; f < 3; f++) {
+        move_camera(&s);
+        p = frame(&s);
+    }
+    CHECK(p->classify && p->classify_wait && p->use_classes);
     /* a classification of 3 frames: started once, none while it runs, then current */
     sim_init(&s);
     s.in.vis_cache = 0;

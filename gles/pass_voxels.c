@@ -1,6 +1,7 @@
 /* alvis gles: the voxel grid (GPU voxelizers; the static meshes' voxels kept while only
  * dynamic meshes move) and the coarse classes (core on the CPU, over threads, from a readback). */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* SCHED_IDLE */
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -184,8 +185,23 @@ typedef struct alvis_gles_classify_job {
     uint32_t light_count, cluster_count;
     int kx, ky, factor;
     float eps;
+    int background; /* off the render thread: idle priority, one core left to the frames */
     alvis_status st;
 } classify_job;
+
+/* A background job's threads run at idle priority (Linux; elsewhere as they are), so the
+ * frames the render thread draws meanwhile keep the cores they had. */
+static void idle_priority(const classify_job *j) {
+#ifdef SCHED_IDLE
+    if (j->background) {
+        struct sched_param sp;
+        memset(&sp, 0, sizeof sp);
+        sched_setscheduler(0, SCHED_IDLE, &sp); /* (the calling thread; failure: as it was) */
+    }
+#else
+    (void)j;
+#endif
+}
 
 typedef struct range_job {
     classify_job *j;
@@ -210,6 +226,7 @@ static size_t aligned(const classify_job *j, size_t c) {
 static void *range_run(void *arg) {
     range_job *q = arg;
     classify_job *j = q->j;
+    idle_priority(j);
     size_t slice = (q->end - q->begin) / 16 + 1;
     for (size_t c = q->begin; c < q->end && q->st == ALVIS_OK;) {
         size_t e = aligned(j, c + slice);
@@ -229,11 +246,13 @@ static void *range_run(void *arg) {
 
 static void *classify_run(void *arg) {
     classify_job *j = arg;
+    idle_priority(j);
     j->st = alvis_coarse_build(&j->grid, j->factor, j->flags, j->cells, &j->coarse);
     if (j->st == ALVIS_OK) {
         alvis_coarse_mask_near_occupied(&j->coarse, j->mask);
         enum { MAX_JOBS = 16 };
         long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+        if (j->background && ncpu > 1) ncpu--;
         int jobs = ncpu < 1 ? 1 : (ncpu > MAX_JOBS ? MAX_JOBS : (int)ncpu);
         range_job q[MAX_JOBS];
         pthread_t th[MAX_JOBS];
@@ -376,6 +395,7 @@ alvis_status alvis_gles__classify(alvis_renderer *r, int wait) {
     glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
     j->grid.word_capacity = r->vox.grid.word_count;
     r->vox.job = j;
+    j->background = !wait;
     j->threaded = !wait && pthread_create(&j->th, NULL, classify_run, j) == 0;
     if (!j->threaded) classify_run(j);
     if (!wait) return ALVIS_OK;

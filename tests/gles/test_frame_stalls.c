@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <GLES3/gl31.h>
 
@@ -189,6 +190,21 @@ static void test_gpu_powers_two_lights(void) {
 
 /* ---- the classification off the render thread ---- */
 
+static void sleep_ms(long ms) {
+    struct timespec t = {ms / 1000, (ms % 1000) * 1000000L};
+    nanosleep(&t, NULL);
+}
+
+/* Until r's running classification has been polled (frames that change nothing: reused, but
+ * polled at their start), at most 300 s (a sanitizer build is slow). */
+static void wait_classes(alvis_renderer *r, int w, int h) {
+    for (int i = 0; i < 30000 && r->vox.job; i++) {
+        sleep_ms(10);
+        CHECK(alvis_renderer_render(r, 0, 0, 0, w, h, NULL) == ALVIS_OK);
+    }
+    CHECK(r->vox.job == NULL);
+}
+
 static void orbit(alvis_renderer *r, const alvis_scene *s, int f) {
     alvis_camera cam = s->camera;
     cam.world[12] += 0.05f * (float)f;
@@ -237,9 +253,11 @@ static void test_classify_background(void) {
         free(b);
         free(c);
         free(o);
+        if (f == 2) wait_classes(r, w, h); /* (however slow the worker: a sanitizer build) */
     }
     CHECK(bad == 0);
-    /* started at the third march, without its classes in that frame; there the next */
+    /* started at the third march, without its classes in that frame; there the next (the
+     * test waited for the worker) */
     CHECK(started == 2 && frac[2] == 0.0 && frac[3] > 0.0);
     alvis_renderer_destroy(r);
     alvis_renderer_destroy(none);
@@ -262,8 +280,10 @@ static void test_classify_stale(void) {
     if (!r || !none) return;
     const int w = 32, h = 24;
     int bad = 0, overlapped = 0, after = -1, f = 0;
-    /* until classes are in use and 3 frames more (at most 80 frames) */
-    for (f = 0; f < 80 && (after < 0 || f < after + 3); f++) {
+    /* until classes are in use and 3 frames more (at most 2000 frames; while a classification
+     * runs the frames are spaced 20 ms, so a slow build gets there too) */
+    for (f = 0; f < 2000 && (after < 0 || f < after + 3); f++) {
+        if (f > 3 && r->vox.job) sleep_ms(20);
         orbit(r, s, f);
         orbit(none, s, f);
         if (f == 3) { /* right after the start (frame 2) */

@@ -148,6 +148,8 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     default_state();
     /* a background classification that finished: its classes uploaded (or discarded) */
     st = alvis_gles__classify_poll(r);
+    /* the GPU's light totals of the last video frame, if ready: do the budget shares move? */
+    if (st == ALVIS_OK) st = alvis_gles__powers_check(r);
     if (st != ALVIS_OK) return st;
     /* the targets are made (or remade) after the VPL selection, when the memory plan knows
      * this frame's counts: a budget it cannot meet refuses before anything is allocated */

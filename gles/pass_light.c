@@ -119,6 +119,7 @@ static alvis_status select_light(alvis_renderer *r, uint32_t l) {
     if (!scratch) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     alvis_interleave_assign(gl->vpls, gl->vpl_count, scratch, &gl->ilv);
     gl->dealt = 0;
+    gl->force_cpu = 0;
     gl->selected_serial = gl->content_serial;
     gl->share_selected = gl->share;
     return ALVIS_OK;
@@ -423,6 +424,7 @@ void alvis_gles__vpls_free(alvis_renderer *r) {
     glDeleteBuffers(1, &r->vpl.ubo_power);
     glDeleteBuffers(1, &r->vpl.ubo_lights);
     glDeleteBuffers(1, &r->vpl.members);
+    alvis_gles__powers_free(r);
     r->vpl.ssbo = r->vpl.ranges = r->vpl.ubo_merged = r->vpl.ubo_power = r->vpl.ubo_lights = 0;
     r->vpl.members = 0;
     r->vpl.members_ok = 0;
@@ -441,7 +443,7 @@ void alvis_gles__vpls_free(alvis_renderer *r) {
         l->small_tex = l->small_fbo = 0;
         l->small_rgb = NULL;
         l->vpls = NULL;
-        l->image_stale = 0;
+        l->image_stale = l->force_cpu = 0;
     }
 }
 

@@ -96,7 +96,7 @@ int alvis_gles__powers_eligible(alvis_renderer *r, uint32_t reselect) {
         int whole = gl->vpls && gl->vpl_count > 0 && gl->vpl_count == gl->vstats.base_x * gl->vstats.base_y;
         int axis = gl->light.uv_s[1] == 0.0f && gl->light.uv_t[0] == 0.0f;
         if (!gl->app_tex || gl->shared_from || !whole || !axis || gl->share != gl->share_selected ||
-            gl->fvpl_count < 1)
+            gl->fvpl_count < 1 || gl->force_cpu)
             return 0;
     }
     return 1;
@@ -136,9 +136,70 @@ alvis_status alvis_gles__powers_update(alvis_renderer *r, uint32_t reselect) {
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->vpl.members);
         dispatch(p, 0, first, gl->vpl_count);
         dispatch(p, 1, gl->fvpl_first, gl->fvpl_count);
+        if (r->sc.light_count > 1) { /* its total, for the share check */
+            if (!r->vpl.totals) {
+                glGenBuffers(1, &r->vpl.totals);
+                glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.totals);
+                glBufferData(GL_SHADER_STORAGE_BUFFER, ALVIS_GLES_MAX_LIGHTS * 16, NULL, GL_DYNAMIC_READ);
+            }
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->vpl.totals);
+            glUniform1i(ALVIS_UNI(p, u_base), (GLint)l);
+            dispatch(p, 2, first, gl->vpl_count);
+        }
         gl->image_stale = 1; /* its small_rgb (if any) is an older frame's */
         gl->selected_serial = gl->content_serial;
         r->vpl.gpu_updates++;
     }
+    if (r->sc.light_count > 1) {
+        if (r->vpl.totals_fence) glDeleteSync(r->vpl.totals_fence);
+        r->vpl.totals_fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+    }
     return ALVIS_OK;
+}
+
+/* The CPU path deals the shares from each light's whole-light integral (the sum of its strata,
+ * which the GPU totals are): a light the GPU updated stands in with no image and the radiance
+ * total / area, whose integral is that total. Not waited for: checked once the fence has
+ * signalled, so a share move is seen one frame late (then that frame selects as the CPU path
+ * would have). */
+alvis_status alvis_gles__powers_check(alvis_renderer *r) {
+    if (!r->vpl.totals_fence) return ALVIS_OK;
+    GLenum w = glClientWaitSync(r->vpl.totals_fence, GL_SYNC_FLUSH_COMMANDS_BIT, 0);
+    if (w == GL_TIMEOUT_EXPIRED) return ALVIS_OK;
+    glDeleteSync(r->vpl.totals_fence);
+    r->vpl.totals_fence = 0;
+    uint32_t n = r->sc.light_count < ALVIS_GLES_MAX_LIGHTS ? r->sc.light_count : ALVIS_GLES_MAX_LIGHTS;
+    if (w == GL_WAIT_FAILED || n < 2) return ALVIS_OK;
+    alvis_light *ls = alvis_gles__vpl_tmp(r, 1, n * sizeof *ls);
+    int *prev = alvis_gles__vpl_tmp(r, 2, n * sizeof *prev), *dest = alvis_gles__vpl_tmp(r, 3, n * sizeof *dest);
+    if (!ls || !prev || !dest) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->vpl.totals);
+    const float *t = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)n * 16, GL_MAP_READ_BIT);
+    if (!t) return alvis_gles__fail(r, ALVIS_E_GL, "gles: cannot map the light totals");
+    for (uint32_t l = 0; l < n; l++) {
+        const alvis_gles_light *gl = &r->sc.lights[l];
+        ls[l] = gl->light;
+        prev[l] = gl->share_selected;
+        if (!gl->image_stale || !(gl->light.area > 0.0f)) continue;
+        ls[l].image = NULL;
+        for (int c = 0; c < 3; c++) ls[l].radiance[c] = t[l * 4 + (uint32_t)c] / gl->light.area;
+    }
+    glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    alvis_vpl_share_budget(ls, (int)n, r->p.vpl_budget, 0, prev, dest);
+    for (uint32_t l = 0; l < n; l++) {
+        alvis_gles_light *gl = &r->sc.lights[l];
+        if (!gl->image_stale || dest[l] == gl->share_selected) continue;
+        gl->force_cpu = 1; /* the next frame selects it again from a readback */
+        gl->content_serial++;
+        r->light_serial++;
+        r->vpl.share_moves++;
+    }
+    return alvis_gles__check("gles: light totals", r->err, sizeof r->err);
+}
+
+void alvis_gles__powers_free(alvis_renderer *r) {
+    if (r->vpl.totals_fence) glDeleteSync(r->vpl.totals_fence);
+    r->vpl.totals_fence = 0;
+    glDeleteBuffers(1, &r->vpl.totals);
+    r->vpl.totals = 0;
 }

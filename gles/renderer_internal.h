@@ -54,6 +54,7 @@ typedef struct alvis_gles_light {
     int small_w, small_h;
     float *small_rgb;
     int image_stale;            /* small_rgb predates the content (its powers came from the GPU) */
+    int force_cpu;              /* the GPU totals say its budget share moves: select on the CPU */
     uint64_t content_serial, selected_serial;
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
@@ -196,6 +197,11 @@ typedef struct alvis_gles_vpls {
     GLuint members;       /* merged VPL j: first, count into the member list, then the list */
     int members_ok;       /* the list matches alvis_vpl_merge's groups of this selection */
     uint64_t gpu_updates, readbacks; /* counts (tests, measurement) */
+    /* several lights: each GPU-updated light's total power (vec4 a light), read a frame later
+     * (when its fence has signalled) to see whether the budget shares would move */
+    GLuint totals;
+    GLsync totals_fence;
+    uint64_t share_moves; /* lights sent to the CPU path by it (tests) */
     /* the CPU path's working arrays, kept between updates (no heap churn per frame) */
     void *tmp[ALVIS_GLES_VPL_TMP];
     size_t tmp_cap[ALVIS_GLES_VPL_TMP];
@@ -324,6 +330,10 @@ alvis_status alvis_gles__light_downsample(alvis_renderer *r, alvis_gles_light *g
 int alvis_gles__powers_eligible(alvis_renderer *r, uint32_t reselect);
 alvis_status alvis_gles__powers_update(alvis_renderer *r, uint32_t reselect);
 alvis_status alvis_gles__members_upload(alvis_renderer *r);
+/* (at a frame's start) the last GPU update's light totals, if the GPU has them, against the
+ * budget shares core would deal: a light whose share moves gets the CPU path next */
+alvis_status alvis_gles__powers_check(alvis_renderer *r);
+void alvis_gles__powers_free(alvis_renderer *r);
 void *alvis_gles__vpl_tmp(alvis_renderer *r, int slot, size_t bytes);
 void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p);
 void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c);

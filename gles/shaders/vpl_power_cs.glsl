@@ -8,6 +8,8 @@
 //   1: one invocation per merged VPL of F [u_first, u_first + u_count): the sum of its
 //      members' powers (the list alvis_vpl_merge's grouping gives, built at selection), in
 //      member order, as alvis_vpl_merge adds them
+//   2: one invocation: light u_base's total power (its records [u_first, u_first + u_count)
+//      summed) into Powers[u_base] (bound to the totals' buffer), for the share check
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) buffer Records { float rec[]; };
 layout(std430, binding = 1) writeonly buffer Powers { vec4 pw4[]; };
@@ -62,6 +64,16 @@ vec3 integrate(vec4 r) {
 
 void main() {
     int i = int(gl_GlobalInvocationID.x);
+    if (u_step == 2) {
+        if (i != 0) return;
+        vec3 t = vec3(0.0);
+        for (int k = 0; k < u_count; k++) {
+            int o = (u_first + k) * ALVIS_VPL_FLOATS + ALVIS_VPL_POWER;
+            t += vec3(rec[o], rec[o + 1], rec[o + 2]);
+        }
+        pw4[u_base] = vec4(t, 1.0);
+        return;
+    }
     if (i >= u_count) return;
     i += u_first;
     if (u_step == 0) {

@@ -68,8 +68,10 @@ static GLuint float_texture(int w, int h, const float *rgba) {
 /* r (GPU powers) and q (ALVIS_VPL_POWERS=cpu) render frame by frame; what changes between
  * frames is set on both by step(). Returns frames whose images differ. */
 typedef void (*step_fn)(alvis_renderer *r, int f, void *user);
+/* loose: frames (bits) where the shares may be a frame late: only the means within 3% */
 static int powers_sequence(const alvis_scene *s, int frames, step_fn step, void *user,
-                           const char *what, alvis_renderer **keep_r, alvis_renderer **keep_q) {
+                           const char *what, unsigned loose, alvis_renderer **keep_r,
+                           alvis_renderer **keep_q) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     alvis_renderer *r = make(s, &d), *q = make(s, &d);
@@ -85,10 +87,12 @@ static int powers_sequence(const alvis_scene *s, int frames, step_fn step, void 
         float *b = render(q, w, h, NULL);
         if (f == 0) unsetenv("ALVIS_VPL_POWERS");
         CHECK(a && b);
-        double mean = 0.0, e = a && b ? max_rel(a, b, (size_t)w * h * 3, &mean) : 1.0;
-        printf("     %s, frame %d: mean %.5f, GPU powers vs readback: max diff / mean %.2e\n", what, f,
-               mean, e);
-        bad += !(e < 2e-4);
+        double mean = 0.0, e = a && b ? max_rel(a, b, (size_t)w * h * 3, &mean) : 1.0, ma = 0.0;
+        for (size_t i = 0; a && i < (size_t)w * h * 3; i++) ma += a[i];
+        ma /= (double)w * h * 3;
+        printf("     %s, frame %d: mean %.5f (%.5f), GPU powers vs readback: max diff / mean %.2e%s\n",
+               what, f, mean, ma, e, (loose >> f) & 1u ? " (shares a frame late)" : "");
+        bad += (loose >> f) & 1u ? !(fabs(ma - mean) <= 0.03 * mean) : !(e < 2e-4);
         free(a);
         free(b);
     }
@@ -125,7 +129,7 @@ static void test_gpu_powers(void) {
     v.tex[1] = float_texture(2 * v.w, v.h, v.rgba);
     alvis_renderer *r = NULL, *q = NULL;
     const int frames = 7;
-    CHECK(powers_sequence(s, frames, video_step, &v, "one light", &r, &q) == 0);
+    CHECK(powers_sequence(s, frames, video_step, &v, "one light", 0, &r, &q) == 0);
     if (r && q) {
         printf("     GPU renderer: %llu readbacks, %llu GPU updates; readback renderer: %llu, %llu\n",
                (unsigned long long)r->vpl.readbacks, (unsigned long long)r->vpl.gpu_updates,
@@ -174,13 +178,49 @@ static void test_gpu_powers_two_lights(void) {
     wl.tex[0] = float_texture(24, 16, wl.rgba);
     wl.tex[1] = float_texture(24, 16, wl.rgba);
     alvis_renderer *r = NULL, *q = NULL;
-    CHECK(powers_sequence(s, 7, wall_step, &wl, "two panels", &r, &q) == 0);
+    CHECK(powers_sequence(s, 7, wall_step, &wl, "two panels", 0, &r, &q) == 0);
     if (r) {
         printf("     GPU renderer: %llu readbacks, %llu GPU updates\n", (unsigned long long)r->vpl.readbacks,
                (unsigned long long)r->vpl.gpu_updates);
         /* frames 1, 2, 5 and 6 on the GPU (both panels); read back: frame 0 (both), 3 (panel
          * 0: panel 1's new pixels take the CPU path) and 4 (panel 0 was black: no VPLs) */
         CHECK(r->vpl.gpu_updates == 8 && r->vpl.readbacks == 4);
+    }
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
+    glDeleteTextures(2, wl.tex);
+    free(wl.rgba);
+}
+
+/* Two panels on their own videos, panel 0 black at frames 3 and 4, only textures: frame 3 is
+ * a GPU-only frame (the old path moves panel 0's share to panel 1 at once), the light totals
+ * read at frame 4's start send both to the CPU path, equal again from there on. */
+static void black_step(alvis_renderer *r, int f, void *user) {
+    wall *wl = user;
+    const int w = 24, h = 16;
+    for (int l = 0; l < 2; l++) {
+        video_frame(l == 0 && (f == 3 || f == 4) ? 3 : f + 5 * l + (f >= 3), w, h, wl->rgba);
+        glBindTexture(GL_TEXTURE_2D, wl->tex[l]);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_FLOAT, wl->rgba);
+        CHECK(alvis_renderer_set_light_texture(r, (uint32_t)l, wl->tex[l], w, h, ALVIS_TEXTURE_LINEAR) ==
+              ALVIS_OK);
+    }
+}
+
+static void test_gpu_powers_share_move(void) {
+    alvis_scene *s = wall_scene(2, 1, 1);
+    wall wl;
+    wl.rgba = malloc(24 * 16 * 4 * sizeof(float));
+    video_frame(0, 24, 16, wl.rgba);
+    wl.tex[0] = float_texture(24, 16, wl.rgba);
+    wl.tex[1] = float_texture(24, 16, wl.rgba);
+    alvis_renderer *r = NULL, *q = NULL;
+    CHECK(powers_sequence(s, 7, black_step, &wl, "a panel going black", 1u << 3, &r, &q) == 0);
+    if (r) {
+        printf("     GPU renderer: %llu readbacks, %llu GPU updates, %llu share moves\n",
+               (unsigned long long)r->vpl.readbacks, (unsigned long long)r->vpl.gpu_updates,
+               (unsigned long long)r->vpl.share_moves);
+        CHECK(r->vpl.share_moves >= 1);
     }
     alvis_renderer_destroy(r);
     alvis_renderer_destroy(q);
@@ -343,6 +383,7 @@ int main(void) {
     }
     RUN(test_gpu_powers);
     RUN(test_gpu_powers_two_lights);
+    RUN(test_gpu_powers_share_move);
     RUN(test_classify_background);
     RUN(test_classify_stale);
     RUN(test_destroy_while_classifying);

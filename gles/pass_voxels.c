@@ -1,7 +1,6 @@
 /* alvis gles: the voxel grid (GPU voxelizers; the static meshes' voxels kept while only
  * dynamic meshes move) and the coarse classes (core on the CPU, over threads, from a readback). */
-#define _GNU_SOURCE /* SCHED_IDLE */
-#include <sched.h>
+#define _POSIX_C_SOURCE 200809L
 #include <stdlib.h>
 #include <string.h>
 
@@ -168,8 +167,9 @@ alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mo
  * (coarse flags, mask, classes); frames go on marching without classes. The start of each
  * later frame polls it (alvis_gles__classify_poll): a finished job of the current grid
  * (generation: voxelizations so far) has its classes uploaded, one of an older grid is
- * discarded. The worker splits the cells over the cores as before, in slices, and stops
- * between slices when destroy (or a newer job) cancels it. */
+ * discarded. The worker splits the cells over the cores but one (the frames drawn meanwhile
+ * keep it), in slices, and stops between slices when destroy (or a newer job) cancels it.
+ * (Idle priority was tried: on a loaded CPU renderer the job then never finished.) */
 typedef struct alvis_gles_classify_job {
     pthread_t th;
     int threaded;
@@ -185,23 +185,9 @@ typedef struct alvis_gles_classify_job {
     uint32_t light_count, cluster_count;
     int kx, ky, factor;
     float eps;
-    int background; /* off the render thread: idle priority, one core left to the frames */
+    int background; /* off the render thread: one core left to the frames */
     alvis_status st;
 } classify_job;
-
-/* A background job's threads run at idle priority (Linux; elsewhere as they are), so the
- * frames the render thread draws meanwhile keep the cores they had. */
-static void idle_priority(const classify_job *j) {
-#ifdef SCHED_IDLE
-    if (j->background) {
-        struct sched_param sp;
-        memset(&sp, 0, sizeof sp);
-        sched_setscheduler(0, SCHED_IDLE, &sp); /* (the calling thread; failure: as it was) */
-    }
-#else
-    (void)j;
-#endif
-}
 
 typedef struct range_job {
     classify_job *j;
@@ -226,7 +212,6 @@ static size_t aligned(const classify_job *j, size_t c) {
 static void *range_run(void *arg) {
     range_job *q = arg;
     classify_job *j = q->j;
-    idle_priority(j);
     size_t slice = (q->end - q->begin) / 16 + 1;
     for (size_t c = q->begin; c < q->end && q->st == ALVIS_OK;) {
         size_t e = aligned(j, c + slice);
@@ -246,7 +231,6 @@ static void *range_run(void *arg) {
 
 static void *classify_run(void *arg) {
     classify_job *j = arg;
-    idle_priority(j);
     j->st = alvis_coarse_build(&j->grid, j->factor, j->flags, j->cells, &j->coarse);
     if (j->st == ALVIS_OK) {
         alvis_coarse_mask_near_occupied(&j->coarse, j->mask);

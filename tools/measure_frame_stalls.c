@@ -70,7 +70,7 @@ typedef struct path {
     GLuint tex[2];
     double blocked, readback, finish, longest, light;
     long allocs;
-    int longest_at;
+    int longest_at, classes_at;
 } path;
 
 /* (the old path's environment variable is read at a renderer's first frame: set around the
@@ -140,10 +140,12 @@ int main(int argc, char **argv) {
     float *rgb = malloc((size_t)vw * vh * 12), *rgba = malloc((size_t)vw * vh * 16);
     /* ---- video ---- */
     /* 2, 3: the same with ALVIS_FLAG_PROFILE, for the light pass's own time */
-    path p[4] = {{"GPU powers", NULL, {0, 0}, 0, 0, 0, 0, 0, 0, 0},
-                 {"readback (ALVIS_VPL_POWERS=cpu)", NULL, {0, 0}, 0, 0, 0, 0, 0, 0, 0},
-                 {"GPU powers, profiled", NULL, {0, 0}, 0, 0, 0, 0, 0, 0, 0},
-                 {"readback, profiled", NULL, {0, 0}, 0, 0, 0, 0, 0, 0, 0}};
+    path p[4];
+    memset(p, 0, sizeof p);
+    p[0].name = "GPU powers";
+    p[1].name = "readback (ALVIS_VPL_POWERS=cpu)";
+    p[2].name = "GPU powers, profiled";
+    p[3].name = "readback, profiled";
     for (int k = 0; k < 4; k++) {
         p[k].r = make(&s, k >= 2 ? ALVIS_FLAG_PROFILE : 0);
         glGenTextures(2, p[k].tex);
@@ -182,11 +184,15 @@ int main(int argc, char **argv) {
            "%.2f ms/frame, ratio %.3f\n", p[2].light / frames, p[3].light / frames, p[2].light / p[3].light);
     for (int k = 0; k < 4; k++) alvis_renderer_destroy(p[k].r);
     /* ---- classification: the camera moves every frame ---- */
-    path c[2] = {{"background", NULL, {0, 0}, 0, 0, 0, 0, 0, 0, 0},
-                 {"inline (ALVIS_CLASSIFY=inline)", NULL, {0, 0}, 0, 0, 0, 0, 0, 0, 0}};
+    path c[2];
+    memset(c, 0, sizeof c);
+    c[0].name = "background";
+    c[1].name = "inline (ALVIS_CLASSIFY=inline)";
+    c[0].classes_at = c[1].classes_at = -1;
     for (int k = 0; k < 2; k++) c[k].r = make(&s, 0);
-    int cf = 8;
-    double ms[2][16];
+    int cf = argc > 4 ? atoi(argv[4]) : 8;
+    if (cf > 32) cf = 32;
+    double ms[2][32];
     for (int i = 0; i < cf; i++) {
         for (int k = 0; k < 2; k++) {
             path *q = &c[(k + i) & 1];
@@ -204,6 +210,7 @@ int main(int argc, char **argv) {
             double t = now_ms() - t0;
             if (i == 0) unsetenv("ALVIS_CLASSIFY");
             ms[q - c][i] = t;
+            if (st.coarse_unoccluded_fraction > 0.0 && q->classes_at < 0) q->classes_at = i;
             if (t > q->longest) {
                 q->longest = t;
                 q->longest_at = i;
@@ -213,8 +220,8 @@ int main(int argc, char **argv) {
     }
     printf("classification crossing (camera moving, %dx%d, %d frames, interleaved):\n", w, h, cf);
     for (int k = 0; k < 2; k++) {
-        printf("  %-32s longest frame %7.1f ms (frame %d), all frames %7.1f ms; per frame:", c[k].name,
-               c[k].longest, c[k].longest_at, c[k].blocked);
+        printf("  %-32s longest frame %7.1f ms (frame %d), all frames %7.1f ms, classes in use from frame "
+               "%d; per frame:", c[k].name, c[k].longest, c[k].longest_at, c[k].blocked, c[k].classes_at);
         for (int i = 0; i < cf; i++) printf(" %.0f", ms[k][i]);
         printf("\n");
     }

@@ -53,6 +53,8 @@ typedef struct alvis_gles_light {
     GLuint small_fbo, small_tex; /* downsample target of the app's texture */
     int small_w, small_h;
     float *small_rgb;
+    int image_stale;            /* small_rgb predates the content (its powers came from the GPU) */
+    int force_cpu;              /* the GPU totals say its budget share moves: select on the CPU */
     uint64_t content_serial, selected_serial;
     alvis_vpl *vpls;
     int vpl_count, vpl_capacity;
@@ -71,7 +73,7 @@ typedef struct alvis_gles_light {
 #define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
-    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR)
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(VPL_POWER)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
@@ -82,7 +84,8 @@ typedef enum alvis_gles_program_id {
 /* Every uniform any program sets, resolved once per program at link time (-1 where a
  * program does not have it: glUniform* ignores that location, as it ignores a name lookup
  * that fails). Arrays resolve to element 0 and are set with glUniform*v. */
-#define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_base) X(u_cache) \
+#define ALVIS_GLES_UNIFORMS(X) X(g_pos) X(g_nrm) X(g_col) X(u_acc) X(u_area) X(u_base) X(u_cache) \
+    X(u_count) X(u_first) X(u_step) \
     X(u_box_count) X(u_box_hi) X(u_box_lo) X(u_prev_g) \
     X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
     X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
@@ -170,6 +173,9 @@ typedef struct alvis_gles_target_features {
 } alvis_gles_target_features;
 
 /* The VPLs on the GPU (pass_light.c). */
+#define ALVIS_GLES_VPL_TMP 10
+#define ALVIS_GLES_POWERS_GPU 1 /* new content of a fixed-strata texture light: GPU powers */
+#define ALVIS_GLES_POWERS_CPU 2 /* always the readback and core's selection */
 typedef struct alvis_gles_vpls {
     GLuint ssbo, ranges;  /* records (ALVIS_VPL_FLOATS each); (light, subset) ranges + scale */
     GLuint ubo_merged;    /* merged VPLs for F, f_chunks chunks of ALVIS_GLES_F_CHUNK */
@@ -185,6 +191,20 @@ typedef struct alvis_gles_vpls {
     int dark;             /* VPLs of zero power this frame (fixed positions keep dark strata) */
     uint64_t hash;        /* of the VPL positions and subsets, after selection */
     double power;         /* sum of all VPL powers (0: an all-black light) */
+    /* the GPU power path (fixed strata, app textures): ALVIS_GLES_POWERS_*, decided at the
+     * first update (env ALVIS_VPL_POWERS=cpu: the readback path, for comparison) */
+    int powers;
+    GLuint members;       /* merged VPL j: first, count into the member list, then the list */
+    int members_ok;       /* the list matches alvis_vpl_merge's groups of this selection */
+    uint64_t gpu_updates, readbacks; /* counts (tests, measurement) */
+    /* several lights: each GPU-updated light's total power (vec4 a light), read a frame later
+     * (when its fence has signalled) to see whether the budget shares would move */
+    GLuint totals;
+    GLsync totals_fence;
+    uint64_t share_moves; /* lights sent to the CPU path by it (tests) */
+    /* the CPU path's working arrays, kept between updates (no heap churn per frame) */
+    void *tmp[ALVIS_GLES_VPL_TMP];
+    size_t tmp_cap[ALVIS_GLES_VPL_TMP];
 } alvis_gles_vpls;
 
 /* The voxel grid and the coarse classes (pass_voxels.c). */
@@ -207,6 +227,13 @@ typedef struct alvis_gles_voxels {
     double unoccluded_fraction;
     GLuint ssbo_classes;
     uint64_t class_bytes;
+    /* the classification off the render thread (pass_voxels.c): the running job, the
+     * voxelizations so far (a job of an older grid is discarded), classes uploaded by a
+     * poll that the planner has not yet been told of */
+    struct alvis_gles_classify_job *job;
+    uint64_t generation;
+    int classes_ready;
+    int classify_mode; /* 1: background, 2: inline (env ALVIS_CLASSIFY=inline); 0: not read yet */
     /* the occupancy levels the gather marches over (pass_voxel_levels.c: its own program and
      * buffer, created and destroyed with the renderer, built after each voxelization) */
     alvis_gles_voxel_levels levels;
@@ -293,6 +320,21 @@ void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer 
 alvis_status alvis_gles__vpls_update(alvis_renderer *r, uint32_t reselect, int *reselected,
                                      uint32_t *skipped);
 uint32_t alvis_gles__vpls_stale(const alvis_renderer *r);
+/* the app texture's downsample into gl->small_tex (no readback) */
+alvis_status alvis_gles__light_downsample(alvis_renderer *r, alvis_gles_light *gl);
+/* pass_vpl_power.c: the GPU power path. eligible: every light in reselect is a fixed-strata
+ * texture light whose selection stands (only its powers change); update: their powers on the
+ * GPU into the records, the powers' block and the merged VPLs; members_upload: which records
+ * each merged VPL sums (after a CPU selection); vpl_tmp: the CPU path's kept arrays (slot
+ * < ALVIS_GLES_VPL_TMP, grown to bytes, contents undefined). */
+int alvis_gles__powers_eligible(alvis_renderer *r, uint32_t reselect);
+alvis_status alvis_gles__powers_update(alvis_renderer *r, uint32_t reselect);
+alvis_status alvis_gles__members_upload(alvis_renderer *r);
+/* (at a frame's start) the last GPU update's light totals, if the GPU has them, against the
+ * budget shares core would deal: a light whose share moves gets the CPU path next */
+alvis_status alvis_gles__powers_check(alvis_renderer *r);
+void alvis_gles__powers_free(alvis_renderer *r);
+void *alvis_gles__vpl_tmp(alvis_renderer *r, int slot, size_t bytes);
 void alvis_gles__bind_vpls(const alvis_renderer *r, const alvis_gles_program *p);
 void alvis_gles__bind_f_chunk(const alvis_renderer *r, const alvis_gles_program *p, int c);
 void alvis_gles__vpls_free(alvis_renderer *r);
@@ -306,7 +348,12 @@ alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */
 alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
 int alvis_gles__voxels_static_match(const alvis_renderer *r);
-alvis_status alvis_gles__classify(alvis_renderer *r);
+/* starts the classification of the current grid on a worker thread (wait: and waits for it,
+ * its classes current when it returns); poll (at the start of a frame): a finished job's
+ * classes are uploaded (vox.classes_ready) or discarded (an older grid's); busy: one runs */
+alvis_status alvis_gles__classify(alvis_renderer *r, int wait);
+alvis_status alvis_gles__classify_poll(alvis_renderer *r);
+int alvis_gles__classify_busy(const alvis_renderer *r);
 void alvis_gles__voxels_free(alvis_renderer *r);
 /* Testing aid: the current GPU voxel grid words (and its geometry in *grid, words = dest). */
 alvis_status alvis_gles__read_voxels(alvis_renderer *r, uint32_t *dest, size_t cap,

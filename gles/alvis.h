@@ -160,7 +160,8 @@ typedef struct alvis_frame_stats {
     int voxelized;       /* 1 if the voxel grid was rebuilt this frame */
     uint32_t triangles_voxelized; /* of the rebuild: all occluders, or only the dynamic
                                      meshes' when the static ones' voxels were kept */
-    int classified;      /* 1 if the coarse classes were rebuilt this frame */
+    int classified;      /* 1 if this frame started the coarse classification (a worker
+                          * builds it; a later frame uploads it; NO_SKIP waits for it) */
     int classify_deferred; /* 1 if the gather marched without classes: this geometry has not
                               been marched often enough yet for them to pay (moving geometry,
                               a first frame) */

@@ -9,12 +9,8 @@
  *   classify: a camera moving every frame (each frame marches in full) over the point where
  *     the coarse classes are built; per frame the wall time of render + glFinish. Old path:
  *     ALVIS_CLASSIFY=inline.
- * Build and run (from the repository root, after make _all):
- *   cc -std=c99 -O2 -Icore -Igles -Iplatform -Ibuild/gen tools/measure_frame_stalls.c \
- *     -o build/measure_frame_stalls build/libalvis-platform.a build/libalvis.a \
- *     $(pkg-config --libs libavformat libavcodec libavutil libswscale) -lassimp -lEGL -lpng16 \
- *     -lcjson -lembree3 -ldl -lGLESv2 -lm -lpthread
- *   ./build/measure_frame_stalls [frames] [width height] */
+ * Built by make bench (the Makefile's tests/ rule); run from the repository root:
+ *   ./build/tests/bench/measure_frame_stalls [frames] [width height] */
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <stdio.h>

@@ -15,8 +15,12 @@ for s in 28 58 116; do
   [ -f "$build/bench/scenes/highpoly_$s.gltf" ] ||
     "$build/data/mkscene" --highpoly "$build/bench/scenes" "$s" >/dev/null
 done
-echo "make bench: this takes about 20 minutes on 2 cores; progress on stderr"
+echo "make bench: this takes about 25 minutes on 2 cores; progress on stderr"
 "$build/tests/bench/bench" --cache "$build/bench" --highpoly-dir "$build/bench/scenes" \
   --ref-strata 32 --ref-passes 8 --warmup 1 --frames 3 --out "$out" "$@"
+# moving scenes (issue 14): static with a playing video, moving objects (incremental against a
+# full re-march), an orbiting camera, and the flicker of each; appended to the report
+"$build/tests/bench/bench_motion" --cache "$build/bench" --ref-strata 16 --ref-passes 4 \
+  --warmup 1 --frames 4 --out "$out"
 sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

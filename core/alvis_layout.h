@@ -56,8 +56,12 @@
  * F at a pixel is interpolated from the even-pixel samples around it only where each sample
  * lies on the pixel's surface (filter weight above ALVIS_F_INTERP_MIN_WEIGHT) and the samples
  * agree (largest luminance sum at most ALVIS_F_INTERP_MAX_SPREAD times the smallest); else F
- * is evaluated there. */
-#define ALVIS_F_INTERP_MIN_WEIGHT 0.99f
+ * is evaluated there. alvis_render_params.f_interp_strict selects the stricter weight of before
+ * (the _STRICT_ pair: 1.24x the evaluated pixels on the demo at 640x360, the same error to four
+ * digits; a wider spread was measured and left out: doc/design-notes.md "A cheaper F"). */
+#define ALVIS_F_INTERP_MIN_WEIGHT 0.9f
 #define ALVIS_F_INTERP_MAX_SPREAD 1.1f
+#define ALVIS_F_INTERP_STRICT_MIN_WEIGHT 0.99f
+#define ALVIS_F_INTERP_STRICT_MAX_SPREAD 1.1f
 
 #endif

@@ -53,6 +53,10 @@ typedef struct alvis_render_params {
     int fine_march;           /* 1: march the fine grid alone; 0: over the occupancy levels
                                  (alvis_voxel_segment_blocked_hier: the same visibility bits,
                                  fewer steps) */
+    int f_interp_strict;      /* ratio estimator: 1 interpolates F between its even-pixel
+                                 samples under the stricter test of before
+                                 (ALVIS_F_INTERP_STRICT_*, more pixels evaluated); 0 (every
+                                 preset): ALVIS_F_INTERP_MIN_WEIGHT / _MAX_SPREAD */
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),

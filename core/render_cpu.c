@@ -506,16 +506,20 @@ static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], co
 
 /* F at pixel (i, j): computed once at the even pixels (the gather stores those samples), and
  * between them interpolated bilinearly from the samples around (2 or 4). Only where that is
- * safe: every one of those samples exists, lies on the pixel's surface (filter weight > 0.99)
- * and they agree within 10%; otherwise (edges, near the light, grazing) evaluated directly.
- * F is smooth along a surface, so this costs about a quarter of the per-pixel loop for an
- * interpolation error (< 0.15%: a 10% spread bends by at most ~1/8 of it) far below the
- * method's (gles: unshadowed_fs). */
+ * safe: every one of those samples exists, lies on the pixel's surface (filter weight >
+ * ALVIS_F_INTERP_MIN_WEIGHT, 0.9: on the plane within 0.2% of the depth, so curved and grazing
+ * surfaces interpolate too) and they agree within ALVIS_F_INTERP_MAX_SPREAD (10%); otherwise
+ * (edges, near the light) evaluated directly. F is smooth along a surface, so this costs about
+ * a quarter of the per-pixel loop for an interpolation error (< 0.15%: a 10% spread bends by
+ * at most ~1/8 of it) far below the method's (p->f_interp_strict: the 0.99 weight of before;
+ * gles: unshadowed_fs, filter_fs ratio_f). */
 static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
     const alvis_render_params *p = &f->params;
     const alvis_gbuffer_texel *g = &f->gbuf[(size_t)j * (size_t)p->width + (size_t)i];
     int sw = (p->width + 1) / 2, di, dj, k;
     float acc[3] = {0, 0, 0}, ws = 0.0f, lo = INFINITY, hi = 0.0f;
+    float min_w = p->f_interp_strict ? ALVIS_F_INTERP_STRICT_MIN_WEIGHT : ALVIS_F_INTERP_MIN_WEIGHT;
+    float spread = p->f_interp_strict ? ALVIS_F_INTERP_STRICT_MAX_SPREAD : ALVIS_F_INTERP_MAX_SPREAD;
     int smooth, complete = 1;
     for (dj = 0; dj < 2; dj++)
         for (di = 0; di < 2; di++) {
@@ -534,7 +538,7 @@ static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
                                                            gq->position, gq->normal,
                                                            p->filter_plane_tol,
                                                            p->filter_normal_min);
-            if (!(w > ALVIS_F_INTERP_MIN_WEIGHT)) { complete = 0; continue; }
+            if (!(w > min_w)) { complete = 0; continue; }
             w *= bx * by;
             for (k = 0; k < 3; k++) acc[k] += w * fs[k];
             ws += w;
@@ -544,9 +548,9 @@ static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
                 hi = y > hi ? y : hi;
             }
         }
-    /* interpolate only where F is smooth: the samples used agree within 10% (near the light,
-     * or at a grazing receiver, F bends within two pixels: evaluate it there) */
-    smooth = hi <= lo * ALVIS_F_INTERP_MAX_SPREAD;
+    /* interpolate only where F is smooth: the samples used agree within the spread (near the
+     * light, or at a grazing receiver, F bends within two pixels: evaluate it there) */
+    smooth = hi <= lo * spread;
     if (complete && ws > 0.0f && smooth) {
         for (k = 0; k < 3; k++) F[k] = acc[k] / ws;
         return;

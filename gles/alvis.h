@@ -87,6 +87,10 @@ typedef enum alvis_voxelizer {
  * driver without fragment storage buffers takes) instead of listing them for a compute pass;
  * the same image (one merged-VPL chunk; with more the list is kept). */
 #define ALVIS_FLAG_F_IN_FILTER 0x2000u
+/* Interpolate F between its even-pixel samples under the stricter test of before (a sample's
+ * filter weight above 0.99 instead of 0.9: 1.24x the pixels where F is evaluated on the demo;
+ * alvis_render_params.f_interp_strict), to measure the cheaper default against it. */
+#define ALVIS_FLAG_F_STRICT 0x4000u
 #define ALVIS_FLAG_NO_INCREMENTAL 0x1000u /* march every pair again when meshes moved (by default,
                                         with camera and VPL positions held, only the pairs whose
                                         segment passes where the moved meshes were or are) */

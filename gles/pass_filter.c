@@ -56,6 +56,10 @@ void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed) 
     glUniform1i(ALVIS_UNI(p, u_f), 5);
     if (ratio && !list) alvis_gles__bind_vpls(r, p); /* the filter evaluates F itself */
     glUniform1i(ALVIS_UNI(p, u_filter), r->p.filter);
+    /* F's interpolation test (core/render_cpu.c alvis__ratio_f) */
+    glUniform2f(ALVIS_UNI(p, u_f_interp),
+                r->p.f_interp_strict ? ALVIS_F_INTERP_STRICT_MIN_WEIGHT : ALVIS_F_INTERP_MIN_WEIGHT,
+                r->p.f_interp_strict ? ALVIS_F_INTERP_STRICT_MAX_SPREAD : ALVIS_F_INTERP_MAX_SPREAD);
     glUniform1i(ALVIS_UNI(p, u_tile_w), r->p.tile_w);
     glUniform1i(ALVIS_UNI(p, u_tile_h), r->p.tile_h);
     glUniform1f(ALVIS_UNI(p, u_plane_tol), r->p.filter_plane_tol);

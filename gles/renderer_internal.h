@@ -86,7 +86,7 @@ typedef enum alvis_gles_program_id {
     X(u_box_count) X(u_box_hi) X(u_box_lo) X(u_prev_g) \
     X(u_cam) X(u_chunk) X(u_chunk_begin) X(u_chunk_len) X(u_chunks) X(u_cluster_count) \
     X(u_clusters_per_light) X(u_coarse) X(u_coarse_factor) X(u_coarse_res) X(u_e) \
-    X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
+    X(u_emissive) X(u_eps) X(u_f) X(u_f_base) X(u_f_interp) X(u_fcache) X(u_filter) X(u_fper) X(u_has_tex) \
     X(u_hier_levels) X(u_hier_off) X(u_hier_res) \
     X(u_img) X(u_kper) X(u_l_dual_s) X(u_l_dual_t) X(u_l_has_tex) X(u_l_normal) X(u_l_origin) \
     X(u_l_radiance) X(u_l_srgb) X(u_l_tex) X(u_l_two_sided) X(u_l_uv0) X(u_l_uvs) X(u_l_uvt) \

@@ -14,7 +14,7 @@
      ALVIS_FLAG_NO_NEAR_FIELD | ALVIS_FLAG_LINEAR_OUTPUT | ALVIS_FLAG_NO_SKIP |              \
      ALVIS_FLAG_NO_RATIO | ALVIS_FLAG_VPL_CENTROID | ALVIS_FLAG_RATIO | ALVIS_FLAG_PROFILE | \
      ALVIS_FLAG_FINE_MARCH | ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_NO_INCREMENTAL | \
-     ALVIS_FLAG_F_IN_FILTER)
+     ALVIS_FLAG_F_IN_FILTER | ALVIS_FLAG_F_STRICT)
 #define FILTER_FLAGS (ALVIS_FLAG_NO_FILTER | ALVIS_FLAG_NO_RATIO | ALVIS_FLAG_RATIO)
 
 /* 0 (the preset) or lo..hi; else the message names the field */
@@ -93,6 +93,7 @@ void alvis_gles__apply_filter(const alvis_renderer_desc *d, alvis_render_params 
     case ALVIS_FILTER_NONE: p->filter = 0; break;
     case ALVIS_FILTER_DEFAULT: break;
     }
+    if (d->flags & ALVIS_FLAG_F_STRICT) p->f_interp_strict = 1;
 }
 
 /* ---- the calling thread's last failure ----

@@ -20,6 +20,7 @@ layout(std430, binding = 5) buffer FallbackList { uint f_count; uint f_args[3]; 
 #endif
 
 uniform int u_filter;
+uniform vec2 u_f_interp; // F's interpolation test: least sample weight, most spread
 uniform int u_tile_w, u_tile_h;
 uniform float u_plane_tol, u_normal_min;
 layout(location = 0) out vec4 o_col;
@@ -35,7 +36,8 @@ float filter_weight(vec3 xp, vec3 np, float depth_p, vec3 xq, vec3 nq) {
 #if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
 // F at pixel p, as core/render_cpu.c alvis__ratio_f: interpolated from the even-pixel samples
 // where that is safe (every sample the bilinear weights use exists, lies on p's surface with
-// filter weight > ALVIS_F_INTERP_MIN_WEIGHT, and they agree within ALVIS_F_INTERP_MAX_SPREAD);
+// filter weight > u_f_interp.x, and they agree within u_f_interp.y: ALVIS_F_INTERP_MIN_WEIGHT
+// and _MAX_SPREAD, or the _STRICT_ pair with ALVIS_FLAG_F_STRICT);
 // false where F must be evaluated.
 bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
     ivec2 sz = textureSize(g_pos, 0);
@@ -56,7 +58,7 @@ bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
                 gb_read(q, Pq, Nq);
                 w = filter_weight(xp, np, depth, Pq.xyz, Nq.xyz);
             }
-            if (!(w > ALVIS_F_INTERP_MIN_WEIGHT)) return false;
+            if (!(w > u_f_interp.x)) return false;
             w *= bx * by;
             acc += w * fs.rgb;
             ws += w;
@@ -64,7 +66,7 @@ bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
             lo = min(lo, y);
             hi = max(hi, y);
         }
-    if (!(ws > 0.0 && hi <= lo * ALVIS_F_INTERP_MAX_SPREAD)) return false;
+    if (!(ws > 0.0 && hi <= lo * u_f_interp.y)) return false;
     F = acc / ws;
     return true;
 }

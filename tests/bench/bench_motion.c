@@ -80,6 +80,7 @@ static void make_cfg(const char *name, alvis_renderer_desc *d) {
         d->voxel_res = 64;
         d->filter = ALVIS_FILTER_PAPER;
     } else if (!strcmp(name, "default-full")) d->flags = ALVIS_FLAG_NO_INCREMENTAL;
+    else if (!strcmp(name, "default-fstrict")) d->flags = ALVIS_FLAG_F_STRICT;
     d->flags |= ALVIS_FLAG_PROFILE;
 }
 
@@ -139,7 +140,7 @@ static int pose_renderer(alvis_renderer *r, const alvis_scene *sc, alvis_scene_a
            (!cam_changed || alvis_renderer_set_camera(r, &s->cam) == ALVIS_OK);
 }
 
-/* Reference of the posed scene (cached by sequence and frame); 1 ok. */
+/* Reference of the posed scene (cached by sequence and frame state f); 1 ok. */
 static int reference(alvis_scene *sc, int seq, int f, const state *s, float *dest, double *secs,
                      int *cached, char *err, size_t n) {
     char path[1024];
@@ -250,7 +251,7 @@ static int run_seq(int seq, const cfgdef *cfg, int nc, alvis_scene *sc, alvis_sc
             res[c].listed[k] = st.f_listed;
         }
         if (!ok || k < 0) continue;
-        if (!(ok = reference(sc, seq, k, &s, g_ref[k], ref_secs, ref_cached, err, en))) break;
+        if (!(ok = reference(sc, seq, f, &s, g_ref[k], ref_secs, ref_cached, err, en))) break;
         if (!(ok = receivers(sc, &s.cam, g_mask[k]) > 0)) snprintf(err, en, "no receivers");
         char name[128];
         snprintf(name, sizeof name, "%s_ref_%d", seq_name[seq], k);
@@ -407,7 +408,7 @@ int main(int argc, char **argv) {
             fprintf(stderr, "bench_motion: unknown sequence \"%s\"\n", names[q]);
             return 2;
         }
-        static const char *lists[NSEQ][MAXC] = {{"default", "fast", "high", "paper"},
+        static const char *lists[NSEQ][MAXC] = {{"default", "default-fstrict", "fast", "high", "paper"},
                                                 {"default", "default-full", "fast"},
                                                 {"default", "fast", "high"}};
         cfgdef cfg[MAXC];

@@ -490,6 +490,58 @@ static void test_fallback_list(void) {
     alvis_renderer_destroy(q);
 }
 
+/* F's interpolation test (ALVIS_F_INTERP_MIN_WEIGHT 0.9; ALVIS_FLAG_F_STRICT the 0.99 of
+ * before): under each, GLES equals the CPU path, the strict one evaluates F at more pixels
+ * (the sphere's curve and the grazing floor interpolate under 0.9), and what the test changes
+ * in the image is what it changes in the CPU's: the GLES difference of the two images against
+ * the CPU's, within 10% of its size (0 would mean the flag does not reach the shader). */
+static void test_f_interp(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    enum { W = 256, H = 192 };
+    float *g[2] = {NULL, NULL}, *c[2] = {NULL, NULL};
+    uint32_t listed[2] = {0, 0};
+    for (int k = 0; k < 2; k++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.vpls = 64;
+        d.flags = ALVIS_FLAG_PROFILE | (k ? ALVIS_FLAG_F_STRICT : 0u);
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) return;
+        alvis_frame_stats st;
+        memset(&st, 0, sizeof st);
+        g[k] = render(r, W, H, &st);
+        listed[k] = st.f_listed;
+        alvis_renderer_destroy(r);
+        CHECK(g[k] && gles_vs_cpu(s, &d, g[k], W, H, k ? "egl, F strict" : "egl, F default"));
+        alvis_render_params p;
+        alvis_render_stats cs;
+        char err[256];
+        alvis_desc_params(&d, W, H, &p);
+        CHECK(p.f_interp_strict == k);
+        c[k] = malloc((size_t)W * H * 12);
+        CHECK(c[k] && alvis_cpu_render_mt(s, &p, 0, c[k], &cs, err, sizeof err) == ALVIS_OK);
+    }
+    if (g[0] && g[1] && c[0] && c[1]) {
+        double dd = 0, dc = 0;
+        for (int i = 0; i < W * H * 3; i++) {
+            double a = (double)g[1][i] - g[0][i], b = (double)c[1][i] - c[0][i];
+            dd += fabs(a - b);
+            dc += fabs(b);
+        }
+        printf("     F evaluated at %u pixels (strict: %u); strict - default: CPU sum %.4g, GLES "
+               "off it by %.2g of that\n", listed[0], listed[1], dc, dc > 0 ? dd / dc : 0.0);
+        CHECK(listed[1] > listed[0] && listed[0] > 0);
+        CHECK(dc > 0 && dd <= 0.1 * dc);
+    }
+    for (int k = 0; k < 2; k++) {
+        free(g[k]);
+        free(c[k]);
+    }
+}
+
 /* The G-buffer is kept while camera and geometry hold: a new light frame redraws only the
  * pixels each emissive mesh won (stencil), and the image equals drawing everything again
  * (NO_SKIP) bit for bit. The camera looks up at two lights' fronts, a box in front of one, so
@@ -697,6 +749,7 @@ int main(void) {
     RUN(test_vis_cache_policy);
     RUN(test_gbuffer_kept);
     RUN(test_fallback_list);
+    RUN(test_f_interp);
     RUN(test_app_state);
     RUN(test_dynamic_mesh);
     alvis_context_destroy(ctx);

@@ -59,6 +59,8 @@ static alvis_image g_light_img = {LW, LH, g_light};
 static int g_w = 640, g_h = 360, g_warmup = 1, g_frames = 4, g_strata = 16, g_passes = 4;
 static double g_fps = 12.0, g_orbit_deg = 1.5;
 static const char *g_cache = "build/bench", *g_dump = NULL;
+static uint32_t g_seed;          /* the reference's seed (0: its default) */
+static double g_noise[3] = {-1, -1, -1}; /* per sequence: the reference's own flicker */
 
 static int cmp_d(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -145,8 +147,9 @@ static int reference(alvis_scene *sc, int seq, int f, const state *s, float *des
                      int *cached, char *err, size_t n) {
     char path[1024];
     alvis_image im;
-    snprintf(path, sizeof path, "%s/motion_%s_f%d_%dx%d_s%dp%d_fps%g_o%g.pfm", g_cache,
-             seq_name[seq], f, g_w, g_h, g_strata, g_passes, g_fps, g_orbit_deg);
+    snprintf(path, sizeof path, "%s/motion_%s_f%d_%dx%d_s%dp%d_fps%g_o%g%s.pfm", g_cache,
+             seq_name[seq], f, g_w, g_h, g_strata, g_passes, g_fps, g_orbit_deg,
+             g_seed ? "_seed2" : "");
     *cached = 0;
     if (alvis_pfm_read(path, &im, err, n) == ALVIS_OK) {
         int ok = im.width == g_w && im.height == g_h;
@@ -165,7 +168,9 @@ static int reference(alvis_scene *sc, int seq, int f, const state *s, float *des
     d.strata = g_strata;
     d.passes = g_passes;
     d.camera = &s->cam;
-    fprintf(stderr, "bench_motion: reference %s frame %d ...\n", seq_name[seq], f);
+    d.seed = g_seed;
+    fprintf(stderr, "bench_motion: reference %s frame %d%s ...\n", seq_name[seq], f,
+            g_seed ? " (another seed)" : "");
     if (alvis_reference_render(sc, &d, dest, NULL, &rs, err, n) != ALVIS_OK) return 0;
     *secs += rs.seconds;
     return alvis_pfm_write(path, dest, g_w, g_h, err, n) == ALVIS_OK;
@@ -277,6 +282,28 @@ static int run_seq(int seq, const cfgdef *cfg, int nc, alvis_scene *sc, alvis_sc
         }
     }
     for (int c = 0; c < nc; c++) alvis_renderer_destroy(r[c]);
+    /* the static sequence's flicker floor: the first pair's references with another seed,
+     * scored as a renderer (the reference's own noise in the frame-to-frame differences) */
+    if (ok && seq == SEQ_STATIC) {
+        float *o2[2] = {malloc(px * 4), malloc(px * 4)};
+        double de = 0, dr = 0;
+        g_seed = 2;
+        for (int k = 0; ok && k < 2; k++) {
+            state s = seq_state(seq, g_warmup + k, base, sc);
+            ok = o2[k] && pose_scene(sc, anim, &s, err, en) &&
+                 reference(sc, seq, g_warmup + k, &s, o2[k], ref_secs, ref_cached, err, en);
+        }
+        g_seed = 0;
+        for (size_t i = 0; ok && i < px; i++) {
+            if (g_mask[1][i] == 0.0f || g_mask[0][i] == 0.0f) continue;
+            double r0 = (double)g_ref[1][i] - g_ref[0][i], t0 = (double)o2[1][i] - o2[0][i];
+            de += (t0 - r0) * (t0 - r0);
+            dr += r0 * r0;
+        }
+        if (ok && dr > 0) g_noise[seq] = sqrt(de / dr);
+        free(o2[0]);
+        free(o2[1]);
+    }
     return ok;
 }
 
@@ -305,6 +332,18 @@ static void report(FILE *o, int seq, const cfgdef *cfg, int nc, const result *re
                 median(res[c].coarse, g_frames), median(res[c].gbuf, g_frames), median(res[c].gather, g_frames),
                 median(res[c].filter, g_frames), median(res[c].listed, g_frames), ms / base, mean(res[c].rel, g_frames),
                 mean(res[c].bias, g_frames), res[c].rel[g_frames - 1], fl, ch);
+    }
+    if (g_noise[seq] >= 0) {
+        fprintf(o, "\nFlicker floor: the reference with another seed scores %.3f on the first pair "
+                   "(two references' noise in the differences; one reference's is about %.3f). The "
+                   "renderers' flicker against the noise-free differences, sqrt(flicker^2 - "
+                   "%.3f^2):", g_noise[seq], g_noise[seq] / sqrt(2.0), g_noise[seq] / sqrt(2.0));
+        for (int c = 0; c < nc; c++) {
+            double fl = res[c].d_ref > 0 ? sqrt(res[c].d_err / res[c].d_ref) : 0;
+            double v = fl * fl - 0.5 * g_noise[seq] * g_noise[seq];
+            fprintf(o, "%s %s %.3f", c ? "," : "", cfg[c].name, v > 0 ? sqrt(v) : 0.0);
+        }
+        fprintf(o, ".\n");
     }
     if (seq == SEQ_MOVING && nc > 1)
         fprintf(o, "\nIncremental against full re-march: images %s.\n",

@@ -22,5 +22,10 @@ echo "make bench: this takes about 25 minutes on 2 cores; progress on stderr"
 # full re-march), an orbiting camera, and the flicker of each; appended to the report
 "$build/tests/bench/bench_motion" --cache "$build/bench" --ref-strata 16 --ref-passes 4 \
   --warmup 1 --frames 4 --out "$out"
+# per-frame stalls (issue 16): a video frame's readback against the GPU powers, and the longest
+# frame across the coarse classification, inline against the worker thread; appended as text
+{ printf '\n## Per-frame stalls (tests/bench/measure_frame_stalls 24 640 360 12)\n\n```\n'
+  "$build/tests/bench/measure_frame_stalls" 24 640 360 12
+  printf '```\n'; } >> "$out"
 sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

@@ -55,7 +55,8 @@ typedef struct alvis_renderer alvis_renderer;
 
 /* desc.targets: the formats of the renderer's float render targets (see alvis_memory_plan) */
 typedef enum alvis_targets {
-    ALVIS_TARGETS_AUTO = 0, /* RGBA32F where the driver renders and blends it, else RGBA16F */
+    ALVIS_TARGETS_AUTO = 0, /* RGBA16F where the driver renders it, else RGBA32F (issue 18:
+                               the error is the same within 1.02x, half the bytes) */
     ALVIS_TARGETS_FLOAT,    /* RGBA32F (EXT_color_buffer_float + EXT_float_blend, or 3.2) */
     ALVIS_TARGETS_HALF      /* RGBA16F (EXT_color_buffer_half_float or color_buffer_float) */
 } alvis_targets;
@@ -98,6 +99,10 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_HIER_MARCH 0x800u /* march over the occupancy levels at any grid resolution
                                         (by default only from ALVIS_GLES_LEVELS_MIN_RES voxels,
                                         where it is faster on llvmpipe) */
+/* Keep the visibility cache's geometric factors per pixel (4 bytes a subset VPL: 64 B a pixel
+ * at default) instead of computing them again from the VPL records in the frames that reuse
+ * the visibility bits (the default since issue 18: the same image, no per-pixel factors). */
+#define ALVIS_FLAG_KEEP_FACTORS 0x4000u
 
 /* What combines the interleaved subsets (see alvis_render.h). */
 typedef enum alvis_filter_mode {
@@ -131,9 +136,10 @@ typedef struct alvis_renderer_desc {
     /* ---- GPU memory and target formats (alvis_renderer_plan_bytes) ---- */
     /* Most bytes the renderer may hold on the GPU (alvis_renderer_gpu_bytes; 0: no limit).
      * Over it, render() drops the optional caches (the F samples' factors, then the
-     * visibility cache, then the F list: the image stays the same, frames cost more), then
-     * takes RGBA16F targets (targets AUTO); if the rest still does not fit it returns
-     * ALVIS_E_LIMIT before allocating anything of the size. */
+     * incremental re-march's copies, then the rest of the visibility cache, then the F list:
+     * the image stays the same, frames cost more; alvis_memory_plan.dropped says which); if
+     * the rest still does not fit it returns ALVIS_E_LIMIT before allocating anything of the
+     * size. */
     uint64_t gpu_budget;
     alvis_targets targets;
 } alvis_renderer_desc;
@@ -271,6 +277,8 @@ typedef enum alvis_memory_item_id {
 #define ALVIS_MEMORY_DROPPED_VIS_CACHE 0x2u  /* no visibility cache: every frame marches */
 #define ALVIS_MEMORY_DROPPED_F_LIST 0x4u     /* the filter evaluates F itself (slower) */
 #define ALVIS_MEMORY_DROPPED_FLOAT_TARGETS 0x8u /* RGBA16F instead of RGBA32F (targets auto) */
+#define ALVIS_MEMORY_DROPPED_INCREMENTAL 0x10u /* no incremental re-march: a frame whose meshes
+                                                  moved marches every pair */
 
 typedef struct alvis_memory_item {
     const char *name;
@@ -299,7 +307,7 @@ typedef struct alvis_memory_plan {
  * Assumes `lights` lights (0: one) of square aspect and equal power sharing the VPL budget
  * (the F factors follow the merged-VPL count, which the lights' aspects and powers change
  * slightly; the visibility factors and bits follow the pixel's subset over all lights). targets AUTO is
- * planned as FLOAT. ALVIS_E_ARGUMENT on a size < 1. */
+ * planned as HALF (a driver that renders RGBA16F). ALVIS_E_ARGUMENT on a size < 1. */
 alvis_status alvis_renderer_plan_bytes(const alvis_renderer_desc *desc, int width, int height,
                                        int lights, alvis_memory_plan *dest);
 /* The plan the last render() followed (exact counts, what was dropped), with the scene's

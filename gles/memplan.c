@@ -57,6 +57,14 @@ void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
 
 static uint64_t texels(int w, int h) { return (uint64_t)w * (uint64_t)h; }
 
+uint64_t alvis_gles__f_list_capacity(int w, int h, int f_chunks) {
+    uint64_t n = texels(w, h);
+    if (f_chunks > 1) return n; /* the partial sums: every listed pixel runs every chunk */
+    uint64_t cap = (n + ALVIS_GLES_F_LIST_DIV - 1) / ALVIS_GLES_F_LIST_DIV;
+    if (cap < ALVIS_GLES_F_LIST_MIN) cap = ALVIS_GLES_F_LIST_MIN;
+    return cap < n ? cap : n;
+}
+
 static void item(alvis_memory_plan *m, alvis_memory_item_id id, const char *name,
                  unsigned format, uint64_t bytes, int optional) {
     alvis_memory_item *it = &m->item[id];
@@ -104,22 +112,25 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
          in->vis_cache && (in->refine || incr) ? vb * texels(w, h) : 0, 1);
     item(m, ALVIS_MEMORY_OUTPUT, "output", ff, fb * texels(w, h), 0);
     item(m, ALVIS_MEMORY_F_SAMPLES, "f_samples", ff, ratio ? fb * texels(fw, fh) : 0, 0);
-    /* 16 bytes of count and dispatch size, 16 a pixel (room for all), and with more than one
-     * merged-VPL chunk 16 a pixel of F's partial sums */
+    /* 16 bytes of count and dispatch size, 16 an entry (alvis_gles__f_list_capacity), and
+     * with more than one merged-VPL chunk 16 an entry of F's partial sums */
+    uint64_t fcap = alvis_gles__f_list_capacity(w, h, in->f_chunks);
     item(m, ALVIS_MEMORY_F_LIST, "f_list", 0,
-         ratio && in->list ? 16 + 16 * texels(w, h) * (in->f_chunks > 1 ? 2u : 1u) : 0, 1);
-    /* a float per VPL of the pixel's subset over all lights (issue 19: the lights share it) */
+         ratio && in->list ? 16 + 16 * fcap * (in->f_chunks > 1 ? 2u : 1u) : 0, 1);
+    /* with ALVIS_FLAG_KEEP_FACTORS a float per VPL of the pixel's subset over all lights
+     * (issue 19: the lights share it); by default the frames reusing the bits compute the
+     * factors again (gather_fs.glsl k_load) */
     uint64_t kf = (uint64_t)(in->most > 0 ? in->most : 1);
     item(m, ALVIS_MEMORY_VIS_FACTORS, "vis_factors", 0,
-         in->vis_cache ? 4 * texels(w, h) * kf : 0, 1);
+         in->vis_cache && in->keep_factors ? 4 * texels(w, h) * kf : 0, 1);
     /* the F factors: halves, a sample's first in a word of its own (unshadowed_fs.glsl) */
     uint64_t fper = (uint64_t)(in->merged > 0 ? in->merged : 1);
     item(m, ALVIS_MEMORY_F_FACTORS, "f_factors", 0,
          in->vis_cache && ratio ? 2 * texels(fw, fh) * (fper + (fper & 1)) : 0, 1);
-    /* the incremental re-march: the position + normal target the cache was written for,
-     * compared bit for bit (a pixel that differs is marched whole) */
-    item(m, ALVIS_MEMORY_GBUFFER_PREV, "gbuffer_prev", ALVIS_GLES_GBUF_FMT0,
-         incr ? (uint64_t)alvis_gles__format_bytes(ALVIS_GLES_GBUF_FMT0) * texels(w, h) : 0, 1);
+    /* the incremental re-march: a 32-bit hash of the position + normal target the cache was
+     * written for (gprev_fs.glsl; a pixel whose hash differs is marched whole) */
+    item(m, ALVIS_MEMORY_GBUFFER_PREV, "gbuffer_prev", ALVIS_GLES_GPREV_FMT,
+         incr ? (uint64_t)alvis_gles__format_bytes(ALVIS_GLES_GPREV_FMT) * texels(w, h) : 0, 1);
 }
 
 static int over(const alvis_gles_mem_input *in, const alvis_memory_plan *m) {
@@ -128,15 +139,24 @@ static int over(const alvis_gles_mem_input *in, const alvis_memory_plan *m) {
 
 void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
     plan_items(in, in->half, m);
-    /* over the budget: the F factors first (F is then summed every frame), then the whole
-     * visibility cache (every frame marches), then the F list (the filter evaluates F
-     * itself, slower), then the float targets for halves where the driver has them; the image
-     * is the same but for the halves' rounding */
+    /* over the budget: the F factors first (F is then summed every frame), then the
+     * incremental re-march's copies (a frame whose meshes moved marches every pair), then the
+     * rest of the visibility cache where it has more (kept factors, refinement's second bits:
+     * every frame marches), then the F list (the filter evaluates F itself, slower), then the
+     * float targets for halves where the driver has them; the image is the same but for the
+     * halves' rounding */
     if (over(in, m)) drop(m, ALVIS_MEMORY_F_FACTORS);
-    if (over(in, m)) {
+    if (over(in, m) && m->item[ALVIS_MEMORY_GBUFFER_PREV].bytes) {
+        drop(m, ALVIS_MEMORY_VIS_BITS2);
+        drop(m, ALVIS_MEMORY_GBUFFER_PREV);
+    }
+    if (over(in, m) && (m->item[ALVIS_MEMORY_VIS_FACTORS].bytes ||
+                        (m->item[ALVIS_MEMORY_VIS_BITS2].bytes &&
+                         !m->item[ALVIS_MEMORY_VIS_BITS2].dropped))) {
         drop(m, ALVIS_MEMORY_VIS_FACTORS);
         drop(m, ALVIS_MEMORY_VIS_BITS2);
         drop(m, ALVIS_MEMORY_GBUFFER_PREV); /* the incremental re-march reads the cache */
+        m->dropped |= ALVIS_MEMORY_DROPPED_VIS_CACHE;
     }
     if (over(in, m)) drop(m, ALVIS_MEMORY_F_LIST);
     if (over(in, m) && !in->half && in->half_ok) {
@@ -144,10 +164,10 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
         plan_items(in, 1, m);
         for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++)
             if (f.item[i].dropped) drop(m, (alvis_memory_item_id)i);
-        m->dropped |= ALVIS_MEMORY_DROPPED_FLOAT_TARGETS;
+        m->dropped = f.dropped | ALVIS_MEMORY_DROPPED_FLOAT_TARGETS;
     }
     if (m->item[ALVIS_MEMORY_F_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_FACTORS;
-    if (m->item[ALVIS_MEMORY_VIS_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_VIS_CACHE;
+    if (m->item[ALVIS_MEMORY_GBUFFER_PREV].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_INCREMENTAL;
     if (m->item[ALVIS_MEMORY_F_LIST].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_LIST;
     m->bytes = sum(m, 1);
     m->required = sum(m, 0);
@@ -196,8 +216,9 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     int subsets = p->tile_w * p->tile_h > 0 ? p->tile_w * p->tile_h : 1;
     in->w = w;
     in->h = h;
-    in->half = d->targets == ALVIS_TARGETS_HALF;
-    in->half_ok = d->targets != ALVIS_TARGETS_FLOAT; /* assumed: a driver with float targets */
+    /* targets auto: RGBA16F where the driver renders them (assumed here), as create takes */
+    in->half = d->targets != ALVIS_TARGETS_FLOAT;
+    in->half_ok = d->targets == ALVIS_TARGETS_AUTO;
     in->lights = lights > 0 ? lights : 1;
     in->most = in->most_bound = (p->vpl_budget + subsets - 1) / subsets;
     /* the lights share the budget (alvis_vpl_share_budget): equal powers, equal shares (the
@@ -216,6 +237,7 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     in->refine = in->vis_cache && d->refine_steps >= 2;
     in->incremental = in->vis_cache && !in->refine && !(d->flags & ALVIS_FLAG_NO_INCREMENTAL);
     in->list = 1; /* a driver without fragment storage buffers evaluates F in the filter */
+    in->keep_factors = in->vis_cache && (d->flags & ALVIS_FLAG_KEEP_FACTORS);
     in->budget = d->gpu_budget;
 }
 

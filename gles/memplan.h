@@ -36,6 +36,13 @@
  * colour + distance */
 #define ALVIS_GLES_GBUF_FMT0 ALVIS_GLES_FMT_RGBA32UI
 #define ALVIS_GLES_GBUF_FMT1 ALVIS_GLES_FMT_RG32UI
+/* the incremental re-march's copy of G-buffer target 0: a 32-bit hash of it (gprev_fs.glsl) */
+#define ALVIS_GLES_GPREV_FMT ALVIS_GLES_FMT_R32UI
+/* the F-fallback list's entries with one merged-VPL chunk: one for every ALVIS_GLES_F_LIST_DIV
+ * pixels, at least ALVIS_GLES_F_LIST_MIN; the pixels past it are evaluated in the filter
+ * (filter_fs.glsl), so the image never depends on the bound */
+#define ALVIS_GLES_F_LIST_DIV 16
+#define ALVIS_GLES_F_LIST_MIN 4096
 
 typedef struct alvis_gles_mem_input {
     alvis_render_params p; /* the resolved parameters (alvis_desc_params) */
@@ -52,13 +59,15 @@ typedef struct alvis_gles_mem_input {
     int refine;        /* progressive refinement (a second copy of the bits) */
     int incremental;   /* the incremental re-march (a second copy of the bits, a G-buffer copy) */
     int list;          /* the F list exists (fragment storage buffers, ratio estimator) */
+    int keep_factors;  /* ALVIS_FLAG_KEEP_FACTORS with the cache: the factors kept per pixel */
     uint64_t scene_bytes;
     uint64_t budget;   /* 0: none */
 } alvis_gles_mem_input;
 
 /* Fills *out: the items and their bytes, then while over the budget drops the F factors, the
- * visibility cache (with the incremental re-march's copies), the F list, then plans half targets (half_ok); out->fits 0 when the rest
- * is still over. */
+ * incremental re-march's copies, the rest of the visibility cache (kept factors, refinement's
+ * second bits), the F list, then plans half targets (half_ok); out->fits 0 when the rest is
+ * still over. */
 void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *out);
 
 /* The input of the pre-create query (alvis_renderer_plan_bytes): lights square lights of equal
@@ -75,6 +84,9 @@ int alvis_gles__vis_cache_enabled(const alvis_renderer_desc *d, const alvis_rend
  * lights before l): R8UI, R16UI, R32UI for up to 8, 16, 32, then RG32UI, RGBA32UI (the gather
  * keeps at most 128); R8UI when the cache is off (the gather writes them, nothing reads them). */
 unsigned alvis_gles__vis_bits_format(int vis_cache, int most_bound);
+
+/* Entries of the F-fallback list at w x h with f_chunks merged-VPL chunks. */
+uint64_t alvis_gles__f_list_capacity(int w, int h, int f_chunks);
 
 /* Bytes per texel of a format of the table above (0 for an unknown one). */
 int alvis_gles__format_bytes(unsigned format);

@@ -54,7 +54,8 @@ void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed) 
     glActiveTexture(GL_TEXTURE5);
     glBindTexture(GL_TEXTURE_2D, r->tg.tex_f);
     glUniform1i(ALVIS_UNI(p, u_f), 5);
-    if (ratio && !list) alvis_gles__bind_vpls(r, p); /* the filter evaluates F itself */
+    /* the filter evaluates F itself (with the list: at the pixels past its bound) */
+    if (ratio) alvis_gles__bind_vpls(r, p);
     glUniform1i(ALVIS_UNI(p, u_filter), r->p.filter);
     glUniform1i(ALVIS_UNI(p, u_tile_w), r->p.tile_w);
     glUniform1i(ALVIS_UNI(p, u_tile_h), r->p.tile_h);

@@ -77,16 +77,21 @@ static void incremental_bind(alvis_renderer *r, const alvis_gles_program *p) {
     glUniform1i(ALVIS_UNI(p, u_prev_g), 4);
 }
 
-/* Copies G-buffer target 0 (the packed position bits and octahedral normal, an integer blit:
- * bit for bit) into the plan's copy (the cache now holds its visibility). */
+/* Writes the hash of G-buffer target 0 (the packed position bits and octahedral normal:
+ * gprev_fs.glsl) into the plan's R32UI copy (the cache now holds its visibility): 4 bytes a
+ * pixel instead of the texel's 16. Two different surfaces at a pixel share a hash with
+ * probability 2^-32: that pixel would keep its old bits until its next change. */
 void alvis_gles__gather_keep_gbuffer(alvis_renderer *r, int w, int h) {
     static const GLenum att0 = GL_COLOR_ATTACHMENT0;
-    if (!r->tg.fbo_gprev) return;
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->tg.fbo_g);
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r->tg.fbo_gprev);
+    const alvis_gles_program *p = &r->prog[ALVIS_GLES_P_GPREV];
+    if (!r->tg.fbo_gprev || !p->id) return;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_gprev);
     glDrawBuffers(1, &att0);
-    glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glViewport(0, 0, w, h);
+    glUseProgram(p->id);
+    alvis_gles__bind_gbuffer(p, r);
+    glBindVertexArray(r->empty_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     r->tg.gprev_valid = 1;
 }

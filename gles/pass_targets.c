@@ -32,8 +32,10 @@ void alvis_gles__target_features(alvis_gles_target_features *f) {
     f->color_half = f->color_float || has_extension("GL_EXT_color_buffer_half_float");
 }
 
-/* desc.targets at create: RGBA32F where the driver renders and blends it (the gather's passes
- * and F's chunks add by blending), else RGBA16F. */
+/* desc.targets at create: auto takes RGBA16F where the driver renders (and so blends) it: the
+ * gather's passes and F's chunks add a few terms by blending, and the error against the
+ * reference is that of RGBA32F within 1.02x (issue 18, doc/design-notes.md) at half the bytes;
+ * RGBA32F on a driver without halves. */
 alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
     alvis_gles_target_features f;
     alvis_gles__target_features(&f);
@@ -44,8 +46,8 @@ alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
             return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
                                     "gles: no float render targets (needs EXT_color_buffer_float "
                                     "or EXT_color_buffer_half_float)");
-        r->tg.half = !full;
-        r->tg.half_ok = f.color_half; /* a budget may take halves */
+        r->tg.half = f.color_half;
+        r->tg.half_ok = f.color_half;
         return ALVIS_OK;
     case ALVIS_TARGETS_FLOAT:
         if (!full)
@@ -112,6 +114,7 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     in.f_chunks = r->vpl.f_chunks;
     in.most_bound = vis_most_bound(r);
     in.vis_cache = r->ga.vis_cache;
+    in.keep_factors = r->ga.vis_cache && (r->desc.flags & ALVIS_FLAG_KEEP_FACTORS);
     in.refine = r->ga.refine_steps > 0;
     in.incremental = ALVIS_GLES_INCREMENTAL(r);
     in.list = r->prog[ALVIS_GLES_P_FILTER_LIST].id != 0;

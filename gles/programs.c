@@ -50,7 +50,7 @@ static const program_def defs[ALVIS_GLES_P_COUNT] = {
     [ALVIS_GLES_P_FILTER] = {"filter", "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 0\n", 1,
                              0, FS_VS, alvis_shader_filter_fs},
     [ALVIS_GLES_P_FILTER_LIST] = {"filter_list",
-                                  "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 1\n", 0, 1,
+                                  "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 1\n", 1, 1,
                                   FS_VS, alvis_shader_filter_fs},
     [ALVIS_GLES_P_FALLBACK] = {"ratio_fallback", "#define ALVIS_VARIANT_ARGS 0\n", 1, 1,
                                GL_COMPUTE_SHADER, alvis_shader_ratio_fallback_cs, 0, NULL},
@@ -67,6 +67,8 @@ static const program_def defs[ALVIS_GLES_P_COUNT] = {
                              NULL},
     [ALVIS_GLES_P_VOX_FS] = {"voxelize_fs", "", 0, 1, GL_VERTEX_SHADER, alvis_shader_voxelize_vs,
                              GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs},
+    /* the incremental re-march's G-buffer hash (alvis_gles__gather_keep_gbuffer) */
+    [ALVIS_GLES_P_GPREV] = {"gprev", "", 0, 0, FS_VS, alvis_shader_gprev_fs},
 };
 
 static const char *const uniform_names[ALVIS_GLES_U_COUNT] = {
@@ -77,13 +79,14 @@ static const char *const uniform_names[ALVIS_GLES_U_COUNT] = {
 
 /* The text every shader of a program starts with: constants, the variant's defines, core's
  * ported routines (common.glsl) and optionally the VPL/light library. */
-static char *shader_lib(const char *variant, const char *extra, int vpl_lib, int half) {
-    char defs_text[256];
+static char *shader_lib(const char *variant, const char *extra, int vpl_lib, int half, int kcache) {
+    char defs_text[288];
     snprintf(defs_text, sizeof defs_text,
              "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n"
              "#define ALVIS_GLES_COMPACT_VEC4 %d\n#define ALVIS_HALF_TARGETS %d\n"
-             "#define ALVIS_GLES_SWEPT_MAX %d\n",
-             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4, half, ALVIS_GLES_SWEPT_MAX);
+             "#define ALVIS_GLES_SWEPT_MAX %d\n#define ALVIS_GLES_KCACHE %d\n",
+             ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4, half, ALVIS_GLES_SWEPT_MAX,
+             kcache);
     const char *vl = vpl_lib ? alvis_shader_unshadowed_lib : "";
     size_t n = strlen(defs_text) + strlen(variant) + strlen(extra) + strlen(alvis_shader_common) +
                strlen(vl) + 1;
@@ -109,7 +112,8 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
         const program_def *d = &defs[i];
         const char *name = d->name, *extra = "";
         if (d->fragment_only && !r->fragment_ssbo) continue;
-        if (i == ALVIS_GLES_P_GATHER_INCR && !ALVIS_GLES_INCREMENTAL(r)) continue;
+        if ((i == ALVIS_GLES_P_GATHER_INCR || i == ALVIS_GLES_P_GPREV) && !ALVIS_GLES_INCREMENTAL(r))
+            continue;
         if (i == ALVIS_GLES_P_GATHER_REFINE) {
             if (!r->ga.refine_steps) continue;
             extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";
@@ -122,7 +126,8 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
             snprintf(extra_buf, sizeof extra_buf, "#define ALVIS_VARIANT_FINE\n%s", extra);
             extra = extra_buf;
         }
-        char *lib = shader_lib(d->variant, extra, d->vpl_lib, r->tg.half);
+        char *lib = shader_lib(d->variant, extra, d->vpl_lib, r->tg.half,
+                               (r->desc.flags & ALVIS_FLAG_KEEP_FACTORS) != 0);
         if (!lib) return ALVIS_E_NO_MEMORY;
         alvis_status st = alvis_gles__program(name, lib, d->ka, d->a, d->kb, d->b, &r->prog[i].id,
                                               r->err, sizeof r->err);

@@ -71,7 +71,7 @@ typedef struct alvis_gles_light {
 #define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
-    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR)
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(GPREV)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)

@@ -44,10 +44,10 @@ static void print_features(void) {
             "unsupported: the gather reads storage buffers (create fails)");
     feature("RGBA32F colour buffers (EXT_color_buffer_float)", cbf, "float targets possible",
             "half targets (RGBA16F)");
-    feature("RGBA32F blending (EXT_float_blend)", fb, "targets auto = float",
-            "targets auto = half (RGBA16F blends in 3.2 / EXT_color_buffer_half_float)");
-    feature("RGBA16F colour buffers (EXT_color_buffer_half_float)", half, "targets half possible",
-            cbf && fb ? "float only" : "no float targets: create fails");
+    feature("RGBA32F blending (EXT_float_blend)", fb, "targets float possible",
+            "targets float refused");
+    feature("RGBA16F colour buffers (EXT_color_buffer_half_float)", half, "targets auto = half",
+            cbf && fb ? "targets auto = float" : "no float targets: create fails");
     char ub[96];
     snprintf(ub, sizeof ub, "%d bytes (65536 needed: merged VPLs of F in 64 KB chunks)", (int)ubo);
     feature(ub, ubo >= 65536, "F in chunks of 1365 merged VPLs",
@@ -70,20 +70,21 @@ static void print_memory(void) {
             alvis_renderer_desc d;
             memset(&d, 0, sizeof d);
             d.quality = presets[p].q;
-            d.targets = (alvis_targets)t;
+            /* auto: RGBA16F where the driver renders it (the plan before create assumes so) */
+            d.targets = t == ALVIS_TARGETS_FLOAT ? ALVIS_TARGETS_FLOAT : ALVIS_TARGETS_AUTO;
             alvis_memory_plan m[3];
             for (int s = 0; s < 3; s++) alvis_renderer_plan_bytes(&d, sizes[s][0], sizes[s][1], 1, &m[s]);
             printf("  %-8s %-6s %8.1f %10.1f %10.1f %10.1f   vis %.1f, F %.1f\n", presets[p].name,
-                   t == ALVIS_TARGETS_FLOAT ? "float" : "half", m[2].bytes_per_pixel,
+                   t == ALVIS_TARGETS_FLOAT ? "float" : "auto", m[2].bytes_per_pixel,
                    (double)m[0].bytes / 1e6, (double)m[1].bytes / 1e6, (double)m[2].bytes / 1e6,
-                   (double)(m[2].item[ALVIS_MEMORY_VIS_FACTORS].bytes +
+                   (double)(m[2].item[ALVIS_MEMORY_VIS_FACTORS].bytes + /* (KEEP_FACTORS) */
                             m[2].item[ALVIS_MEMORY_VIS_BITS2].bytes +
                             m[2].item[ALVIS_MEMORY_GBUFFER_PREV].bytes) / 1e6,
                    (double)m[2].item[ALVIS_MEMORY_F_FACTORS].bytes / 1e6);
         }
     alvis_memory_plan m;
     alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &m);
-    printf("default preset at 1920x1080, per buffer:\n");
+    printf("default preset at 1920x1080 (targets auto), per buffer:\n");
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++)
         printf("  %-16s %10.1f MB%s\n", m.item[i].name, (double)m.item[i].bytes / 1e6,
                m.item[i].optional ? "  (optional: --gpu-budget drops it)" : "");

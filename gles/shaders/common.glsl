@@ -381,3 +381,21 @@ vec3 gb_col(ivec2 p) {
     if ((c.y & 0x80000000u) != 0u) return vec3(unpackHalf2x16(c.x), unpackHalf2x16(c.y).x);
     return vec3(unpackUnorm2x16(c.x), unpackUnorm2x16(c.y & 0xFFFFu).x);
 }
+
+// A 32-bit hash of a G-buffer target-0 texel (murmur3's mix): the incremental re-march keeps
+// it per pixel for the target its visibility cache was written for (gprev_fs.glsl) instead of
+// a copy of the texel (4 bytes, not 16)
+uint gpos_hash(uvec4 a) {
+    uint h = 0x2545F491u;
+    for (int i = 0; i < 4; i++) {
+        uint k = a[i] * 0xCC9E2D51u;
+        k = (k << 15) | (k >> 17);
+        h ^= k * 0x1B873593u;
+        h = ((h << 13) | (h >> 19)) * 5u + 0xE6546B64u;
+    }
+    h ^= h >> 16;
+    h *= 0x85EBCA6Bu;
+    h ^= h >> 13;
+    h *= 0xC2B2AE35u;
+    return h ^ (h >> 16);
+}

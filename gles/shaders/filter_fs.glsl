@@ -117,13 +117,19 @@ void main() {
             }
             if (!ratio_f(px, P.xyz, N.xyz, N.w, F)) {
 #if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
+                // the list holds f_item.length() entries (memplan.c: one a pixel with more than
+                // one merged-VPL chunk, else a bound): a pixel past it takes back its count
+                // (so f_count ends at most the length: the count never falls below it once it
+                // got there, each index under it goes to one pixel) and is evaluated here
                 uint k = atomicAdd(f_count, 1u);
-                f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
-                o_col = vec4(0.0, 0.0, 0.0, 1.0);
-                return;
-#else
-                F = unshadowed_all(P.xyz, N.xyz);
+                if (k < uint(f_item.length())) {
+                    f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
+                    o_col = vec4(0.0, 0.0, 0.0, 1.0);
+                    return;
+                }
+                atomicAdd(f_count, 0xFFFFFFFFu);
 #endif
+                F = unshadowed_all(P.xyz, N.xyz);
             }
             E = ratio_irradiance(frac, plain, F);
         }

@@ -60,7 +60,7 @@ uniform int u_refine_steps, u_refine_done;
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
 uniform int u_box_count;
 uniform vec3 u_box_lo[ALVIS_GLES_SWEPT_MAX], u_box_hi[ALVIS_GLES_SWEPT_MAX];
-uniform highp usampler2D u_prev_g; // a copy of g_pos (common.glsl): position bits, normal
+uniform highp usampler2D u_prev_g; // gpos_hash of g_pos (common.glsl) then (gprev_fs.glsl)
 layout(std430, binding = 5) buffer IncrCount { uint incr_count[]; };
 #endif
 
@@ -69,6 +69,50 @@ layout(std430, binding = 5) buffer IncrCount { uint incr_count[]; };
 bool bit_get(uvec4 bits, int b) { return b < 128 && (bits[b >> 5] & (1u << uint(b & 31))) != 0u; }
 void bit_set(inout uvec4 bits, int b) { if (b < 128) bits[b >> 5] |= 1u << uint(b & 31); }
 void bit_clear(inout uvec4 bits, int b) { if (b < 128) bits[b >> 5] &= ~(1u << uint(b & 31)); }
+
+// The geometric factor of VPL i (light l) at this pixel, for frames that reuse the bits: kept
+// per pixel (ALVIS_GLES_KCACHE 1, ALVIS_FLAG_KEEP_FACTORS: 4 bytes a subset VPL) or computed
+// again from the VPL record by the same gather_k the frame that wrote the bits ran (0, the
+// default: no per-pixel factor storage)
+float k_load(int kbase, int l, int i, vec3 x, vec3 n) {
+#if ALVIS_GLES_KCACHE
+    return kcache[kbase + i];
+#else
+    float kf;
+    gather_k(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 2].w, vpl[i * VPL_VEC4 + 3], u_near_k, kf);
+    return kf;
+#endif
+}
+
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 2 && !ALVIS_GLES_KCACHE
+// The cached frame's factors without the cache, in two parts: gather_k's point-VPL term in the
+// VPL loop (*near: the pair needs the near-field integral instead), and the integral after it
+// for those pairs alone (k_near), in a loop only their lanes enter. With the integral's code in
+// the VPL loop llvmpipe's gather ran 6x slower than reading kept factors, even where no pair
+// needed it; split it runs within noise of them (doc/design-notes.md, GPU memory).
+float k_far(int l, int i, vec3 x, vec3 n, out bool near) {
+    vec3 y = vpl[i * VPL_VEC4].xyz;
+    vec3 d = y - x;
+    float r2 = dot(d, d);
+    float h = dot(u_l_normal(l), x - y);
+    h = u_l_two(l) ? abs(h) : h;
+    float r = sqrt(r2);
+    float cos_x = dot(n, d) / r;
+    bool lit = r2 > 1e-12 && h > 0.0 && cos_x > 0.0;
+    near = lit && u_near != 0 && !(r2 >= u_near_k * u_near_k * vpl[i * VPL_VEC4 + 2].w);
+    return lit && !near ? cos_x * (h / r) / r2 : 0.0;
+}
+float k_near(int l, int i, vec3 x, vec3 n) {
+    float kf;
+    gather_k(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 2].w, vpl[i * VPL_VEC4 + 3], u_near_k, kf);
+    return kf;
+}
+#endif
+void k_store(int kbase, int i, float kf) {
+#if ALVIS_GLES_KCACHE
+    kcache[kbase + i] = kf;
+#endif
+}
 
 uint class_of(ivec3 cell, int cluster) {
     int ci = (cell.z * u_coarse_res.y + cell.y) * u_coarse_res.x + cell.x;
@@ -200,8 +244,8 @@ void main() {
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 4
     // a pixel the moved meshes covered then or now shows another surface: all its pairs are
     // marched (as u_cache 1)
-    // (the packed values bit for bit: the position's float bits and the octahedral normal)
-    bool fresh = any(notEqual(texelFetch(g_pos, px, 0), texelFetch(u_prev_g, px, 0)));
+    // (a hash of the packed values: the position's float bits and the octahedral normal)
+    bool fresh = gpos_hash(texelFetch(g_pos, px, 0)) != texelFetch(u_prev_g, px, 0).x;
     uint marched = 0u, pairs = 0u;
     bits_out = fresh ? uvec4(0u) : bits_in;
 #endif
@@ -214,6 +258,7 @@ void main() {
         int i_begin = rg.x + clamp(u_chunk_begin - jb, 0, rg.y);
         int i_end = rg.x + clamp(u_chunk_begin + u_chunk_len - jb, 0, rg.y);
         int kbase = (px.y * u_width + px.x) * u_kper + jb - rg.x;
+        uint nearmask = 0u; // (cached frames without kept factors: pairs i_begin + bit, k_near)
 #if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 3
         // 1. this step's VPLs, j = j0, j0 + K, ... ((j + subset) % K == done): factor into the
         //    cache, march into the bits. A loop over these alone keeps every SIMD lane marching
@@ -228,7 +273,7 @@ void main() {
             vec3 y = q0.xyz, ln = q1.xyz;
             float kf;
             bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
-            kcache[kbase + i] = kf;
+            k_store(kbase, i, kf);
             if (!contributes) continue;
             if (jb + j < 128 && vpl_visible(l, x, n, y, ln, q3, vpl[i * VPL_VEC4 + 4].x, off, steps))
                 bit_set(bits_out, jb + j);
@@ -240,7 +285,7 @@ void main() {
         for (int i = rg.x; i < rg.x + rg.y; i++) {
             int j = i - rg.x;
             if ((j + subset) % K > u_refine_done) continue;
-            vec3 c = vpow[i].xyz * kcache[kbase + i];
+            vec3 c = vpow[i].xyz * k_load(kbase, l, i, x, n);
             usum += c;
             if (bit_get(bits_out, jb + j)) sum += c;
         }
@@ -252,7 +297,7 @@ void main() {
             int j = i - rg.x;
             float kf;
             bool done = (j + subset) % K <= u_refine_done;
-            if (done) kf = kcache[kbase + i];
+            if (done) kf = k_load(kbase, l, i, x, n);
             else gather_k(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 2].w,
                           vpl[i * VPL_VEC4 + 3], u_near_k, kf);
             vec3 c = vpow[i].xyz * kf;
@@ -280,7 +325,7 @@ void main() {
             int jn = min(rg.y - j0, 32);
             for (int jj = 0; jj < jn; jj++) {
                 int i = rg.x + j0 + jj;
-                if (kcache[kbase + i] == 0.0) continue;
+                if (k_load(kbase, l, i, x, n) == 0.0) continue;
                 if (vpl_swept(l, x, n, vpl[i * VPL_VEC4].xyz, vpl[i * VPL_VEC4 + 1].xyz,
                               vpl[i * VPL_VEC4 + 3], off))
                     redo |= 1u << uint(jj);
@@ -301,7 +346,7 @@ void main() {
         }
         // 3. its sums from the cached factors, in VPL order as a cached frame sums them
         for (int i = rg.x; !fresh && i < rg.x + rg.y; i++) {
-            float kc = kcache[kbase + i];
+            float kc = k_load(kbase, l, i, x, n);
             if (kc != 0.0) pairs++;
             vec3 cc = vpow[i].xyz * kc;
             usum += cc;
@@ -313,7 +358,7 @@ void main() {
             vec4 q3 = vpl[i * VPL_VEC4 + 3], q4 = vpl[i * VPL_VEC4 + 4];
             float kf;
             bool contributes = gather_k(l, x, n, q0.xyz, q2.w, q3, u_near_k, kf);
-            kcache[kbase + i] = kf;
+            k_store(kbase, i, kf);
             if (!contributes) continue;
             pairs++;
             marched++;
@@ -328,7 +373,13 @@ void main() {
             int b = jb + i - rg.x;
             if (u_cache == 2) {
                 /* new light content, same geometry: power * cached k, the cached visibility */
-                vec3 cc = vpow[i].xyz * kcache[kbase + i];
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 2 && !ALVIS_GLES_KCACHE
+                bool near;
+                vec3 cc = vpow[i].xyz * k_far(l, i, x, n, near);
+                if (near) nearmask |= 1u << uint(i - i_begin);
+#else
+                vec3 cc = vpow[i].xyz * k_load(kbase, l, i, x, n);
+#endif
                 usum += cc;
                 if (bit_get(bits_in, b)) sum += cc;
                 continue;
@@ -342,7 +393,7 @@ void main() {
             vec3 y = q0.xyz, ln = q1.xyz;
             float kf;
             bool contributes = gather_k(l, x, n, y, q2.w, q3, u_near_k, kf);
-            if (u_cache == 1) kcache[kbase + i] = kf;
+            if (u_cache == 1) k_store(kbase, i, kf);
             if (!contributes) continue;
             vec3 c = q2.xyz * kf;
             usum += c;
@@ -353,6 +404,15 @@ void main() {
             sum += c;
 #endif
 #if !defined(ALVIS_VARIANT_CACHE) || (ALVIS_VARIANT_CACHE != 3 && ALVIS_VARIANT_CACHE != 4)
+        }
+#endif
+#if defined(ALVIS_VARIANT_CACHE) && ALVIS_VARIANT_CACHE == 2 && !ALVIS_GLES_KCACHE
+        while (nearmask != 0u) { // (a subset with the cache: at most 32 VPLs)
+            int i = i_begin + findLSB(nearmask);
+            nearmask &= nearmask - 1u;
+            vec3 cc = vpow[i].xyz * k_near(l, i, x, n);
+            usum += cc;
+            if (bit_get(bits_in, jb + i - rg.x)) sum += cc;
         }
 #endif
         E += sum * scale;

@@ -66,6 +66,17 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
         d->flags = ALVIS_FLAG_NO_RATIO;
     } else if (!strcmp(name, "unshadowed")) {
         d->flags = ALVIS_FLAG_NO_SHADOWS;
+    } else if (!strcmp(name, "default-float")) { /* issue 18: RGBA32F targets (auto: RGBA16F) */
+        d->targets = ALVIS_TARGETS_FLOAT;
+    } else if (!strcmp(name, "default-keep")) { /* issue 18: the visibility factors kept */
+        d->flags = ALVIS_FLAG_KEEP_FACTORS;
+    } else if (!strcmp(name, "default-nn")) { /* timing probes: no near field */
+        d->flags = ALVIS_FLAG_NO_NEAR_FIELD;
+    } else if (!strcmp(name, "default-keep-nn")) {
+        d->flags = ALVIS_FLAG_KEEP_FACTORS | ALVIS_FLAG_NO_NEAR_FIELD;
+    } else if (!strcmp(name, "default-before")) { /* issue 18: both, as before it */
+        d->targets = ALVIS_TARGETS_FLOAT;
+        d->flags = ALVIS_FLAG_KEEP_FACTORS;
     } else
         return 0;
     d->flags |= ALVIS_FLAG_PROFILE; /* the tables are pass times */
@@ -272,7 +283,7 @@ static long receiver_mask(bscene *s, const alvis_camera *cam, int f, int w, int 
 /* ---- one measured run ---- */
 typedef struct run {
     double ms, light, vox, coarse, gbuf, gather, filter; /* medians */
-    double gpu_mb;
+    double gpu_mb, gpu_bpp; /* alvis_renderer_gpu_bytes; the plan's per-size bytes a pixel */
     int vpls, voxelized, classified, reselected, reused, gpu_timers, vis_cached, gbuf_kept;
     alvis_compare_result recv, all, shadow; /* receivers (headline), whole image, shadows */
     int shadow_pixels;
@@ -370,6 +381,8 @@ static int measure_set(mjob *jobs, int n, int w, int h, int first, int warmup, i
         dest->gather = median(v[j][5], frames);
         dest->filter = median(v[j][6], frames);
         dest->gpu_mb = (double)alvis_renderer_gpu_bytes(r[j]) / (1024.0 * 1024.0);
+        alvis_memory_plan mp;
+        dest->gpu_bpp = alvis_renderer_memory_plan(r[j], &mp) == ALVIS_OK ? mp.bytes_per_pixel : 0.0;
     }
     for (int j = 0; j < n && j < MAXJ; j++) alvis_renderer_destroy(r[j]);
     return ok;
@@ -432,10 +445,10 @@ static void table(bscene *s, int w, int h, row *rows, int n, const refinfo *ri, 
         fprintf(g_out, "Reference: %d strata per side, %d passes, mean rel stderr %.4f%s.\n\n",
                 g_ref_strata, g_ref_passes, ri->rel_stderr, ri->cached ? " (cached)" : "");
     fprintf(g_out, "| config | median ms | light | voxelize | coarse | gbuffer | gather | filter "
-                   "| GPU MB | recv rel_rmse | recv bias | rel_rmse (image) | relmse | psnr dB "
+                   "| GPU MB | B/px | recv rel_rmse | recv bias | rel_rmse (image) | relmse | psnr dB "
                    "| rel_rmse shadow | time / brute | time / unshadowed | error / brute "
                    "| Pareto |\n");
-    fprintf(g_out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
+    fprintf(g_out, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:"
                    "|---:|---:|---:|:-:|\n");
     for (int i = 0; i < n; i++) {
         const run *r = &rows[i].r;
@@ -451,10 +464,10 @@ static void table(bscene *s, int w, int h, row *rows, int n, const refinfo *ri, 
         if (unsh >= 0) snprintf(tu, sizeof tu, "%.2f", r->ms / rows[unsh].r.ms);
         if (r->shadow_pixels > 0) fmt_num(sh, sizeof sh, r->shadow.rel_rmse, "%.4f");
         fprintf(g_out,
-                "| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %s | %.4f "
+                "| %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %s | %s | %.4f "
                 "| %.5f | %s | %s | %s | %s | %s | %s |\n",
                 rows[i].cfg, r->ms, r->light, r->vox, r->coarse, r->gbuf, r->gather, r->filter,
-                r->gpu_mb, rr, rb, r->all.rel_rmse, r->all.relmse, psnr, sh, tb, tu, eb,
+                r->gpu_mb, r->gpu_bpp, rr, rb, r->all.rel_rmse, r->all.relmse, psnr, sh, tb, tu, eb,
                 on_front(rows, n, i) ? "yes" : "");
         /* columns: scene size config median_ms recv_rel_rmse on_front recv_bias rel_rmse */
         if (g_dat)
@@ -631,7 +644,10 @@ int main(int argc, char **argv) {
                        "each; per scene and size every configuration but brute rendered "
                        "interleaved, a frame of each in turn, so their times share the machine's "
                        "load; brute alone, 2 frames); times are medians of glFinish-bracketed "
-                       "wall time (ms); GPU MB from alvis_renderer_gpu_bytes.\n", g_warmup,
+                       "wall time (ms); GPU MB from alvis_renderer_gpu_bytes (MiB, the scene's buffers "
+                       "included), B/px the memory plan's per-size bytes a pixel "
+                       "(alvis_renderer_memory_plan); peak RSS per configuration in the memory "
+                       "table (bench_memory).\n", g_warmup,
                 g_frames);
         fprintf(g_out, "- Errors: the last measured frame against the Embree reference of the same "
                        "state (alvis_image_compare). Headline: recv rel_rmse and recv bias "

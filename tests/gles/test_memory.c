@@ -6,6 +6,7 @@
  * targets and a strict GLES 3.1 context (MESA_GLES_VERSION_OVERRIDE=3.1, a child process)
  * against the CPU path. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -87,7 +88,8 @@ static void test_plan_is_allocation(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    d.refine_steps = 4; /* every item present */
+    d.refine_steps = 4; /* every item present (the visibility factors: kept) */
+    d.flags = ALVIS_FLAG_KEEP_FACTORS;
     alvis_memory_plan pre, m;
     CHECK(alvis_renderer_plan_bytes(&d, W, H, 1, &pre) == ALVIS_OK);
     CHECK(alvis_renderer_plan_bytes(&d, 0, H, 1, &m) == ALVIS_E_ARGUMENT);
@@ -123,8 +125,10 @@ static void test_plan_is_allocation(void) {
     CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
     free(img);
     alvis_renderer_destroy(r);
-    /* without refinement: the incremental re-march's second bits and G-buffer copy */
+    /* without refinement and kept factors (the default): the incremental re-march's second
+     * bits and G-buffer hash, no factors */
     d.refine_steps = 0;
+    d.flags = 0;
     CHECK(alvis_renderer_plan_bytes(&d, W, H, 1, &pre) == ALVIS_OK);
     r = make(s, &d);
     CHECK(r != NULL);
@@ -132,7 +136,11 @@ static void test_plan_is_allocation(void) {
     img = render(r, W, H, NULL);
     CHECK(img != NULL);
     CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
-    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes == 16ull * W * H && r->tg.tex_gprev);
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes == 4ull * W * H && r->tg.tex_gprev);
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].format == GL_R32UI);
+    CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 0 && r->ga.kcache == 0);
+    /* targets auto: RGBA16F (llvmpipe renders them) */
+    CHECK(m.targets == ALVIS_TARGETS_HALF && m.item[ALVIS_MEMORY_GATHER].format == GL_RGBA16F);
     CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].bytes > 0 && r->tg.tex_vis[1]);
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) CHECK(pre.item[i].bytes == m.item[i].bytes);
     plan_matches_gl(r, &m);
@@ -149,7 +157,8 @@ static void test_many_lights(void) {
     for (int k = 0; k < 2; k++) {
         alvis_scene *s = k ? wall_scene(3, 3, 0) : ceiling_scene();
         alvis_renderer_desc d;
-        memset(&d, 0, sizeof d); /* default: 256 VPLs, 16 subsets */
+        memset(&d, 0, sizeof d); /* default: 256 VPLs, 16 subsets, the factors kept */
+        d.flags = ALVIS_FLAG_KEEP_FACTORS;
         alvis_renderer *r = make(s, &d);
         CHECK(r != NULL);
         if (!r) return;
@@ -182,10 +191,12 @@ static void test_many_lights(void) {
 /* Renders two frames at a budget (the light's content set before each: the second is one the
  * visibility cache serves) and checks the images against the CPU path; returns the dropped
  * bits (-1 on a failure) and the plan. */
-static int budget_render(const alvis_scene *s, uint64_t budget, alvis_memory_plan *m) {
+static int budget_render(const alvis_scene *s, uint64_t budget, unsigned flags,
+                         alvis_memory_plan *m) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     d.gpu_budget = budget;
+    d.flags = flags;
     alvis_renderer *r = make(s, &d);
     if (!r) return -1;
     alvis_frame_stats st;
@@ -214,36 +225,39 @@ static int budget_render(const alvis_scene *s, uint64_t budget, alvis_memory_pla
 static void test_budget(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_memory_plan m, b;
-    CHECK(budget_render(s, 0, &m) == 0);
+    CHECK(budget_render(s, 0, 0, &m) == 0);
     uint64_t all = m.bytes + m.scene_bytes, scene = m.scene_bytes;
-    uint64_t ff = m.item[ALVIS_MEMORY_F_FACTORS].bytes, vf = m.item[ALVIS_MEMORY_VIS_FACTORS].bytes;
-    CHECK(ff > 0 && vf > 0);
-    /* room for everything: nothing dropped */
-    CHECK(budget_render(s, all, &b) == 0 && b.bytes == m.bytes);
-    /* one byte short: the F factors go, the visibility cache stays */
-    CHECK(budget_render(s, all - 1, &b) == (int)ALVIS_MEMORY_DROPPED_F_FACTORS);
-    CHECK(b.bytes == m.bytes - ff);
-    /* short of the visibility factors as well: both go */
-    CHECK(budget_render(s, all - ff - 1, &b) ==
-          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
-    uint64_t fl = m.item[ALVIS_MEMORY_F_LIST].bytes;
-    /* (with the cache: the incremental re-march's second bits and G-buffer copy) */
+    uint64_t ff = m.item[ALVIS_MEMORY_F_FACTORS].bytes, fl = m.item[ALVIS_MEMORY_F_LIST].bytes;
+    /* the incremental re-march's second bits and G-buffer hash */
     uint64_t ic = m.item[ALVIS_MEMORY_VIS_BITS2].bytes + m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes;
-    CHECK(ic > 0);
-    CHECK(b.bytes == m.bytes - ff - vf - ic && b.bytes == m.required + fl && fl > 0);
+    CHECK(ff > 0 && fl > 0 && ic > 0 && m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 0);
+    /* room for everything: nothing dropped */
+    CHECK(budget_render(s, all, 0, &b) == 0 && b.bytes == m.bytes);
+    /* one byte short: the F factors go, the visibility cache stays */
+    CHECK(budget_render(s, all - 1, 0, &b) == (int)ALVIS_MEMORY_DROPPED_F_FACTORS);
+    CHECK(b.bytes == m.bytes - ff);
+    /* then the incremental copies; the cache (the bits) stays: the second frame is cached */
+    CHECK(budget_render(s, all - ff - 1, 0, &b) ==
+          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL));
+    CHECK(b.bytes == m.bytes - ff - ic && b.bytes == m.required + fl);
     /* then the F list: the filter evaluates F itself */
-    CHECK(budget_render(s, m.required + fl + scene - 1, &b) ==
-          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE | ALVIS_MEMORY_DROPPED_F_LIST));
-    CHECK(b.bytes == m.required && b.targets == ALVIS_TARGETS_FLOAT);
-    /* then half targets (the CPU path's image within the same tolerance) */
-    CHECK(budget_render(s, m.required + scene - 1, &b) ==
-          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE |
-                ALVIS_MEMORY_DROPPED_F_LIST | ALVIS_MEMORY_DROPPED_FLOAT_TARGETS));
-    CHECK(b.targets == ALVIS_TARGETS_HALF && b.bytes < m.required);
-    /* under what the size needs in halves without caches: refused, nothing of the size made */
+    CHECK(budget_render(s, m.required + fl + scene - 1, 0, &b) ==
+          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL |
+                ALVIS_MEMORY_DROPPED_F_LIST));
+    CHECK(b.bytes == m.required && b.targets == ALVIS_TARGETS_HALF);
+    /* kept factors go with the rest of the visibility cache (every frame marches) */
+    alvis_memory_plan k;
+    CHECK(budget_render(s, 0, ALVIS_FLAG_KEEP_FACTORS, &k) == 0);
+    uint64_t vf = k.item[ALVIS_MEMORY_VIS_FACTORS].bytes;
+    CHECK(vf > 0 && k.bytes == m.bytes + vf);
+    CHECK(budget_render(s, k.bytes + scene - ff - ic - 1, ALVIS_FLAG_KEEP_FACTORS, &b) ==
+          (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL |
+                ALVIS_MEMORY_DROPPED_VIS_CACHE));
+    CHECK(b.bytes == m.required + fl);
+    /* under what the size needs without caches: refused, nothing of the size made */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    d.gpu_budget = b.bytes + scene - 1;
+    d.gpu_budget = m.required + scene - 1;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (r) {
@@ -260,6 +274,112 @@ static void test_budget(void) {
         CHECK(glGetError() == GL_NO_ERROR);
         alvis_renderer_destroy(r);
     }
+}
+
+/* The issue's kiosk case: the default preset at 1920x1080 in a budget of 128 MB fits by
+ * dropping the F factors and the incremental copies (the pre-create query says so first),
+ * holds at most the budget, and renders the image the unbudgeted renderer renders (a cached
+ * frame; that renderer is checked against the CPU path at 64x48 above): the drops change the
+ * cost, not the image. */
+static void test_budget_1080p(void) {
+    enum { BW = 1920, BH = 1080 };
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.gpu_budget = 128000000;
+    alvis_memory_plan pre, m;
+    CHECK(alvis_renderer_plan_bytes(&d, BW, BH, 1, &pre) == ALVIS_OK && pre.fits);
+    const unsigned want = ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL;
+    CHECK(pre.dropped == want);
+    float *img[2] = {NULL, NULL};
+    float one[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+    for (int k = 0; k < 2; k++) {
+        d.gpu_budget = k ? 128000000 : 0;
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) return;
+        alvis_frame_stats st;
+        for (int f = 0; f < 2; f++) {
+            CHECK(alvis_renderer_set_light_pixels(r, 0, one, 1 + f, 1 + f) == ALVIS_OK);
+            free(img[k]);
+            img[k] = render(r, BW, BH, &st);
+            CHECK(img[k] != NULL);
+        }
+        CHECK(st.vis_cached == 1 && st.memory_dropped == (k ? want : 0u));
+        CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
+        printf("     1080p, budget %s: %.1f MB (%.1f bytes a pixel + scene %.1f MB), dropped 0x%x\n",
+               k ? "128 MB" : "none", alvis_renderer_gpu_bytes(r) / 1e6, m.bytes_per_pixel,
+               m.scene_bytes / 1e6, m.dropped);
+        if (k) {
+            CHECK(alvis_renderer_gpu_bytes(r) <= 128000000 && m.fits);
+            CHECK(m.bytes == pre.bytes); /* the query before create said as much */
+        } else {
+            CHECK(m.bytes_per_pixel <= 96.0); /* the target */
+        }
+        alvis_renderer_destroy(r);
+    }
+    double worst = 0;
+    for (size_t i = 0; img[0] && img[1] && i < (size_t)BW * BH * 3; i++) {
+        double e = fabs((double)img[1][i] - (double)img[0][i]) / (fabs((double)img[0][i]) + 1e-4);
+        if (e > worst) worst = e;
+    }
+    printf("     1080p in 128 MB against no budget: worst relative difference %.2g\n", worst);
+    CHECK(img[0] && img[1] && worst <= 1e-3);
+    free(img[0]);
+    free(img[1]);
+}
+
+/* The factors computed again (the default) against kept ones (ALVIS_FLAG_KEEP_FACTORS), in the
+ * frame that writes the bits and a cached one, both against the CPU path: the scene's light
+ * has a slab 5 cm under its edge, so cached frames take the near-field integral (k_near) for
+ * some pairs as well as the point term. */
+static void test_factors_recomputed(void) {
+    tsb_reset();
+    int fl = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 0);
+    int li = tsb_material(1, 1, 1, 4, 4, 4, 0);
+    int ob = tsb_material(0.6f, 0.5f, 0.4f, 0, 0, 0, 0);
+    const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    tsb_quad(fl, f0, f1, f3);
+    const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
+    tsb_quad(li, l0, l1, l3);
+    const float lo[3] = {0.3f, 1.8f, -0.3f}, hi[3] = {0.9f, 1.95f, 0.3f};
+    tsb_box(ob, lo, hi);
+    const float eye[3] = {0, 3.2f, 3.8f}, at[3] = {0, 0.8f, 0};
+    tsb_look_at(eye, at, 0.9f);
+    alvis_scene *s = tsb_finish();
+    float *img[2][2] = {{NULL, NULL}, {NULL, NULL}};
+    float one[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+    for (int k = 0; k < 2; k++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.flags = k ? ALVIS_FLAG_KEEP_FACTORS : 0;
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) return;
+        for (int f = 0; f < 2; f++) {
+            alvis_frame_stats st;
+            CHECK(alvis_renderer_set_light_pixels(r, 0, one, 1 + f, 1 + f) == ALVIS_OK);
+            img[k][f] = render(r, W, H, &st);
+            CHECK(img[k][f] != NULL && st.vis_cached == f);
+            char what[64];
+            snprintf(what, sizeof what, "%s factors, %s frame", k ? "kept" : "computed",
+                     f ? "cached" : "first");
+            CHECK(img[k][f] && gles_vs_cpu(s, &d, img[k][f], W, H, what));
+        }
+        alvis_memory_plan m;
+        CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
+        CHECK((m.item[ALVIS_MEMORY_VIS_FACTORS].bytes > 0) == k && (r->ga.kcache != 0) == k);
+        alvis_renderer_destroy(r);
+    }
+    double worst = 0;
+    for (size_t i = 0; img[0][1] && img[1][1] && i < (size_t)W * H * 3; i++) {
+        double e = fabs((double)img[0][1][i] - (double)img[1][1][i]) / (fabs((double)img[1][1][i]) + 1e-4);
+        if (e > worst) worst = e;
+    }
+    printf("     cached frame, computed against kept factors: worst relative difference %.2g\n", worst);
+    CHECK(worst <= 1e-4);
+    for (int k = 0; k < 2; k++)
+        for (int f = 0; f < 2; f++) free(img[k][f]);
 }
 
 /* RGBA16F targets: the CPU path's image within the GLES-vs-CPU tolerance, in those formats. */
@@ -357,6 +477,8 @@ int main(int argc, char **argv) {
         RUN(test_plan_is_allocation);
         RUN(test_many_lights);
         RUN(test_budget);
+        RUN(test_budget_1080p);
+        RUN(test_factors_recomputed);
         RUN(test_half_targets);
         RUN(test_half_blending);
         fflush(stdout);

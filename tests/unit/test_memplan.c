@@ -1,6 +1,7 @@
 /* The GL-free memory plan (gles/memplan.c): the bytes of each per-size buffer at 1920x1080
  * against the layout written out by hand (bytes a pixel of each target, the factor caches'
- * floats), the drop order under a budget and the refusal. */
+ * floats, the F list's bound), the issue-18 target (<= 96 bytes a pixel at default), the drop
+ * order under a budget (the 128 MB kiosk case at 1080p) and the refusal. */
 #include <string.h>
 
 #include "harness.h"
@@ -9,45 +10,65 @@
 #define PX (1920ull * 1080ull)
 #define FPX (960ull * 540ull) /* the F samples: the even pixels */
 
+/* the F list's entries with one merged-VPL chunk: a 16th of the pixels, at least 4096 */
+static void test_f_list_bound(void) {
+    CHECK(alvis_gles__f_list_capacity(1920, 1080, 1) == PX / 16);
+    CHECK(alvis_gles__f_list_capacity(1921, 1080, 1) == (1921ull * 1080 + 15) / 16);
+    CHECK(alvis_gles__f_list_capacity(320, 180, 1) == 4096);
+    CHECK(alvis_gles__f_list_capacity(64, 48, 1) == 64 * 48); /* never more than the pixels */
+    CHECK(alvis_gles__f_list_capacity(1920, 1080, 2) == PX);  /* partial sums: every pixel */
+}
+
 static void test_default_layout(void) {
     alvis_memory_plan m;
     CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &m) == ALVIS_OK);
     /* default: 256 VPLs, tile 4 x 4 (16 a subset), ratio estimator, a 16 x 16 VPL grid merged
-     * 2 x 2 (64 merged VPLs) */
+     * 2 x 2 (64 merged VPLs), targets auto = RGBA16F */
     CHECK(m.item[ALVIS_MEMORY_GBUFFER].bytes == (16 + 8) * PX); /* RGBA32UI + RG32UI */
     CHECK(m.item[ALVIS_MEMORY_DEPTH].bytes == 4 * PX);
-    CHECK(m.item[ALVIS_MEMORY_GATHER].bytes == 32 * PX);
+    CHECK(m.item[ALVIS_MEMORY_GATHER].bytes == 2 * 8 * PX); /* S, U: RGBA16F */
+    CHECK(m.item[ALVIS_MEMORY_GATHER].format == ALVIS_GLES_FMT_RGBA16F);
     CHECK(m.item[ALVIS_MEMORY_VIS_BITS].bytes == 2 * PX); /* R16UI: 16 VPLs a subset */
-    /* no refinement: the incremental re-march's second bits and copy of G-buffer target 0 */
+    /* no refinement: the incremental re-march's second bits and the hash of G-buffer target 0 */
     CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].bytes == 2 * PX);
-    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes == 16 * PX);
-    CHECK(m.item[ALVIS_MEMORY_OUTPUT].bytes == 16 * PX);
-    CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 16 * FPX);
-    CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 16 + 16 * PX);
-    CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 16 * 4 * PX);
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes == 4 * PX);
+    CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].format == ALVIS_GLES_FMT_R32UI);
+    CHECK(m.item[ALVIS_MEMORY_OUTPUT].bytes == 8 * PX);
+    CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 8 * FPX);
+    CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 16 + 16 * (PX / 16)); /* the bound */
+    CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 0); /* computed again, not kept */
     CHECK(m.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 2 * FPX); /* halves */
     uint64_t sum = 0;
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
-    CHECK(m.bytes == sum && m.dropped == 0 && m.fits);
-    CHECK(m.required == sum - m.item[ALVIS_MEMORY_VIS_FACTORS].bytes -
-                            m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes -
+    CHECK(m.bytes == sum && m.dropped == 0 && m.fits && m.targets == ALVIS_TARGETS_HALF);
+    /* the issue's target: <= 96 bytes a pixel, <= 200 MB at 1080p; by hand: 24 + 4 + 16 + 2 +
+     * 2 + 4 + 8 + 2 (F samples) + 1 (list) + 32 (F factors) = 95, and the list's 16 */
+    CHECK(m.bytes == 95 * PX + 16);
+    CHECK(m.bytes_per_pixel <= 96.0 && m.bytes <= 200000000);
+    CHECK(m.required == sum - m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes -
                             m.item[ALVIS_MEMORY_VIS_BITS2].bytes -
                             m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
     printf("     default 1080p: %.1f bytes a pixel, %.1f MB\n", m.bytes_per_pixel, m.bytes / 1e6);
-    /* half targets: S, U, the output and F in 8 bytes a texel */
+    /* float targets: S, U, the output and F in 16 bytes a texel */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    d.targets = ALVIS_TARGETS_HALF;
+    d.targets = ALVIS_TARGETS_FLOAT;
     alvis_memory_plan h;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
-    CHECK(h.item[ALVIS_MEMORY_GATHER].bytes == 16 * PX && h.item[ALVIS_MEMORY_OUTPUT].bytes == 8 * PX);
-    CHECK(h.item[ALVIS_MEMORY_F_SAMPLES].bytes == 8 * FPX);
-    CHECK(h.targets == ALVIS_TARGETS_HALF && m.targets == ALVIS_TARGETS_FLOAT);
+    CHECK(h.item[ALVIS_MEMORY_GATHER].bytes == 32 * PX && h.item[ALVIS_MEMORY_OUTPUT].bytes == 16 * PX);
+    CHECK(h.item[ALVIS_MEMORY_F_SAMPLES].bytes == 16 * FPX && h.targets == ALVIS_TARGETS_FLOAT);
+    CHECK(h.bytes == m.bytes + 24 * PX + 8 * FPX);
+    d.targets = ALVIS_TARGETS_HALF;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK && h.bytes == m.bytes);
+    /* ALVIS_FLAG_KEEP_FACTORS: a float per subset VPL kept */
+    d.targets = ALVIS_TARGETS_AUTO;
+    d.flags = ALVIS_FLAG_KEEP_FACTORS;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 16 * 4 * PX && h.bytes == m.bytes + 64 * PX);
     /* refinement: a second copy of the bits. Two lights share the budget (issue 19) and deal
      * into one set of subsets: the bits and the visibility factors are the subset's over all
      * lights (16 VPLs, as one light's); F's factors follow the merged VPLs of two lights of
      * 128 each: an 8 x 16 grid each (clusters 4 x 4), 4 x 8 merged, 64 in all */
-    d.targets = ALVIS_TARGETS_AUTO;
     d.refine_steps = 4;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 2, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS2].bytes == 2 * PX); /* R16UI: the subset's 16 bits */
@@ -66,6 +87,7 @@ static void test_default_layout(void) {
     /* the paper filter (fast): no F, no list, no F factors */
     memset(&d, 0, sizeof d);
     d.quality = ALVIS_QUALITY_FAST;
+    d.flags = ALVIS_FLAG_KEEP_FACTORS;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
     CHECK(!h.item[ALVIS_MEMORY_F_SAMPLES].bytes && !h.item[ALVIS_MEMORY_F_LIST].bytes &&
           !h.item[ALVIS_MEMORY_F_FACTORS].bytes && h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 8 * 4 * PX);
@@ -79,12 +101,12 @@ static void test_default_layout(void) {
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 4 * PX);
     /* no visibility cache (VPL centroids): the bits only as the gather's write target */
-    d.flags = ALVIS_FLAG_VPL_CENTROID;
+    d.flags = ALVIS_FLAG_VPL_CENTROID | ALVIS_FLAG_KEEP_FACTORS;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX && !h.item[ALVIS_MEMORY_VIS_FACTORS].bytes);
     CHECK(!h.item[ALVIS_MEMORY_VIS_BITS2].bytes && !h.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
     /* ALVIS_FLAG_NO_INCREMENTAL: neither copy */
-    d.flags = ALVIS_FLAG_NO_INCREMENTAL;
+    d.flags = ALVIS_FLAG_NO_INCREMENTAL | ALVIS_FLAG_KEEP_FACTORS;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
     CHECK(!h.item[ALVIS_MEMORY_VIS_BITS2].bytes && !h.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
     CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 32 * 4 * PX);
@@ -96,47 +118,85 @@ static void test_budget_order(void) {
     CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &all) == ALVIS_OK);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    uint64_t ff = all.item[ALVIS_MEMORY_F_FACTORS].bytes;
+    uint64_t ff = all.item[ALVIS_MEMORY_F_FACTORS].bytes, fl = all.item[ALVIS_MEMORY_F_LIST].bytes;
+    uint64_t ic = all.item[ALVIS_MEMORY_VIS_BITS2].bytes + all.item[ALVIS_MEMORY_GBUFFER_PREV].bytes;
+    CHECK(ff == 64 * 2 * FPX && ic == 6 * PX && fl == 16 + PX);
     d.gpu_budget = all.bytes;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(m.dropped == 0 && m.fits && m.bytes == all.bytes);
     d.gpu_budget = all.bytes - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(m.dropped == ALVIS_MEMORY_DROPPED_F_FACTORS && m.fits && m.bytes == all.bytes - ff);
-    CHECK(m.item[ALVIS_MEMORY_F_FACTORS].dropped && !m.item[ALVIS_MEMORY_VIS_FACTORS].dropped);
-    CHECK(!m.item[ALVIS_MEMORY_GBUFFER_PREV].dropped);
+    CHECK(m.item[ALVIS_MEMORY_F_FACTORS].dropped && !m.item[ALVIS_MEMORY_GBUFFER_PREV].dropped);
+    /* then the incremental re-march's copies; the visibility cache itself (the bits) stays */
     d.gpu_budget = all.bytes - ff - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
-    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
-    /* the incremental re-march's copies go with the cache they read */
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL));
     CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].dropped && m.item[ALVIS_MEMORY_GBUFFER_PREV].dropped);
-    CHECK(m.fits && m.bytes == all.required + all.item[ALVIS_MEMORY_F_LIST].bytes);
+    CHECK(m.fits && m.bytes == all.bytes - ff - ic && m.bytes == all.required + fl);
     /* then the F list */
-    d.gpu_budget = all.required + all.item[ALVIS_MEMORY_F_LIST].bytes - 1;
+    d.gpu_budget = all.required + fl - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
-    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE |
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL |
                         ALVIS_MEMORY_DROPPED_F_LIST));
-    CHECK(m.fits && m.bytes == all.required && m.targets == ALVIS_TARGETS_FLOAT);
-    /* then half targets: S, U and the output at 8 bytes, F at 8 a sample */
+    CHECK(m.fits && m.bytes == all.required && m.bytes == 56 * PX);
+    /* under what the size needs: refused (the targets are already halves) */
     d.gpu_budget = all.required - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
-    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE |
-                        ALVIS_MEMORY_DROPPED_F_LIST | ALVIS_MEMORY_DROPPED_FLOAT_TARGETS));
-    CHECK(m.fits && m.targets == ALVIS_TARGETS_HALF && m.bytes == all.required - 24 * PX - 8 * FPX);
-    /* the issue's kiosk case: default at 1080p in 128 MB (the scene's few MB on top) */
+    CHECK(!m.fits && m.bytes == all.required && m.required == all.required);
+    /* the issue's kiosk case: default at 1080p in 128 MB (the scene's few MB on top): the F
+     * factors and the incremental copies go, 57 bytes a pixel */
     d.gpu_budget = 128000000;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     printf("     default 1080p in 128 MB: %.1f MB, %.1f bytes a pixel, dropped 0x%x\n",
            m.bytes / 1e6, m.bytes_per_pixel, m.dropped);
-    CHECK(m.fits && m.bytes <= 120000000);
+    CHECK(m.fits && m.bytes == 56 * PX + fl && m.bytes <= 120000000);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL));
+    /* kept factors (ALVIS_FLAG_KEEP_FACTORS) go with the rest of the visibility cache, after
+     * the incremental copies */
+    d.flags = ALVIS_FLAG_KEEP_FACTORS;
+    d.gpu_budget = 0;
+    alvis_memory_plan k;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &k) == ALVIS_OK);
+    uint64_t vf = k.item[ALVIS_MEMORY_VIS_FACTORS].bytes;
+    CHECK(vf == 64 * PX && k.bytes == all.bytes + vf && k.required == all.required);
+    d.gpu_budget = k.bytes - ff - ic - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL |
+                        ALVIS_MEMORY_DROPPED_VIS_CACHE));
+    CHECK(m.fits && m.bytes == all.required + fl);
+    /* refinement's second bits are the cache's: they go with it, not as incremental copies */
+    d.refine_steps = 4;
+    d.gpu_budget = 0;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &k) == ALVIS_OK);
+    d.gpu_budget = k.bytes - ff - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_VIS_CACHE));
+    CHECK(m.item[ALVIS_MEMORY_VIS_BITS2].dropped && m.bytes == all.required + fl);
+    /* float targets (a driver without halves: targets auto takes RGBA32F there): halves are
+     * the last step before refusing */
+    alvis_gles_mem_input in;
+    memset(&d, 0, sizeof d);
+    alvis_gles__mem_input_from_desc(&d, 1920, 1080, 1, &in);
+    in.half = 0;
+    in.half_ok = 1;
+    in.budget = 0;
+    alvis_gles__memplan(&in, &k);
+    CHECK(k.targets == ALVIS_TARGETS_FLOAT && k.required == all.required + 24 * PX + 8 * FPX);
+    in.budget = k.required - 1;
+    alvis_gles__memplan(&in, &m);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL |
+                        ALVIS_MEMORY_DROPPED_F_LIST | ALVIS_MEMORY_DROPPED_FLOAT_TARGETS));
+    CHECK(m.fits && m.targets == ALVIS_TARGETS_HALF && m.bytes == all.required);
     /* forced float targets stay float: refused */
     d.targets = ALVIS_TARGETS_FLOAT;
-    d.gpu_budget = all.required - 1;
+    d.gpu_budget = k.required - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(!m.fits && m.targets == ALVIS_TARGETS_FLOAT);
 }
 
 int main(void) {
+    RUN(test_f_list_bound);
     RUN(test_default_layout);
     RUN(test_budget_order);
     TEST_MAIN_END();

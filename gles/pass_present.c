@@ -30,14 +30,21 @@ alvis_status alvis_gles__read_linear(alvis_renderer *r, float *rgb_dest) {
     if (!r || !rgb_dest) return ALVIS_E_ARGUMENT;
     if (!r->st.frame_valid) return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: nothing rendered yet");
     int w = r->tg.w, h = r->tg.h;
-    float *rgba = malloc((size_t)w * (size_t)h * 16);
+    /* in strips of rows (RGBA floats: what GLES reads from a float target), not the whole
+     * image: at 1080p a whole RGBA copy was 33 MB of the process's peak (issue 18) */
+    int rows = (int)(((size_t)1 << 21) / ((size_t)w * 16));
+    if (rows < 1) rows = 1;
+    if (rows > h) rows = h;
+    float *rgba = malloc((size_t)w * (size_t)rows * 16);
     if (!rgba) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_out);
-    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, rgba);
-    for (size_t i = 0; i < (size_t)w * (size_t)h; i++)
-        for (int c = 0; c < 3; c++) {
-            rgb_dest[i * 3 + (size_t)c] = rgba[i * 4 + (size_t)c];
-        }
+    for (int y0 = 0; y0 < h; y0 += rows) {
+        int n = h - y0 < rows ? h - y0 : rows;
+        glReadPixels(0, y0, w, n, GL_RGBA, GL_FLOAT, rgba);
+        float *dst = rgb_dest + (size_t)y0 * (size_t)w * 3;
+        for (size_t i = 0; i < (size_t)w * (size_t)n; i++)
+            for (int c = 0; c < 3; c++) dst[i * 3 + (size_t)c] = rgba[i * 4 + (size_t)c];
+    }
     free(rgba);
     return alvis_gles__check("gles: read_linear", r->err, sizeof r->err);
 }

@@ -126,6 +126,9 @@ static void test_app_texture(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    /* float targets: the bounds below are float rounding against the image mean, and the
+     * light's own pixels (emission 4) round to 1e-3 relative in auto's RGBA16F output */
+    d.targets = ALVIS_TARGETS_FLOAT;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;

@@ -347,11 +347,15 @@ static void test_factors_recomputed(void) {
     const float eye[3] = {0, 3.2f, 3.8f}, at[3] = {0, 0.8f, 0};
     tsb_look_at(eye, at, 0.9f);
     alvis_scene *s = tsb_finish();
+    /* the ratio estimator and the paper's filter (fast: S itself, not only S / U, so a wrong
+     * factor shows in full) */
+    for (int q = 0; q < 2; q++) {
     float *img[2][2] = {{NULL, NULL}, {NULL, NULL}};
     float one[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
     for (int k = 0; k < 2; k++) {
         alvis_renderer_desc d;
         memset(&d, 0, sizeof d);
+        d.quality = q ? ALVIS_QUALITY_FAST : ALVIS_QUALITY_DEFAULT;
         d.flags = k ? ALVIS_FLAG_KEEP_FACTORS : 0;
         alvis_renderer *r = make(s, &d);
         CHECK(r != NULL);
@@ -380,6 +384,7 @@ static void test_factors_recomputed(void) {
     CHECK(worst <= 1e-4);
     for (int k = 0; k < 2; k++)
         for (int f = 0; f < 2; f++) free(img[k][f]);
+    }
 }
 
 /* RGBA16F targets: the CPU path's image within the GLES-vs-CPU tolerance, in those formats. */

@@ -162,7 +162,7 @@ soak: deps
 
 bench: deps
 	@$(MAKE) --no-print-directory _bench
-_bench: _all $(BUILD)/tests/bench/bench
+_bench: _all $(BUILD)/tests/bench/bench $(BUILD)/tests/bench/bench_memory
 	@sh tests/bench/run.sh $(BUILD)
 
 # LeakSanitizer: tests/lsan.supp lists third-party leaks only (never alvis code).

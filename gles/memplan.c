@@ -112,11 +112,12 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
          in->vis_cache && (in->refine || incr) ? vb * texels(w, h) : 0, 1);
     item(m, ALVIS_MEMORY_OUTPUT, "output", ff, fb * texels(w, h), 0);
     item(m, ALVIS_MEMORY_F_SAMPLES, "f_samples", ff, ratio ? fb * texels(fw, fh) : 0, 0);
-    /* 16 bytes of count and dispatch size, 16 an entry (alvis_gles__f_list_capacity), and
-     * with more than one merged-VPL chunk 16 an entry of F's partial sums */
+    /* 16 bytes of count and dispatch size, 16 of the overflow's draw command, 16 an entry
+     * (alvis_gles__f_list_capacity), and with more than one merged-VPL chunk 16 an entry of
+     * F's partial sums */
     uint64_t fcap = alvis_gles__f_list_capacity(w, h, in->f_chunks);
     item(m, ALVIS_MEMORY_F_LIST, "f_list", 0,
-         ratio && in->list ? 16 + 16 * fcap * (in->f_chunks > 1 ? 2u : 1u) : 0, 1);
+         ratio && in->list ? 32 + 16 * fcap * (in->f_chunks > 1 ? 2u : 1u) : 0, 1);
     /* with ALVIS_FLAG_KEEP_FACTORS a float per VPL of the pixel's subset over all lights
      * (issue 19: the lights share it); by default the frames reusing the bits compute the
      * factors again (gather_fs.glsl k_load) */

@@ -33,14 +33,9 @@ void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode
     glDisable(GL_BLEND);
 }
 
-/* The filter and composite. With the ratio estimator and fragment storage buffers, the pixels
- * whose F cannot be interpolated are listed by the filter, and a compute pass evaluates F and
- * writes their output; without, the filter evaluates F there itself. */
-void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed) {
-    int ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
-    /* the filter's own F loop runs all merged VPLs in one invocation: one chunk only */
-    int list = ratio && r->tg.ssbo_flist && (!(r->desc.flags & ALVIS_FLAG_F_IN_FILTER) || r->vpl.f_chunks > 1);
-    const alvis_gles_program *p = &r->prog[!ratio ? ALVIS_GLES_P_FILTER_PLAIN : list ? ALVIS_GLES_P_FILTER_LIST : ALVIS_GLES_P_FILTER];
+/* The filter's inputs: the G-buffer, S, U, F samples, the window's parameters, and where it
+ * evaluates F itself (evaluate) the VPLs. */
+static void filter_bind(alvis_renderer *r, const alvis_gles_program *p, int w, int h, int evaluate) {
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_out);
     glViewport(0, 0, w, h);
     glUseProgram(p->id);
@@ -54,18 +49,32 @@ void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed) 
     glActiveTexture(GL_TEXTURE5);
     glBindTexture(GL_TEXTURE_2D, r->tg.tex_f);
     glUniform1i(ALVIS_UNI(p, u_f), 5);
-    /* the filter evaluates F itself (with the list: at the pixels past its bound) */
-    if (ratio) alvis_gles__bind_vpls(r, p);
+    if (evaluate) alvis_gles__bind_vpls(r, p); /* the filter evaluates F itself */
     glUniform1i(ALVIS_UNI(p, u_filter), r->p.filter);
     glUniform1i(ALVIS_UNI(p, u_tile_w), r->p.tile_w);
     glUniform1i(ALVIS_UNI(p, u_tile_h), r->p.tile_h);
     glUniform1f(ALVIS_UNI(p, u_plane_tol), r->p.filter_plane_tol);
     glUniform1f(ALVIS_UNI(p, u_normal_min), r->p.filter_normal_min);
     glBindVertexArray(r->empty_vao);
+}
+
+/* The filter and composite. With the ratio estimator and fragment storage buffers, the pixels
+ * whose F cannot be interpolated are listed by the filter, and a compute pass evaluates F and
+ * writes their output; without, the filter evaluates F there itself. The list is bounded
+ * (memplan.c): when a pixel found it full, the plain filter draws the image again (an
+ * indirect draw the filter's overflow set to 3 vertices, else 0: no readback). */
+void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed) {
+    int ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
+    /* the filter's own F loop runs all merged VPLs in one invocation: one chunk only */
+    int list = ratio && r->tg.ssbo_flist && (!(r->desc.flags & ALVIS_FLAG_F_IN_FILTER) || r->vpl.f_chunks > 1);
+    const alvis_gles_program *p = &r->prog[!ratio ? ALVIS_GLES_P_FILTER_PLAIN : list ? ALVIS_GLES_P_FILTER_LIST : ALVIS_GLES_P_FILTER];
+    filter_bind(r, p, w, h, ratio && !list);
     if (list) {
-        static const GLuint zero = 0;
+        static const GLuint zero = 0, none[4] = {0, 1, 0, 0}; /* count, instances, first */
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->tg.ssbo_flist);
         glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof zero, &zero);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->tg.flist_over);
+        glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof none, none);
     }
     glDrawArrays(GL_TRIANGLES, 0, 3);
     if (!list) return;
@@ -94,7 +103,15 @@ void alvis_gles__filter_draw(alvis_renderer *r, int w, int h, uint32_t *listed) 
         glDispatchComputeIndirect(4);
     }
     glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
+    if (r->vpl.f_chunks == 1 && r->prog[ALVIS_GLES_P_FILTER].id) {
+        /* the list overflowed: the whole image again, F evaluated in the filter (one chunk:
+         * with more the list holds every pixel and cannot overflow) */
+        filter_bind(r, &r->prog[ALVIS_GLES_P_FILTER], w, h, 1);
+        glBindBuffer(GL_DRAW_INDIRECT_BUFFER, r->tg.flist_over);
+        glDrawArraysIndirect(GL_TRIANGLES, 0);
+        glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    }
     if (listed) { /* the list's count (waits for the filter: profiling only) */
         glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);

@@ -153,7 +153,8 @@ void alvis_gles__free_targets(alvis_renderer *r) {
     glDeleteFramebuffers(1, &r->tg.fbo_f);
     r->tg.tex_f = r->tg.fbo_f = 0;
     glDeleteBuffers(1, &r->tg.ssbo_flist);
-    r->tg.ssbo_flist = 0;
+    glDeleteBuffers(1, &r->tg.flist_over);
+    r->tg.ssbo_flist = r->tg.flist_over = 0;
     r->tg.flist_bytes = r->tg.vis2_bytes = r->tg.bytes = 0;
     glDeleteTextures(1, &r->tg.tex_gprev);
     glDeleteFramebuffers(1, &r->tg.fbo_gprev);
@@ -176,11 +177,15 @@ static void aux_ensure(alvis_renderer *r, int w, int h) {
     uint64_t fl = alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST);
     if (fl != r->tg.flist_bytes) {
         glDeleteBuffers(1, &r->tg.ssbo_flist);
-        r->tg.ssbo_flist = 0;
-        if (fl) {
+        glDeleteBuffers(1, &r->tg.flist_over);
+        r->tg.ssbo_flist = r->tg.flist_over = 0;
+        if (fl) { /* the plan's bytes: the overflow command's 16, then the list */
             glGenBuffers(1, &r->tg.ssbo_flist);
             glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
-            glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)fl, NULL, GL_DYNAMIC_COPY);
+            glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(fl - 16), NULL, GL_DYNAMIC_COPY);
+            glGenBuffers(1, &r->tg.flist_over);
+            glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.flist_over);
+            glBufferData(GL_SHADER_STORAGE_BUFFER, 16, NULL, GL_DYNAMIC_COPY);
         }
         r->tg.flist_bytes = fl;
     }

@@ -50,7 +50,7 @@ static const program_def defs[ALVIS_GLES_P_COUNT] = {
     [ALVIS_GLES_P_FILTER] = {"filter", "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 0\n", 1,
                              0, FS_VS, alvis_shader_filter_fs},
     [ALVIS_GLES_P_FILTER_LIST] = {"filter_list",
-                                  "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 1\n", 1, 1,
+                                  "#define ALVIS_VARIANT_RATIO 1\n#define ALVIS_VARIANT_LIST 1\n", 0, 1,
                                   FS_VS, alvis_shader_filter_fs},
     [ALVIS_GLES_P_FALLBACK] = {"ratio_fallback", "#define ALVIS_VARIANT_ARGS 0\n", 1, 1,
                                GL_COMPUTE_SHADER, alvis_shader_ratio_fallback_cs, 0, NULL},

@@ -148,6 +148,7 @@ typedef struct alvis_gles_targets {
     GLuint fbo_out, tex_out;
     GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
     GLuint ssbo_flist;   /* count, dispatch size, the pixels whose F is evaluated, F's sums */
+    GLuint flist_over;   /* the list's overflow: a draw-indirect command (filter_fs.glsl) */
     uint64_t flist_bytes;
     uint64_t vis2_bytes; /* of tex_vis[1] */
     /* the incremental re-march: a copy of tex_g[0] (position + normal, bit for bit) as the

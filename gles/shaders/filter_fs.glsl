@@ -17,6 +17,10 @@ uniform sampler2D u_f; // F at the even pixels (unshadowed_fs)
 // shader stays small (llvmpipe runs a big shader slowly even where it branches around its
 // code).
 layout(std430, binding = 5) buffer FallbackList { uint f_count; uint f_args[3]; uvec4 f_item[]; };
+// the list's overflow: a draw-indirect command (count, instances, first, 0) the renderer
+// zeroes the count of; a pixel that finds the list full sets it to 3, and the plain filter
+// (ALVIS_VARIANT_LIST 0, F evaluated in the filter) draws the whole image again
+layout(std430, binding = 6) buffer FallbackOverflow { uint f_over[4]; };
 #endif
 
 uniform int u_filter;
@@ -120,16 +124,19 @@ void main() {
                 // the list holds f_item.length() entries (memplan.c: one a pixel with more than
                 // one merged-VPL chunk, else a bound): a pixel past it takes back its count
                 // (so f_count ends at most the length: the count never falls below it once it
-                // got there, each index under it goes to one pixel) and is evaluated here
+                // got there, each index under it goes to one pixel) and asks for the redraw
                 uint k = atomicAdd(f_count, 1u);
-                if (k < uint(f_item.length())) {
+                if (k < uint(f_item.length()))
                     f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
-                    o_col = vec4(0.0, 0.0, 0.0, 1.0);
-                    return;
+                else {
+                    atomicAdd(f_count, 0xFFFFFFFFu);
+                    f_over[0] = 3u;
                 }
-                atomicAdd(f_count, 0xFFFFFFFFu);
-#endif
+                o_col = vec4(0.0, 0.0, 0.0, 1.0);
+                return;
+#else
                 F = unshadowed_all(P.xyz, N.xyz);
+#endif
             }
             E = ratio_irradiance(frac, plain, F);
         }

@@ -284,6 +284,7 @@ static long receiver_mask(bscene *s, const alvis_camera *cam, int f, int w, int 
 typedef struct run {
     double ms, light, vox, coarse, gbuf, gather, filter; /* medians */
     double gpu_mb, gpu_bpp; /* alvis_renderer_gpu_bytes; the plan's per-size bytes a pixel */
+    unsigned f_listed; /* the most pixels a frame's F list held (ALVIS_FLAG_PROFILE) */
     int vpls, voxelized, classified, reselected, reused, gpu_timers, vis_cached, gbuf_kept;
     alvis_compare_result recv, all, shadow; /* receivers (headline), whole image, shadows */
     int shadow_pixels;
@@ -365,6 +366,7 @@ static int measure_set(mjob *jobs, int n, int w, int h, int first, int warmup, i
             dest->gbuf_kept += fs.gbuffer_reused;
             dest->vpls = (int)fs.vpls;
             dest->gpu_timers = fs.gpu_timers;
+            if (fs.f_listed > dest->f_listed) dest->f_listed = fs.f_listed;
         }
     for (int j = 0; ok && j < n; j++) {
         run *dest = jobs[j].dest;
@@ -383,6 +385,8 @@ static int measure_set(mjob *jobs, int n, int w, int h, int first, int warmup, i
         dest->gpu_mb = (double)alvis_renderer_gpu_bytes(r[j]) / (1024.0 * 1024.0);
         alvis_memory_plan mp;
         dest->gpu_bpp = alvis_renderer_memory_plan(r[j], &mp) == ALVIS_OK ? mp.bytes_per_pixel : 0.0;
+        fprintf(stderr, "bench:   job %d: F list held up to %u pixels (%.2f%% of %dx%d)\n", j,
+                dest->f_listed, 100.0 * dest->f_listed / ((double)w * h), w, h);
     }
     for (int j = 0; j < n && j < MAXJ; j++) alvis_renderer_destroy(r[j]);
     return ok;

@@ -135,7 +135,7 @@ int main(int argc, char **argv) {
     fprintf(o, "\n## Memory (issue 18)\n\n");
     fprintf(o, "%s lit by %s, %d frames a run, one `alvis render` process per configuration and "
                "size (so each peak is its own). GPU MB: alvis_renderer_gpu_bytes after the last "
-               "frame (1e6 bytes, the scene's buffers included); B/px: the memory plan's "
+               "frame (MB: 1e6 bytes throughout; the scene's buffers included); B/px: the memory plan's "
                "per-size bytes a pixel (alvis_renderer_plan_bytes, without the scene); peak RSS: "
                "the child's ru_maxrss (wait4), the whole process: on llvmpipe the GPU memory is "
                "host memory, so it is in there too.\n\n",
@@ -196,10 +196,10 @@ int main(int argc, char **argv) {
             if (rc) {
                 fails++;
                 fprintf(o, "| %s | %s | failed | %.1f | %.1f | %.1f |\n", size, cn, bpp,
-                        (double)rss / 1024.0, wall);
+                        (double)rss * 1024.0 / 1e6, wall);
             } else {
                 fprintf(o, "| %s | %s | %.1f | %.1f | %.1f | %.1f |\n", size, cn, (double)gpu / 1e6,
-                        bpp, (double)rss / 1024.0, wall);
+                        bpp, (double)rss * 1024.0 / 1e6, wall);
             }
             fflush(o);
         }

@@ -18,5 +18,9 @@ done
 echo "make bench: this takes about 20 minutes on 2 cores; progress on stderr"
 "$build/tests/bench/bench" --cache "$build/bench" --highpoly-dir "$build/bench/scenes" \
   --ref-strata 32 --ref-passes 8 --warmup 1 --frames 3 --out "$out" "$@"
+# the memory column (issue 18): GPU bytes, bytes a pixel and peak RSS per configuration and
+# size, an `alvis render` child each (demo lit by its video), appended to the report
+"$build/tests/bench/bench_memory" --alvis "$build/alvis" --tmp "$build/bench" --append \
+  --sizes "${BENCH_MEMORY_SIZES:-640x360,1280x720,1920x1080}" --out "$out"
 sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

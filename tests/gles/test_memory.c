@@ -74,7 +74,8 @@ static void plan_matches_gl(alvis_renderer *r, const alvis_memory_plan *m) {
     CHECK(gl_tex_bytes(r->tg.tex_vis[1], NULL) == alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_BITS2));
     CHECK(gl_tex_bytes(r->tg.tex_gprev, &f) == alvis_gles__mem_kept(r, ALVIS_MEMORY_GBUFFER_PREV));
     if (r->tg.tex_gprev) CHECK(f == m->item[ALVIS_MEMORY_GBUFFER_PREV].format);
-    CHECK(gl_buf_bytes(r->tg.ssbo_flist) == alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST));
+    CHECK(gl_buf_bytes(r->tg.ssbo_flist) + gl_buf_bytes(r->tg.flist_over) ==
+          alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST));
     CHECK(gl_buf_bytes(r->ga.kcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_FACTORS));
     CHECK(gl_buf_bytes(r->ga.fcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_F_FACTORS));
     uint64_t sum = 0;
@@ -387,6 +388,50 @@ static void test_factors_recomputed(void) {
     }
 }
 
+/* The F list's bound (a 16th of the pixels, at least 1024): at 128x96 the test scene lists
+ * more pixels than the 1024 entries (its F varies fast: a tenth of them), so the
+ * plain filter draws the image again; the image is the one with F evaluated in the filter
+ * everywhere (ALVIS_FLAG_F_IN_FILTER, no list), and at 64x48 (room for every pixel) too. */
+static void test_f_list_overflow(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    static const int sz[2][2] = {{128, 96}, {64, 48}};
+    for (int k = 0; k < 2; k++) {
+        int w = sz[k][0], h = sz[k][1];
+        float *img[2] = {NULL, NULL};
+        uint32_t listed[2] = {0, 0};
+        for (int m = 0; m < 2; m++) {
+            alvis_renderer_desc d;
+            memset(&d, 0, sizeof d);
+            d.flags = ALVIS_FLAG_PROFILE | (m ? ALVIS_FLAG_F_IN_FILTER : 0);
+            alvis_renderer *r = make(s, &d);
+            CHECK(r != NULL);
+            if (!r) return;
+            alvis_frame_stats st;
+            img[m] = render(r, w, h, &st);
+            CHECK(img[m] != NULL);
+            listed[m] = st.f_listed;
+            alvis_memory_plan pl;
+            CHECK(alvis_renderer_memory_plan(r, &pl) == ALVIS_OK);
+            if (!m) CHECK(pl.item[ALVIS_MEMORY_F_LIST].bytes == 32 + 16 * alvis_gles__f_list_capacity(w, h, 1));
+            alvis_renderer_destroy(r);
+        }
+        uint64_t cap = alvis_gles__f_list_capacity(w, h, 1);
+        double worst = 0;
+        for (size_t i = 0; img[0] && img[1] && i < (size_t)w * h * 3; i++) {
+            double e = fabs((double)img[0][i] - (double)img[1][i]) / (fabs((double)img[1][i]) + 1e-4);
+            if (e > worst) worst = e;
+        }
+        printf("     %dx%d: %u listed of %llu entries; against F in the filter: worst relative "
+               "difference %.2g\n", w, h, listed[0], (unsigned long long)cap, worst);
+        CHECK(listed[1] == 0);
+        if (k == 0) CHECK(listed[0] == cap); /* full: the overflow path ran */
+        else CHECK(listed[0] > 0 && listed[0] < cap);
+        CHECK(img[0] && img[1] && worst <= 1e-5);
+        free(img[0]);
+        free(img[1]);
+    }
+}
+
 /* RGBA16F targets: the CPU path's image within the GLES-vs-CPU tolerance, in those formats. */
 static void test_half_targets(void) {
     alvis_scene *s = build_scene(1, 4.0f);
@@ -484,6 +529,7 @@ int main(int argc, char **argv) {
         RUN(test_budget);
         RUN(test_budget_1080p);
         RUN(test_factors_recomputed);
+        RUN(test_f_list_overflow);
         RUN(test_half_targets);
         RUN(test_half_blending);
         fflush(stdout);

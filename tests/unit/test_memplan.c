@@ -10,12 +10,13 @@
 #define PX (1920ull * 1080ull)
 #define FPX (960ull * 540ull) /* the F samples: the even pixels */
 
-/* the F list's entries with one merged-VPL chunk: a 16th of the pixels, at least 4096 */
+/* the F list's entries with one merged-VPL chunk: a 16th of the pixels, at least 1024 */
 static void test_f_list_bound(void) {
     CHECK(alvis_gles__f_list_capacity(1920, 1080, 1) == PX / 16);
     CHECK(alvis_gles__f_list_capacity(1921, 1080, 1) == (1921ull * 1080 + 15) / 16);
-    CHECK(alvis_gles__f_list_capacity(320, 180, 1) == 4096);
-    CHECK(alvis_gles__f_list_capacity(64, 48, 1) == 64 * 48); /* never more than the pixels */
+    CHECK(alvis_gles__f_list_capacity(320, 180, 1) == 3600);
+    CHECK(alvis_gles__f_list_capacity(64, 48, 1) == 1024);
+    CHECK(alvis_gles__f_list_capacity(20, 30, 1) == 600); /* never more than the pixels */
     CHECK(alvis_gles__f_list_capacity(1920, 1080, 2) == PX);  /* partial sums: every pixel */
 }
 
@@ -35,15 +36,16 @@ static void test_default_layout(void) {
     CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].format == ALVIS_GLES_FMT_R32UI);
     CHECK(m.item[ALVIS_MEMORY_OUTPUT].bytes == 8 * PX);
     CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 8 * FPX);
-    CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 16 + 16 * (PX / 16)); /* the bound */
+    CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 32 + 16 * (PX / 16)); /* the bound */
     CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 0); /* computed again, not kept */
     CHECK(m.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 2 * FPX); /* halves */
     uint64_t sum = 0;
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
     CHECK(m.bytes == sum && m.dropped == 0 && m.fits && m.targets == ALVIS_TARGETS_HALF);
     /* the issue's target: <= 96 bytes a pixel, <= 200 MB at 1080p; by hand: 24 + 4 + 16 + 2 +
-     * 2 + 4 + 8 + 2 (F samples) + 1 (list) + 32 (F factors) = 95, and the list's 16 */
-    CHECK(m.bytes == 95 * PX + 16);
+     * 2 + 4 + 8 + 2 (F samples) + 1 (list) + 32 (F factors) = 95, and the list's header and
+     * overflow command, 16 each */
+    CHECK(m.bytes == 95 * PX + 32);
     CHECK(m.bytes_per_pixel <= 96.0 && m.bytes <= 200000000);
     CHECK(m.required == sum - m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes -
                             m.item[ALVIS_MEMORY_VIS_BITS2].bytes -
@@ -120,7 +122,7 @@ static void test_budget_order(void) {
     memset(&d, 0, sizeof d);
     uint64_t ff = all.item[ALVIS_MEMORY_F_FACTORS].bytes, fl = all.item[ALVIS_MEMORY_F_LIST].bytes;
     uint64_t ic = all.item[ALVIS_MEMORY_VIS_BITS2].bytes + all.item[ALVIS_MEMORY_GBUFFER_PREV].bytes;
-    CHECK(ff == 64 * 2 * FPX && ic == 6 * PX && fl == 16 + PX);
+    CHECK(ff == 64 * 2 * FPX && ic == 6 * PX && fl == 32 + PX);
     d.gpu_budget = all.bytes;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(m.dropped == 0 && m.fits && m.bytes == all.bytes);

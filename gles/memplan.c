@@ -60,7 +60,7 @@ static uint64_t texels(int w, int h) { return (uint64_t)w * (uint64_t)h; }
 uint64_t alvis_gles__f_list_capacity(int w, int h, int f_chunks) {
     uint64_t n = texels(w, h);
     if (f_chunks > 1) return n; /* the partial sums: every listed pixel runs every chunk */
-    uint64_t cap = (n + ALVIS_GLES_F_LIST_DIV - 1) / ALVIS_GLES_F_LIST_DIV;
+    uint64_t cap = n / ALVIS_GLES_F_LIST_DIV > 2 ? n / ALVIS_GLES_F_LIST_DIV - 2 : 0;
     if (cap < ALVIS_GLES_F_LIST_MIN) cap = ALVIS_GLES_F_LIST_MIN;
     return cap < n ? cap : n;
 }

@@ -39,11 +39,13 @@
 /* the incremental re-march's copy of G-buffer target 0: a 32-bit hash of it (gprev_fs.glsl) */
 #define ALVIS_GLES_GPREV_FMT ALVIS_GLES_FMT_R32UI
 /* the F-fallback list's entries with one merged-VPL chunk: one for every ALVIS_GLES_F_LIST_DIV
- * pixels, at least ALVIS_GLES_F_LIST_MIN (at most every pixel); when a pixel finds it full the plain filter (F
+ * pixels less the two its header and overflow command take (2 bytes a pixel in all), at least
+ * ALVIS_GLES_F_LIST_MIN, at most one a pixel (the demo lists 13% of its pixels at 320x180,
+ * 8.7% at 640x360, fewer at larger sizes); when a pixel finds it full the plain filter (F
  * evaluated in the filter) draws the frame's image again (filter_fs.glsl, pass_filter.c), so
  * the image never depends on the bound */
-#define ALVIS_GLES_F_LIST_DIV 16
-#define ALVIS_GLES_F_LIST_MIN 1024
+#define ALVIS_GLES_F_LIST_DIV 8
+#define ALVIS_GLES_F_LIST_MIN 8192
 
 typedef struct alvis_gles_mem_input {
     alvis_render_params p; /* the resolved parameters (alvis_desc_params) */

@@ -388,14 +388,32 @@ static void test_factors_recomputed(void) {
     }
 }
 
-/* The F list's bound (a 16th of the pixels, at least 1024): at 128x96 the test scene lists
- * more pixels than the 1024 entries (its F varies fast: a tenth of them), so the
- * plain filter draws the image again; the image is the one with F evaluated in the filter
- * everywhere (ALVIS_FLAG_F_IN_FILTER, no list), and at 64x48 (room for every pixel) too. */
+/* Slats 3 cm wide, 3 cm apart, under the light, seen against the background: most pixels'
+ * F samples include a background one, so F is evaluated there, not interpolated. */
+static alvis_scene *slats_scene(void) {
+    tsb_reset();
+    int li = tsb_material(1, 1, 1, 4, 4, 4, 0);
+    int ob = tsb_material(0.6f, 0.5f, 0.4f, 0, 0, 0, 0);
+    const float l0[3] = {-0.5f, 2, -0.5f}, l1[3] = {0.5f, 2, -0.5f}, l3[3] = {-0.5f, 2, 0.5f};
+    tsb_quad(li, l0, l1, l3);
+    for (int i = 0; i < 50; i++) {
+        const float lo[3] = {-2.0f, 0.78f, -1.5f + 0.06f * (float)i};
+        const float hi[3] = {2.0f, 0.8f, -1.47f + 0.06f * (float)i};
+        tsb_box(ob, lo, hi);
+    }
+    const float eye[3] = {0, 1.9f, 2.2f}, at[3] = {0, 0.8f, 0};
+    tsb_look_at(eye, at, 0.9f);
+    return tsb_finish();
+}
+
+/* The F list's bound (an 8th of the pixels, at least 8192): at 320x240 the slats list more
+ * pixels than its 9598 entries, so the plain filter draws the image again; the image is the
+ * one with F evaluated in the filter everywhere (ALVIS_FLAG_F_IN_FILTER, no list); the test
+ * scene at 64x48 (room for every pixel) too. */
 static void test_f_list_overflow(void) {
-    alvis_scene *s = build_scene(1, 4.0f);
-    static const int sz[2][2] = {{128, 96}, {64, 48}};
+    static const int sz[2][2] = {{320, 240}, {64, 48}};
     for (int k = 0; k < 2; k++) {
+        alvis_scene *s = k ? build_scene(1, 4.0f) : slats_scene();
         int w = sz[k][0], h = sz[k][1];
         float *img[2] = {NULL, NULL};
         uint32_t listed[2] = {0, 0};

@@ -10,13 +10,14 @@
 #define PX (1920ull * 1080ull)
 #define FPX (960ull * 540ull) /* the F samples: the even pixels */
 
-/* the F list's entries with one merged-VPL chunk: a 16th of the pixels, at least 1024 */
+/* the F list's entries with one merged-VPL chunk: an 8th of the pixels less 2 (its 32 bytes
+ * of header: 2 bytes a pixel in all), at least 8192, at most one a pixel */
 static void test_f_list_bound(void) {
-    CHECK(alvis_gles__f_list_capacity(1920, 1080, 1) == PX / 16);
-    CHECK(alvis_gles__f_list_capacity(1921, 1080, 1) == (1921ull * 1080 + 15) / 16);
-    CHECK(alvis_gles__f_list_capacity(320, 180, 1) == 3600);
-    CHECK(alvis_gles__f_list_capacity(64, 48, 1) == 1024);
-    CHECK(alvis_gles__f_list_capacity(20, 30, 1) == 600); /* never more than the pixels */
+    CHECK(alvis_gles__f_list_capacity(1920, 1080, 1) == PX / 8 - 2);
+    CHECK(alvis_gles__f_list_capacity(1921, 1080, 1) == 1921ull * 1080 / 8 - 2);
+    CHECK(alvis_gles__f_list_capacity(320, 240, 1) == 320 * 240 / 8 - 2);
+    CHECK(alvis_gles__f_list_capacity(320, 180, 1) == 8192);
+    CHECK(alvis_gles__f_list_capacity(64, 48, 1) == 64 * 48); /* never more than the pixels */
     CHECK(alvis_gles__f_list_capacity(1920, 1080, 2) == PX);  /* partial sums: every pixel */
 }
 
@@ -36,16 +37,16 @@ static void test_default_layout(void) {
     CHECK(m.item[ALVIS_MEMORY_GBUFFER_PREV].format == ALVIS_GLES_FMT_R32UI);
     CHECK(m.item[ALVIS_MEMORY_OUTPUT].bytes == 8 * PX);
     CHECK(m.item[ALVIS_MEMORY_F_SAMPLES].bytes == 8 * FPX);
-    CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 32 + 16 * (PX / 16)); /* the bound */
+    CHECK(m.item[ALVIS_MEMORY_F_LIST].bytes == 2 * PX); /* the bound */
     CHECK(m.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 0); /* computed again, not kept */
     CHECK(m.item[ALVIS_MEMORY_F_FACTORS].bytes == 64 * 2 * FPX); /* halves */
     uint64_t sum = 0;
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
     CHECK(m.bytes == sum && m.dropped == 0 && m.fits && m.targets == ALVIS_TARGETS_HALF);
     /* the issue's target: <= 96 bytes a pixel, <= 200 MB at 1080p; by hand: 24 + 4 + 16 + 2 +
-     * 2 + 4 + 8 + 2 (F samples) + 1 (list) + 32 (F factors) = 95, and the list's header and
-     * overflow command, 16 each */
-    CHECK(m.bytes == 95 * PX + 32);
+     * 2 + 4 + 8 + 2 (F samples) + 2 (list, its header and overflow command included) + 32 (F
+     * factors) = 96 */
+    CHECK(m.bytes == 96 * PX);
     CHECK(m.bytes_per_pixel <= 96.0 && m.bytes <= 200000000);
     CHECK(m.required == sum - m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes -
                             m.item[ALVIS_MEMORY_VIS_BITS2].bytes -
@@ -122,7 +123,7 @@ static void test_budget_order(void) {
     memset(&d, 0, sizeof d);
     uint64_t ff = all.item[ALVIS_MEMORY_F_FACTORS].bytes, fl = all.item[ALVIS_MEMORY_F_LIST].bytes;
     uint64_t ic = all.item[ALVIS_MEMORY_VIS_BITS2].bytes + all.item[ALVIS_MEMORY_GBUFFER_PREV].bytes;
-    CHECK(ff == 64 * 2 * FPX && ic == 6 * PX && fl == 32 + PX);
+    CHECK(ff == 64 * 2 * FPX && ic == 6 * PX && fl == 2 * PX);
     d.gpu_budget = all.bytes;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(m.dropped == 0 && m.fits && m.bytes == all.bytes);
@@ -147,12 +148,12 @@ static void test_budget_order(void) {
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(!m.fits && m.bytes == all.required && m.required == all.required);
     /* the issue's kiosk case: default at 1080p in 128 MB (the scene's few MB on top): the F
-     * factors and the incremental copies go, 57 bytes a pixel */
+     * factors and the incremental copies go, 58 bytes a pixel */
     d.gpu_budget = 128000000;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     printf("     default 1080p in 128 MB: %.1f MB, %.1f bytes a pixel, dropped 0x%x\n",
            m.bytes / 1e6, m.bytes_per_pixel, m.dropped);
-    CHECK(m.fits && m.bytes == 56 * PX + fl && m.bytes <= 120000000);
+    CHECK(m.fits && m.bytes == 56 * PX + fl && m.bytes <= 121000000);
     CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL));
     /* kept factors (ALVIS_FLAG_KEEP_FACTORS) go with the rest of the visibility cache, after
      * the incremental copies */

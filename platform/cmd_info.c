@@ -74,7 +74,7 @@ static void print_memory(void) {
             d.targets = t == ALVIS_TARGETS_FLOAT ? ALVIS_TARGETS_FLOAT : ALVIS_TARGETS_AUTO;
             alvis_memory_plan m[3];
             for (int s = 0; s < 3; s++) alvis_renderer_plan_bytes(&d, sizes[s][0], sizes[s][1], 1, &m[s]);
-            printf("  %-8s %-6s %8.1f %10.1f %10.1f %10.1f   vis %.1f, F %.1f\n", presets[p].name,
+            printf("  %-8s %-6s %8.1f %10.1f %10.1f %10.1f   vis+incr %.1f, F %.1f\n", presets[p].name,
                    t == ALVIS_TARGETS_FLOAT ? "float" : "auto", m[2].bytes_per_pixel,
                    (double)m[0].bytes / 1e6, (double)m[1].bytes / 1e6, (double)m[2].bytes / 1e6,
                    (double)(m[2].item[ALVIS_MEMORY_VIS_FACTORS].bytes + /* (KEEP_FACTORS) */

@@ -3,7 +3,7 @@
  * ratios hold on a noisy machine. Not a test: no pass/fail, it writes a report.
  *
  *   bench [--context surfaceless|device|osmesa|auto] [--sizes 320x180,640x360]
- *         [--configs brute,paper,...] [--scenes demo,dynamic,highpoly,quad_light,box_shadow,wall,lobby]
+ *         [--configs brute,paper,...,default-float,default-keep,default-before] [--scenes demo,dynamic,highpoly,quad_light,box_shadow,wall,lobby]
  *         [--warmup N] [--frames N] [--ref-strata N] [--ref-passes N] [--no-scaling]
  *         [--no-skiprows] [--cache DIR] [--highpoly-dir DIR] [--title TEXT] --out results.md
  *
@@ -70,10 +70,6 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
         d->targets = ALVIS_TARGETS_FLOAT;
     } else if (!strcmp(name, "default-keep")) { /* issue 18: the visibility factors kept */
         d->flags = ALVIS_FLAG_KEEP_FACTORS;
-    } else if (!strcmp(name, "default-nn")) { /* timing probes: no near field */
-        d->flags = ALVIS_FLAG_NO_NEAR_FIELD;
-    } else if (!strcmp(name, "default-keep-nn")) {
-        d->flags = ALVIS_FLAG_KEEP_FACTORS | ALVIS_FLAG_NO_NEAR_FIELD;
     } else if (!strcmp(name, "default-before")) { /* issue 18: both, as before it */
         d->targets = ALVIS_TARGETS_FLOAT;
         d->flags = ALVIS_FLAG_KEEP_FACTORS;

@@ -32,8 +32,10 @@ void alvis_gles__target_features(alvis_gles_target_features *f) {
     f->color_half = f->color_float || has_extension("GL_EXT_color_buffer_half_float");
 }
 
-/* desc.targets at create: RGBA32F where the driver renders and blends it (the gather's passes
- * and F's chunks add by blending), else RGBA16F. */
+/* desc.targets at create: auto takes RGBA16F where the driver renders (and so blends) it: the
+ * gather's passes and F's chunks add a few terms by blending, and the error against the
+ * reference is that of RGBA32F within 1.02x (issue 18, doc/design-notes.md) at half the bytes;
+ * RGBA32F on a driver without halves. */
 alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
     alvis_gles_target_features f;
     alvis_gles__target_features(&f);
@@ -44,8 +46,8 @@ alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
             return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
                                     "gles: no float render targets (needs EXT_color_buffer_float "
                                     "or EXT_color_buffer_half_float)");
-        r->tg.half = !full;
-        r->tg.half_ok = f.color_half; /* a budget may take halves */
+        r->tg.half = f.color_half;
+        r->tg.half_ok = f.color_half;
         return ALVIS_OK;
     case ALVIS_TARGETS_FLOAT:
         if (!full)
@@ -112,6 +114,7 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     in.f_chunks = r->vpl.f_chunks;
     in.most_bound = vis_most_bound(r);
     in.vis_cache = r->ga.vis_cache;
+    in.keep_factors = r->ga.vis_cache && (r->desc.flags & ALVIS_FLAG_KEEP_FACTORS);
     in.refine = r->ga.refine_steps > 0;
     in.incremental = ALVIS_GLES_INCREMENTAL(r);
     in.list = r->prog[ALVIS_GLES_P_FILTER_LIST].id != 0;
@@ -150,7 +153,8 @@ void alvis_gles__free_targets(alvis_renderer *r) {
     glDeleteFramebuffers(1, &r->tg.fbo_f);
     r->tg.tex_f = r->tg.fbo_f = 0;
     glDeleteBuffers(1, &r->tg.ssbo_flist);
-    r->tg.ssbo_flist = 0;
+    glDeleteBuffers(1, &r->tg.flist_over);
+    r->tg.ssbo_flist = r->tg.flist_over = 0;
     r->tg.flist_bytes = r->tg.vis2_bytes = r->tg.bytes = 0;
     glDeleteTextures(1, &r->tg.tex_gprev);
     glDeleteFramebuffers(1, &r->tg.fbo_gprev);
@@ -173,11 +177,15 @@ static void aux_ensure(alvis_renderer *r, int w, int h) {
     uint64_t fl = alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST);
     if (fl != r->tg.flist_bytes) {
         glDeleteBuffers(1, &r->tg.ssbo_flist);
-        r->tg.ssbo_flist = 0;
-        if (fl) {
+        glDeleteBuffers(1, &r->tg.flist_over);
+        r->tg.ssbo_flist = r->tg.flist_over = 0;
+        if (fl) { /* the plan's bytes: the overflow command's 16, then the list */
             glGenBuffers(1, &r->tg.ssbo_flist);
             glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.ssbo_flist);
-            glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)fl, NULL, GL_DYNAMIC_COPY);
+            glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(fl - 16), NULL, GL_DYNAMIC_COPY);
+            glGenBuffers(1, &r->tg.flist_over);
+            glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->tg.flist_over);
+            glBufferData(GL_SHADER_STORAGE_BUFFER, 16, NULL, GL_DYNAMIC_COPY);
         }
         r->tg.flist_bytes = fl;
     }

@@ -73,7 +73,7 @@ typedef struct alvis_gles_light {
 #define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
-    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(VPL_POWER)
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(VPL_POWER) X(GPREV)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
@@ -151,6 +151,7 @@ typedef struct alvis_gles_targets {
     GLuint fbo_out, tex_out;
     GLuint fbo_f, tex_f; /* F samples at the even pixels (half resolution) */
     GLuint ssbo_flist;   /* count, dispatch size, the pixels whose F is evaluated, F's sums */
+    GLuint flist_over;   /* the list's overflow: a draw-indirect command (filter_fs.glsl) */
     uint64_t flist_bytes;
     uint64_t vis2_bytes; /* of tex_vis[1] */
     /* the incremental re-march: a copy of tex_g[0] (position + normal, bit for bit) as the

@@ -27,5 +27,9 @@ echo "make bench: this takes about 25 minutes on 2 cores; progress on stderr"
 { printf '\n## Per-frame stalls (tests/bench/measure_frame_stalls 24 640 360 12)\n\n```\n'
   "$build/tests/bench/measure_frame_stalls" 24 640 360 12
   printf '```\n'; } >> "$out"
+# the memory column (issue 18): GPU bytes, bytes a pixel and peak RSS per configuration and
+# size, an `alvis render` child each (demo lit by its video), appended to the report
+"$build/tests/bench/bench_memory" --alvis "$build/alvis" --tmp "$build/bench" --append \
+  --sizes "${BENCH_MEMORY_SIZES:-640x360,1280x720,1920x1080}" --out "$out"
 sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

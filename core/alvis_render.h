@@ -13,6 +13,7 @@
 #include <stdint.h>
 
 #include "alvis_base.h"
+#include "alvis_layout.h"
 #include "alvis_vpl.h"
 
 #ifdef __cplusplus
@@ -57,6 +58,15 @@ typedef struct alvis_render_params {
                                  samples under the stricter test of before
                                  (ALVIS_F_INTERP_STRICT_*, more pixels evaluated); 0 (every
                                  preset): ALVIS_F_INTERP_MIN_WEIGHT / _MAX_SPREAD */
+    int multires;             /* multiresolution gather (core/multires.c): levels above the
+                                 pixels, 0..ALVIS_MULTIRES_LEVELS_MAX; 0 (every preset): off,
+                                 today's per-pixel path bit for bit. A pixel is gathered at the
+                                 coarsest level L whose 2^L x 2^L block is flat
+                                 (ALVIS_MULTIRES_PLANE_TOL / _NORMAL_MIN) and upsampled
+                                 bilaterally (doc/design-notes.md "Multiresolution gather") */
+    int multires_debug;       /* 1 (with multires): the output shows the level each surface
+                                 pixel came from as grey (level + 1) / (multires + 1);
+                                 background and emissive pixels 0 */
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
@@ -78,6 +88,11 @@ typedef struct alvis_render_stats {
     uint64_t marches;          /* voxel marches run (fine_steps / marches: steps per ray) */
     int vpl_count;             /* VPLs over all lights */
     int nonfinite_texels;      /* light texels read as 0 */
+    /* multiresolution gather (params.multires > 0; else all 0): surface pixels whose value
+     * came from level L (sum: the surface pixels), and the level-L texels gathered (level 0:
+     * pixels), the flat ones and the halo that the bilateral windows read */
+    uint64_t mres_pixels[ALVIS_MULTIRES_LEVELS_MAX + 1];
+    uint64_t mres_gathered[ALVIS_MULTIRES_LEVELS_MAX + 1];
 } alvis_render_stats;
 
 /* ---- the gather formula (one VPL at one receiver; shared with GLSL) ----
@@ -139,6 +154,12 @@ typedef struct alvis_cpu_frame {
     float *unshadowed;      /* width * height * 3: the same subsets unshadowed, U */
     float *f_samples;       /* ceil(w/2) * ceil(h/2) * 4: F at even pixels, rgb + valid */
     int nonfinite_texels;
+    /* multiresolution gather (params.multires > 0, else NULL): the level each pixel's value
+     * comes from (width * height), the texels of levels 1..multires (level L at
+     * mres + mres_first[L], ceil(w / 2^L) * ceil(h / 2^L) of them, row-major) */
+    unsigned char *mres_level;
+    struct alvis_mres_texel *mres;
+    size_t mres_first[ALVIS_MULTIRES_LEVELS_MAX + 1];
 } alvis_cpu_frame;
 
 /* Workspace bytes for a scene and params (0 when params are invalid). */
@@ -150,11 +171,20 @@ size_t alvis_cpu_workspace_size(const alvis_scene *scene, const alvis_render_par
 alvis_status alvis_cpu_prepare(const alvis_scene *scene, const alvis_render_params *params,
                                void *workspace, size_t size, alvis_cpu_frame *dest);
 
-/* G-buffer and gather for rows [y0, y1). stats (may be NULL) is added to, not cleared. */
+/* G-buffer and gather for rows [y0, y1). stats (may be NULL) is added to, not cleared. With
+ * params.multires > 0 only the G-buffer: the gather is alvis_cpu_multires_rows. */
 void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_render_stats *stats);
 
+/* Multiresolution gather (params.multires > 0; else nothing), after every row's
+ * alvis_cpu_gather_rows, in two stages each over all rows before the next: stage 0 builds the
+ * representative point and the flatness of each texel whose top row is in [y0, y1); stage 1
+ * picks the levels, gathers the texels (and pixels) whose top row is in [y0, y1) that a
+ * bilateral window reads, and counts into stats (may be NULL; added to). */
+void alvis_cpu_multires_rows(const alvis_cpu_frame *f, int stage, int y0, int y1,
+                             alvis_render_stats *stats);
+
 /* Filter and composite rows [y0, y1) into rgb_dest (width * height * 3); needs every row's
- * gather done (the window reaches tile_h rows around). */
+ * gather done (the window reaches tile_h rows around; with multires, both multires stages). */
 void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *rgb_dest);
 
 /* Whole frame on one thread: prepare, gather, composite. stats may be NULL (it is cleared). */

@@ -10,6 +10,7 @@
 #include "alvis_analytic.h"
 #include "alvis_bvh.h"
 #include "alvis_voxel.h"
+#include "render_cpu_internal.h"
 
 #define ALVIS__PI 3.14159265358979f
 
@@ -87,6 +88,7 @@ typedef struct alvis__layout {
     size_t unsh; /* per-pixel unshadowed subset sums (ratio estimator) */
     size_t fsamp; /* F of the ratio estimator at even (i, j) pixels, rgb + valid */
     size_t fvpls, fcount; /* merged VPLs for the ratio estimator's F */
+    size_t mlevel, mres; /* multires: level per pixel, texels of levels 1.. */
 } alvis__layout;
 
 static size_t alvis__al(size_t x) { return (x + 15) & ~(size_t)15; }
@@ -96,6 +98,7 @@ static int alvis__params_ok(const alvis_render_params *p) {
            p->vpl_budget >= 1 && p->vpl_budget <= 65536 && p->tile_w >= 1 &&
            p->tile_h >= 1 && p->tile_w <= ALVIS_TILE_MAX && p->tile_h <= ALVIS_TILE_MAX &&
            p->visibility >= 0 && p->visibility <= 2 && p->cluster_x >= 0 && p->cluster_y >= 0 &&
+           p->multires >= 0 && p->multires <= ALVIS_MULTIRES_LEVELS_MAX &&
            (p->visibility != ALVIS_VISIBILITY_VOXEL ||
             (p->voxel_res >= ALVIS_VOXEL_RES_MIN && p->voxel_res <= ALVIS_VOXEL_RES_MAX &&
              (!p->coarse_visibility || p->coarse_factor == 2 || p->coarse_factor == 4 ||
@@ -126,6 +129,12 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
     L->fsamp = off;
     off = alvis__al(off + (size_t)((p->width + 1) / 2) * (size_t)((p->height + 1) / 2) * 4 *
                               sizeof(float));
+    if (p->multires > 0) {
+        L->mlevel = off; off = alvis__al(off + px);
+        L->mres = off;
+        off = alvis__al(off + alvis_cpu__mres_texel_count(p->width, p->height, p->multires, NULL) *
+                                  sizeof(struct alvis_mres_texel));
+    }
     if (p->visibility == ALVIS_VISIBILITY_VOXEL) {
         alvis_voxel_grid g;
         int kx = p->cluster_x ? p->cluster_x : ALVIS_VPL_CLUSTER_DEFAULT;
@@ -187,6 +196,11 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
     f->irradiance = (float *)(void *)(base + L.irr);
     f->unshadowed = (float *)(void *)(base + L.unsh);
     f->f_samples = (float *)(void *)(base + L.fsamp);
+    if (p->multires > 0) {
+        f->mres_level = (unsigned char *)(base + L.mlevel);
+        f->mres = (struct alvis_mres_texel *)(void *)(base + L.mres);
+        alvis_cpu__mres_texel_count(p->width, p->height, p->multires, f->mres_first);
+    }
     st = alvis_bvh_build(sc, base + L.bvh_mem, L.vpls - L.bvh_mem, f->bvh);
     if (st != ALVIS_OK) return st;
     /* one budget for all lights, shared by power (alvis_vpl_share_budget); the light count
@@ -392,38 +406,17 @@ static int alvis__visible(const alvis_cpu_frame *f, const alvis_light *L, const 
 static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
                                   float F[3]);
 
-void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_render_stats *stats) {
+/* The subsets of tile position (i, j) (pixel, or a multires texel) at receiver (x, n): S and U
+ * (see alvis_cpu_frame), each subset scaled by the subset count. */
+void alvis_cpu__gather_point(const alvis_cpu_frame *f, int i, int j, const float x[3],
+                             const float n[3], float E[3], float U[3], alvis_render_stats *stp) {
     const alvis_scene *sc = f->scene;
     const alvis_render_params *p = &f->params;
-    alvis_render_stats st;
-    int i, j;
-    memset(&st, 0, sizeof st);
-    if (y0 < 0) y0 = 0;
-    if (y1 > p->height) y1 = p->height;
-    for (j = y0; j < y1; j++)
-        for (i = 0; i < p->width; i++) {
-            size_t px = (size_t)j * (size_t)p->width + (size_t)i;
-            alvis_gbuffer_texel *g = &f->gbuf[px];
-            float *E = f->irradiance + px * 3, *U = f->unshadowed + px * 3, org[3], dir[3];
-            alvis_hit h;
-            uint32_t l;
-            size_t vfirst;
-            memset(g, 0, sizeof *g);
-            E[0] = E[1] = E[2] = 0.0f;
-            U[0] = U[1] = U[2] = 0.0f;
-            alvis_camera_ray(&sc->camera, p->width, p->height, (float)i + 0.5f, (float)j + 0.5f,
-                             org, dir);
-            if (!(i & 1) && !(j & 1)) /* F sample slot of this even pixel: invalid until set */
-                f->f_samples[((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4 + 3] = 0.0f;
-            if (!alvis_bvh_intersect(f->bvh, org, dir, 0.0f, INFINITY, &h)) continue;
-            alvis__shade_hit(f, org, dir, &h, g);
-            if (g->kind != ALVIS_PIXEL_SURFACE) continue;
-            if (!(i & 1) && !(j & 1) && p->ratio && p->filter && p->tile_w * p->tile_h > 1) {
-                float *fs = f->f_samples +
-                            ((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4;
-                alvis__unshadowed_all(f, g->position, g->normal, fs);
-                fs[3] = 1.0f;
-            }
+    alvis_render_stats st = *stp;
+    uint32_t l;
+    size_t vfirst;
+    E[0] = E[1] = E[2] = 0.0f;
+    U[0] = U[1] = U[2] = 0.0f;
             for (l = 0, vfirst = 0; l < sc->light_count; vfirst += (size_t)f->vpl_count[l], l++) {
                 const alvis_light *L = &sc->lights[l];
                 const alvis_interleave *ilv = &f->ilv[l];
@@ -437,7 +430,7 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                     float c[3], yv[3];
                     int kind;
                     st.vpl_evaluations++;
-                    kind = alvis_gather_vpl(L, &v[q], g->position, g->normal, L->two_sided,
+                    kind = alvis_gather_vpl(L, &v[q], x, n, L->two_sided,
                                             p->near_field, p->near_k, c);
                     if (!kind || (c[0] <= 0.0f && c[1] <= 0.0f && c[2] <= 0.0f)) {
                         st.vpls_skipped++;
@@ -452,7 +445,7 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                                           v[q].rect[1] + off[1] * (v[q].rect[3] - v[q].rect[1]), yv);
                     else
                         memcpy(yv, v[q].position, sizeof yv);
-                    if (!alvis__visible(f, L, &v[q], g->position, g->normal, yv, &st)) continue;
+                    if (!alvis__visible(f, L, &v[q], x, n, yv, &st)) continue;
                     acc[0] += c[0];
                     acc[1] += c[1];
                     acc[2] += c[2];
@@ -467,6 +460,50 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
                 U[1] += uacc[1] * scale;
                 U[2] += uacc[2] * scale;
             }
+    *stp = st;
+}
+
+/* Today's per-pixel gather of surface pixel (i, j): its F sample when even, S and U. */
+void alvis_cpu__gather_pixel(const alvis_cpu_frame *f, int i, int j, alvis_render_stats *st) {
+    const alvis_render_params *p = &f->params;
+    size_t px = (size_t)j * (size_t)p->width + (size_t)i;
+    const alvis_gbuffer_texel *g = &f->gbuf[px];
+    if (!(i & 1) && !(j & 1) && p->ratio && p->filter && p->tile_w * p->tile_h > 1) {
+        float *fs = f->f_samples +
+                    ((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4;
+        alvis__unshadowed_all(f, g->position, g->normal, fs);
+        fs[3] = 1.0f;
+    }
+    alvis_cpu__gather_point(f, i, j, g->position, g->normal, f->irradiance + px * 3,
+                            f->unshadowed + px * 3, st);
+}
+
+void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_render_stats *stats) {
+    const alvis_scene *sc = f->scene;
+    const alvis_render_params *p = &f->params;
+    alvis_render_stats st;
+    int i, j;
+    memset(&st, 0, sizeof st);
+    if (y0 < 0) y0 = 0;
+    if (y1 > p->height) y1 = p->height;
+    for (j = y0; j < y1; j++)
+        for (i = 0; i < p->width; i++) {
+            size_t px = (size_t)j * (size_t)p->width + (size_t)i;
+            alvis_gbuffer_texel *g = &f->gbuf[px];
+            float *E = f->irradiance + px * 3, *U = f->unshadowed + px * 3, org[3], dir[3];
+            alvis_hit h;
+            memset(g, 0, sizeof *g);
+            E[0] = E[1] = E[2] = 0.0f;
+            U[0] = U[1] = U[2] = 0.0f;
+            alvis_camera_ray(&sc->camera, p->width, p->height, (float)i + 0.5f, (float)j + 0.5f,
+                             org, dir);
+            if (!(i & 1) && !(j & 1)) /* F sample slot of this even pixel: invalid until set */
+                f->f_samples[((size_t)(j / 2) * (size_t)((p->width + 1) / 2) + (size_t)(i / 2)) * 4 + 3] = 0.0f;
+            if (!alvis_bvh_intersect(f->bvh, org, dir, 0.0f, INFINITY, &h)) continue;
+            alvis__shade_hit(f, org, dir, &h, g);
+            if (g->kind != ALVIS_PIXEL_SURFACE) continue;
+            if (p->multires > 0) continue; /* gathered by alvis_cpu_multires_rows */
+            alvis_cpu__gather_pixel(f, i, j, &st);
         }
     if (stats) {
         stats->vpl_evaluations += st.vpl_evaluations;
@@ -502,6 +539,11 @@ static void alvis__unshadowed_all(const alvis_cpu_frame *f, const float x[3], co
             for (k = 0; k < 3; k++) F[k] += c[k];
         }
     }
+}
+
+void alvis_cpu__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
+                               float F[3]) {
+    alvis__unshadowed_all(f, x, n, F);
 }
 
 /* F at pixel (i, j): computed once at the even pixels (the gather stores those samples), and
@@ -558,6 +600,10 @@ static void alvis__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
     alvis__unshadowed_all(f, g->position, g->normal, F);
 }
 
+void alvis_cpu__ratio_f(const alvis_cpu_frame *f, int i, int j, float F[3]) {
+    alvis__ratio_f(f, i, j, F);
+}
+
 void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *rgb) {
     const alvis_render_params *p = &f->params;
     int W = p->width, H = p->height, tw = p->tile_w, th = p->tile_h, i, j, k;
@@ -575,10 +621,17 @@ void alvis_cpu_composite_rows(const alvis_cpu_frame *f, int y0, int y1, float *r
             }
             if (g->kind == ALVIS_PIXEL_EMISSIVE) {
                 for (k = 0; k < 3; k++) o[k] = isfinite(g->emission[k]) ? g->emission[k] : 0.0f;
+                if (p->multires > 0 && p->multires_debug) o[0] = o[1] = o[2] = 0.0f;
                 continue;
             }
             memcpy(E, f->irradiance + px * 3, sizeof E);
-            if (filt) {
+            if (p->multires > 0 && p->multires_debug) {
+                o[0] = o[1] = o[2] = (float)(f->mres_level[px] + 1) / (float)(p->multires + 1);
+                continue;
+            }
+            if (p->multires > 0 && f->mres_level[px] > 0) {
+                alvis_cpu__mres_irradiance(f, i, j, E); /* core/multires.c */
+            } else if (filt) {
                 /* the tw x th window around the pixel, shifted inside the image so it still
                  * holds one pixel of each tile position (each subset once) */
                 int i0 = i - tw / 2, j0 = j - th / 2, a, b;
@@ -637,6 +690,8 @@ alvis_status alvis_cpu_render(const alvis_scene *scene, const alvis_render_param
     st = alvis_cpu_prepare(scene, params, workspace, size, &f);
     if (st != ALVIS_OK) return st;
     alvis_cpu_gather_rows(&f, 0, params->height, stats);
+    alvis_cpu_multires_rows(&f, 0, 0, params->height, stats);
+    alvis_cpu_multires_rows(&f, 1, 0, params->height, stats);
     alvis_cpu_composite_rows(&f, 0, params->height, rgb_dest);
     if (stats) {
         for (l = 0; l < scene->light_count; l++) stats->vpl_count += f.vpl_count[l];

@@ -85,7 +85,13 @@ static int create_renderer(job *j) {
     }
     if (j->cpu) {
         alvis_desc_params(&desc, o->width, o->height, &j->params);
+        j->params.multires = o->multires;
+        j->params.multires_debug = o->multires_debug;
         return 0;
+    }
+    if (o->multires || o->multires_debug) {
+        alvis__render_say("--multires: needs --backend cpu (the GLES port is to come)");
+        return 2;
     }
     alvis_status st = alvis_renderer_create(&desc, &j->ren);
     if (st != ALVIS_OK) return gl_failure(j, st);

@@ -44,6 +44,7 @@ typedef struct options {
     int frames_given;
     int light_size; /* longest side of the decoded light image */
     int refine;     /* progressive refinement steps (0: off) */
+    int multires, multires_debug; /* cpu: --multires L, --multires-debug */
 } options;
 
 /* ---- what one run holds ---- */

@@ -51,6 +51,8 @@ static int usage(FILE *f) {
             "  --frames N|A:B     N frames from --start, or output frames A..B-1 (default: the\n"
             "                     whole video, a live source until it ends, or 1; at most %d)\n"
             "  --threads N        cpu backend threads (default: all cores)\n"
+            "  --multires L       cpu: multiresolution gather over L levels (1..4; default 0 off)\n"
+            "  --multires-debug   cpu: show each pixel's multires level as grey (L+1)/(levels+1)\n"
             "  --stats [F.json]   per-pass times and counts on stderr; F.json: per frame\n"
             "  --no-skip          recompute everything every frame\n"
             "  --no-incremental   march every pair again when meshes moved (still camera)\n"
@@ -84,7 +86,7 @@ enum {
     OPT_COARSE, OPT_THREADS, OPT_VOXELIZER, OPT_LIGHT, OPT_FIT, OPT_LIGHT_SIZE, OPT_FPS,
     OPT_START, OPT_FRAMES, OPT_STATS, OPT_NO_SHADOWS, OPT_NO_COARSE, OPT_NO_FILTER,
     OPT_NO_NEAR, OPT_NO_SKIP, OPT_NO_RATIO, OPT_RATIO, OPT_CENTROID, OPT_REFINE, OPT_QUIET,
-    OPT_GPU_BUDGET, OPT_TARGETS, OPT_NO_INCREMENTAL
+    OPT_GPU_BUDGET, OPT_TARGETS, OPT_NO_INCREMENTAL, OPT_MULTIRES, OPT_MULTIRES_DEBUG
 };
 
 static const struct option long_opts[] = {
@@ -119,6 +121,8 @@ static const struct option long_opts[] = {
     {"quiet", no_argument, NULL, OPT_QUIET},
     {"gpu-budget", required_argument, NULL, OPT_GPU_BUDGET},
     {"targets", required_argument, NULL, OPT_TARGETS},
+    {"multires", required_argument, NULL, OPT_MULTIRES},
+    {"multires-debug", no_argument, NULL, OPT_MULTIRES_DEBUG},
     {NULL, 0, NULL, 0},
 };
 
@@ -179,6 +183,8 @@ static int set_value(options *o, int id, const char *v) {
         return parse_int(v, ALVIS_VOXEL_RES_MIN, ALVIS_VOXEL_RES_MAX, &o->voxels) ? 0 : alvis__render_bad(v, "--voxels wants 32..512");
     case OPT_COARSE:
         return parse_int(v, 2, 8, &o->coarse) && (o->coarse == 2 || o->coarse == 4 || o->coarse == 8) ? 0 : alvis__render_bad(v, "--coarse wants 2, 4 or 8");
+    case OPT_MULTIRES:
+        return parse_int(v, 0, ALVIS_MULTIRES_LEVELS_MAX, &o->multires) ? 0 : alvis__render_bad(v, "--multires wants 0..4");
     case OPT_THREADS: return parse_int(v, 1, 256, &o->threads) ? 0 : alvis__render_bad(v, "--threads wants 1..256");
     case OPT_LIGHT_SIZE: return parse_int(v, 1, 4096, &o->light_size) ? 0 : alvis__render_bad(v, "--light-size wants 1..4096");
     case OPT_REFINE: return parse_int(v, 2, 32, &o->refine) ? 0 : alvis__render_bad(v, "--refine wants 2..32");
@@ -234,6 +240,7 @@ static int set_flag(options *o, int id) {
     case OPT_RATIO: o->ratio = 1; return 1;
     case OPT_CENTROID: o->vpl_centroid = 1; return 1;
     case OPT_QUIET: o->quiet = 1; return 1;
+    case OPT_MULTIRES_DEBUG: o->multires_debug = 1; return 1;
     default: return 0;
     }
 }

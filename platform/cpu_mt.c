@@ -24,6 +24,7 @@ static void *alvis__mt_run(void *arg) {
     for (y = j->index * ALVIS__BAND; y < h; y += j->count * ALVIS__BAND) {
         int y1 = y + ALVIS__BAND < h ? y + ALVIS__BAND : h;
         if (j->phase == 0) alvis_cpu_gather_rows(j->frame, y, y1, &j->stats);
+        else if (j->phase < 3) alvis_cpu_multires_rows(j->frame, j->phase - 1, y, y1, &j->stats);
         else alvis_cpu_composite_rows(j->frame, y, y1, j->rgb);
     }
     return NULL;
@@ -72,8 +73,10 @@ alvis_status alvis_cpu_render_mt(const alvis_scene *scene, const alvis_render_pa
     if (n > (params->height + ALVIS__BAND - 1) / ALVIS__BAND)
         n = (params->height + ALVIS__BAND - 1) / ALVIS__BAND;
     memset(jobs, 0, sizeof jobs);
-    for (phase = 0; phase < 2; phase++) {
+    /* gather, the two multiresolution stages (params.multires > 0), composite */
+    for (phase = 0; phase < 4; phase++) {
         int started = 0;
+        if ((phase == 1 || phase == 2) && params->multires <= 0) continue;
         for (i = 0; i < n; i++) {
             jobs[i].frame = &frame;
             jobs[i].rgb = rgb_dest;
@@ -98,6 +101,10 @@ alvis_status alvis_cpu_render_mt(const alvis_scene *scene, const alvis_render_pa
             stats->fine_steps += jobs[i].stats.fine_steps;
             stats->coarse_skipped += jobs[i].stats.coarse_skipped;
             stats->marches += jobs[i].stats.marches;
+            for (l = 0; l <= ALVIS_MULTIRES_LEVELS_MAX; l++) {
+                stats->mres_pixels[l] += jobs[i].stats.mres_pixels[l];
+                stats->mres_gathered[l] += jobs[i].stats.mres_gathered[l];
+            }
         }
         for (l = 0; l < scene->light_count; l++) stats->vpl_count += frame.vpl_count[l];
         stats->nonfinite_texels = frame.nonfinite_texels;

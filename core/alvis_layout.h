@@ -67,8 +67,9 @@
 /* ---- multiresolution gather (core/multires.c; doc/design-notes.md "Multiresolution gather")
  * A level-L texel (I, J) covers the 2^L x 2^L pixels from (I 2^L, J 2^L); its representative
  * point is the 2 x 2 mean of its children's (position, depth, normal renormalized), level 0
- * the pixels. It is flat when the block lies inside the image, every pixel is a surface, and
- * each pixel q has |n_T . (x_q - x_T)| <= ALVIS_MULTIRES_PLANE_TOL * depth_T and
+ * the pixels. It is flat when the block lies inside the image and every pixel q of the block
+ * grown by one pixel on each side (clipped to the image) is a surface with
+ * |n_T . (x_q - x_T)| <= ALVIS_MULTIRES_PLANE_TOL * depth_T and
  * n_T . n_q >= ALVIS_MULTIRES_NORMAL_MIN. A pixel's level is the largest L <= multires whose
  * block is flat (0 when none). */
 #define ALVIS_MULTIRES_LEVELS_MAX 4

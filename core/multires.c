@@ -86,19 +86,27 @@ static int alvis__rep(const alvis_cpu_frame *f, int L, int I, int J, float pos[3
     return 1;
 }
 
-/* Stage 0 of one texel: representative point and flatness. */
+/* Stage 0 of one texel: representative point and flatness. The plane and normal test covers
+ * the block grown by one pixel on each side (clipped to the image), so a block that only
+ * touches a depth or normal edge is not flat either: the pixels on both sides of an edge are
+ * gathered at level 0 (the discontinuity detection of the image-space hierarchy). */
 static void alvis__classify(const alvis_cpu_frame *f, int L, int I, int J) {
     struct alvis_mres_texel *t = alvis__tex(f, L, I, J);
-    int s = 1 << L, a, b, flat;
+    int s = 1 << L, a, b, flat, a0 = I * s - 1, a1 = I * s + s, b0 = J * s - 1, b1 = J * s + s;
     memset(t, 0, sizeof *t);
     flat = alvis__rep(f, L, I, J, t->position, t->normal, &t->depth) && t->depth > 0.0f;
-    for (b = J * s; flat && b < J * s + s; b++)
-        for (a = I * s; flat && a < I * s + s; a++) {
+    if (a0 < 0) a0 = 0;
+    if (b0 < 0) b0 = 0;
+    if (a1 > f->params.width - 1) a1 = f->params.width - 1;
+    if (b1 > f->params.height - 1) b1 = f->params.height - 1;
+    for (b = b0; flat && b <= b1; b++)
+        for (a = a0; flat && a <= a1; a++) {
             const alvis_gbuffer_texel *g = &f->gbuf[(size_t)b * (size_t)f->params.width + (size_t)a];
             float d[3];
             int k;
             for (k = 0; k < 3; k++) d[k] = g->position[k] - t->position[k];
-            if (!(fabsf(alvis__dot3(t->normal, d)) <= ALVIS_MULTIRES_PLANE_TOL * t->depth) ||
+            if (g->kind != ALVIS_PIXEL_SURFACE ||
+                !(fabsf(alvis__dot3(t->normal, d)) <= ALVIS_MULTIRES_PLANE_TOL * t->depth) ||
                 !(alvis__dot3(t->normal, g->normal) >= ALVIS_MULTIRES_NORMAL_MIN))
                 flat = 0;
         }

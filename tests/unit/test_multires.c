@@ -139,7 +139,8 @@ static void test_off_and_level0_exact(void) {
 }
 
 /* The floor under the light (no occluder): every level matches Lambert's closed form within
- * today's interleaved bound (3%), and most of the floor comes from the top level. */
+ * 0.5% (a tenth of today's interleaved bound, 3%: the F interpolation between texel centres
+ * is what this checks), and most of the floor comes from the top level. */
 static void test_floor_closed_form(void) {
     alvis_scene *sc = floor_scene(0);
     alvis_render_params p;
@@ -165,8 +166,8 @@ static void test_floor_closed_form(void) {
                 (unsigned long long)st.mres_pixels[0], (unsigned long long)st.mres_pixels[1],
                 (unsigned long long)st.mres_pixels[2], (unsigned long long)st.mres_pixels[3],
                 (unsigned long long)st.vpl_evaluations);
-        CHECK(e < 0.03);
-        CHECK(fabs(bias) < 0.01);
+        CHECK(e < 0.005); /* measured 0.0005 / 0.0021 / 0.0010; today's test bound is 0.03 */
+        CHECK(fabs(bias) < 0.002);
         CHECK(surf > 0 && st.mres_pixels[L] > surf * 8 / 10);
     }
 }

@@ -170,6 +170,19 @@ static void test_floor_closed_form(void) {
         CHECK(fabs(bias) < 0.002);
         CHECK(surf > 0 && st.mres_pixels[L] > surf * 8 / 10);
     }
+    /* the paper's filter (no ratio estimator) blurs the irradiance itself over the window:
+     * level 1 holds today's 3% bound (measured 0.0156 against 0.0205 per pixel), level 2 does
+     * not (0.052), so multires wants the ratio estimator above level 1 */
+    p.ratio = 0;
+    p.multires = 0;
+    CHECK(render_levels(sc, &p, img_a, &st));
+    e0 = rel_rmse(img_a, expect, mask, &bias);
+    p.multires = 1;
+    CHECK(render_levels(sc, &p, img_b, &st));
+    e = rel_rmse(img_b, expect, mask, &bias);
+    fprintf(stderr, "floor, no ratio: per-pixel %.4f, multires 1 %.4f (bias %+.4f)\n", e0, e,
+            bias);
+    CHECK(e < 0.03 && fabs(bias) < 0.005);
 }
 
 /* A box over the floor (depth and normal discontinuities, a soft shadow), voxel visibility:

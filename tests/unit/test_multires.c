@@ -86,7 +86,7 @@ static int render_levels(const alvis_scene *sc, const alvis_render_params *p, fl
     alvis_cpu_multires_rows(&f, 0, 0, p->height, st);
     alvis_cpu_multires_rows(&f, 1, 0, p->height, st);
     alvis_cpu_composite_rows(&f, 0, p->height, rgb);
-    if (p->multires > 0) memcpy(level, f.mres_level, sizeof level);
+    if (p->multires > 0) memcpy(level, f.mres_level, (size_t)p->width * (size_t)p->height);
     else memset(level, 0, sizeof level);
     return 1;
 }
@@ -136,6 +136,42 @@ static void test_off_and_level0_exact(void) {
     CHECK(alvis_cpu_workspace_size(sc, &p) == 0);
     p.multires = -1;
     CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_c, NULL) == ALVIS_E_ARGUMENT);
+}
+
+/* Odd image sizes (partial blocks at the right and bottom), odd tiles, 4 levels, brute force
+ * (1 x 1 tile: the box is one texel wide), exact visibility, the paper's filter: finite
+ * images, every surface pixel counted once, level-0 pixels equal to the per-pixel path. */
+static void test_odd_configs(void) {
+    alvis_scene *sc = floor_scene(1);
+    alvis_render_params p;
+    alvis_render_stats st;
+    int c, i, k;
+    CHECK(sc != NULL);
+    if (!sc) return;
+    for (c = 0; c < 4; c++) {
+        int w = 157 - 2 * c, h = 113 - c, diff = 0, nonfinite = 0, surf = 0;
+        alvis_quality_preset(c == 3 ? ALVIS_QUALITY_FAST : ALVIS_QUALITY_DEFAULT, w, h, &p);
+        if (c == 0) { p.tile_w = 3; p.tile_h = 2; }
+        if (c == 1) p.tile_w = p.tile_h = 1;
+        if (c == 2) { p.visibility = ALVIS_VISIBILITY_EXACT; p.tile_w = 5; p.tile_h = 7; }
+        CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_a, NULL) == ALVIS_OK);
+        p.multires = ALVIS_MULTIRES_LEVELS_MAX;
+        CHECK(render_levels(sc, &p, img_b, &st));
+        for (i = 0; i < w * h; i++) {
+            surf += img_a[i * 3] > 0.0f;
+            for (k = 0; k < 3; k++) {
+                nonfinite += !isfinite(img_b[i * 3 + k]);
+                if (level[i] == 0) diff += img_a[i * 3 + k] != img_b[i * 3 + k];
+            }
+        }
+        fprintf(stderr, "odd %d (%dx%d): level-0 channels differing %d, pixels per level %llu "
+                "%llu %llu %llu %llu\n", c, w, h, diff,
+                (unsigned long long)st.mres_pixels[0], (unsigned long long)st.mres_pixels[1],
+                (unsigned long long)st.mres_pixels[2], (unsigned long long)st.mres_pixels[3],
+                (unsigned long long)st.mres_pixels[4]);
+        CHECK(diff == 0 && nonfinite == 0);
+        CHECK(sum_levels(st.mres_pixels, 0) >= (uint64_t)surf && sum_levels(st.mres_pixels, 1) > 0);
+    }
 }
 
 /* The floor under the light (no occluder): every level matches Lambert's closed form within
@@ -266,6 +302,7 @@ static void test_box_vs_brute(void) {
 
 int main(void) {
     RUN(test_off_and_level0_exact);
+    RUN(test_odd_configs);
     RUN(test_floor_closed_form);
     RUN(test_box_vs_brute);
     TEST_MAIN_END();

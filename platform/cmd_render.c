@@ -197,6 +197,7 @@ static int render_frame(job *j, frame_times *ft) {
         j->marches += rs.marches;
         j->coarse_skipped += rs.coarse_skipped;
         j->evaluations += rs.vpl_evaluations;
+        for (int l = 0; l <= ALVIS_MULTIRES_LEVELS_MAX; l++) j->mres_pixels[l] += rs.mres_pixels[l];
         return 0;
     }
     alvis_frame_stats fs;

@@ -74,6 +74,7 @@ typedef struct job {
     int64_t a, b, done; /* output frames [a, b); b is the bound of a live source's run */
     int live_any;       /* a light input is a live source: the run may end when it ends */
     uint64_t fine_steps, coarse_skipped, evaluations, marches;
+    uint64_t mres_pixels[ALVIS_MULTIRES_LEVELS_MAX + 1]; /* cpu --multires: pixels per level */
     double unocc, seconds;
     char err[512];
 } job;

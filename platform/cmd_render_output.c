@@ -179,6 +179,12 @@ static void print_stats(const job *j) {
                 (unsigned long long)j->fine_steps, (unsigned long long)j->coarse_skipped,
                 (unsigned long long)j->marches,
                 j->marches ? (double)j->fine_steps / (double)j->marches : 0.0);
+        if (j->o.multires > 0) { /* surface pixels per level, summed over the frames */
+            fprintf(stderr, "stats: multires_pixels_per_level=");
+            for (int l = 0; l <= j->o.multires; l++)
+                fprintf(stderr, "%s%llu", l ? "/" : "", (unsigned long long)j->mres_pixels[l]);
+            fprintf(stderr, "\n");
+        }
         return;
     }
 /* a field's median over the frames, the frames where a flag field is set */

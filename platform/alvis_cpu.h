@@ -13,7 +13,8 @@ extern "C" {
 
 /* Renders one frame into rgb_dest (width * height * 3 linear floats, row 0 the top) with
  * `threads` workers (< 1: 1; capped at 64 and at the row count): prepare on the calling
- * thread, then gather rows split in interleaved bands across the workers, a barrier, then
+ * thread, then gather rows split in interleaved bands across the workers, a barrier, (with
+ * params.multires > 0 the two alvis_cpu_multires_rows stages, a barrier after each,) then
  * filter + composite rows. The result is bit-identical to alvis_cpu_render for any thread
  * count. stats (may be NULL) is cleared and filled. On failure returns the status and writes
  * one line "alvis_cpu_render_mt: problem" to err (errlen bytes, may be 0). */

@@ -85,7 +85,13 @@ static int create_renderer(job *j) {
     }
     if (j->cpu) {
         alvis_desc_params(&desc, o->width, o->height, &j->params);
+        j->params.multires = o->multires;
+        j->params.multires_debug = o->multires_debug;
         return 0;
+    }
+    if (o->multires || o->multires_debug) {
+        alvis__render_say("--multires: needs --backend cpu (the GLES port is to come)");
+        return 2;
     }
     alvis_status st = alvis_renderer_create(&desc, &j->ren);
     if (st != ALVIS_OK) return gl_failure(j, st);
@@ -191,6 +197,7 @@ static int render_frame(job *j, frame_times *ft) {
         j->marches += rs.marches;
         j->coarse_skipped += rs.coarse_skipped;
         j->evaluations += rs.vpl_evaluations;
+        for (int l = 0; l <= ALVIS_MULTIRES_LEVELS_MAX; l++) j->mres_pixels[l] += rs.mres_pixels[l];
         return 0;
     }
     alvis_frame_stats fs;

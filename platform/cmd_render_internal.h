@@ -44,6 +44,7 @@ typedef struct options {
     int frames_given;
     int light_size; /* longest side of the decoded light image */
     int refine;     /* progressive refinement steps (0: off) */
+    int multires, multires_debug; /* cpu: --multires L, --multires-debug */
 } options;
 
 /* ---- what one run holds ---- */
@@ -73,6 +74,7 @@ typedef struct job {
     int64_t a, b, done; /* output frames [a, b); b is the bound of a live source's run */
     int live_any;       /* a light input is a live source: the run may end when it ends */
     uint64_t fine_steps, coarse_skipped, evaluations, marches;
+    uint64_t mres_pixels[ALVIS_MULTIRES_LEVELS_MAX + 1]; /* cpu --multires: pixels per level */
     double unocc, seconds;
     char err[512];
 } job;

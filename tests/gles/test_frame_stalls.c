@@ -74,6 +74,9 @@ static int powers_sequence(const alvis_scene *s, int frames, step_fn step, void 
                            alvis_renderer **keep_q) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    /* float targets: the two power paths differ by float summation order only, which half
+     * targets (auto since issue 18) would round to a half's step at some pixels */
+    d.targets = ALVIS_TARGETS_FLOAT;
     alvis_renderer *r = make(s, &d), *q = make(s, &d);
     CHECK(r && q);
     if (!r || !q) return frames;

@@ -510,6 +510,9 @@ static void test_f_interp(void) {
         memset(&d, 0, sizeof d);
         d.vpls = 64;
         d.flags = ALVIS_FLAG_PROFILE | (k ? ALVIS_FLAG_F_STRICT : 0u);
+        /* float targets: the two images differ by F's interpolation alone, which half
+         * targets' rounding (auto since issue 18) would drown in this difference test */
+        d.targets = ALVIS_TARGETS_FLOAT;
         alvis_renderer *r = make(s, &d);
         CHECK(r != NULL);
         if (!r) return;

@@ -1,0 +1,405 @@
+/* Voxel visibility against closed forms (issue 15), and light leaks.
+ *
+ * Closed-form floors: a 4 m floor at 192x128 under a 1.0 x 0.6 m rectangular light 2 m up
+ * (plain, or a 4x2 colour-block texture), with a floating box (0.6 m cube, 0.6-1.2 m up) or a
+ * box standing 2 cm above the floor (the contact case). The truth per floor pixel is Lambert's
+ * polygon formula (core/alvis_analytic.h) of each texel minus that of the texel clipped to the
+ * box's silhouette seen from the pixel (the convex hull of the box's corners projected from
+ * the pixel onto the light's plane): exact for a convex occluder between the floor and the
+ * light. Pixel hits come from intersecting the camera ray with the known planes; the error
+ * (rel_rmse and bias of alvis_image_compare) is over the floor pixels seen directly (the box
+ * and the light's back masked out), for the CPU renderer (the specification; the GLES
+ * renderer equals it, tests/gles/test_gles.c, test_hier.c) at the default and high presets.
+ *
+ * Bounds: today's values (the table below, measured by this test) with a margin, so a
+ * regression fails; the issue's targets are rel_rmse <= 2.0% at default, <= 1.0% at high and
+ * |bias| <= 0.5% (printed as "target met" / "target missed", not asserted yet).
+ *
+ * Leak tests: a closed room (six walls) with the camera inside and the light outside above
+ * the ceiling gives exactly 0 at every pixel: zero-thickness walls, walls one voxel thick
+ * (boxes of one cell), and the room turned by odd angles with the light beside it, so the
+ * rays cross the walls at grazing angles; CPU and GLES (fine and hierarchical march), at the
+ * default (128) and high (384) grids. The same room with the ceiling left out must be lit
+ * (so the test can fail). */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alvis.h"
+#include "alvis_analytic.h"
+#include "alvis_context.h"
+#include "alvis_cpu.h"
+#include "alvis_metrics.h"
+#include "alvis_render.h"
+#include "harness.h"
+#include "scene_builder.h"
+
+#define W 192
+#define H 128
+#define PI 3.14159265358979323846
+#define ALBEDO 0.8f
+#define LRAD 4.0f
+#define TEX_W 4
+#define TEX_H 2
+
+static float img[W * H * 3], expect[W * H * 3], mask[W * H * 3];
+/* 4x2 texture, row 0 on top (uv (0,0) at the builder's p3): colour blocks of unequal power */
+static float tex[TEX_W * TEX_H * 3] = {1.0f, 0.2f, 0.2f, 0.3f, 1.0f, 0.3f, 0.2f, 0.2f, 1.0f, 1.0f, 1.0f, 1.0f,
+                                       0.1f, 0.1f, 0.1f, 1.0f, 1.0f, 0.2f, 0.6f, 0.3f, 1.0f, 0.4f, 0.8f, 0.8f};
+
+/* light 1.0 (x) by 0.6 (z) at y = 2 facing down (CCW seen from below) */
+static const float LP0[3] = {-0.5f, 2.0f, -0.3f}, LP1[3] = {0.5f, 2.0f, -0.3f}, LP3[3] = {-0.5f, 2.0f, 0.3f};
+
+static void light_at_uv(float u, float v, float dest[3]) {
+    for (int k = 0; k < 3; k++) dest[k] = LP3[k] + u * (LP1[k] - LP0[k]) + v * (LP0[k] - LP3[k]);
+}
+
+typedef struct {
+    const char *name;
+    float lo[3], hi[3];
+} box_case;
+
+static const box_case BOXES[2] = {
+    {"floating box", {-0.3f, 0.6f, -0.3f}, {0.3f, 1.2f, 0.3f}},
+    {"box 2 cm above the floor", {-0.25f, 0.02f, -0.25f}, {0.25f, 0.5f, 0.25f}},
+};
+
+static alvis_scene *floor_scene(const box_case *b, int textured) {
+    tsb_reset();
+    int fl = tsb_material(ALBEDO, ALBEDO, ALBEDO, 0, 0, 0, 0);
+    int li = tsb_material(1, 1, 1, LRAD, LRAD, LRAD, 0);
+    int ob = tsb_material(0.6f, 0.5f, 0.4f, 0, 0, 0, 0);
+    if (textured) tsb_mats[li].emissive_image = tsb_image(TEX_W, TEX_H, tex);
+    const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    tsb_quad(fl, f0, f1, f3);
+    tsb_quad(li, LP0, LP1, LP3);
+    tsb_box(ob, b->lo, b->hi);
+    const float eye[3] = {0, 3.2f, 3.8f}, at[3] = {0, 0, 0};
+    tsb_look_at(eye, at, 0.9f);
+    return tsb_finish();
+}
+
+/* does the ray o + t d (t > 0) hit the box before tmax? (slabs) */
+static int ray_box(const float o[3], const float d[3], const float lo[3], const float hi[3], float tmax) {
+    float t0 = 0.0f, t1 = tmax;
+    for (int k = 0; k < 3; k++) {
+        float a = (lo[k] - o[k]) / d[k], c = (hi[k] - o[k]) / d[k];
+        if (a > c) { float s = a; a = c; c = s; }
+        if (a > t0) t0 = a;
+        if (c < t1) t1 = c;
+    }
+    return t0 <= t1;
+}
+
+/* convex hull (x, z) of n points at y = yl, counter-clockwise; returns the count */
+static int hull_xz(float (*p)[3], int n, float (*dest)[3], float yl) {
+    int i, j, k = 0;
+    for (i = 1; i < n; i++) /* sort by x, then z (insertion) */
+        for (j = i; j > 0 && (p[j][0] < p[j - 1][0] || (p[j][0] == p[j - 1][0] && p[j][2] < p[j - 1][2])); j--) {
+            float t[3];
+            memcpy(t, p[j], sizeof t); memcpy(p[j], p[j - 1], sizeof t); memcpy(p[j - 1], t, sizeof t);
+        }
+#define CROSS(a, b, c) (((b)[0] - (a)[0]) * ((c)[2] - (a)[2]) - ((b)[2] - (a)[2]) * ((c)[0] - (a)[0]))
+    for (i = 0; i < n; i++) { /* lower chain */
+        while (k >= 2 && CROSS(dest[k - 2], dest[k - 1], p[i]) <= 0) k--;
+        memcpy(dest[k++], p[i], sizeof p[i]);
+    }
+    for (i = n - 2, j = k + 1; i >= 0; i--) { /* upper chain */
+        while (k >= j && CROSS(dest[k - 2], dest[k - 1], p[i]) <= 0) k--;
+        memcpy(dest[k++], p[i], sizeof p[i]);
+    }
+#undef CROSS
+    for (i = 0; i < k - 1; i++) dest[i][1] = yl;
+    return k - 1;
+}
+
+/* the floor's exact radiance (expect) and the mask of floor pixels seen directly */
+static void truth(const alvis_scene *sc, const box_case *b, int textured) {
+    const float n[3] = {0, 1, 0};
+    int tw = textured ? TEX_W : 1, th = textured ? TEX_H : 1;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            float o[3], d[3], x[3], t, e[3] = {0, 0, 0};
+            size_t p = (size_t)j * W + i;
+            alvis_camera_ray(&sc->camera, W, H, (float)i + 0.5f, (float)j + 0.5f, o, d);
+            t = d[1] < 0 ? -o[1] / d[1] : -1.0f;
+            for (int k = 0; k < 3; k++) x[k] = o[k] + t * d[k];
+            x[1] = 0.0f;
+            /* the light's plane crossing (the camera is above it: its back hides the floor) */
+            float tl = (2.0f - o[1]) / d[1], lx = o[0] + tl * d[0], lz = o[2] + tl * d[2];
+            int on = t > 0 && fabsf(x[0]) < 1.95f && fabsf(x[2]) < 1.95f &&
+                     !(fabsf(lx) <= 0.51f && fabsf(lz) <= 0.31f) && !ray_box(o, d, b->lo, b->hi, t);
+            float corners[8][3], sil[9][3];
+            int ns;
+            for (int c = 0; c < 8; c++) { /* central projection from x onto y = 2 */
+                float q[3] = {c & 1 ? b->hi[0] : b->lo[0], c & 2 ? b->hi[1] : b->lo[1], c & 4 ? b->hi[2] : b->lo[2]};
+                float f = (2.0f - x[1]) / (q[1] - x[1]);
+                for (int k = 0; k < 3; k++) corners[c][k] = x[k] + (q[k] - x[k]) * f;
+            }
+            ns = hull_xz(corners, 8, sil, 2.0f);
+            for (int bv = 0; bv < th; bv++)
+                for (int bu = 0; bu < tw; bu++) {
+                    float blk[4][3], cut[ALVIS_POLY_MAX][3], g, gc = 0.0f;
+                    const float *col = textured ? tex + (bv * TEX_W + bu) * 3 : NULL;
+                    light_at_uv((float)bu / tw, (float)bv / th, blk[0]);
+                    light_at_uv((float)(bu + 1) / tw, (float)bv / th, blk[1]);
+                    light_at_uv((float)(bu + 1) / tw, (float)(bv + 1) / th, blk[2]);
+                    light_at_uv((float)bu / tw, (float)(bv + 1) / th, blk[3]);
+                    g = alvis_polygon_cosine_integral((const float(*)[3])blk, 4, x, n);
+                    int m = alvis_polygon_clip_convex((const float(*)[3])blk, 4, (const float(*)[3])sil, ns,
+                                                      n, cut, ALVIS_POLY_MAX);
+                    if (m >= 3) gc = alvis_polygon_cosine_integral((const float(*)[3])cut, m, x, n);
+                    for (int k = 0; k < 3; k++) e[k] += LRAD * (col ? col[k] : 1.0f) * (g - gc);
+                }
+            for (int k = 0; k < 3; k++) {
+                expect[p * 3 + k] = (float)(ALBEDO / PI * e[k]);
+                mask[p * 3 + k] = on ? 1.0f : 0.0f;
+            }
+        }
+}
+
+/* Today's values (CPU renderer, 2 threads; rel_rmse / bias over the floor), the bounds are
+ * these plus a margin: rel_rmse * 1.15 + 0.002, |bias| + 0.003 on the measured side.
+ * Measured 2026-12-18 (default 256 VPLs / 128 voxels, high 512 / 384):
+ *
+ *   | floor under              | light    | exact rays | default         | high            |
+ *   | floating box             | plain    | 2.9% -0.4% | 7.3% -3.8%      | 3.6% -1.3%      |
+ *   | floating box             | textured | 3.2% -0.4% | 7.8% -3.8%      | 3.8% -1.3%      |
+ *   | box 2 cm above the floor | plain    | 3.3% -0.1% | 3.2% -0.1%      | 3.4% -0.1%      |
+ *   | box 2 cm above the floor | textured | 3.5% -0.1% | 3.4% -0.1%      | 3.6% -0.1%      |
+ *
+ * "exact rays": the default preset with ALVIS_VISIBILITY_EXACT (BVH shadow rays), i.e. the
+ * error that is not the voxels' (VPLs, interleave, filter); it bounds what any voxel change can
+ * reach on these floors, so the issue's 2.0% / 1.0% targets need the VPL side too. The
+ * floating box's error is the voxels' (fattened occluders: too dark, bias -3.8% at 128). */
+typedef struct {
+    double rel, bias;
+} measured;
+static const measured TODAY[2][2][2] = {
+    /* [box][textured][high] */
+    {{{0.0729, -0.0379}, {0.0356, -0.0125}}, {{0.0776, -0.0380}, {0.0384, -0.0130}}},
+    {{{0.0322, -0.0012}, {0.0340, -0.0011}}, {{0.0343, -0.0012}, {0.0363, -0.0010}}},
+};
+
+#define EXACT_BOUND 0.045 /* measured 0.029-0.035 */
+static void test_closed_form_floors(void) {
+    for (int b = 0; b < 2; b++)
+        for (int tx = 0; tx < 2; tx++) {
+            alvis_scene *sc = floor_scene(&BOXES[b], tx);
+            CHECK(sc != NULL);
+            if (!sc) continue;
+            truth(sc, &BOXES[b], tx);
+            {
+                /* the closed form checked: the same method with exact shadow rays (the BVH)
+                 * leaves only the VPL/filter error */
+                alvis_render_params p;
+                alvis_compare_result r;
+                char err[256] = "";
+                alvis_quality_preset(ALVIS_QUALITY_DEFAULT, W, H, &p);
+                p.visibility = ALVIS_VISIBILITY_EXACT;
+                CHECK(alvis_cpu_render_mt(sc, &p, 2, img, NULL, err, sizeof err) == ALVIS_OK);
+                CHECK(alvis_image_compare(img, expect, mask, W, H, &r) == ALVIS_OK);
+                printf("     %s, %s light, default with exact shadow rays: rel_rmse %.4f bias %+.4f\n",
+                       BOXES[b].name, tx ? "textured" : "plain", r.rel_rmse, r.bias);
+                CHECK(r.rel_rmse < EXACT_BOUND && fabs(r.bias) < 0.005);
+            }
+            for (int q = 0; q < 2; q++) {
+                alvis_render_params p;
+                alvis_compare_result r;
+                char err[256] = "";
+                alvis_quality_preset(q ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT, W, H, &p);
+                CHECK(alvis_cpu_render_mt(sc, &p, 2, img, NULL, err, sizeof err) == ALVIS_OK);
+                CHECK(alvis_image_compare(img, expect, mask, W, H, &r) == ALVIS_OK);
+                CHECK(r.pixels > (uint64_t)(W * H / 4) && r.valid == r.pixels);
+                const measured *m = &TODAY[b][tx][q];
+                double target = q ? 0.010 : 0.020;
+                int met = r.rel_rmse <= target && fabs(r.bias) <= 0.005;
+                printf("     %s, %s light, %s (%d voxels): rel_rmse %.4f bias %+.4f over %llu "
+                       "floor pixels (issue 15 target <= %.3f, |bias| <= 0.005: %s)\n",
+                       BOXES[b].name, tx ? "textured" : "plain", q ? "high" : "default",
+                       p.voxel_res, r.rel_rmse, r.bias, (unsigned long long)r.pixels, target,
+                       met ? "target met" : "target missed");
+                CHECK(r.rel_rmse <= m->rel * 1.15 + 0.002);
+                CHECK(r.bias <= (m->bias > 0 ? m->bias : 0) + 0.003 &&
+                      r.bias >= (m->bias < 0 ? m->bias : 0) - 0.003);
+            }
+        }
+}
+
+/* ---- leaks ---- */
+
+/* A closed room: floor, ceiling and four walls, each either a zero-thickness quad or a box
+ * `thick` thick (outside the room's inner faces), the whole turned by rot (radians about y,
+ * then about x) around the room's centre. The light (1 x 1 m, facing down) sits `lift` above
+ * the ceiling, shifted by `side` along x (the turned room then sees it at grazing angles).
+ * ceiling = 0 leaves the ceiling out (the control: light reaches the floor). */
+static void rot_point(const float in[3], const float rot[2], const float c[3], float out[3]) {
+    float x = in[0] - c[0], y = in[1] - c[1], z = in[2] - c[2];
+    float x1 = cosf(rot[0]) * x + sinf(rot[0]) * z, z1 = -sinf(rot[0]) * x + cosf(rot[0]) * z;
+    float y2 = cosf(rot[1]) * y - sinf(rot[1]) * z1, z2 = sinf(rot[1]) * y + cosf(rot[1]) * z1;
+    out[0] = x1 + c[0]; out[1] = y2 + c[1]; out[2] = z2 + c[2];
+}
+
+static void quad_rot(int m, const float a[3], const float b[3], const float d[3], const float rot[2],
+                     const float c[3]) {
+    float ra[3], rb[3], rd[3];
+    rot_point(a, rot, c, ra); rot_point(b, rot, c, rb); rot_point(d, rot, c, rd);
+    tsb_quad(m, ra, rb, rd);
+}
+
+/* a slab: the 6 faces of the box lo..hi, turned */
+static void slab_rot(int m, const float lo[3], const float hi[3], const float rot[2], const float c[3]) {
+    float v[8][3];
+    for (int i = 0; i < 8; i++) {
+        float q[3] = {i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]};
+        rot_point(q, rot, c, v[i]);
+    }
+    /* faces as (p0, p1, p3) of the builder's parallelogram; outward by construction */
+    tsb_quad(m, v[1], v[3], v[5]); tsb_quad(m, v[4], v[6], v[0]);
+    tsb_quad(m, v[2], v[6], v[3]); tsb_quad(m, v[0], v[1], v[4]);
+    tsb_quad(m, v[4], v[5], v[6]); tsb_quad(m, v[1], v[0], v[3]);
+}
+
+static alvis_scene *room_scene(float thick, const float rot[2], float lift, float side, int ceiling) {
+    tsb_reset();
+    int wm = tsb_material(0.8f, 0.8f, 0.8f, 0, 0, 0, 1);
+    int li = tsb_material(1, 1, 1, 6.0f, 6.0f, 6.0f, 0);
+    const float c[3] = {0, 1, 0}; /* room: x, z in [-1, 1], y in [0, 2] */
+    if (thick <= 0.0f) {
+        const float P[8][3] = {{-1, 0, -1}, {1, 0, -1}, {-1, 2, -1}, {1, 2, -1},
+                               {-1, 0, 1}, {1, 0, 1}, {-1, 2, 1}, {1, 2, 1}};
+        /* inward-facing quads (two-sided material: orientation does not matter) */
+        quad_rot(wm, P[4], P[5], P[0], rot, c);             /* floor */
+        if (ceiling) quad_rot(wm, P[2], P[3], P[6], rot, c); /* ceiling */
+        quad_rot(wm, P[0], P[1], P[2], rot, c);             /* z = -1 */
+        quad_rot(wm, P[5], P[4], P[7], rot, c);             /* z = +1 */
+        quad_rot(wm, P[4], P[0], P[6], rot, c);             /* x = -1 */
+        quad_rot(wm, P[1], P[5], P[3], rot, c);             /* x = +1 */
+    } else {
+        float t = thick;
+        const float S[6][2][3] = {
+            {{-1 - t, -t, -1 - t}, {1 + t, 0, 1 + t}},    /* floor */
+            {{-1 - t, 2, -1 - t}, {1 + t, 2 + t, 1 + t}}, /* ceiling */
+            {{-1 - t, 0, -1 - t}, {1 + t, 2, -1}},        /* z = -1 */
+            {{-1 - t, 0, 1}, {1 + t, 2, 1 + t}},          /* z = +1 */
+            {{-1 - t, 0, -1}, {-1, 2, 1}},                /* x = -1 */
+            {{1, 0, -1}, {1 + t, 2, 1}},                  /* x = +1 */
+        };
+        for (int s = 0; s < 6; s++)
+            if (s != 1 || ceiling) slab_rot(wm, S[s][0], S[s][1], rot, c);
+    }
+    /* the light: facing down, above the (unturned) ceiling */
+    float y = 2.0f + lift;
+    float l0[3] = {side - 0.5f, y, -0.5f}, l1[3] = {side + 0.5f, y, -0.5f}, l3[3] = {side - 0.5f, y, 0.5f};
+    tsb_quad(li, l0, l1, l3);
+    /* the camera inside, looking down at the floor and a wall (turned with the room) */
+    float eye0[3] = {0.2f, 1.3f, 0.6f}, at0[3] = {-0.3f, 0.0f, -0.5f}, eye[3], at[3];
+    rot_point(eye0, rot, c, eye);
+    rot_point(at0, rot, c, at);
+    tsb_look_at(eye, at, 1.2f);
+    return tsb_finish();
+}
+
+#define LW 64
+#define LH 48
+static float limg[LW * LH * 3];
+
+static double max_value(const float *a, int n) {
+    double m = 0;
+    for (int i = 0; i < n; i++)
+        if (!(a[i] <= m)) m = isfinite(a[i]) ? a[i] : 1e30;
+    return m;
+}
+
+typedef struct {
+    const char *name;
+    float thick_cells; /* wall thickness in voxels at the grid's resolution (0: a plane) */
+    float rot[2], lift, side;
+} leak_case;
+
+/* thickness of one voxel: the grid's cell is the longest extent / (res - 2) */
+static float one_cell(int res, float extent) { return extent / (float)(res - 2); }
+
+static const leak_case LEAKS[] = {
+    {"planar walls", 0.0f, {0.0f, 0.0f}, 0.3f, 0.0f},
+    {"walls one voxel thick", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f},
+    {"planar walls, turned, light at a grazing angle", 0.0f, {0.61f, 0.23f}, 0.25f, 2.1f},
+    {"walls one voxel thick, turned, grazing", 1.0f, {0.37f, 0.11f}, 0.2f, 2.3f},
+};
+
+static alvis_context *ctx;
+
+static void leak_one(const leak_case *lc, int res, int ceiling, int *lit_control) {
+    /* the extent the grid is fitted to: the room's turned box and the light, about 2.2-3.5 m;
+     * a cell's size from the finished scene's bounds */
+    alvis_scene *sc = room_scene(0.0f, lc->rot, lc->lift, lc->side, ceiling);
+    if (!sc) { CHECK(0); return; }
+    float ext = 0;
+    for (int k = 0; k < 3; k++)
+        if (sc->bounds_max[k] - sc->bounds_min[k] > ext) ext = sc->bounds_max[k] - sc->bounds_min[k];
+    if (lc->thick_cells > 0) sc = room_scene(lc->thick_cells * one_cell(res, ext), lc->rot, lc->lift, lc->side, ceiling);
+    if (!sc) { CHECK(0); return; }
+    alvis_render_params p;
+    char err[256] = "";
+    alvis_quality_preset(ALVIS_QUALITY_DEFAULT, LW, LH, &p);
+    p.voxel_res = res;
+    CHECK(alvis_cpu_render_mt(sc, &p, 2, limg, NULL, err, sizeof err) == ALVIS_OK);
+    double cpu = max_value(limg, LW * LH * 3), gl[2] = {-1, -1}, unshadowed;
+    /* the control: without visibility the light reaches what the camera sees */
+    p.visibility = ALVIS_VISIBILITY_NONE;
+    CHECK(alvis_cpu_render_mt(sc, &p, 2, limg, NULL, err, sizeof err) == ALVIS_OK);
+    unshadowed = max_value(limg, LW * LH * 3);
+    CHECK(unshadowed > 0.05);
+    for (int f = 0; ctx && f < 2; f++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.voxel_res = res;
+        d.flags = f ? ALVIS_FLAG_HIER_MARCH : ALVIS_FLAG_FINE_MARCH;
+        alvis_renderer *r = NULL;
+        if (alvis_renderer_create(&d, &r) != ALVIS_OK || alvis_renderer_set_scene(r, sc) != ALVIS_OK ||
+            alvis_renderer_render(r, 0, 0, 0, LW, LH, NULL) != ALVIS_OK ||
+            alvis_renderer_read_linear(r, limg, (size_t)LW * LH * 3) != ALVIS_OK) {
+            fprintf(stderr, "gles: %s\n", r ? alvis_renderer_last_error(r) : "create failed");
+            CHECK(0);
+        } else {
+            gl[f] = max_value(limg, LW * LH * 3);
+        }
+        alvis_renderer_destroy(r);
+    }
+    printf("     %s%s, %d voxels: max radiance cpu %.3g, gles fine %.3g, hierarchical %.3g "
+           "(unshadowed %.3g)\n", lc->name, ceiling ? "" : " (no ceiling: control)", res, cpu,
+           gl[0], gl[1], unshadowed);
+    if (ceiling) {
+        CHECK(cpu == 0.0);
+        CHECK(!ctx || (gl[0] == 0.0 && gl[1] == 0.0));
+    } else {
+        *lit_control += cpu > 0.01 && (!ctx || (gl[0] > 0.01 && gl[1] > 0.01));
+    }
+}
+
+static void test_closed_room_no_leak(void) {
+    static const int res[] = {128, 384};
+    int lit = 0;
+    for (size_t i = 0; i < sizeof LEAKS / sizeof LEAKS[0]; i++)
+        for (int r = 0; r < 2; r++) {
+            leak_one(&LEAKS[i], res[r], 1, &lit);
+            /* the control without the ceiling: the unturned rooms (the turned ones see the
+             * light through a wall) */
+            if (r == 0 && LEAKS[i].rot[0] == 0.0f) leak_one(&LEAKS[i], res[r], 0, &lit);
+        }
+    CHECK(lit == 2);
+}
+
+int main(void) {
+    char err[256];
+    if (alvis_context_create(ALVIS_CONTEXT_EGL_SURFACELESS, &ctx, err, sizeof err) != ALVIS_OK) {
+        printf("     (no GL context: %s; leak tests on the CPU renderer only)\n", err);
+        ctx = NULL;
+    }
+    RUN(test_closed_form_floors);
+    RUN(test_closed_room_no_leak);
+    if (ctx) alvis_context_destroy(ctx);
+    TEST_MAIN_END();
+}

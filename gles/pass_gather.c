@@ -125,7 +125,7 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
     glUniform3fv(ALVIS_UNI(p, u_vox_origin), 1, r->vox.grid.origin);
     glUniform1f(ALVIS_UNI(p, u_vox_inv_cell), r->vox.grid.inv_cell);
     glUniform3i(ALVIS_UNI(p, u_vox_res), r->vox.grid.res[0], r->vox.grid.res[1], r->vox.grid.res[2]);
-    /* hook (occupancy levels): binding 5 and the levels' uniforms */
+    /* hook (occupancy levels): binding 2 (the levels' buffer, level 0 the fine grid) and the levels' uniforms */
     alvis_gles_voxel_levels_bind(&r->vox.levels, ALVIS_UNI(p, u_hier_levels), ALVIS_UNI(p, u_hier_res),
                                  ALVIS_UNI(p, u_hier_off));
     /* the lights, the VPL records and their compact copy (an all-black light: no lights, so

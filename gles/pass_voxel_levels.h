@@ -12,7 +12,11 @@
 
 #include "alvis_voxel.h"
 
-#define ALVIS_GLES_VOXEL_LEVELS_BINDING 5
+/* the fine grid's binding (gather: Voxels, binding 2): the levels' buffer starts with a copy of
+ * the fine grid, so the hierarchical gather reads both from it; binding 5 is the incremental
+ * re-march's counter (a levels binding of 5 made the two overlap: wrong images whenever a
+ * mesh moved under a still camera at 384 voxels and more) */
+#define ALVIS_GLES_VOXEL_LEVELS_BINDING 2
 /* From this grid resolution the gather marches over the levels by default: measured on
  * llvmpipe (demo 320x180, 1 thread, no classes, 5 frames: CPU s, fine vs hierarchical) 128:
  * 2.1 vs 3.2, 256: 3.1 vs 3.4, 384: 4.6 vs 4.1, 512: 5.7-6.8 vs 3.8-4.4. A hierarchical step

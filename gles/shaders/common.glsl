@@ -205,8 +205,11 @@ bool vox_march(vec3 a, vec3 b, bool use_box, ivec3 lo, ivec3 hi, inout uint step
 // ---- occupancy levels (core/alvis_voxel.h "occupancy hierarchy", gles/pass_voxel_levels.c)
 // Level L (1..u_hier_levels): one bit per 2^L-cube of fine voxels, the fine word layout with
 // res u_hier_res[L], from word u_hier_off[L] of lvl_words; level 0 is a copy of the fine grid
-// at offset 0. u_hier_levels 0: the fine march.
-layout(std430, binding = 5) readonly buffer VoxLevels { uint lvl_words[]; };
+// at offset 0. u_hier_levels 0: the fine march. The levels' buffer is bound at the fine grid's
+// binding 2 (ALVIS_GLES_VOXEL_LEVELS_BINDING): its level 0 is the fine grid word for word, so
+// vox_words reads the same there, and the gather keeps its six bindings (0..5; binding 5 is
+// the incremental re-march's counter, which a binding of its own for the levels overlapped).
+#define lvl_words vox_words
 uniform int u_hier_levels;
 uniform ivec3 u_hier_res[8]; // ALVIS_VOXEL_HIER_LEVELS_MAX + 1 <= 8 (checked in the pass)
 uniform int u_hier_off[8];

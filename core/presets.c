@@ -23,11 +23,29 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     /* the ratio estimator (its F over 2 x 2 merged VPLs) costs ~1.4x a plain filtered frame on
      * llvmpipe for ~30% less error (tests/bench/results.md): default and high use it */
     d->ratio = 1;
+    /* The voxel grid is what limits accuracy, not the VPL count (issue 15). With the occupancy
+     * levels a march costs about the same at 512 voxels as the fine march at 128, so default
+     * and high take the finest grid and pay for it with VPLs. Measured on llvmpipe, the demo,
+     * one process, configurations interleaved (tests/bench/bench_voxres.c), receiver rel_rmse /
+     * bias against the reference, process CPU ms a frame (objects moving / still geometry with
+     * the camera moving):
+     *   320x180  default before (256 VPLs, 128 voxels, fine)  15.1% -6.1%  120 / 216 ms
+     *            default now    (128 VPLs, 512 voxels, hier)   7.0% -1.4%  119 / 209 ms
+     *            high before    (512 VPLs, 384 voxels, fine)   7.5% -2.5%  289 / 687 ms
+     *            high now       (224 VPLs, 512 voxels, hier)   6.2% -1.7%  158 / 299 ms
+     *   640x360  default before                               15.8% -6.2%  441 / 807 ms
+     *            default now                                   5.9% -1.5%  419 / 782 ms
+     *            high before                                   6.8% -2.4% 1068 / 2496 ms
+     *            high now                                      5.0% -1.7%  524 / 1121 ms
+     * More VPLs at 512 voxels buy little (320x180: 192 6.2%, 256 6.0%, 512 6.2%); high's 224
+     * VPLs are 14 a subset, the most one gather pass holds over the levels at 512 voxels
+     * (gles/pass_voxel_levels.c: a second pass would stop the visibility cache). The price:
+     * the coarse classification (core/coarse.c), done once per still geometry at its third
+     * full march, grows with the grid: ~9-10 s of CPU at 512 voxels against 0.6-1.2 s at 128
+     * (384: 12-14 s, which high already paid). */
     switch (q) {
     case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; d->ratio = 0; break;
-    /* high: the voxel grid is what limits accuracy (demo at 320x180: 256 -> 1.2%, 384 -> 1.0%,
-     * 512 -> 0.8% relative RMSE); 384 keeps the first frame's classification in seconds */
-    case ALVIS_QUALITY_HIGH: d->vpl_budget = 512; d->voxel_res = 384; break;
-    default: d->vpl_budget = 256; d->voxel_res = 128; break;
+    case ALVIS_QUALITY_HIGH: d->vpl_budget = 224; d->voxel_res = 512; break;
+    default: d->vpl_budget = 128; d->voxel_res = 512; break;
     }
 }

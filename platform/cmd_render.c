@@ -79,7 +79,7 @@ static int usage(FILE *f) {
             "  --quality Q        fast | default | high (default: default)\n"
             "  --vpls N           VPL budget shared by all lights (preset: 128/256/512)\n"
             "  --interleave NxM   interleave tile; 1x1 = no interleave (preset: 4x4)\n"
-            "  --voxels N         voxel grid resolution along the longest axis (preset 64/128/384)\n"
+            "  --voxels N         voxel grid resolution along the longest axis (preset 64/512/512)\n"
             "  --coarse N         fine voxels per coarse cell: 2, 4, 8 (preset: 4)\n"
             "  --no-shadows       visibility off (unshadowed)\n"
             "  --no-coarse        no coarse visibility classes (fine march everywhere)\n"

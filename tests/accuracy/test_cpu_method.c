@@ -91,17 +91,20 @@ done:
     return ok;
 }
 
-/* Bounds: 2x the measured receiver values, rounded up (measured rel_rmse / bias: brute
- * 0.053 / -0.029, interleaved 0.065 / -0.032); the interleaved error within 1.5x brute's +
- * 0.005 as before. (Before: sqrt(sum d^2 / sum ref^2) over the whole image, < 0.05.) */
+/* Bounds: 2x the measured receiver values, rounded up (measured rel_rmse / bias with the
+ * default preset of 128 VPLs / 512 voxels: brute 0.032 / -0.010, interleaved 0.058 / -0.013;
+ * with 256 / 128 before issue 15: 0.053 / -0.029, 0.065 / -0.032); the interleaved error
+ * within 1.9x brute's + 0.005 (1.5x before: brute dropped with the finer grid while the
+ * interleave now spreads half the VPLs, 8 a pixel instead of 16; interleaved itself dropped).
+ * (Before: sqrt(sum d^2 / sum ref^2) over the whole image, < 0.05.) */
 static void test_box_shadow_vs_reference(void) {
     alvis_compare_result eb, ei;
     eb.rel_rmse = ei.rel_rmse = eb.bias = ei.bias = 1;
     CHECK(compare_scene("data/scenes/box_shadow.gltf", 128, 96, 16, 2, 0, &eb, &ei, NULL));
     fprintf(stderr, "box_shadow 128x96 receivers: rel RMSE brute %.4f (bias %+.4f), interleaved "
             "%.4f (bias %+.4f)\n", eb.rel_rmse, eb.bias, ei.rel_rmse, ei.bias);
-    CHECK(eb.rel_rmse < 0.11 && fabs(eb.bias) < 0.06);
-    CHECK(ei.rel_rmse <= 1.5 * eb.rel_rmse + 0.005 && fabs(ei.bias) < 0.07);
+    CHECK(eb.rel_rmse < 0.07 && fabs(eb.bias) < 0.02);
+    CHECK(ei.rel_rmse <= 1.9 * eb.rel_rmse + 0.005 && ei.rel_rmse < 0.12 && fabs(ei.bias) < 0.03);
 }
 
 static void test_threads_identical(void) {

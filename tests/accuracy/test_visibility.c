@@ -19,7 +19,7 @@
  * the ceiling gives exactly 0 at every pixel: zero-thickness walls, walls one voxel thick
  * (boxes of one cell), and the room turned by odd angles with the light beside it, so the
  * rays cross the walls at grazing angles; CPU and GLES (fine and hierarchical march), at the
- * default (128) and high (384) grids. The same room with the ceiling left out must be lit
+ * 128 voxels and the presets' 512. The same room with the ceiling left out must be lit
  * (so the test can fail). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -162,28 +162,35 @@ static void truth(const alvis_scene *sc, const box_case *b, int textured) {
 
 /* Today's values (CPU renderer, 2 threads; rel_rmse / bias over the floor), the bounds are
  * these plus a margin: rel_rmse * 1.15 + 0.002, |bias| + 0.003 on the measured side.
- * Measured 2026-12-18 (default 256 VPLs / 128 voxels, high 512 / 384):
+ * Measured 2026-12-18, before and after the presets moved to 512 voxels (issue 15 item 4):
  *
- *   | floor under              | light    | exact rays | default         | high            |
- *   | floating box             | plain    | 2.9% -0.4% | 7.3% -3.8%      | 3.6% -1.3%      |
- *   | floating box             | textured | 3.2% -0.4% | 7.8% -3.8%      | 3.8% -1.3%      |
- *   | box 2 cm above the floor | plain    | 3.3% -0.1% | 3.2% -0.1%      | 3.4% -0.1%      |
- *   | box 2 cm above the floor | textured | 3.5% -0.1% | 3.4% -0.1%      | 3.6% -0.1%      |
+ *   | floor under        | light    | default before | default now  | high before | high now    |
+ *   |                    |          | 256 VPLs, 128  | 128 VPLs, 512 | 512, 384   | 224, 512    |
+ *   | floating box       | plain    | 7.3% -3.8%     | 4.7% -1.6%   | 3.6% -1.3%  | 4.3% -1.6%  |
+ *   | floating box       | textured | 7.8% -3.8%     | 5.3% -1.6%   | 3.8% -1.3%  | 4.7% -1.6%  |
+ *   | box 2 cm above     | plain    | 3.2% -0.1%     | 4.0% -0.1%   | 3.4% -0.1%  | 3.8% -0.1%  |
+ *   | box 2 cm above     | textured | 3.4% -0.1%     | 4.4% -0.1%   | 3.6% -0.1%  | 4.1% -0.1%  |
+ *   | exact shadow rays, default: floating 2.9% / 3.2% before, 3.7% / 4.2% now (fewer VPLs);  |
+ *   | contact 3.3% / 3.5% before, 4.0% / 4.4% now                                             |
  *
- * "exact rays": the default preset with ALVIS_VISIBILITY_EXACT (BVH shadow rays), i.e. the
- * error that is not the voxels' (VPLs, interleave, filter); it bounds what any voxel change can
- * reach on these floors, so the issue's 2.0% / 1.0% targets need the VPL side too. The
- * floating box's error is the voxels' (fattened occluders: too dark, bias -3.8% at 128). */
+ * "exact shadow rays": the default preset with ALVIS_VISIBILITY_EXACT (BVH shadow rays), the
+ * error that is not the voxels' (VPLs, interleave, filter). It bounds what any voxel change can
+ * reach on these floors, so the issue's 2.0% / 1.0% targets need the VPL side too. The bias is
+ * the voxels' (fattened occluders: too dark). The presets' halved VPL counts show here where
+ * the demo does not (demo 320x180 receivers: default 15.1% -> 7.0%, high 7.5% -> 6.2%): the
+ * default's contact floor and every high floor lose 0.4-1 point to VPL noise, so those
+ * bounds were loosened with the presets (the exact-ray rows show the cause); the default's
+ * floating-box floors, where the voxels' fattening dominated, tightened (7.3% -> 4.7%). */
 typedef struct {
     double rel, bias;
 } measured;
 static const measured TODAY[2][2][2] = {
     /* [box][textured][high] */
-    {{{0.0729, -0.0379}, {0.0356, -0.0125}}, {{0.0776, -0.0380}, {0.0384, -0.0130}}},
-    {{{0.0322, -0.0012}, {0.0340, -0.0011}}, {{0.0343, -0.0012}, {0.0363, -0.0010}}},
+    {{{0.0473, -0.0157}, {0.0430, -0.0159}}, {{0.0532, -0.0157}, {0.0472, -0.0161}}},
+    {{{0.0404, -0.0011}, {0.0384, -0.0011}}, {{0.0441, -0.0013}, {0.0407, -0.0008}}},
 };
 
-#define EXACT_BOUND 0.045 /* measured 0.029-0.035 */
+#define EXACT_BOUND 0.05 /* measured 0.037-0.044 (128 VPLs; 0.029-0.035 with 256) */
 static void test_closed_form_floors(void) {
     for (int b = 0; b < 2; b++)
         for (int tx = 0; tx < 2; tx++) {
@@ -380,7 +387,7 @@ static void leak_one(const leak_case *lc, int res, int ceiling, int *lit_control
 }
 
 static void test_closed_room_no_leak(void) {
-    static const int res[] = {128, 384};
+    static const int res[] = {128, 512};
     int lit = 0;
     for (size_t i = 0; i < sizeof LEAKS / sizeof LEAKS[0]; i++)
         for (int r = 0; r < 2; r++) {

@@ -186,19 +186,67 @@ static void test_policy(void) {
     }
     CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH, 64, 32) > 0);
     CHECK(alvis_gles_voxel_levels_wanted(ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_FINE_MARCH, 512, 16) == 0);
-    /* not where the levels would add a gather pass (a static frame then cannot cache): the
-     * high preset, 512 VPLs in 16 subsets at 384 voxels */
+    /* not where the levels would add a gather pass (a static frame then cannot cache): 512
+     * VPLs in 16 subsets at 384 voxels (the high preset before issue 15) */
     CHECK(alvis_gles_voxel_levels_wanted(0, ALVIS_GLES_LEVELS_MIN_RES, 16) > 0);
     CHECK(alvis_gles_voxel_levels_wanted(0, ALVIS_GLES_LEVELS_MIN_RES, 32) == 0);
-    alvis_renderer_desc hd;
-    memset(&hd, 0, sizeof hd);
-    hd.quality = ALVIS_QUALITY_HIGH;
-    alvis_renderer *hr = make(s, &hd);
-    CHECK(hr != NULL);
-    if (hr) {
-        CHECK(hr->vox.levels.levels == 0);
+    CHECK(alvis_gles_voxel_levels_wanted(0, 512, 32) == 0);
+    /* the presets march over the levels: default (128 VPLs, 8 a subset) and high (224, 14)
+     * at 512 voxels, one gather pass each */
+    for (int q = 0; q < 2; q++) {
+        alvis_renderer_desc hd;
+        memset(&hd, 0, sizeof hd);
+        hd.quality = q ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
+        alvis_renderer *hr = make(s, &hd);
+        CHECK(hr != NULL);
+        if (!hr) continue;
+        CHECK(hr->vox.levels.levels == ALVIS_VOXEL_HIER_LEVELS_DEFAULT);
+        float *img = render(hr, 32, 24, NULL);
+        CHECK(img != NULL && hr->ga.passes == 1);
+        free(img);
         alvis_renderer_destroy(hr);
     }
+}
+
+/* the incremental re-march (a mesh moved under a still camera) over the levels: equal to
+ * recomputing everything (ALVIS_FLAG_NO_SKIP) bit for bit. Its counter shared binding 5 with
+ * the levels once (the images were garbage wherever a mesh moved at 384 voxels and more). */
+static void test_incremental_over_levels(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    CHECK(s != NULL);
+    if (!s) return;
+    const int W = 64, H = 48;
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.voxel_res = 160;
+    d.flags = ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_PROFILE;
+    alvis_renderer *r = make(s, &d);
+    d.flags = ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_NO_SKIP;
+    alvis_renderer *q = make(s, &d);
+    CHECK(r && q);
+    int incremental = 0;
+    for (int f = 0; r && q && f < 4; f++) {
+        float xf[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.1f * (float)f, 0, -0.05f * (float)f, 1};
+        CHECK(alvis_renderer_set_mesh_transform(r, 2, xf) == ALVIS_OK);
+        CHECK(alvis_renderer_set_mesh_transform(q, 2, xf) == ALVIS_OK);
+        alvis_frame_stats st;
+        float *a = render(r, W, H, &st), *b = render(q, W, H, NULL);
+        CHECK(a && b);
+        if (a && b) {
+            size_t differ = 0;
+            for (int k = 0; k < W * H * 3; k++) differ += memcmp(&a[k], &b[k], sizeof(float)) != 0;
+            printf("     moved box, frame %d: %zu of %d values differ from NO_SKIP (incremental %d, "
+                   "%llu pairs marched again)\n", f, differ, W * H * 3, st.vis_incremental,
+                   (unsigned long long)st.pairs_remarched);
+            CHECK(differ == 0);
+            incremental += f > 0 && st.vis_incremental && st.pairs_remarched > 0;
+        }
+        free(a);
+        free(b);
+    }
+    CHECK(incremental >= 2); /* the path under test ran */
+    alvis_renderer_destroy(r);
+    alvis_renderer_destroy(q);
 }
 
 int main(void) {
@@ -212,6 +260,7 @@ int main(void) {
     RUN(test_matches_cpu_fine_grid);
     RUN(test_loop_budget);
     RUN(test_policy);
+    RUN(test_incremental_over_levels);
     alvis_context_destroy(ctx);
     TEST_MAIN_END();
 }

@@ -11,8 +11,13 @@
 
 static void test_default_layout(void) {
     alvis_memory_plan m;
-    CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &m) == ALVIS_OK);
-    /* default: 256 VPLs, tile 4 x 4 (16 a subset), ratio estimator, a 16 x 16 VPL grid merged
+    /* The layout at the VPL counts of the presets before issue 15 (256 default, 512 high),
+     * pinned here: the presets' own counts (128 / 224 since) are checked at the end. */
+    alvis_renderer_desc d256;
+    memset(&d256, 0, sizeof d256);
+    d256.vpls = 256;
+    CHECK(alvis_renderer_plan_bytes(&d256, 1920, 1080, 1, &m) == ALVIS_OK);
+    /* default at 256 VPLs, tile 4 x 4 (16 a subset), ratio estimator, a 16 x 16 VPL grid merged
      * 2 x 2 (64 merged VPLs) */
     CHECK(m.item[ALVIS_MEMORY_GBUFFER].bytes == (16 + 8) * PX); /* RGBA32UI + RG32UI */
     CHECK(m.item[ALVIS_MEMORY_DEPTH].bytes == 4 * PX);
@@ -37,6 +42,7 @@ static void test_default_layout(void) {
     /* half targets: S, U, the output and F in 8 bytes a texel */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    d.vpls = 256;
     d.targets = ALVIS_TARGETS_HALF;
     alvis_memory_plan h;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
@@ -72,6 +78,7 @@ static void test_default_layout(void) {
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX); /* R8UI: 8 VPLs a subset */
     /* high: 32 VPLs a subset, R32UI, with three lights as with one (they share the subset) */
     d.quality = ALVIS_QUALITY_HIGH;
+    d.vpls = 512;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 3, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 4 * PX);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].format == ALVIS_GLES_FMT_R32UI);
@@ -89,6 +96,13 @@ static void test_default_layout(void) {
     CHECK(!h.item[ALVIS_MEMORY_VIS_BITS2].bytes && !h.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
     CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 32 * 4 * PX);
     CHECK(alvis_renderer_plan_bytes(NULL, 0, 1, 1, &h) == ALVIS_E_ARGUMENT);
+    /* the presets' own counts: default 128 VPLs (8 a subset: R8UI), high 224 (14: R16UI) */
+    CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX && h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 8 * 4 * PX);
+    memset(&d, 0, sizeof d);
+    d.quality = ALVIS_QUALITY_HIGH;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 2 * PX && h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 14 * 4 * PX);
 }
 
 static void test_budget_order(void) {

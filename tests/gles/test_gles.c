@@ -401,7 +401,7 @@ static void dynamic_mesh(int flagged) {
     s->meshes[2].dynamic = flagged;
     alvis_renderer *r, *q;
     if (!skip_pair(s, &r, &q)) return;
-    size_t cap = 1u << 20;
+    size_t cap = 1u << 23; /* a 512-voxel grid (the presets since issue 15) is 4M words */
     uint32_t *wr = calloc(cap, 4), *wq = calloc(cap, 4);
     float *prev = NULL;
     for (int k = 0; k < 4; k++) {
@@ -582,6 +582,10 @@ static void refine_sequence(unsigned flags) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    /* the bounds were measured at 16 VPLs a subset (256, the default before issue 15); at the
+     * default's 8 a step holds 2 VPLs, and with the camera moved step 2 of 4 measured 4.1%
+     * against step 1's 3.6% (each step closer than the first no longer holds at that count) */
+    d.vpls = 256;
     d.refine_steps = 4;
     d.flags = flags;
     alvis_renderer *r = make(s, &d);

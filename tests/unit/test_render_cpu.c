@@ -175,6 +175,7 @@ static void test_floor_vs_analytic(void) {
     CHECK(sc != NULL);
     if (!sc) return;
     alvis_quality_preset(ALVIS_QUALITY_DEFAULT, W, H, &p);
+    p.vpl_budget = 256; /* the default's count before issue 15 (128 since), which this test counts */
     p.visibility = ALVIS_VISIBILITY_NONE;
     analytic_floor(sc, W, H, expect, mask);
     /* brute force: every pixel all 256 VPLs */

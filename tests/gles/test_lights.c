@@ -20,9 +20,16 @@
 
 static alvis_context *ctx;
 
+/* 128 voxels (the default before issue 15): at the presets' 512 the coarse classification of
+ * 64 lights x 16 clusters, which the CPU renderer of gles_vs_cpu runs for every image, took
+ * over 10 minutes of CPU before this test was stopped (the classification's scaling is
+ * issue 15 item 1's; these tests are about the lights, not the grid) */
+#define LIGHTS_VOXELS 128
+
 static void versus_cpu(alvis_scene *s, int w, int h, int vpls, unsigned flags, const char *what) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    d.voxel_res = LIGHTS_VOXELS;
     d.vpls = vpls;
     d.flags = flags;
     alvis_renderer *r = make(s, &d);
@@ -59,6 +66,8 @@ static void test_64_lights_cached(void) {
     for (int refine = 0; refine <= 3; refine += 3) {
         alvis_renderer_desc d, dm;
         memset(&d, 0, sizeof d);
+        d.voxel_res = LIGHTS_VOXELS;
+    d.voxel_res = LIGHTS_VOXELS;
         d.vpls = 512;
         d.refine_steps = refine;
         dm = d;
@@ -121,6 +130,7 @@ static void test_wall_crops(void) {
     if (!s) return;
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    d.voxel_res = LIGHTS_VOXELS;
     d.vpls = 64;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
@@ -195,6 +205,7 @@ static void test_wall_app_texture(void) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    d.voxel_res = LIGHTS_VOXELS;
     d.vpls = 256;
     alvis_renderer *ra = make(s, &d), *rp = make(s, &d);
     CHECK(ra && rp);
@@ -235,6 +246,7 @@ static void test_too_many(void) {
     if (!s) return;
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    d.voxel_res = LIGHTS_VOXELS;
     alvis_renderer *r = NULL;
     CHECK(alvis_renderer_create(&d, &r) == ALVIS_OK);
     if (!r) return;

@@ -23,8 +23,14 @@ static void test_f_list_bound(void) {
 
 static void test_default_layout(void) {
     alvis_memory_plan m;
-    CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &m) == ALVIS_OK);
-    /* default: 256 VPLs, tile 4 x 4 (16 a subset), ratio estimator, a 16 x 16 VPL grid merged
+    /* The layout at 256 VPLs (the default preset's count before issue 15 retuned the presets to
+     * 512 voxels), pinned here; the presets' own counts (128 / 224 since) are checked at the
+     * end. */
+    alvis_renderer_desc d256;
+    memset(&d256, 0, sizeof d256);
+    d256.vpls = 256;
+    CHECK(alvis_renderer_plan_bytes(&d256, 1920, 1080, 1, &m) == ALVIS_OK);
+    /* default at 256 VPLs: tile 4 x 4 (16 a subset), ratio estimator, a 16 x 16 VPL grid merged
      * 2 x 2 (64 merged VPLs), targets auto = RGBA16F */
     CHECK(m.item[ALVIS_MEMORY_GBUFFER].bytes == (16 + 8) * PX); /* RGBA32UI + RG32UI */
     CHECK(m.item[ALVIS_MEMORY_DEPTH].bytes == 4 * PX);
@@ -43,11 +49,10 @@ static void test_default_layout(void) {
     uint64_t sum = 0;
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++) sum += m.item[i].bytes;
     CHECK(m.bytes == sum && m.dropped == 0 && m.fits && m.targets == ALVIS_TARGETS_HALF);
-    /* the issue's target: <= 96 bytes a pixel, <= 200 MB at 1080p; by hand: 24 + 4 + 16 + 2 +
+    /* at 256 VPLs, by hand: 24 + 4 + 16 + 2 +
      * 2 + 4 + 8 + 2 (F samples) + 2 (list, its header and overflow command included) + 32 (F
      * factors) = 96 */
     CHECK(m.bytes == 96 * PX);
-    CHECK(m.bytes_per_pixel <= 96.0 && m.bytes <= 200000000);
     CHECK(m.required == sum - m.item[ALVIS_MEMORY_F_FACTORS].bytes - m.item[ALVIS_MEMORY_F_LIST].bytes -
                             m.item[ALVIS_MEMORY_VIS_BITS2].bytes -
                             m.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
@@ -55,6 +60,7 @@ static void test_default_layout(void) {
     /* float targets: S, U, the output and F in 16 bytes a texel */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    d.vpls = 256;
     d.targets = ALVIS_TARGETS_FLOAT;
     alvis_memory_plan h;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
@@ -95,8 +101,10 @@ static void test_default_layout(void) {
     CHECK(!h.item[ALVIS_MEMORY_F_SAMPLES].bytes && !h.item[ALVIS_MEMORY_F_LIST].bytes &&
           !h.item[ALVIS_MEMORY_F_FACTORS].bytes && h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 8 * 4 * PX);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX); /* R8UI: 8 VPLs a subset */
-    /* high: 32 VPLs a subset, R32UI, with three lights as with one (they share the subset) */
+    /* high at 512 VPLs (its count before issue 15): 32 VPLs a subset, R32UI, with three lights
+     * as with one (they share the subset) */
     d.quality = ALVIS_QUALITY_HIGH;
+    d.vpls = 512;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 3, &h) == ALVIS_OK);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 4 * PX);
     CHECK(h.item[ALVIS_MEMORY_VIS_BITS].format == ALVIS_GLES_FMT_R32UI);
@@ -114,13 +122,31 @@ static void test_default_layout(void) {
     CHECK(!h.item[ALVIS_MEMORY_VIS_BITS2].bytes && !h.item[ALVIS_MEMORY_GBUFFER_PREV].bytes);
     CHECK(h.item[ALVIS_MEMORY_VIS_FACTORS].bytes == 32 * 4 * PX);
     CHECK(alvis_renderer_plan_bytes(NULL, 0, 1, 1, &h) == ALVIS_E_ARGUMENT);
+    /* the presets' own counts. Default 128 VPLs: 8 a subset (R8UI bits, R8UI second bits), an
+     * 8 x 16 grid merged to 32 (16 B/px of F factors): 96 - 1 - 1 - 16 = 78 bytes a pixel, the
+     * issue-18 target (<= 96 bytes a pixel, <= 200 MB at 1080p) with room. High 224: 14 a subset
+     * (R16UI). */
+    CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == PX && h.item[ALVIS_MEMORY_VIS_BITS2].bytes == PX);
+    CHECK(h.item[ALVIS_MEMORY_F_FACTORS].bytes == 32 * 2 * FPX);
+    CHECK(h.bytes == m.bytes - 18 * PX);
+    CHECK(h.bytes_per_pixel <= 96.0 && h.bytes <= 200000000);
+    printf("     default preset 1080p: %.1f bytes a pixel, %.1f MB\n", h.bytes_per_pixel, h.bytes / 1e6);
+    memset(&d, 0, sizeof d);
+    d.quality = ALVIS_QUALITY_HIGH;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &h) == ALVIS_OK);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].bytes == 2 * PX);
+    CHECK(h.item[ALVIS_MEMORY_VIS_BITS].format == ALVIS_GLES_FMT_R16UI);
 }
 
 static void test_budget_order(void) {
     alvis_memory_plan all, m;
-    CHECK(alvis_renderer_plan_bytes(NULL, 1920, 1080, 1, &all) == ALVIS_OK);
+    /* at 256 VPLs, the default's count when these sums were written (see test_default_layout);
+     * the kiosk case at the preset's own count follows at the end */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    d.vpls = 256;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &all) == ALVIS_OK);
     uint64_t ff = all.item[ALVIS_MEMORY_F_FACTORS].bytes, fl = all.item[ALVIS_MEMORY_F_LIST].bytes;
     uint64_t ic = all.item[ALVIS_MEMORY_VIS_BITS2].bytes + all.item[ALVIS_MEMORY_GBUFFER_PREV].bytes;
     CHECK(ff == 64 * 2 * FPX && ic == 6 * PX && fl == 2 * PX);
@@ -180,6 +206,7 @@ static void test_budget_order(void) {
      * the last step before refusing */
     alvis_gles_mem_input in;
     memset(&d, 0, sizeof d);
+    d.vpls = 256;
     alvis_gles__mem_input_from_desc(&d, 1920, 1080, 1, &in);
     in.half = 0;
     in.half_ok = 1;
@@ -196,6 +223,16 @@ static void test_budget_order(void) {
     d.gpu_budget = k.required - 1;
     CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
     CHECK(!m.fits && m.targets == ALVIS_TARGETS_FLOAT);
+    /* the kiosk case at the default preset's own count (128 VPLs): 78 bytes a pixel in all; in
+     * 128 MB the F factors (16 B/px) go: 62 bytes a pixel, 128.6 MB would not fit, so the
+     * incremental copies (1 + 4) go too: 57 */
+    memset(&d, 0, sizeof d);
+    d.gpu_budget = 128000000;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    printf("     default preset 1080p in 128 MB: %.1f MB, %.1f bytes a pixel, dropped 0x%x\n",
+           m.bytes / 1e6, m.bytes_per_pixel, m.dropped);
+    CHECK(m.fits && m.bytes <= 128000000 && m.bytes == 57 * PX);
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL));
 }
 
 int main(void) {

@@ -73,6 +73,16 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
     } else if (!strcmp(name, "default-before")) { /* issue 18: both, as before it */
         d->targets = ALVIS_TARGETS_FLOAT;
         d->flags = ALVIS_FLAG_KEEP_FACTORS;
+    } else if (!strcmp(name, "default-dec15") || !strcmp(name, "high-dec15")) {
+        /* the presets as they stood on 2026-12-15 (before the memory, F-interpolation and
+         * 512-voxel work), for before/after ratios in one run: default 256 VPLs at 128 voxels,
+         * high 512 at 384; RGBA32F targets, the visibility factors kept, the strict F test */
+        int high = name[0] == 'h';
+        d->quality = high ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
+        d->vpls = high ? 512 : 256;
+        d->voxel_res = high ? 384 : 128;
+        d->targets = ALVIS_TARGETS_FLOAT;
+        d->flags = ALVIS_FLAG_KEEP_FACTORS | ALVIS_FLAG_F_STRICT;
     } else
         return 0;
     d->flags |= ALVIS_FLAG_PROFILE; /* the tables are pass times */

@@ -309,6 +309,10 @@ static void test_matches_cpu(void) {
     memset(&d, 0, sizeof d);
     d.vpls = 1536;
     d.tile_w = d.tile_h = 1;
+    /* float targets: this checks the split into passes; the many passes' sum in half floats
+     * (targets auto since issue 18) drifts at 512 voxels (bias -0.7% against the CPU, see
+     * test_memory's half-blending test and doc/design-notes.md) */
+    d.targets = ALVIS_TARGETS_FLOAT;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;

@@ -158,6 +158,10 @@ static void test_loop_budget(void) {
     d.vpls = 1536;
     d.tile_w = d.tile_h = 1;
     d.flags = ALVIS_FLAG_HIER_MARCH;
+    /* float targets: this checks the passes' sizing; their sum in half floats (targets auto)
+     * drifts over this many passes (doc/design-notes.md, GPU memory: half targets and many
+     * gather passes) */
+    d.targets = ALVIS_TARGETS_FLOAT;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;

@@ -491,8 +491,24 @@ void alvis_gles__timing_end(alvis_renderer *r, int timing, alvis_frame_stats *s)
         s->ms_total = 0.0;
         return;
     }
-    for (int i = 0; i < g->query_count; i++) *g->query_dest[i] += ms[i];
     double wall = now_ms() - g->t_start;
+    /* A query longer than the frame's wall time is a driver's bad result (llvmpipe, demo with
+     * moving meshes at 512 voxels: a G-buffer query of the machine's uptime, as if begun at
+     * 0): such a slot gets the wall time the other slots leave, so the pass times still sum
+     * to the frame's and no impossible time is reported. */
+    double good = 0.0;
+    int bad = 0;
+    for (int i = 0; i < g->query_count; i++) {
+        if (ms[i] > wall + 1.0) bad++;
+        else good += ms[i];
+    }
+    if (bad) {
+        double rest = wall > good ? (wall - good) / bad : 0.0;
+        for (int i = 0; i < g->query_count; i++)
+            if (ms[i] > wall + 1.0) ms[i] = rest;
+        total = good + rest * bad;
+    }
+    for (int i = 0; i < g->query_count; i++) *g->query_dest[i] += ms[i];
     s->ms_total = wall > total ? wall : total;
     s->gpu_timers = 1;
 }

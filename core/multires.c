@@ -260,12 +260,7 @@ void alvis_cpu_multires_rows(const alvis_cpu_frame *f, int stage, int y0, int y1
                 }
             }
     if (stats) {
-        stats->vpl_evaluations += st.vpl_evaluations;
-        stats->vpls_skipped += st.vpls_skipped;
-        stats->near_field += st.near_field;
-        stats->fine_steps += st.fine_steps;
-        stats->coarse_skipped += st.coarse_skipped;
-        stats->marches += st.marches;
+        alvis_cpu__add_gather_stats(stats, &st);
         for (L = 0; L <= ALVIS_MULTIRES_LEVELS_MAX; L++) {
             stats->mres_pixels[L] += st.mres_pixels[L];
             stats->mres_gathered[L] += st.mres_gathered[L];

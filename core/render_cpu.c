@@ -505,14 +505,16 @@ void alvis_cpu_gather_rows(const alvis_cpu_frame *f, int y0, int y1, alvis_rende
             if (p->multires > 0) continue; /* gathered by alvis_cpu_multires_rows */
             alvis_cpu__gather_pixel(f, i, j, &st);
         }
-    if (stats) {
-        stats->vpl_evaluations += st.vpl_evaluations;
-        stats->vpls_skipped += st.vpls_skipped;
-        stats->near_field += st.near_field;
-        stats->fine_steps += st.fine_steps;
-        stats->coarse_skipped += st.coarse_skipped;
-        stats->marches += st.marches;
-    }
+    if (stats) alvis_cpu__add_gather_stats(stats, &st);
+}
+
+void alvis_cpu__add_gather_stats(alvis_render_stats *dest, const alvis_render_stats *src) {
+    dest->vpl_evaluations += src->vpl_evaluations;
+    dest->vpls_skipped += src->vpls_skipped;
+    dest->near_field += src->near_field;
+    dest->fine_steps += src->fine_steps;
+    dest->coarse_skipped += src->coarse_skipped;
+    dest->marches += src->marches;
 }
 
 /* ---- filter + composite ---- */

@@ -24,6 +24,8 @@ size_t alvis_cpu__mres_texel_count(int width, int height, int levels, size_t *fi
  * estimator at a point; F at pixel (i, j) from the even-pixel samples (or evaluated). */
 void alvis_cpu__gather_point(const alvis_cpu_frame *f, int i, int j, const float x[3],
                              const float n[3], float E[3], float U[3], alvis_render_stats *st);
+/* Adds a row range's gather counters (VPL evaluations, skips, near field, steps, marches). */
+void alvis_cpu__add_gather_stats(alvis_render_stats *dest, const alvis_render_stats *src);
 void alvis_cpu__gather_pixel(const alvis_cpu_frame *f, int i, int j, alvis_render_stats *st);
 void alvis_cpu__unshadowed_all(const alvis_cpu_frame *f, const float x[3], const float n[3],
                                float F[3]);

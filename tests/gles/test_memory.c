@@ -288,6 +288,10 @@ static void test_budget_1080p(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
+    /* 256 voxels: the presets' 512-voxel grid and its levels are 18 MB of the scene's buffers,
+     * which with the 114 MB a 1080p frame needs with every cache dropped is over 128 MB (the
+     * renderer refuses, naming the bytes); at 256 the grid is 2 MB */
+    d.voxel_res = 256;
     d.gpu_budget = 128000000;
     alvis_memory_plan pre, m;
     CHECK(alvis_renderer_plan_bytes(&d, BW, BH, 1, &pre) == ALVIS_OK && pre.fits);

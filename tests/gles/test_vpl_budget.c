@@ -45,6 +45,11 @@ static void budget(int vpls, unsigned flags) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     d.vpls = vpls;
+    /* float targets: this checks F's chunks and the gather's passes against the CPU; at the
+     * presets' 512 voxels thousands of VPLs a subset take many gather passes, whose sum in half
+     * floats (targets auto) drifts past this bound (-0.55% at 16384 without the ratio; design
+     * notes, GPU memory: half targets and many gather passes) */
+    d.targets = ALVIS_TARGETS_FLOAT;
     d.flags = flags | ALVIS_FLAG_NO_SKIP;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);

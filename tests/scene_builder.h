@@ -194,4 +194,30 @@ static inline alvis_scene *tsb_finish(void) {
     return tsb_last_status == ALVIS_OK ? &tsb_scene : NULL;
 }
 
+/* Floor 4 x 4 at y = 0 (albedo 0.5), a 1 x 1 light at height 1.5 facing down (radiance 10),
+ * optional occluder box; camera above the floor looking at it, or (light_visible) low and
+ * looking up at the light. The CPU renderer's and the multires tests' scene. */
+static inline alvis_scene *tsb_floor_scene(int occluder, int light_visible) {
+    float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
+    float l0[3] = {-0.5f, 1.5f, -0.5f}, l1[3] = {0.5f, 1.5f, -0.5f}, l3[3] = {-0.5f, 1.5f, 0.5f};
+    float eye[3] = {0, 3.0f, 3.2f}, target[3] = {0, 0, 0};
+    int mf, ml;
+    tsb_reset();
+    mf = tsb_material(0.5f, 0.5f, 0.5f, 0, 0, 0, 0);
+    ml = tsb_material(0, 0, 0, 10, 10, 10, 0);
+    tsb_quad(mf, f0, f1, f3);
+    tsb_quad(ml, l0, l1, l3); /* CCW from below: faces -y */
+    if (occluder) {
+        float lo[3] = {-0.3f, 0.5f, -0.3f}, hi[3] = {0.3f, 0.8f, 0.3f};
+        tsb_box(mf, lo, hi);
+    }
+    if (light_visible) {
+        eye[1] = 0.8f;
+        target[1] = 1.5f;
+        target[2] = -0.01f;
+    }
+    tsb_look_at(eye, target, 0.9f);
+    return tsb_finish();
+}
+
 #endif

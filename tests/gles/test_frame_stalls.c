@@ -154,6 +154,19 @@ typedef struct wall {
     float *rgba;
 } wall;
 
+/* Two 24 x 16 float textures showing video frame 0, and the scratch frame the steps fill. */
+static void wall_open(wall *wl) {
+    wl->rgba = malloc(24 * 16 * 4 * sizeof(float));
+    video_frame(0, 24, 16, wl->rgba);
+    wl->tex[0] = float_texture(24, 16, wl->rgba);
+    wl->tex[1] = float_texture(24, 16, wl->rgba);
+}
+
+static void wall_close(wall *wl) {
+    glDeleteTextures(2, wl->tex);
+    free(wl->rgba);
+}
+
 static void wall_step(alvis_renderer *r, int f, void *user) {
     wall *wl = user;
     const int w = 24, h = 16;
@@ -176,10 +189,7 @@ static void wall_step(alvis_renderer *r, int f, void *user) {
 static void test_gpu_powers_two_lights(void) {
     alvis_scene *s = wall_scene(2, 1, 1);
     wall wl;
-    wl.rgba = malloc(24 * 16 * 4 * sizeof(float));
-    video_frame(0, 24, 16, wl.rgba);
-    wl.tex[0] = float_texture(24, 16, wl.rgba);
-    wl.tex[1] = float_texture(24, 16, wl.rgba);
+    wall_open(&wl);
     alvis_renderer *r = NULL, *q = NULL;
     CHECK(powers_sequence(s, 7, wall_step, &wl, "two panels", 0, &r, &q) == 0);
     if (r) {
@@ -191,8 +201,7 @@ static void test_gpu_powers_two_lights(void) {
     }
     alvis_renderer_destroy(r);
     alvis_renderer_destroy(q);
-    glDeleteTextures(2, wl.tex);
-    free(wl.rgba);
+    wall_close(&wl);
 }
 
 /* Two panels on their own videos, panel 0 black at frames 3 and 4, only textures: frame 3 is
@@ -213,10 +222,7 @@ static void black_step(alvis_renderer *r, int f, void *user) {
 static void test_gpu_powers_share_move(void) {
     alvis_scene *s = wall_scene(2, 1, 1);
     wall wl;
-    wl.rgba = malloc(24 * 16 * 4 * sizeof(float));
-    video_frame(0, 24, 16, wl.rgba);
-    wl.tex[0] = float_texture(24, 16, wl.rgba);
-    wl.tex[1] = float_texture(24, 16, wl.rgba);
+    wall_open(&wl);
     alvis_renderer *r = NULL, *q = NULL;
     CHECK(powers_sequence(s, 7, black_step, &wl, "a panel going black", 1u << 3, &r, &q) == 0);
     if (r) {
@@ -227,8 +233,7 @@ static void test_gpu_powers_share_move(void) {
     }
     alvis_renderer_destroy(r);
     alvis_renderer_destroy(q);
-    glDeleteTextures(2, wl.tex);
-    free(wl.rgba);
+    wall_close(&wl);
 }
 
 /* ---- the classification off the render thread ---- */

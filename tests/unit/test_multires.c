@@ -16,25 +16,6 @@ static unsigned char mask[W * H], level[W * H];
 
 static const float PI = 3.14159265f;
 
-/* Floor 4 x 4 at y = 0 (albedo 0.5), a 1 x 1 light at height 1.5 facing down (radiance 10),
- * optional occluder box (the scene of test_render_cpu.c). */
-static alvis_scene *floor_scene(int occluder) {
-    float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
-    float l0[3] = {-0.5f, 1.5f, -0.5f}, l1[3] = {0.5f, 1.5f, -0.5f}, l3[3] = {-0.5f, 1.5f, 0.5f};
-    float eye[3] = {0, 3.0f, 3.2f}, target[3] = {0, 0, 0};
-    int mf, ml;
-    tsb_reset();
-    mf = tsb_material(0.5f, 0.5f, 0.5f, 0, 0, 0, 0);
-    ml = tsb_material(0, 0, 0, 10, 10, 10, 0);
-    tsb_quad(mf, f0, f1, f3);
-    tsb_quad(ml, l0, l1, l3);
-    if (occluder) {
-        float lo[3] = {-0.3f, 0.5f, -0.3f}, hi[3] = {0.3f, 0.8f, 0.3f};
-        tsb_box(mf, lo, hi);
-    }
-    tsb_look_at(eye, target, 0.9f);
-    return tsb_finish();
-}
 
 /* Per-pixel closed form: ray / floor-plane intersection, Lambert's polygon formula. */
 static void analytic_floor(const alvis_scene *sc, float *dest, unsigned char *m) {
@@ -102,7 +83,7 @@ static uint64_t sum_levels(const uint64_t *c, int from) {
  * is today's pixel bit for bit, and the staged API equals alvis_cpu_render; bad levels are
  * refused; the debug output is the level map. */
 static void test_off_and_level0_exact(void) {
-    alvis_scene *sc = floor_scene(1);
+    alvis_scene *sc = tsb_floor_scene(1, 0);
     alvis_render_params p;
     alvis_render_stats st;
     int i, k, diff = 0, at0 = 0, bad_dbg = 0;
@@ -142,7 +123,7 @@ static void test_off_and_level0_exact(void) {
  * (1 x 1 tile: the box is one texel wide), exact visibility, the paper's filter: finite
  * images, every surface pixel counted once, level-0 pixels equal to the per-pixel path. */
 static void test_odd_configs(void) {
-    alvis_scene *sc = floor_scene(1);
+    alvis_scene *sc = tsb_floor_scene(1, 0);
     alvis_render_params p;
     alvis_render_stats st;
     int c, i, k;
@@ -178,7 +159,7 @@ static void test_odd_configs(void) {
  * 0.5% (a tenth of today's interleaved bound, 3%: the F interpolation between texel centres
  * is what this checks), and most of the floor comes from the top level. */
 static void test_floor_closed_form(void) {
-    alvis_scene *sc = floor_scene(0);
+    alvis_scene *sc = tsb_floor_scene(0, 0);
     alvis_render_params p;
     alvis_render_stats st;
     double e0, e, bias;
@@ -226,7 +207,7 @@ static void test_floor_closed_form(void) {
  * VPLs) stays within a bound per level (level 1: today's interleaved error within 10%; 2:
  * 1.75x; 3: 4.5x), most flat pixels come from levels above 0, and every pixel next to a depth or normal edge comes from level 0. */
 static void test_box_vs_brute(void) {
-    alvis_scene *sc = floor_scene(1);
+    alvis_scene *sc = tsb_floor_scene(1, 0);
     alvis_render_params p;
     alvis_render_stats st;
     static alvis_cpu_frame f;

@@ -12,30 +12,6 @@ static alvis_vpl vpls[1024];
 
 static const float PI = 3.14159265f;
 
-/* Floor 4 x 4 at y = 0 (albedo 0.5), a 1 x 1 light at height 1.5 facing down (radiance 10),
- * optional occluder box; camera above the floor looking at it. */
-static alvis_scene *floor_scene(int occluder, int light_visible) {
-    float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
-    float l0[3] = {-0.5f, 1.5f, -0.5f}, l1[3] = {0.5f, 1.5f, -0.5f}, l3[3] = {-0.5f, 1.5f, 0.5f};
-    float eye[3] = {0, 3.0f, 3.2f}, target[3] = {0, 0, 0};
-    int mf, ml;
-    tsb_reset();
-    mf = tsb_material(0.5f, 0.5f, 0.5f, 0, 0, 0, 0);
-    ml = tsb_material(0, 0, 0, 10, 10, 10, 0);
-    tsb_quad(mf, f0, f1, f3);
-    tsb_quad(ml, l0, l1, l3); /* CCW from below: faces -y */
-    if (occluder) {
-        float lo[3] = {-0.3f, 0.5f, -0.3f}, hi[3] = {0.3f, 0.8f, 0.3f};
-        tsb_box(mf, lo, hi);
-    }
-    if (light_visible) {
-        eye[1] = 0.8f;
-        target[1] = 1.5f;
-        target[2] = -0.01f;
-    }
-    tsb_look_at(eye, target, 0.9f);
-    return tsb_finish();
-}
 
 static void light_poly(const alvis_light *l, float poly[4][3]) {
     alvis_light_point(l, 0, 0, poly[0]);
@@ -78,7 +54,7 @@ static void test_gather_far_field(void) {
 }
 
 static void test_gather_near_field(void) {
-    alvis_scene *sc = floor_scene(0, 0);
+    alvis_scene *sc = tsb_floor_scene(0, 0);
     const alvis_light *l;
     float poly[4][3], x[3] = {0.1f, 1.5f - 1e-4f, 0.05f}, n[3] = {0, 1, 0};
     double sum[3] = {0, 0, 0}, g;
@@ -166,7 +142,7 @@ static double rel_rmse(const float *a, const float *b, const unsigned char *m, i
 }
 
 static void test_floor_vs_analytic(void) {
-    alvis_scene *sc = floor_scene(0, 0);
+    alvis_scene *sc = tsb_floor_scene(0, 0);
     alvis_render_params p;
     alvis_render_stats st;
     int W = 160, H = 120, i, nan = 0;
@@ -241,7 +217,7 @@ static void test_flat_no_tile_pattern(void) {
 }
 
 static void test_emissive_and_edges(void) {
-    alvis_scene *sc = floor_scene(0, 1);
+    alvis_scene *sc = tsb_floor_scene(0, 1);
     alvis_render_params p;
     int W = 32, H = 32, i, nan = 0;
     CHECK(sc != NULL);
@@ -266,7 +242,7 @@ static void test_emissive_and_edges(void) {
         for (i = 0; i < 48; i++) limg[i] = 1.0f;
         limg[0] = NAN;
         limg[7] = INFINITY;
-        sc = floor_scene(1, 0);
+        sc = tsb_floor_scene(1, 0);
         sc->lights[0].image = &li;
         CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_a, &st) == ALVIS_OK);
         CHECK(st.nonfinite_texels == 2);
@@ -278,7 +254,7 @@ static void test_emissive_and_edges(void) {
         CHECK(nan == 0);
         /* black light: only the (black) emission, floor 0 */
         for (i = 0; i < 48; i++) limg[i] = 0.0f;
-        sc = floor_scene(1, 0);
+        sc = tsb_floor_scene(1, 0);
         sc->lights[0].image = &li;
         CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_b, &st) == ALVIS_OK);
         CHECK(st.vpl_count == 0);
@@ -286,7 +262,7 @@ static void test_emissive_and_edges(void) {
         CHECK(nan == 0);
     }
     /* errors */
-    sc = floor_scene(0, 0);
+    sc = tsb_floor_scene(0, 0);
     CHECK(alvis_cpu_render(sc, &p, ws, 100, img_a, NULL) == ALVIS_E_CAPACITY);
     p.tile_w = 9;
     CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_a, NULL) == ALVIS_E_ARGUMENT);
@@ -318,7 +294,7 @@ static int seg_hits_box(const float a[3], const float b[3], const float lo[3], c
 }
 
 static void test_exact_shadow(void) {
-    alvis_scene *sc = floor_scene(1, 0);
+    alvis_scene *sc = tsb_floor_scene(1, 0);
     alvis_render_params p;
     float lo[3] = {-0.3f, 0.5f, -0.3f}, hi[3] = {0.3f, 0.8f, 0.3f};
     float xs[3][3] = {{0, 0, 0}, {0.5f, 0, 0.3f}, {1.2f, 0, -0.4f}};
@@ -361,7 +337,7 @@ static void test_exact_shadow(void) {
  * (it may only skip marches whose answer it knows), it skips some traversals, and the voxel
  * shadows agree with exact BVH shadow rays to within a few % RMSE. */
 static void test_voxel_coarse_identical(void) {
-    alvis_scene *sc = floor_scene(1, 0);
+    alvis_scene *sc = tsb_floor_scene(1, 0);
     alvis_render_params p;
     alvis_render_stats s_on, s_off;
     int W = 96, H = 64, i, nan = 0;

@@ -32,6 +32,21 @@ typedef enum alvis_visibility_mode {
     ALVIS_VISIBILITY_EXACT = 2  /* shadow rays through the BVH (testing aid; non-emissive occluders) */
 } alvis_visibility_mode;
 
+/* When the coarse classification (core/coarse.c) runs. It never changes a visibility bit, only
+ * how many fine steps find it, and it pays only where its classes serve many frames: measured
+ * on the CPU renderer (demo 320x180, default preset otherwise, one frame, 2 threads), a frame
+ * that classifies costs 2.0x one that does not at 128 voxels, 6.1x at 256 and 17x at 512,
+ * for 37-44% fewer march steps. */
+typedef enum alvis_coarse_mode {
+    ALVIS_COARSE_OFF = 0,
+    ALVIS_COARSE_CACHED = 1, /* every preset: where classes are kept between frames (the GLES
+                                renderer classifies once per still geometry, on a worker);
+                                the CPU renderer, which prepares every frame from scratch,
+                                does not classify */
+    ALVIS_COARSE_ALWAYS = 2  /* the CPU renderer classifies every frame too (its tests, and
+                                `alvis render --backend cpu --coarse N`) */
+} alvis_coarse_mode;
+
 typedef struct alvis_render_params {
     int width, height;        /* pixels, >= 1 */
     int vpl_budget;           /* VPLs of all lights together, shared by power (alvis_vpl_share_budget) */
@@ -40,7 +55,8 @@ typedef struct alvis_render_params {
     int visibility;           /* alvis_visibility_mode */
     int voxel_res;            /* fine grid cells along the scene's longest axis */
     int coarse_factor;        /* fine cells per coarse cell per axis */
-    int coarse_visibility;    /* 1: skip fine marches the coarse classes decide */
+    int coarse_visibility;    /* alvis_coarse_mode: skip fine marches the coarse classes
+                                 decide (the same bits as marching them) */
     int filter;               /* 1: geometry-aware filter over the tile window */
     int near_field;           /* 1: exact rectangle integral close to a VPL */
     float near_k;             /* near field when r < near_k * sqrt(VPL area) */
@@ -70,12 +86,12 @@ typedef struct alvis_render_params {
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
- * visibility voxel, coarse visibility, filter and near field on, near_k 2,
- * filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
+ * visibility voxel over the occupancy levels, coarse visibility ALVIS_COARSE_CACHED, filter
+ * and near field on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
  *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4, paper filter
- *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4, ratio estimator
- *   high:    512 VPLs, tile 4 x 4 (32 VPLs per pixel), voxel_res 384, coarse 4, ratio estimator
- * (chosen with tests/bench/results.md)
+ *   default: 128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 512, coarse 4, ratio estimator
+ *   high:    224 VPLs, tile 4 x 4 (14 VPLs per pixel), voxel_res 512, coarse 4, ratio estimator
+ * (chosen with tests/bench/results.md; the measurements are in core/presets.c)
  * width and height are copied into dest. Unknown quality: default. */
 void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_params *dest);
 

@@ -13,7 +13,7 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     d->tile_w = d->tile_h = 4;
     d->visibility = ALVIS_VISIBILITY_VOXEL;
     d->coarse_factor = 4;
-    d->coarse_visibility = 1;
+    d->coarse_visibility = ALVIS_COARSE_CACHED;
     d->filter = 1;
     d->near_field = 1;
     d->near_k = 2.0f;

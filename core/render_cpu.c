@@ -97,7 +97,8 @@ static int alvis__params_ok(const alvis_render_params *p) {
     return p->width >= 1 && p->height >= 1 && p->width <= 16384 && p->height <= 16384 &&
            p->vpl_budget >= 1 && p->vpl_budget <= 65536 && p->tile_w >= 1 &&
            p->tile_h >= 1 && p->tile_w <= ALVIS_TILE_MAX && p->tile_h <= ALVIS_TILE_MAX &&
-           p->visibility >= 0 && p->visibility <= 2 && p->cluster_x >= 0 && p->cluster_y >= 0 &&
+           p->visibility >= 0 && p->visibility <= 2 && p->coarse_visibility >= 0 &&
+           p->coarse_visibility <= ALVIS_COARSE_ALWAYS && p->cluster_x >= 0 && p->cluster_y >= 0 &&
            p->multires >= 0 && p->multires <= ALVIS_MULTIRES_LEVELS_MAX &&
            (p->visibility != ALVIS_VISIBILITY_VOXEL ||
             (p->voxel_res >= ALVIS_VOXEL_RES_MIN && p->voxel_res <= ALVIS_VOXEL_RES_MAX &&
@@ -150,7 +151,7 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
             L->hier_words = alvis_voxel_hier_layout(&g, ALVIS_VOXEL_HIER_LEVELS_DEFAULT, &hl);
             L->hier = off; off = alvis__al(off + L->hier_words * sizeof(uint32_t));
         }
-        if (p->coarse_visibility) {
+        if (p->coarse_visibility == ALVIS_COARSE_ALWAYS) {
             L->cell_count = alvis_coarse_cell_count(&g, p->coarse_factor);
             L->class_words = alvis_vis_class_words(L->cell_count, nl * (uint32_t)(kx * ky));
             L->flags = off; off = alvis__al(off + L->cell_count);
@@ -256,7 +257,7 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
                                         &vx->hier);
             if (st != ALVIS_OK) return st;
         }
-        if (p->coarse_visibility) {
+        if (p->coarse_visibility == ALVIS_COARSE_ALWAYS) {
             uint8_t *mask = (uint8_t *)(base + L.mask);
             vx->cluster_count = sc->light_count * (uint32_t)(f->params.cluster_x * f->params.cluster_y);
             vx->classes = (uint32_t *)(void *)(base + L.classes);
@@ -376,7 +377,7 @@ static int alvis__visible(const alvis_cpu_frame *f, const alvis_light *L, const 
                      L->normal[2] * (x[2] - y[2]);
         for (k = 0; k < 3; k++) ny[k] = side >= 0.0f ? L->normal[k] : -L->normal[k];
         alvis_voxel_segment_endpoints(x, n, y, ny, vx->eps, a, b);
-        if (f->params.coarse_visibility && v->cluster >= 0) {
+        if (f->params.coarse_visibility == ALVIS_COARSE_ALWAYS && v->cluster >= 0) {
             uint32_t cl = (uint32_t)(v->light * f->params.cluster_x * f->params.cluster_y +
                                      v->cluster);
             int c3[3];

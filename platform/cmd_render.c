@@ -87,6 +87,9 @@ static int create_renderer(job *j) {
         alvis_desc_params(&desc, o->width, o->height, &j->params);
         j->params.multires = o->multires;
         j->params.multires_debug = o->multires_debug;
+        /* the CPU renderer prepares every frame from scratch, so its classes serve one frame:
+         * it classifies only when --coarse asks (ALVIS_COARSE_ALWAYS, alvis_render.h) */
+        if (o->coarse > 0 && j->params.coarse_visibility) j->params.coarse_visibility = ALVIS_COARSE_ALWAYS;
         return 0;
     }
     if (o->multires || o->multires_debug) {

@@ -20,8 +20,11 @@ if [ -n "$objs" ]; then
   bad=$(nm -u $objs | grep -E ' (malloc|calloc|realloc|free|gl[A-Z][A-Za-z0-9]*|egl[A-Z][A-Za-z0-9]*|fopen|printf|fprintf)$' | sort -u | tr '\n' ' ')
   if [ -n "$bad" ]; then echo "FAIL core purity: core objects reference: $bad"; fail=$((fail+1)); else echo "ok   core purity (no heap, GL or I/O symbols in core/)"; pass=$((pass+1)); fi
 fi
+now() { date +%s.%N 2>/dev/null || date +%s; }
 for t in "$@"; do
+  t0=$(now)
   out=$("$t" 2>&1); rc=$?
+  secs=$(echo "$t0 $(now)" | awk '{ printf "%.1f", $2 - $1 }')
   line=$(printf '%s\n' "$out" | grep -E '^[0-9]+ passed, [0-9]+ failed' | tail -n 1)
   if [ -z "$line" ]; then
     printf '%s\n' "$out"; echo "FAIL $t: exit $rc, no summary line"; fail=$((fail+1)); continue
@@ -52,7 +55,7 @@ for t in "$@"; do
   fi
   [ "$f" -ne 0 ] && printf '%s\n' "$out" | grep -E '^(FAIL|SKIP)'
   [ "$f" -eq 0 ] && printf '%s\n' "$out" | grep -E '^SKIP'
-  echo "$( [ "$f" -eq 0 ] && echo ok || echo FAIL )   $(basename "$t"): $line"
+  echo "$( [ "$f" -eq 0 ] && echo ok || echo FAIL )   $(basename "$t"): $line ($secs s)"
   pass=$((pass+p)); fail=$((fail+f)); skip=$((skip+s))
 done
 if [ "$skip" -gt 0 ]; then echo "total: $pass passed, $fail failed, $skip skipped"; else echo "total: $pass passed, $fail failed"; fi

@@ -346,9 +346,10 @@ static void test_voxel_coarse_identical(void) {
     CHECK(sc != NULL);
     if (!sc) return;
     alvis_quality_preset(ALVIS_QUALITY_DEFAULT, W, H, &p);
+    p.coarse_visibility = ALVIS_COARSE_ALWAYS;
     CHECK(alvis_cpu_workspace_size(sc, &p) <= WS_BYTES);
     CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_a, &s_on) == ALVIS_OK);
-    p.coarse_visibility = 0;
+    p.coarse_visibility = ALVIS_COARSE_OFF;
     CHECK(alvis_cpu_render(sc, &p, ws, WS_BYTES, img_b, &s_off) == ALVIS_OK);
     CHECK(memcmp(img_a, img_b, sizeof(float) * 3 * (size_t)(W * H)) == 0);
     CHECK(s_on.coarse_skipped > 0 && s_off.coarse_skipped == 0);

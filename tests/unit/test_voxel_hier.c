@@ -332,7 +332,7 @@ static void test_cpu_render_identical(void) {
             alvis_render_stats sf, sh;
             alvis_quality_preset(ALVIS_QUALITY_DEFAULT, W, H, &p);
             p.voxel_res = r ? 256 : 96;
-            p.coarse_visibility = c;
+            p.coarse_visibility = c ? ALVIS_COARSE_ALWAYS : ALVIS_COARSE_OFF;
             p.fine_march = 1;
             bytes = alvis_cpu_workspace_size(sc, &p);
             ws = malloc(bytes);

@@ -73,6 +73,10 @@ static inline float *render(alvis_renderer *r, int w, int h, alvis_frame_stats *
 }
 
 
+/* the mean of img over the mean of the CPU image, over every pixel, of the last gles_vs_cpu
+ * (so a uniformly darker image can be caught without rendering the CPU image again) */
+static double gvc_mean_ratio;
+
 static inline int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d, const float *img,
                        int w, int h, const char *what) {
     alvis_render_params p;
@@ -84,6 +88,14 @@ static inline int gles_vs_cpu(const alvis_scene *s, const alvis_renderer_desc *d
         fprintf(stderr, "cpu render failed: %s\n", err);
         free(cpu);
         return 0;
+    }
+    {
+        double sa = 0.0, sb = 0.0;
+        for (int i = 0; i < w * h * 3; i++) {
+            sa += img[i];
+            sb += cpu[i];
+        }
+        gvc_mean_ratio = sb > 0.0 ? sa / sb : 0.0;
     }
     /* the receivers of this view (the renderers' camera: the scene's) */
     size_t bsize = alvis_bvh_size(s->triangle_count);

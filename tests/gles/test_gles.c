@@ -192,7 +192,7 @@ static void test_app_state(void) {
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    d.flags = ALVIS_FLAG_NO_SKIP;
+    d.flags = ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE; /* (classes: test_dynamic_mesh) */
     alvis_renderer *r = make(s, &d), *q = make(s, &d);
     CHECK(r && q);
     if (!r || !q) return;
@@ -652,7 +652,9 @@ static void refine_sequence(unsigned flags) {
     d.flags = flags;
     alvis_renderer *r = make(s, &d);
     d.refine_steps = 0;
-    d.flags = flags | ALVIS_FLAG_NO_SKIP;
+    /* no classes in the reference (they only skip steps; classifying inline costs seconds a
+     * frame at 512 voxels): the refined frames, which may use them, must still equal it */
+    d.flags = flags | ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE;
     alvis_renderer *q = make(s, &d);
     CHECK(r && q);
     if (!r || !q) {

@@ -25,7 +25,9 @@ static int pair(const alvis_scene *s, unsigned flags, alvis_renderer **r, alvis_
     memset(&d, 0, sizeof d);
     d.flags = flags | ALVIS_FLAG_PROFILE; /* the stats' pair counters (they wait for the gather) */
     *r = make(s, &d);
-    d.flags = flags | ALVIS_FLAG_NO_SKIP;
+    /* without classes (classifying inline every frame costs seconds at 512 voxels; classes
+     * only skip steps, so r's frames, with or without them, must equal q's bit for bit) */
+    d.flags = flags | ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE;
     *q = make(s, &d);
     CHECK(*r && *q);
     return *r && *q;

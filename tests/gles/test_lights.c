@@ -50,8 +50,10 @@ static void test_64_lights(void) {
     alvis_scene *s = ceiling_scene();
     CHECK(s && s->light_count == 64);
     if (!s) return;
-    versus_cpu(s, 96, 54, 512, ALVIS_FLAG_NO_SKIP, "64 lights");
-    versus_cpu(s, 96, 54, 512, ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_RATIO, "64 lights, no ratio");
+    /* no classes (they only skip steps; inline, 64 lights x 16 clusters cost most of the run) */
+    versus_cpu(s, 96, 54, 512, ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE, "64 lights");
+    versus_cpu(s, 96, 54, 512, ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE | ALVIS_FLAG_NO_RATIO,
+               "64 lights, no ratio");
 }
 
 /* The visibility cache with 64 lights: the bits of a pixel's subset over all lights. A frame
@@ -71,7 +73,7 @@ static void test_64_lights_cached(void) {
         d.vpls = 512;
         d.refine_steps = refine;
         dm = d;
-        dm.flags = ALVIS_FLAG_NO_SKIP;
+        dm.flags = ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE;
         dm.refine_steps = 0;
         alvis_renderer *r = make(s, &d), *rm = make(s, &dm);
         CHECK(r && rm);
@@ -112,7 +114,7 @@ static void test_wall(void) {
     alvis_scene *s = wall_scene(3, 3, 0);
     CHECK(s && s->light_count == 9);
     if (!s) return;
-    versus_cpu(s, 96, 54, 256, ALVIS_FLAG_NO_SKIP, "3x3 wall");
+    versus_cpu(s, 96, 54, 256, ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE, "3x3 wall");
 }
 
 /* a 256 x 256 image whose 2 x 2 blocks of 6 x 6 are wall_texel2's colours */

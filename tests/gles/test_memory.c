@@ -492,7 +492,7 @@ static void test_half_blending(void) {
          * -0.24% at 128) */
         d.voxel_res = 128;
         if (!c) d.tile_w = d.tile_h = 1;
-        d.flags = ALVIS_FLAG_NO_SKIP;
+        d.flags = ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE; /* (classes only skip steps) */
         alvis_renderer *r = make(s, &d);
         CHECK(r != NULL);
         if (!r) continue;

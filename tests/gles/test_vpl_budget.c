@@ -21,23 +21,6 @@ static alvis_context *ctx;
 
 enum { W = 64, H = 36 };
 
-/* mean of the GLES image over the CPU image's mean */
-static double mean_ratio(const alvis_scene *s, const alvis_renderer_desc *d, const float *img) {
-    alvis_render_params p;
-    alvis_desc_params(d, W, H, &p);
-    float *cpu = malloc((size_t)W * H * 12);
-    char err[256];
-    alvis_render_stats st;
-    double sa = 0.0, sb = 0.0;
-    if (cpu && alvis_cpu_render_mt(s, &p, 0, cpu, &st, err, sizeof err) == ALVIS_OK)
-        for (int i = 0; i < W * H * 3; i++) {
-            sa += img[i];
-            sb += cpu[i];
-        }
-    free(cpu);
-    return sb > 0.0 ? sa / sb : 0.0;
-}
-
 static void budget(int vpls, unsigned flags) {
     alvis_scene *s = build_scene(1, 4.0f);
     CHECK(s != NULL);
@@ -50,7 +33,7 @@ static void budget(int vpls, unsigned flags) {
      * floats (targets auto) drifts past this bound (-0.55% at 16384 without the ratio; design
      * notes, GPU memory: half targets and many gather passes) */
     d.targets = ALVIS_TARGETS_FLOAT;
-    d.flags = flags | ALVIS_FLAG_NO_SKIP;
+    d.flags = flags | ALVIS_FLAG_NO_SKIP | ALVIS_FLAG_NO_COARSE; /* (classes only skip steps) */
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
@@ -60,7 +43,7 @@ static void budget(int vpls, unsigned flags) {
         char what[64];
         snprintf(what, sizeof what, "%d VPLs%s", vpls, flags & ALVIS_FLAG_NO_RATIO ? ", no ratio" : "");
         CHECK(gles_vs_cpu(s, &d, img, W, H, what));
-        double m = mean_ratio(s, &d, img);
+        double m = gvc_mean_ratio; /* of that CPU render */
         printf("     %s: mean GLES / CPU %.6f\n", what, m);
         CHECK(fabs(m - 1.0) < 2e-3);
     }

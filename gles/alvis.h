@@ -146,6 +146,13 @@ typedef struct alvis_renderer_desc {
      * size. */
     uint64_t gpu_budget;
     alvis_targets targets;
+    /* Multiresolution gather (Nichols, Shopf and Wyman 2009; core/multires.c is the
+     * specification, gles/pass_multires.c the port): levels above the pixels, 0..4 (0: off,
+     * today's per-pixel gather). Flat image regions are gathered at the coarsest level whose
+     * footprint has no depth or normal edge and upsampled geometry-aware; those frames march
+     * every VPL (no visibility cache or refinement). multires_debug 1: the output shows each
+     * surface pixel's level as grey (level + 1) / (multires + 1). */
+    int multires, multires_debug;
 } alvis_renderer_desc;
 
 /* Per-frame counts, and with ALVIS_FLAG_PROFILE the time of each pass in milliseconds:
@@ -194,6 +201,9 @@ typedef struct alvis_frame_stats {
     /* with ALVIS_FLAG_PROFILE (reading it waits for the filter): the pixels whose F the
      * fallback list evaluated (0 when F was evaluated in the filter or not needed) */
     uint32_t f_listed;
+    /* desc.multires > 0: the surface pixels whose value came from level 0..4 (the CPU's
+     * alvis_render_stats.mres_pixels; reading them waits for the frame's level pass) */
+    uint32_t mres_pixels[5];
 } alvis_frame_stats;
 
 typedef enum alvis_texture_encoding {

@@ -51,6 +51,7 @@ static void plan_input(alvis_renderer *r, int w, int h, int targets_new,
     in->vis_cache = r->ga.vis_cache;
     in->refine_steps = r->ga.refine_steps;
     in->incremental = ALVIS_GLES_INCREMENTAL(r);
+    in->multires = r->p.multires > 0 ? r->p.multires : 0;
     in->swept = -1; /* (after voxelizing) */
     in->classes_done = r->vox.classes_ready;
     in->classify_busy = alvis_gles__classify_busy(r);
@@ -94,6 +95,7 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
                                alvis_frame_stats *s) {
     r->st.gbuf_emitters = alvis_gles__gbuffer_draw(r, w, h, plan->keep_gbuffer);
     s->gbuffer_reused = plan->keep_gbuffer;
+    if (plan->multires) alvis_gles__multires_prepare(r, w, h); /* pyramid, levels, need */
     alvis_gles__mark(r, timing, t, &s->ms_gbuffer);
     if (plan->classify) { /* started on a worker (NO_SKIP: waited for) */
         alvis_status st = alvis_gles__classify(r, plan->classify_wait);
@@ -104,6 +106,7 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     s->coarse_unoccluded_fraction = r->vox.unoccluded_fraction;
     alvis_gles__mark(r, timing, t, &s->ms_coarse);
     alvis_gles__gather_draw(r, w, h, plan);
+    if (plan->multires) alvis_gles__multires_gather(r, w, h, plan);
     /* the G-buffer the cache holds, for the next incremental frame */
     if (ALVIS_GLES_INCREMENTAL(r) && r->tg.fbo_gprev &&
         (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_INCREMENTAL))
@@ -124,6 +127,7 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     alvis_gles__mark(r, timing, t, &s->ms_gather);
     if (r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1) {
         alvis_gles__filter_f(r, w, h, plan->fcache);
+        if (plan->multires) alvis_gles__multires_f(r, w, h);
         if (plan->fcache == ALVIS_GLES_CACHE_MARCH_WRITE) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     }
     s->f_listed = 0;
@@ -208,6 +212,8 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     alvis_gles__mark(r, timing, &t, &s.ms_gather); /* the caches' buffers: counted with the gather */
     st = run_passes(r, &plan, framebuffer, x, y, w, h, timing, &t, &s);
     if (st != ALVIS_OK) return st;
+    if (plan.multires && stats) /* (waits for the level pass) */
+        alvis_gles__multires_counts(r, s.mres_pixels, (int)(sizeof s.mres_pixels / sizeof s.mres_pixels[0]));
     s.ms_total = timing ? t - t_start : 0.0;
     alvis_gles__timing_end(r, timing, &s); /* API hook: GPU times */
     memcpy(s.voxel_res, r->vox.grid.res, sizeof s.voxel_res);

@@ -52,6 +52,8 @@ void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
     alvis_gles__apply_filter(d, &p); /* API hook: desc.filter or the deprecated flags */
     if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
+    p.multires = d->multires; /* gles/pass_multires.c */
+    p.multires_debug = d->multires > 0 && d->multires_debug;
     *dest = p;
 }
 

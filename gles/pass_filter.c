@@ -14,6 +14,7 @@ void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode
     glViewport(0, 0, (w + 1) / 2, (h + 1) / 2);
     glUseProgram(p->id);
     alvis_gles__bind_gbuffer(p, r);
+    alvis_gles__multires_bind(r, p, 0); /* (multires: the samples of the pixels gathered) */
     alvis_gles__bind_vpls(r, p);
     glUniform1i(ALVIS_UNI(p, u_fcache), (int)cache);
     glUniform1i(ALVIS_UNI(p, u_fper), r->ga.fper);
@@ -40,6 +41,7 @@ static void filter_bind(alvis_renderer *r, const alvis_gles_program *p, int w, i
     glViewport(0, 0, w, h);
     glUseProgram(p->id);
     alvis_gles__bind_gbuffer(p, r);
+    alvis_gles__multires_bind(r, p, -1); /* (multires: the levels' composite) */
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, r->tg.tex_e);
     glUniform1i(ALVIS_UNI(p, u_e), 3);

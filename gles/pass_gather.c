@@ -100,7 +100,7 @@ void alvis_gles__gather_keep_gbuffer(alvis_renderer *r, int w, int h) {
  * [0, refine_step), marches step refine_step and adds it to the cache, of plan->refine);
  * plan->use_classes: the coarse classes are current. */
 void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_plan *plan) {
-    const int cache = (int)plan->cache, refine_done = plan->refine_step, refine_steps = plan->refine;
+    const int cache = (int)plan->cache;
     int vis_on = r->p.visibility == ALVIS_VISIBILITY_VOXEL && r->vox.ssbo;
     const alvis_gles_program *p =
         &r->prog[cache == 4   ? ALVIS_GLES_P_GATHER_INCR
@@ -119,7 +119,21 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
     }
     glBindFramebuffer(GL_FRAMEBUFFER, cache == 2 ? r->tg.fbo_e_read : r->tg.fbo_e);
     glViewport(0, 0, w, h);
+    alvis_gles__gather_run(r, p, w, plan, r->tg.fbo_e_read, 0);
+#ifdef ALVIS_TEST_ZERO_GATHER /* `make check-broken`: a gather that adds no light must fail tests */
+    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e_read);
+    glClearBufferfv(GL_COLOR, 0, (const GLfloat[4]){0, 0, 0, 0});
+    glClearBufferfv(GL_COLOR, 1, (const GLfloat[4]){0, 0, 0, 0});
+#endif
+    glDisable(GL_BLEND);
+    if (cache >= 3) r->tg.vis_cur = write_vis;
+}
+
+void alvis_gles__gather_run(alvis_renderer *r, const alvis_gles_program *p, int w,
+                            const alvis_gles_plan *plan, GLuint blend_fbo, int mres_level) {
+    const int cache = (int)plan->cache, refine_done = plan->refine_step, refine_steps = plan->refine;
     glUseProgram(p->id);
+    alvis_gles__multires_bind(r, p, mres_level);
     alvis_gles__bind_gbuffer(p, r);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->vpl.ssbo);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->vpl.ranges);
@@ -176,19 +190,12 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
         glUniform1i(ALVIS_UNI(p, u_chunk_len), per_pass);
         if (begin > 0) {
             /* later passes add into S and U; the cache bits come from single-pass frames only */
-            glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e_read);
+            if (blend_fbo) glBindFramebuffer(GL_FRAMEBUFFER, blend_fbo);
             glEnable(GL_BLEND);
             glBlendFunc(GL_ONE, GL_ONE);
         }
         glDrawArrays(GL_TRIANGLES, 0, 3);
     }
-#ifdef ALVIS_TEST_ZERO_GATHER /* `make check-broken`: a gather that adds no light must fail tests */
-    glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_e_read);
-    glClearBufferfv(GL_COLOR, 0, (const GLfloat[4]){0, 0, 0, 0});
-    glClearBufferfv(GL_COLOR, 1, (const GLfloat[4]){0, 0, 0, 0});
-#endif
-    glDisable(GL_BLEND);
-    if (cache >= 3) r->tg.vis_cur = write_vis;
 }
 
 /* The incremental re-march's counters: pairs marched again and contributing pairs of the

@@ -14,6 +14,7 @@ void alvis_gles_plan_frame(const alvis_gles_plan_state *st, const alvis_gles_pla
                   st->frame_h == in->h && st->frame_camera == in->camera &&
                   st->frame_geometry == in->geometry && st->frame_light == in->light;
     if (plan->reuse) return;
+    plan->multires = in->multires;
     uint32_t all = in->light_count >= 32 ? ~0u : (1u << in->light_count) - 1u;
     plan->reselect = skip ? in->stale_lights & all : all;
     if (in->visibility && (st->geometry_dirty || !skip))
@@ -73,7 +74,8 @@ void alvis_gles_plan_gather(const alvis_gles_plan_state *st, const alvis_gles_pl
     int skip = !in->no_skip;
     plan->cache = plan->fcache = ALVIS_GLES_CACHE_MARCH;
     plan->refine = plan->refine_step = 0;
-    if (in->vis_cache && v->passes <= 1 && v->power_ok) plan_cache(st, in, v, plan);
+    /* the multiresolution gather marches every frame: the caches hold pixels, not its texels */
+    if (in->vis_cache && v->passes <= 1 && v->power_ok && !in->multires) plan_cache(st, in, v, plan);
     /* The coarse classes only save fine-march steps (the same answers: they are only ever
      * conservative), and classifying costs about three frames' savings. So they are built
      * for the ALVIS_GLES_CLASSIFY_AFTER-th full march of this geometry (a refinement step

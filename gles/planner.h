@@ -83,6 +83,7 @@ typedef struct alvis_gles_plan_input {
     int vis_cache;           /* the visibility cache is enabled (fixed VPLs, <= 32 a subset) */
     int refine_steps;        /* K of progressive refinement (0: off) */
     int incremental;         /* incremental re-march allowed (not ALVIS_FLAG_NO_INCREMENTAL) */
+    int multires;            /* levels of the multiresolution gather (0: off) */
     /* (set after voxelizing) the boxes the meshes moved since the visibility cache was written
      * swept, as the shader gets them (merged to fit); -1 where that is not all that changed
      * for visibility: a light's mesh moved, the grid's geometry changed, no snapshot */
@@ -105,6 +106,7 @@ typedef struct alvis_gles_plan {
     uint32_t reselect;    /* bit l: select light l's VPLs again */
     alvis_gles_voxelize_mode voxelize;
     int keep_gbuffer;     /* redraw only the lights' pixels (stencil) */
+    int multires;         /* levels of the multiresolution gather (pass_multires.c; 0: off) */
     /* alvis_gles_plan_gather */
     alvis_gles_cache_mode cache;
     alvis_gles_cache_mode fcache; /* the F samples' factor cache: MARCH, MARCH_WRITE or CACHED */

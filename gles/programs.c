@@ -72,6 +72,10 @@ static const program_def defs[ALVIS_GLES_P_COUNT] = {
                              GL_FRAGMENT_SHADER, alvis_shader_voxelize_fs},
     /* the incremental re-march's G-buffer hash (alvis_gles__gather_keep_gbuffer) */
     [ALVIS_GLES_P_GPREV] = {"gprev", "", 0, 0, FS_VS, alvis_shader_gprev_fs},
+    /* the multiresolution gather (desc.multires > 0: pass_multires.c) */
+    [ALVIS_GLES_P_MRES_PYR] = {"multires_pyramid", "", 0, 0, FS_VS, alvis_shader_multires_pyramid_fs},
+    [ALVIS_GLES_P_MRES_LEVEL] = {"multires_level", "", 0, 0, FS_VS, alvis_shader_multires_level_fs},
+    [ALVIS_GLES_P_MRES_NEED] = {"multires_need", "", 0, 0, FS_VS, alvis_shader_multires_need_fs},
 };
 
 static const char *const uniform_names[ALVIS_GLES_U_COUNT] = {
@@ -82,14 +86,17 @@ static const char *const uniform_names[ALVIS_GLES_U_COUNT] = {
 
 /* The text every shader of a program starts with: constants, the variant's defines, core's
  * ported routines (common.glsl) and optionally the VPL/light library. */
-static char *shader_lib(const char *variant, const char *extra, int vpl_lib, int half, int kcache) {
-    char defs_text[288];
+static char *shader_lib(const char *variant, const char *extra, int vpl_lib, int half, int kcache,
+                        int mres) {
+    char defs_text[352];
+    /* ALVIS_VARIANT_MRES: the gathers, F samples and filter with the multiresolution inputs */
     snprintf(defs_text, sizeof defs_text,
              "#define ALVIS_TILE_MAX %d\n#define ALVIS_GLES_MAX_LIGHTS %d\n"
              "#define ALVIS_GLES_COMPACT_VEC4 %d\n#define ALVIS_HALF_TARGETS %d\n"
-             "#define ALVIS_GLES_SWEPT_MAX %d\n#define ALVIS_GLES_KCACHE %d\n",
+             "#define ALVIS_GLES_SWEPT_MAX %d\n#define ALVIS_GLES_KCACHE %d\n"
+             "#define ALVIS_VARIANT_MRES %d\n",
              ALVIS_TILE_MAX, ALVIS_GLES_MAX_LIGHTS, ALVIS_GLES_COMPACT_VEC4, half, ALVIS_GLES_SWEPT_MAX,
-             kcache);
+             kcache, mres);
     const char *vl = vpl_lib ? alvis_shader_unshadowed_lib : "";
     size_t n = strlen(defs_text) + strlen(variant) + strlen(extra) + strlen(alvis_shader_common) +
                strlen(vl) + 1;
@@ -118,6 +125,11 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
         if ((i == ALVIS_GLES_P_GATHER_INCR || i == ALVIS_GLES_P_GPREV) && !ALVIS_GLES_INCREMENTAL(r))
             continue;
         if (i == ALVIS_GLES_P_VPL_POWER && r->p.vpl_position_mode != ALVIS_VPL_FIXED) continue;
+        if ((i == ALVIS_GLES_P_MRES_PYR || i == ALVIS_GLES_P_MRES_LEVEL || i == ALVIS_GLES_P_MRES_NEED) &&
+            r->p.multires <= 0)
+            continue;
+        if (i == ALVIS_GLES_P_MRES_LEVEL) /* the pixels per level: fragment storage buffers */
+            extra = r->fragment_ssbo ? "#define ALVIS_VARIANT_COUNT 1\n" : "#define ALVIS_VARIANT_COUNT 0\n";
         if (i == ALVIS_GLES_P_GATHER_REFINE) {
             if (!r->ga.refine_steps) continue;
             extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";
@@ -131,7 +143,7 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
             extra = extra_buf;
         }
         char *lib = shader_lib(d->variant, extra, d->vpl_lib, r->tg.half,
-                               (r->desc.flags & ALVIS_FLAG_KEEP_FACTORS) != 0);
+                               (r->desc.flags & ALVIS_FLAG_KEEP_FACTORS) != 0, r->p.multires > 0);
         if (!lib) return ALVIS_E_NO_MEMORY;
         alvis_status st = alvis_gles__program(name, lib, d->ka, d->a, d->kb, d->b, &r->prog[i].id,
                                               r->err, sizeof r->err);

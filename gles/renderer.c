@@ -127,6 +127,7 @@ void alvis_gles__destroy(alvis_renderer *r) { /* API hook: wrapped in gles/api.c
     if (!r) return;
     alvis_gles__free_scene(r);
     alvis_gles__free_targets(r);
+    alvis_gles__multires_free(r);
     alvis_gles__delete_programs(r);
     alvis_gles_voxel_levels_destroy(&r->vox.levels); /* hook (occupancy levels) */
     glDeleteVertexArrays(1, &r->empty_vao);

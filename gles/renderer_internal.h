@@ -73,7 +73,8 @@ typedef struct alvis_gles_light {
 #define ALVIS_GLES_PROGRAM_IDS(X)                                                                 \
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
-    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(VPL_POWER) X(GPREV)
+    X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(VPL_POWER) X(GPREV)      \
+    X(MRES_PYR) X(MRES_LEVEL) X(MRES_NEED)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
@@ -94,7 +95,9 @@ typedef enum alvis_gles_program_id {
     X(u_img) X(u_kper) X(u_l_dual_s) X(u_l_dual_t) X(u_l_has_tex) X(u_l_normal) X(u_l_origin) \
     X(u_l_radiance) X(u_l_srgb) X(u_l_tex) X(u_l_two_sided) X(u_l_uv0) X(u_l_uvs) X(u_l_uvt) \
     X(u_f_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
-    X(u_model) X(u_near) X(u_near_k) X(u_nmodel) X(u_normal_min) X(u_offset_of) X(u_out_size) \
+    X(u_model) X(u_mres_debug) X(u_mres_e) X(u_mres_f) X(u_mres_level) X(u_mres_levels) \
+    X(u_mres_lvl) X(u_mres_need) X(u_mres_nrm) X(u_mres_off) X(u_mres_pos) X(u_mres_ratio) X(u_mres_u) \
+    X(u_mres_y0) X(u_near) X(u_near_k) X(u_nmodel) X(u_normal_min) X(u_offset_of) X(u_out_size) \
     X(u_plane_tol) X(u_refine_done) X(u_refine_steps) X(u_src) X(u_srgb) X(u_subset_of) \
     X(u_subsets) X(u_tex) X(u_tile_h) X(u_tile_w) X(u_tri_count) X(u_tri_first) X(u_u) \
     X(u_use_xf) X(u_viewport) X(u_viewproj) X(u_vis) X(u_visibility) X(u_vox_inv_cell) \
@@ -259,6 +262,18 @@ typedef struct alvis_gles_gather {
     GLuint ssbo_count;
 } alvis_gles_gather;
 
+/* The multiresolution gather's targets (pass_multires.c): the levels' atlases (aw x ah: level
+ * L from row off[L]) and the pixels' level and need; the pixels per level of the last frame. */
+typedef struct alvis_gles_multires {
+    int w, h, levels, aw, ah, off[ALVIS_MULTIRES_LEVELS_MAX + 1];
+    unsigned format; /* of S, U and F (the gather's) */
+    GLuint tex_pos, tex_nrm, tex_need, tex_e, tex_u, tex_f, tex_lvl, tex_need0;
+    GLuint fbo_pyr, fbo_lvl, fbo_need0, fbo_need, fbo_e, fbo_f;
+    GLuint ssbo_count;
+    GLuint counts[ALVIS_MULTIRES_LEVELS_MAX + 1];
+    uint64_t bytes;
+} alvis_gles_multires;
+
 struct alvis_renderer {
     alvis_gles_guard guard; /* API checks' state (gles/validate.h) */
     alvis_renderer_desc desc;
@@ -281,6 +296,7 @@ struct alvis_renderer {
     alvis_gles_vpls vpl;
     alvis_gles_voxels vox;
     alvis_gles_gather ga;
+    alvis_gles_multires mr;
 };
 
 alvis_status alvis_gles__fail(alvis_renderer *r, alvis_status st, const char *fmt, ...);
@@ -372,6 +388,21 @@ void alvis_gles__gather_free(alvis_renderer *r);
 void alvis_gles__gather_counts(alvis_renderer *r, uint64_t *remarched, uint64_t *total);
 /* after a frame that wrote the visibility cache: keep its G-buffer target 0 (r->tg.tex_gprev) */
 void alvis_gles__gather_keep_gbuffer(alvis_renderer *r, int w, int h);
+
+/* the gather program p's inputs and draws into the bound framebuffer and viewport (blend_fbo:
+ * where the later passes add, 0 the bound one; mres_level: pass_multires.c's level) */
+void alvis_gles__gather_run(alvis_renderer *r, const alvis_gles_program *p, int w,
+                            const alvis_gles_plan *plan, GLuint blend_fbo, int mres_level);
+
+/* pass_multires.c (desc.multires > 0): prepare after the G-buffer (pyramid, levels, need);
+ * gather and f after today's gather and F samples; bind: a pass program's multires inputs;
+ * counts: the pixels per level of the last frame */
+void alvis_gles__multires_prepare(alvis_renderer *r, int w, int h);
+void alvis_gles__multires_gather(alvis_renderer *r, int w, int h, const alvis_gles_plan *plan);
+void alvis_gles__multires_f(alvis_renderer *r, int w, int h);
+void alvis_gles__multires_bind(const alvis_renderer *r, const alvis_gles_program *p, int level);
+void alvis_gles__multires_counts(alvis_renderer *r, uint32_t *dest, int n);
+void alvis_gles__multires_free(alvis_renderer *r);
 
 /* pass_filter.c */
 void alvis_gles__filter_f(alvis_renderer *r, int w, int h, alvis_gles_cache_mode fcache);

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "alvis_layout.h"
 #include "alvis_voxel.h"
 #include "alvis_vpl.h"
 #include "validate.h"
@@ -37,6 +38,7 @@ alvis_status alvis_gles__validate_desc(const alvis_renderer_desc *d, char *msg, 
     ok = ok && range("tile_h", d->tile_h, 1, ALVIS_TILE_MAX, msg, cap);
     ok = ok && range("voxel_res", d->voxel_res, ALVIS_VOXEL_RES_MIN, ALVIS_VOXEL_RES_MAX, msg, cap);
     ok = ok && range("refine_steps", d->refine_steps, 0, ALVIS_GLES_REFINE_MAX, msg, cap);
+    ok = ok && range("multires", d->multires, 0, ALVIS_MULTIRES_LEVELS_MAX, msg, cap);
     if (!ok) return ALVIS_E_ARGUMENT;
     if (d->coarse_factor != 0 && d->coarse_factor != 2 && d->coarse_factor != 4 &&
         d->coarse_factor != 8) {

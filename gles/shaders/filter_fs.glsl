@@ -77,17 +77,157 @@ bool ratio_f(ivec2 p, vec3 xp, vec3 np, float depth, out vec3 F) {
 
 #endif
 
+#if ALVIS_VARIANT_MRES
+// Multiresolution gather (pass_multires.c; core/multires.c alvis_cpu__mres_irradiance): a pixel
+// of level L >= 1 takes the sliding box (tile_w x tile_h texels, shifted inside the level) over
+// the level's gathered texels, each weighed by its overlap and (but the pixel's own) the
+// geometry weight; F bilinear between the four texel centres around it where that is safe,
+// else as a level-0 pixel's (ratio_f, the fallback)
+uniform highp usampler2D u_mres_lvl, u_mres_need; // each pixel's level; the atlas's gathered texels
+uniform highp sampler2D u_mres_pos, u_mres_nrm, u_mres_e, u_mres_u, u_mres_f;
+uniform int u_mres_levels, u_mres_debug;
+uniform int u_mres_off[ALVIS_MULTIRES_LEVELS_MAX + 1];
+
+void mres_box(int c, int L, int n, int tw, out float a, out float b) {
+    float cx = (float(c) + 0.5) / float(1 << L) - 0.5;
+    a = cx - 0.5 * float(tw);
+    b = cx + 0.5 * float(tw);
+    if (b > float(n) - 0.5) {
+        a -= b - (float(n) - 0.5);
+        b = float(n) - 0.5;
+    }
+    if (a < -0.5) {
+        b += -0.5 - a;
+        a = -0.5;
+    }
+}
+
+float mres_overlap(int K, float a, float b) {
+    float lo = max(float(K) - 0.5, a), hi = min(float(K) + 0.5, b);
+    return hi > lo ? hi - lo : 0.0;
+}
+
+// the level-L box sums (S, U, weights) of pixel px
+void mres_sums(ivec2 px, int L, vec4 P, vec4 N, out vec3 acc, out vec3 uacc, out float ws) {
+    ivec2 n = (textureSize(g_pos, 0) + (1 << L) - 1) >> L;
+    bool filt = u_filter != 0 && u_tile_w * u_tile_h > 1;
+    int tw = filt ? u_tile_w : 1, th = filt ? u_tile_h : 1;
+    float ax, bx, ay, by;
+    mres_box(px.x, L, n.x, tw, ax, bx);
+    mres_box(px.y, L, n.y, th, ay, by);
+    acc = vec3(0.0);
+    uacc = vec3(0.0);
+    ws = 0.0;
+    for (int J = int(floor(ay + 0.5)); J <= int(ceil(by - 0.5)); J++)
+        for (int I = int(floor(ax + 0.5)); I <= int(ceil(bx - 0.5)); I++) {
+            float w = mres_overlap(I, ax, bx) * mres_overlap(J, ay, by);
+            if (!(w > 0.0) || I < 0 || J < 0 || I >= n.x || J >= n.y) continue;
+            ivec2 t = ivec2(I, J + u_mres_off[L]);
+            if (texelFetch(u_mres_need, t, 0).x == 0u) continue;
+            if (I != px.x >> L || J != px.y >> L) {
+                vec4 Pt = texelFetch(u_mres_pos, t, 0);
+                w *= filter_weight(P.xyz, N.xyz, N.w, Pt.xyz, texelFetch(u_mres_nrm, t, 0).xyz);
+            }
+            if (!(w > 0.0)) continue;
+            acc += w * texelFetch(u_mres_e, t, 0).rgb;
+            uacc += w * texelFetch(u_mres_u, t, 0).rgb;
+            ws += w;
+        }
+}
+
+// F bilinear between the level's four texel centres around px where each one with a weight
+// is inside, gathered, on the pixel's surface and they agree (else false: ratio_f)
+bool mres_f(ivec2 px, int L, vec4 P, vec4 N, out vec3 F) {
+    ivec2 n = (textureSize(g_pos, 0) + (1 << L) - 1) >> L;
+    float cx = (float(px.x) + 0.5) / float(1 << L) - 0.5;
+    float cy = (float(px.y) + 0.5) / float(1 << L) - 0.5;
+    int I0 = int(floor(cx)), J0 = int(floor(cy));
+    vec3 acc = vec3(0.0);
+    float fw = 0.0, lo = 1e30, hi = 0.0;
+    F = vec3(0.0);
+    for (int c = 0; c < 4; c++) {
+        int ti = I0 + (c & 1), tj = J0 + (c >> 1);
+        float wb = ((c & 1) != 0 ? cx - float(I0) : 1.0 - (cx - float(I0))) *
+                   ((c >> 1) != 0 ? cy - float(J0) : 1.0 - (cy - float(J0)));
+        if (!(wb > 0.0)) continue;
+        if (ti < 0 || tj < 0 || ti >= n.x || tj >= n.y) return false;
+        ivec2 t = ivec2(ti, tj + u_mres_off[L]);
+        if (texelFetch(u_mres_need, t, 0).x == 0u) return false;
+        float w = filter_weight(P.xyz, N.xyz, N.w, texelFetch(u_mres_pos, t, 0).xyz,
+                                texelFetch(u_mres_nrm, t, 0).xyz);
+        if (!(w > u_f_interp.x)) return false;
+        w *= wb;
+        vec3 f = texelFetch(u_mres_f, t, 0).rgb;
+        acc += w * f;
+        fw += w;
+        float y = f.r + f.g + f.b;
+        lo = min(lo, y);
+        hi = max(hi, y);
+    }
+    if (!(fw > 0.0 && hi <= lo * u_f_interp.y)) return false;
+    F = acc / fw;
+    return true;
+}
+#endif
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 P, N;
     gb_read(px, P, N);
     vec3 col = gb_col(px);
     if (P.w == 0.0) { o_col = vec4(0.0, 0.0, 0.0, 1.0); return; }
+#if ALVIS_VARIANT_MRES
+    int mres_lv = int(texelFetch(u_mres_lvl, px, 0).x);
+    if (u_mres_debug != 0) {
+        float g = P.w == 2.0 ? 0.0 : float(mres_lv + 1) / float(u_mres_levels + 1);
+        o_col = vec4(g, g, g, 1.0);
+        return;
+    }
+#endif
     if (P.w == 2.0) {
         o_col = vec4(finite_or_zero(col), 1.0);
         return;
     }
     vec3 E = texelFetch(u_e, px, 0).rgb;
+#if ALVIS_VARIANT_MRES
+    bool mres_fok = false;
+    vec3 mres_F = vec3(0.0);
+    if (mres_lv > 0) {
+        vec3 acc, uacc;
+        float wsum;
+        mres_sums(px, mres_lv, P, N, acc, uacc, wsum);
+        E = wsum > 0.0 ? acc / wsum : vec3(0.0);
+#if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
+        if (u_filter != 0 && u_tile_w * u_tile_h > 1) {
+            mres_fok = mres_f(px, mres_lv, P, N, mres_F);
+            vec3 frac = E, F = mres_F;
+            uint plain = 0u;
+            for (int c = 0; c < 3; c++) {
+                if (uacc[c] > 0.0) frac[c] = min(acc[c] / uacc[c], 1.0);
+                else plain |= 1u << uint(c);
+            }
+            if (!mres_fok && !ratio_f(px, P.xyz, N.xyz, N.w, F)) {
+#if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
+                uint k = atomicAdd(f_count, 1u);
+                if (k < uint(f_item.length()))
+                    f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
+                else {
+                    atomicAdd(f_count, 0xFFFFFFFFu);
+                    f_over[0] = 3u;
+                }
+                o_col = vec4(0.0, 0.0, 0.0, 1.0);
+                return;
+#else
+                F = unshadowed_all(P.xyz, N.xyz);
+#endif
+            }
+            E = ratio_irradiance(frac, plain, F);
+        }
+#endif
+        o_col = vec4(finite_or_zero(col / 3.14159265358979 * E), 1.0);
+        return;
+    }
+#endif
     if (u_filter != 0) {
         ivec2 sz = textureSize(u_e, 0);
         vec3 acc = E, uacc = texelFetch(u_u, px, 0).rgb;

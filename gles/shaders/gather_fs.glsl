@@ -218,10 +218,31 @@ bool vpl_swept(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, vec2 off) {
 }
 #endif
 
+#if ALVIS_VARIANT_MRES
+// Multiresolution gather (pass_multires.c; built only with desc.multires > 0): u_mres_need says
+// which pixels (u_mres_level 0) or level-L texels of the atlas (rows from u_mres_y0) the
+// composite reads; a texel is gathered at its representative point with the subset of its own
+// tile position (I, J) (core/multires.c)
+uniform int u_mres_level, u_mres_y0;
+uniform highp sampler2D u_mres_pos, u_mres_nrm;
+uniform highp usampler2D u_mres_need;
+#endif
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 P, N;
+#if ALVIS_VARIANT_MRES
+    bool mres_skip = texelFetch(u_mres_need, px, 0).x == 0u;
+    if (!mres_skip && u_mres_level > 0) {
+        P = vec4(texelFetch(u_mres_pos, px, 0).xyz, 1.0);
+        N = texelFetch(u_mres_nrm, px, 0);
+        px.y -= u_mres_y0;
+    } else {
+        gb_read(px, P, N);
+    }
+    if (mres_skip) P.w = 0.0;
+#else
     gb_read(px, P, N);
+#endif
     if (P.w != 1.0) { // background or emissive: no gather
         o_e = vec4(0.0);
         o_u = vec4(0.0);

@@ -17,10 +17,28 @@ void fc_store(int e, float v) {
 }
 uniform int u_fcache, u_fper;
 uniform int u_f_base; // the merged-VPL chunk's first index (F sums chunk by chunk)
+#if ALVIS_VARIANT_MRES
+// Multiresolution gather (pass_multires.c): u_mres_level 0, the samples of the pixels
+// u_mres_need marks only; L >= 1, F at the level's texels the composite reads (the atlas)
+uniform int u_mres_level;
+uniform highp sampler2D u_mres_pos, u_mres_nrm;
+uniform highp usampler2D u_mres_need;
+#endif
 void main() {
+#if ALVIS_VARIANT_MRES
+    if (u_mres_level > 0) {
+        ivec2 c = ivec2(gl_FragCoord.xy);
+        if (texelFetch(u_mres_need, c, 0).x == 0u) { o_f = vec4(0.0); return; }
+        o_f = vec4(unshadowed_all(texelFetch(u_mres_pos, c, 0).xyz, texelFetch(u_mres_nrm, c, 0).xyz), 1.0);
+        return;
+    }
+#endif
     ivec2 q = 2 * ivec2(gl_FragCoord.xy);
     ivec2 sz = textureSize(g_pos, 0);
     if (any(greaterThanEqual(q, sz))) { o_f = vec4(0.0); return; }
+#if ALVIS_VARIANT_MRES
+    if (texelFetch(u_mres_need, q, 0).x == 0u) { o_f = vec4(0.0); return; }
+#endif
     vec4 P, N;
     gb_read(q, P, N);
     if (P.w != 1.0) { o_f = vec4(0.0); return; }

@@ -1,0 +1,98 @@
+// Multiresolution gather: which texels the composite reads, so only those are gathered
+// (core/multires.c alvis__needed and alvis__needed0). u_mres_level 0: the pixels (the full-size
+// target), a surface pixel read by a level-0 pixel's filter window or, even, as its F sample;
+// L >= 1: the atlas rows of level L, a flat texel read by the sliding box of a pixel of a
+// texel selected at L (flat, no flat block above). Out: 1 gather, 0 not.
+uniform highp sampler2D u_mres_nrm;  // the levels' atlas: normal, w 1 when flat
+uniform highp usampler2D u_mres_lvl; // each pixel's level (255: not a surface)
+uniform int u_mres_level, u_mres_levels, u_mres_y0;
+uniform int u_mres_off[ALVIS_MULTIRES_LEVELS_MAX + 1];
+uniform int u_tile_w, u_tile_h, u_filter; // u_filter: filter on and a tile above 1 x 1
+uniform int u_mres_ratio;                 // the ratio estimator (F samples)
+layout(location = 0) out uvec4 o_need;
+
+ivec2 lsize(int L) {
+    ivec2 sz = textureSize(u_mres_lvl, 0);
+    return (sz + (1 << L) - 1) >> L;
+}
+
+bool flat_at(int L, int I, int J) {
+    return texelFetch(u_mres_nrm, ivec2(I, J + u_mres_off[L]), 0).w == 1.0;
+}
+
+bool selected(int L, int I, int J) {
+    ivec2 n = lsize(L);
+    if (I < 0 || J < 0 || I >= n.x || J >= n.y || !flat_at(L, I, J)) return false;
+    for (int M = L + 1; M <= u_mres_levels; M++)
+        if (flat_at(M, I >> (M - L), J >> (M - L))) return false;
+    return true;
+}
+
+void box(int c, int L, int n, int tw, out float a, out float b) {
+    float cx = (float(c) + 0.5) / float(1 << L) - 0.5;
+    a = cx - 0.5 * float(tw);
+    b = cx + 0.5 * float(tw);
+    if (b > float(n) - 0.5) {
+        a -= b - (float(n) - 0.5);
+        b = float(n) - 0.5;
+    }
+    if (a < -0.5) {
+        b += -0.5 - a;
+        a = -0.5;
+    }
+}
+
+float overlap(int K, float a, float b) {
+    float lo = max(float(K) - 0.5, a), hi = min(float(K) + 0.5, b);
+    return hi > lo ? hi - lo : 0.0;
+}
+
+bool reads(int T, int X, int L, int n, int tw) {
+    float a0, b0, a1, b1;
+    int s = 1 << L;
+    box(T * s, L, n, tw, a0, b0);
+    box(T * s + s - 1, L, n, tw, a1, b1);
+    return overlap(X, a0, b1) > 0.0;
+}
+
+bool selected0(ivec2 q, ivec2 sz) {
+    if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, sz))) return false;
+    return texelFetch(u_mres_lvl, q, 0).x == 0u;
+}
+
+int win0(int c, int n, int tw) { return max(min(c - tw / 2, n - tw), 0); }
+
+bool needed0(ivec2 p) {
+    ivec2 sz = textureSize(u_mres_lvl, 0);
+    if (texelFetch(u_mres_lvl, p, 0).x == 255u) return false;
+    if (u_filter == 0) return selected0(p, sz);
+    int tw = u_tile_w, th = u_tile_h, rx = max(tw, 2), ry = max(th, 2);
+    bool fsample = u_mres_ratio != 0 && (p.x & 1) == 0 && (p.y & 1) == 0;
+    for (int dy = -ry; dy <= ry; dy++)
+        for (int dx = -rx; dx <= rx; dx++) {
+            ivec2 t = p + ivec2(dx, dy);
+            if (!selected0(t, sz)) continue;
+            int x0 = win0(t.x, sz.x, tw), y0 = win0(t.y, sz.y, th);
+            bool inside = x0 <= p.x && p.x < x0 + tw && y0 <= p.y && p.y < y0 + th;
+            if (inside || (fsample && abs(dx) <= 1 && abs(dy) <= 1)) return true;
+        }
+    return false;
+}
+
+bool needed(int L, int I, int J) {
+    if (!flat_at(L, I, J)) return false;
+    int tw = u_filter != 0 ? u_tile_w : 1, th = u_filter != 0 ? u_tile_h : 1;
+    ivec2 n = lsize(L);
+    for (int dJ = -th - 1; dJ <= th + 1; dJ++)
+        for (int dI = -tw - 1; dI <= tw + 1; dI++)
+            if (selected(L, I + dI, J + dJ) && reads(I + dI, I, L, n.x, tw) &&
+                reads(J + dJ, J, L, n.y, th))
+                return true;
+    return false;
+}
+
+void main() {
+    ivec2 c = ivec2(gl_FragCoord.xy);
+    bool need = u_mres_level == 0 ? needed0(c) : needed(u_mres_level, c.x, c.y - u_mres_y0);
+    o_need = uvec4(need ? 1u : 0u);
+}

@@ -118,6 +118,11 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
      * (alvis_gles__f_list_capacity), and with more than one merged-VPL chunk 16 an entry of
      * F's partial sums */
     uint64_t fcap = alvis_gles__f_list_capacity(w, h, in->f_chunks);
+    /* the multiresolution gather (pass_multires.c) evaluates F at more pixels: the level-L
+     * pixels whose F the level's texels cannot interpolate, with fewer even samples to fall
+     * back on */
+    if (in->p.multires > 0 && fcap < texels(w, h) / ALVIS_GLES_F_LIST_DIV_MRES)
+        fcap = texels(w, h) / ALVIS_GLES_F_LIST_DIV_MRES;
     item(m, ALVIS_MEMORY_F_LIST, "f_list", 0,
          ratio && in->list ? 32 + 16 * fcap * (in->f_chunks > 1 ? 2u : 1u) : 0, 1);
     /* with ALVIS_FLAG_KEEP_FACTORS a float per VPL of the pixel's subset over all lights

@@ -46,6 +46,8 @@
  * the image never depends on the bound */
 #define ALVIS_GLES_F_LIST_DIV 8
 #define ALVIS_GLES_F_LIST_MIN 8192
+/* with desc.multires > 0 at least one entry for every ALVIS_GLES_F_LIST_DIV_MRES pixels */
+#define ALVIS_GLES_F_LIST_DIV_MRES 1
 
 typedef struct alvis_gles_mem_input {
     alvis_render_params p; /* the resolved parameters (alvis_desc_params) */

@@ -89,10 +89,8 @@ static int create_renderer(job *j) {
         j->params.multires_debug = o->multires_debug;
         return 0;
     }
-    if (o->multires || o->multires_debug) {
-        alvis__render_say("--multires: needs --backend cpu (the GLES port is to come)");
-        return 2;
-    }
+    desc.multires = o->multires; /* gles/pass_multires.c */
+    desc.multires_debug = o->multires_debug;
     alvis_status st = alvis_renderer_create(&desc, &j->ren);
     if (st != ALVIS_OK) return gl_failure(j, st);
     st = alvis_renderer_set_scene(j->ren, &j->scene);
@@ -207,6 +205,7 @@ static int render_frame(job *j, frame_times *ft) {
     if (ft) {
         record_stats(ft, &fs);
         j->unocc = fs.coarse_unoccluded_fraction;
+        for (int l = 0; l <= ALVIS_MULTIRES_LEVELS_MAX; l++) j->mres_pixels[l] += fs.mres_pixels[l];
     }
     return 0;
 }

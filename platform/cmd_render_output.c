@@ -169,6 +169,15 @@ static int count_of(const frame_times *t, int n, size_t off) {
     return c;
 }
 
+static void print_multires(const job *j) {
+    if (j->o.multires > 0) { /* surface pixels per level, summed over the frames */
+        fprintf(stderr, "stats: multires_pixels_per_level=");
+        for (int l = 0; l <= j->o.multires; l++)
+            fprintf(stderr, "%s%llu", l ? "/" : "", (unsigned long long)j->mres_pixels[l]);
+        fprintf(stderr, "\n");
+    }
+}
+
 static void print_stats(const job *j) {
     const frame_times *t = j->times;
     int n = (int)j->done;
@@ -179,12 +188,7 @@ static void print_stats(const job *j) {
                 (unsigned long long)j->fine_steps, (unsigned long long)j->coarse_skipped,
                 (unsigned long long)j->marches,
                 j->marches ? (double)j->fine_steps / (double)j->marches : 0.0);
-        if (j->o.multires > 0) { /* surface pixels per level, summed over the frames */
-            fprintf(stderr, "stats: multires_pixels_per_level=");
-            for (int l = 0; l <= j->o.multires; l++)
-                fprintf(stderr, "%s%llu", l ? "/" : "", (unsigned long long)j->mres_pixels[l]);
-            fprintf(stderr, "\n");
-        }
+        print_multires(j);
         return;
     }
 /* a field's median over the frames, the frames where a flag field is set */
@@ -201,6 +205,7 @@ static void print_stats(const job *j) {
             (unsigned long long)alvis_renderer_gpu_bytes(j->ren), n, COUNT(reused), COUNT(voxelized),
             COUNT(classified), COUNT(reselected), COUNT(vis_cached), COUNT(gbuffer_reused),
             COUNT(deferred), refining_of(t, n));
+    print_multires(j);
 #undef MEDIAN
 #undef COUNT
 }

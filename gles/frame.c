@@ -105,8 +105,8 @@ static alvis_status run_passes(alvis_renderer *r, const alvis_gles_plan *plan, u
     s->classify_deferred = plan->classify_deferred;
     s->coarse_unoccluded_fraction = r->vox.unoccluded_fraction;
     alvis_gles__mark(r, timing, t, &s->ms_coarse);
-    alvis_gles__gather_draw(r, w, h, plan);
-    if (plan->multires) alvis_gles__multires_gather(r, w, h, plan);
+    if (plan->multires) alvis_gles__multires_gather(r, w, h, plan); /* the pixels and levels */
+    else alvis_gles__gather_draw(r, w, h, plan);
     /* the G-buffer the cache holds, for the next incremental frame */
     if (ALVIS_GLES_INCREMENTAL(r) && r->tg.fbo_gprev &&
         (plan->cache == ALVIS_GLES_CACHE_MARCH_WRITE || plan->cache == ALVIS_GLES_CACHE_INCREMENTAL))

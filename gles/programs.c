@@ -76,6 +76,7 @@ static const program_def defs[ALVIS_GLES_P_COUNT] = {
     [ALVIS_GLES_P_MRES_PYR] = {"multires_pyramid", "", 0, 0, FS_VS, alvis_shader_multires_pyramid_fs},
     [ALVIS_GLES_P_MRES_LEVEL] = {"multires_level", "", 0, 0, FS_VS, alvis_shader_multires_level_fs},
     [ALVIS_GLES_P_MRES_NEED] = {"multires_need", "", 0, 0, FS_VS, alvis_shader_multires_need_fs},
+    [ALVIS_GLES_P_MRES_SCATTER] = {"multires_scatter", "", 0, 0, FS_VS, alvis_shader_multires_scatter_fs},
 };
 
 static const char *const uniform_names[ALVIS_GLES_U_COUNT] = {
@@ -125,11 +126,13 @@ alvis_status alvis_gles__build_programs(alvis_renderer *r) {
         if ((i == ALVIS_GLES_P_GATHER_INCR || i == ALVIS_GLES_P_GPREV) && !ALVIS_GLES_INCREMENTAL(r))
             continue;
         if (i == ALVIS_GLES_P_VPL_POWER && r->p.vpl_position_mode != ALVIS_VPL_FIXED) continue;
-        if ((i == ALVIS_GLES_P_MRES_PYR || i == ALVIS_GLES_P_MRES_LEVEL || i == ALVIS_GLES_P_MRES_NEED) &&
-            r->p.multires <= 0)
+        if (i >= ALVIS_GLES_P_MRES_PYR && i <= ALVIS_GLES_P_MRES_SCATTER && r->p.multires <= 0)
             continue;
-        if (i == ALVIS_GLES_P_MRES_LEVEL) /* the pixels per level: fragment storage buffers */
+        /* the pixels per level and the list of pixels to gather: fragment storage buffers */
+        if (i == ALVIS_GLES_P_MRES_LEVEL)
             extra = r->fragment_ssbo ? "#define ALVIS_VARIANT_COUNT 1\n" : "#define ALVIS_VARIANT_COUNT 0\n";
+        if (i == ALVIS_GLES_P_MRES_NEED)
+            extra = r->fragment_ssbo ? "#define ALVIS_VARIANT_LIST 1\n" : "#define ALVIS_VARIANT_LIST 0\n";
         if (i == ALVIS_GLES_P_GATHER_REFINE) {
             if (!r->ga.refine_steps) continue;
             extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";

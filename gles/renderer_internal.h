@@ -74,7 +74,7 @@ typedef struct alvis_gles_light {
     X(GBUFFER) X(GATHER) X(GATHER_WRITE) X(GATHER_CACHED) X(GATHER_REFINE) X(GATHER_UNSHADOWED) \
     X(FILTER) X(FILTER_LIST) X(FALLBACK) X(FALLBACK_ARGS) X(FILTER_PLAIN) X(UNSH)               \
     X(UNSH_CACHED) X(PRESENT) X(DOWN) X(VOX_CS) X(VOX_FS) X(GATHER_INCR) X(VPL_POWER) X(GPREV)      \
-    X(MRES_PYR) X(MRES_LEVEL) X(MRES_NEED)
+    X(MRES_PYR) X(MRES_LEVEL) X(MRES_NEED) X(MRES_SCATTER)
 typedef enum alvis_gles_program_id {
 #define ALVIS__X(id) ALVIS_GLES_P_##id,
     ALVIS_GLES_PROGRAM_IDS(ALVIS__X)
@@ -95,7 +95,7 @@ typedef enum alvis_gles_program_id {
     X(u_img) X(u_kper) X(u_l_dual_s) X(u_l_dual_t) X(u_l_has_tex) X(u_l_normal) X(u_l_origin) \
     X(u_l_radiance) X(u_l_srgb) X(u_l_tex) X(u_l_two_sided) X(u_l_uv0) X(u_l_uvs) X(u_l_uvt) \
     X(u_f_count) X(u_l_es) X(u_l_et) X(u_l_two) X(u_light_count) X(u_linear) \
-    X(u_model) X(u_mres_debug) X(u_mres_e) X(u_mres_f) X(u_mres_level) X(u_mres_levels) \
+    X(u_model) X(u_mres_cw) X(u_mres_debug) X(u_mres_e) X(u_mres_f) X(u_mres_level) X(u_mres_levels) \
     X(u_mres_lvl) X(u_mres_need) X(u_mres_nrm) X(u_mres_off) X(u_mres_pos) X(u_mres_ratio) X(u_mres_u) \
     X(u_mres_y0) X(u_near) X(u_near_k) X(u_nmodel) X(u_normal_min) X(u_offset_of) X(u_out_size) \
     X(u_plane_tol) X(u_refine_done) X(u_refine_steps) X(u_src) X(u_srgb) X(u_subset_of) \
@@ -270,6 +270,10 @@ typedef struct alvis_gles_multires {
     GLuint tex_pos, tex_nrm, tex_need, tex_e, tex_u, tex_f, tex_lvl, tex_need0;
     GLuint fbo_pyr, fbo_lvl, fbo_need0, fbo_need, fbo_e, fbo_f;
     GLuint ssbo_count;
+    /* (fragment storage buffers) the level-0 pixels to gather listed, gathered into the compact
+     * tex_ce, tex_cu (a w-wide row each) and scattered to the gather's targets by fbo_scatter */
+    int list;
+    GLuint ssbo_list, tex_ce, tex_cu, fbo_c, fbo_scatter;
     GLuint counts[ALVIS_MULTIRES_LEVELS_MAX + 1];
     uint64_t bytes;
 } alvis_gles_multires;

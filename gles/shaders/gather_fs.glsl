@@ -223,23 +223,35 @@ bool vpl_swept(int l, vec3 x, vec3 n, vec3 y, vec3 ln, vec4 q3, vec2 off) {
 // which pixels (u_mres_level 0) or level-L texels of the atlas (rows from u_mres_y0) the
 // composite reads; a texel is gathered at its representative point with the subset of its own
 // tile position (I, J) (core/multires.c)
-uniform int u_mres_level, u_mres_y0;
+// (u_mres_level -1: the level-0 pixels the need pass listed, u_mres_cw a row, into a compact
+// target, so every SIMD lane gathers; pass_multires.c scatters them to the pixels)
+uniform int u_mres_level, u_mres_y0, u_mres_cw;
 uniform highp sampler2D u_mres_pos, u_mres_nrm;
 uniform highp usampler2D u_mres_need;
+layout(std430, binding = 6) readonly buffer MresList { uint mres_list_count; uint mres_list[]; };
 #endif
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 P, N;
 #if ALVIS_VARIANT_MRES
-    bool mres_skip = texelFetch(u_mres_need, px, 0).x == 0u;
-    if (!mres_skip && u_mres_level > 0) {
+    bool mres_skip;
+    if (u_mres_level < 0) {
+        int k = px.y * u_mres_cw + px.x;
+        mres_skip = uint(k) >= mres_list_count;
+        if (!mres_skip) px = ivec2(int(mres_list[k] & 0xFFFFu), int(mres_list[k] >> 16));
+    } else {
+        mres_skip = texelFetch(u_mres_need, px, 0).x == 0u;
+    }
+    if (mres_skip) {
+        P = vec4(0.0);
+        N = vec4(0.0);
+    } else if (u_mres_level > 0) {
         P = vec4(texelFetch(u_mres_pos, px, 0).xyz, 1.0);
         N = texelFetch(u_mres_nrm, px, 0);
         px.y -= u_mres_y0;
     } else {
         gb_read(px, P, N);
     }
-    if (mres_skip) P.w = 0.0;
 #else
     gb_read(px, P, N);
 #endif

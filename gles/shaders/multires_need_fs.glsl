@@ -10,6 +10,11 @@ uniform int u_mres_off[ALVIS_MULTIRES_LEVELS_MAX + 1];
 uniform int u_tile_w, u_tile_h, u_filter; // u_filter: filter on and a tile above 1 x 1
 uniform int u_mres_ratio;                 // the ratio estimator (F samples)
 layout(location = 0) out uvec4 o_need;
+#if ALVIS_VARIANT_LIST
+// level 0: the pixels to gather, listed (x | y << 16) so the gather's SIMD lanes are all
+// pixels that gather (pass_multires.c); the need is then 1 + the pixel's list index
+layout(std430, binding = 6) buffer MresList { uint mres_list_count; uint mres_list[]; };
+#endif
 
 ivec2 lsize(int L) {
     ivec2 sz = textureSize(u_mres_lvl, 0);
@@ -94,5 +99,13 @@ bool needed(int L, int I, int J) {
 void main() {
     ivec2 c = ivec2(gl_FragCoord.xy);
     bool need = u_mres_level == 0 ? needed0(c) : needed(u_mres_level, c.x, c.y - u_mres_y0);
+#if ALVIS_VARIANT_LIST
+    if (need && u_mres_level == 0) {
+        uint k = atomicAdd(mres_list_count, 1u);
+        mres_list[k] = uint(c.x) | uint(c.y) << 16;
+        o_need = uvec4(k + 1u);
+        return;
+    }
+#endif
     o_need = uvec4(need ? 1u : 0u);
 }

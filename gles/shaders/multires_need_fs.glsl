@@ -73,6 +73,20 @@ bool needed0(ivec2 p) {
     if (u_filter == 0) return selected0(p, sz);
     int tw = u_tile_w, th = u_tile_h, rx = max(tw, 2), ry = max(th, 2);
     bool fsample = u_mres_ratio != 0 && (p.x & 1) == 0 && (p.y & 1) == 0;
+    // away from the borders every candidate's window is [t - tw / 2, + tw): only the tw x th
+    // pixels t whose window holds p, and the 3 x 3 of an F sample, can say yes (the same
+    // answer as the loop below, in a fifth of the reads)
+    if (p.x - rx - tw / 2 >= 0 && p.x + rx - tw / 2 <= sz.x - tw && p.y - ry - th / 2 >= 0 &&
+        p.y + ry - th / 2 <= sz.y - th) {
+        for (int dy = th / 2 - th + 1; dy <= th / 2; dy++)
+            for (int dx = tw / 2 - tw + 1; dx <= tw / 2; dx++)
+                if (texelFetch(u_mres_lvl, p + ivec2(dx, dy), 0).x == 0u) return true;
+        if (fsample)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++)
+                    if (texelFetch(u_mres_lvl, p + ivec2(dx, dy), 0).x == 0u) return true;
+        return false;
+    }
     for (int dy = -ry; dy <= ry; dy++)
         for (int dx = -rx; dx <= rx; dx++) {
             ivec2 t = p + ivec2(dx, dy);

@@ -13,6 +13,20 @@
 #include "alvis_context.h"
 #include "gles_vs_cpu.h"
 #include "harness.h"
+#include "renderer_internal.h" /* the level-0 list's count */
+
+#include <GLES3/gl31.h>
+
+/* the level-0 pixels the last frame gathered (the need pass's list), or -1 without a list */
+static long listed_pixels(alvis_renderer *r) {
+    long n = -1;
+    if (!r->mr.ssbo_list) return n;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->mr.ssbo_list);
+    const GLuint *c = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, 4, GL_MAP_READ_BIT);
+    if (c) n = (long)c[0];
+    glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    return n;
+}
 
 #define W 64
 #define H 48
@@ -64,7 +78,11 @@ static void test_levels_vs_cpu(void) {
             surface += st.mres_pixels[l];
             if (l > 0) above += st.mres_pixels[l];
         }
-        printf("\n");
+        /* the level-0 pixels gathered (the level-0 pixels and the halo their windows and F
+         * samples read): the CPU's exactly */
+        long listed = listed_pixels(r);
+        printf("; level-0 pixels gathered %ld / %llu\n", listed, (unsigned long long)cs.mres_gathered[0]);
+        CHECK(listed < 0 || listed == (long)cs.mres_gathered[0]);
         CHECK(same);
         CHECK(above * 2 > surface); /* most of the floor and the box top: the levels ran */
         free(img);

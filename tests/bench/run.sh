@@ -31,7 +31,7 @@ echo "make bench: this takes about 25 minutes on 2 cores; progress on stderr"
 # size, an `alvis render` child each (demo lit by its video), appended to the report
 "$build/tests/bench/bench_memory" --alvis "$build/alvis" --tmp "$build/bench" --append \
   --sizes "${BENCH_MEMORY_SIZES:-640x360,1280x720,1920x1080}" --out "$out"
-# the multiresolution gather of the core CPU renderer (issue 14 item 3; GLES port to come): off
+# the multiresolution gather of the core CPU renderer (issue 14 item 3): off
 # against levels 1..3, interleaved, against its own reference of the still demo (cached)
 mref="$build/bench/multires_demo_320x180"
 [ -f "$mref.pfm" ] && [ -f "$mref.mask.pfm" ] ||
@@ -39,6 +39,10 @@ mref="$build/bench/multires_demo_320x180"
     --out "$mref.pfm" --mask-out "$mref.mask.pfm" >/dev/null
 { printf '\n## Multiresolution gather, core CPU renderer (tests/bench/bench_multires, demo 320x180, default)\n\n```\n'
   "$build/tests/bench/bench_multires" data/scenes/demo.gltf "$mref.pfm" "$mref.mask.pfm" 3
+  printf '```\n'; } >> "$out"
+# ... and on the GLES renderer (gles/pass_multires.c): multires 0..2, full frames interleaved
+{ printf '\n## Multiresolution gather, GLES (tests/bench/bench_multires --gles, demo 320x180, default)\n\n```\n'
+  "$build/tests/bench/bench_multires" --gles data/scenes/demo.gltf "$mref.pfm" "$mref.mask.pfm" 5 2
   printf '```\n'; } >> "$out"
 sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

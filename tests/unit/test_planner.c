@@ -268,6 +268,28 @@ static void test_row_visibility_cache(void) {
     CHECK(frame(&s)->cache == ALVIS_GLES_CACHE_MARCH);
 }
 
+/* Row "multiresolution gather": its frames march (the caches hold pixels, not the levels'
+ * texels) and say their levels; an unchanged frame is still reused whole. */
+static void test_row_multires(void) {
+    sim s;
+    sim_init(&s);
+    s.in.multires = 2;
+    s.in.refine_steps = 4;
+    const alvis_gles_plan *p = frame(&s);
+    CHECK(p->multires == 2 && p->cache == ALVIS_GLES_CACHE_MARCH && p->fcache == ALVIS_GLES_CACHE_MARCH);
+    CHECK(p->refine == 0 && p->refine_done == p->refine_total);
+    new_video_frame(&s);
+    p = frame(&s);
+    CHECK(p->cache == ALVIS_GLES_CACHE_MARCH && !p->reuse);
+    p = frame(&s); /* nothing changed */
+    CHECK(p->reuse);
+    s.in.multires = 0; /* (the same sim without it: cached) */
+    new_video_frame(&s);
+    frame(&s);
+    new_video_frame(&s);
+    CHECK(frame(&s)->cache != ALVIS_GLES_CACHE_MARCH);
+}
+
 /* Row "a second march after a change": a marching frame writes the cache even while the
  * camera keeps moving, so the first still frame is cached; not while over 10% of the VPLs
  * are dark and things keep changing. */
@@ -495,6 +517,7 @@ int main(void) {
     RUN(test_row_classification);
     RUN(test_row_unoccluded_pairs);
     RUN(test_row_visibility_cache);
+    RUN(test_row_multires);
     RUN(test_row_second_march);
     RUN(test_row_vpl_selection);
     RUN(test_row_gbuffer);

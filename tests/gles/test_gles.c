@@ -218,15 +218,22 @@ static void test_app_state(void) {
     alvis_renderer_destroy(q);
 }
 
-/* A renderer that skips what did not change (r) and one that recomputes everything (q). */
-static int skip_pair(const alvis_scene *s, alvis_renderer **r, alvis_renderer **q) {
+/* A renderer that skips what did not change (r) and one that recomputes everything (q), with
+ * the coarse classes built inline every frame (classes 1: seconds a frame at 512 voxels) or
+ * without them (they only skip steps, so r, which may use its own, must equal q either way). */
+static int skip_pair_classes(const alvis_scene *s, alvis_renderer **r, alvis_renderer **q,
+                             int classes) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     *r = make(s, &d);
-    d.flags = ALVIS_FLAG_NO_SKIP;
+    d.flags = ALVIS_FLAG_NO_SKIP | (classes ? 0u : ALVIS_FLAG_NO_COARSE);
     *q = make(s, &d);
     CHECK(*r && *q);
     return *r && *q;
+}
+
+static int skip_pair(const alvis_scene *s, alvis_renderer **r, alvis_renderer **q) {
+    return skip_pair_classes(s, r, q, 0);
 }
 
 /* Nothing changed: the second frame is the first again (reused), and with skipping disabled
@@ -400,14 +407,16 @@ static void test_vis_cache_policy(void) {
 /* Moving geometry: every frame re-voxelizes (a dynamic mesh only its own triangles), the
  * voxel grid equals re-voxelizing everything bit for bit, classification is deferred while it
  * keeps moving (it would not pay), and each frame equals a renderer that recomputes
- * everything (with classes) bit for bit; the shadow moves with the box. */
+ * everything (with classes inline every frame for the flagged box, without for the other)
+ * bit for bit; the shadow moves with the box. */
 static void dynamic_mesh(int flagged) {
     alvis_scene *s = build_scene(1, 4.0f);
     /* flagged: the box is a dynamic mesh, so only its 12 triangles are voxelized again on top
      * of the static meshes' kept voxels; unflagged: moving it re-voxelizes everything */
     s->meshes[2].dynamic = flagged;
     alvis_renderer *r, *q;
-    if (!skip_pair(s, &r, &q)) return;
+    /* flagged: against a reference that classifies every frame (NO_SKIP with classes) */
+    if (!skip_pair_classes(s, &r, &q, flagged)) return;
     size_t cap = 1u << 23; /* a 512-voxel grid (the presets since issue 15) is 4M words */
     uint32_t *wr = calloc(cap, 4), *wq = calloc(cap, 4);
     float *prev = NULL;
@@ -419,7 +428,7 @@ static void dynamic_mesh(int flagged) {
         float *a = render(r, 40, 30, &st), *b = render(q, 40, 30, &st2);
         CHECK(a && b);
         CHECK(st.voxelized == 1 && st.classify_deferred == 1 && st.classified == 0);
-        CHECK(st2.classified == 1);
+        CHECK(st2.classified == flagged);
         /* the first frame builds the static voxels too */
         CHECK(st.triangles_voxelized == (flagged && k > 0 ? 12u : st2.triangles_voxelized));
         if (flagged) CHECK(st2.triangles_voxelized > 12u);

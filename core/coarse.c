@@ -279,25 +279,16 @@ unsigned alvis_coarse_classify_pair_reference(const alvis_voxel_grid *fine,
  * pushed rectangle is inside the hull (PARTIAL without the B axes). */
 
 #define ALVIS__FAST_MARGIN 1e-7
-#define ALVIS__BLOCK_BYTES 8192 /* stack bitmap of classify_range: 65536 blocks */
-#define ALVIS__BLOCK_CELL_WORDS 2048 /* stack per-block cell masks (4^3 cells: 2^17 cells) */
 
 typedef struct alvis__fast {
     double ax[ALVIS__HULL_MAX_AXES][3];
     double lo[ALVIS__HULL_MAX_AXES], hi[ALVIS__HULL_MAX_AXES];
-    int na, n, gen, ngen, last; /* stage A axes, axes built, next / number of B generators,
-                                 * the last separating axis */
+    int na, n, gen, ngen; /* stage A axes, axes built, next / number of B generators */
     double rp[8][3], bcorner[8][3], bc[3], half, es[3], et[3], nl[3];
     int nr;
     double O[3], e, g11, g12, g22, det, s0, s1, t0, t1; /* the inside test */
     uint32_t tests;
 } alvis__fast;
-
-typedef struct alvis__blocks {
-    const uint8_t *bits; /* bit (bz * res[1] + by) * res[0] + bx: block has an ANY cell */
-    const uint64_t *cells; /* NULL, or (b == 4) per block bit (z * 4 + y) * 4 + x: ANY cell */
-    int b, res[3];       /* coarse cells per block per axis, blocks per axis */
-} alvis__blocks;
 
 static double alvis__dot(const double a[3], const double b[3]) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -364,24 +355,7 @@ static void alvis__fast_next(alvis__fast *h) {
     }
 }
 
-/* 1 if a built axis separates the cube [c - hc, c + hc] (grown by slack). The last
- * separating axis is tried first: neighbouring candidates tend to share it. */
-static int alvis__fast_sep(alvis__fast *h, const double c[3], double hc) {
-    double r = hc + ALVIS__HULL_SLACK, p;
-    int i, j = h->last;
-    p = alvis__dot(h->ax[j], c);
-    if (p - r > h->hi[j] || p + r < h->lo[j]) return 1;
-    for (i = 0; i < h->n; i++) {
-        p = alvis__dot(h->ax[i], c);
-        if (p - r > h->hi[i] || p + r < h->lo[i]) {
-            h->last = i;
-            return 1;
-        }
-    }
-    return 0;
-}
-
-/* 1 if no axis of the whole set separates the cube (call after alvis__fast_sep said 0):
+/* 1 if no axis of the whole set separates the cube (call after the built ones said so):
  * builds the missing B axes one at a time, stopping at the first that separates */
 static int alvis__fast_touches(alvis__fast *h, const double c[3], double hc) {
     double r = hc + ALVIS__HULL_SLACK;
@@ -391,10 +365,7 @@ static int alvis__fast_touches(alvis__fast *h, const double c[3], double hc) {
         alvis__fast_next(h);
         if (i == h->n) break;
         p = alvis__dot(h->ax[i], c);
-        if (p - r > h->hi[i] || p + r < h->lo[i]) {
-            h->last = i;
-            return 0;
-        }
+        if (p - r > h->hi[i] || p + r < h->lo[i]) return 0;
     }
     return 1;
 }
@@ -426,79 +397,239 @@ static int alvis__fast_inside(const alvis__fast *h, const double v[3]) {
     return 0;
 }
 
-/* 1 (PARTIAL) if a set fine voxel of coarse cell (X, Y, Z), flags fl, touches the hull. The
- * caller skips empty cells and C's near block. */
-static int alvis__fast_cell(alvis__fast *h, const alvis_voxel_grid *fine, int f, int X, int Y,
-                            int Z, unsigned fl) {
-    double cc[3];
-    int x, y, z, x1, y1, z0 = Z * f;
-    size_t wz = (size_t)(z0 >> 5);
-    cc[0] = ((double)X + 0.5) * f;
-    cc[1] = ((double)Y + 0.5) * f;
-    cc[2] = ((double)Z + 0.5) * f;
-    h->tests++;
-    if (alvis__fast_sep(h, cc, 0.5 * f)) return 0;
-    if ((fl & ALVIS_COARSE_ALL) && alvis__fast_inside(h, cc)) return 1;
-    if (!alvis__fast_touches(h, cc, 0.5 * f)) return 0;
-    if (fl & ALVIS_COARSE_ALL) return 1;
-    x1 = X * f + f < fine->res[0] ? X * f + f : fine->res[0];
-    y1 = Y * f + f < fine->res[1] ? Y * f + f : fine->res[1];
-    for (y = Y * f; y < y1; y++)
-        for (x = X * f; x < x1; x++) {
-            uint32_t w = fine->words[(wz * (size_t)fine->res[1] + (size_t)y) *
-                                         (size_t)fine->res[0] + (size_t)x] >>
-                         (unsigned)(z0 & 31);
-            for (z = z0; w && z < z0 + f; z++, w >>= 1) {
-                double vc[3];
-                if (!(w & 1u)) continue;
-                vc[0] = x + 0.5;
-                vc[1] = y + 0.5;
-                vc[2] = z + 0.5;
-                h->tests++;
-                if (alvis__fast_sep(h, vc, 0.5)) continue;
-                if (alvis__fast_inside(h, vc) || alvis__fast_touches(h, vc, 0.5)) return 1;
-            }
-        }
-    return 0;
-}
-
 static int alvis__near(const int C[3], int X, int Y, int Z) {
     return X >= C[0] - 1 && X <= C[0] + 1 && Y >= C[1] - 1 && Y <= C[1] + 1 && Z >= C[2] - 1 &&
            Z <= C[2] + 1;
 }
 
-/* 1 (PARTIAL) if a set fine voxel of a cell in [lo, hi] outside C's near block touches */
-static int alvis__fast_cells(alvis__fast *h, const alvis_voxel_grid *fine,
-                             const alvis_coarse_grid *coarse, const int C[3], const int lo[3],
-                             const int hi[3]) {
-    int X, Y, Z;
-    for (Z = lo[2]; Z <= hi[2]; Z++)
-        for (Y = lo[1]; Y <= hi[1]; Y++)
-            for (X = lo[0]; X <= hi[0]; X++) {
-                uint8_t fl = coarse->flags[((size_t)Z * (size_t)coarse->res[1] + (size_t)Y) *
-                                               (size_t)coarse->res[0] + (size_t)X];
-                if (!(fl & ALVIS_COARSE_ANY) || alvis__near(C, X, Y, Z)) continue;
-                if (alvis__fast_cell(h, fine, coarse->factor, X, Y, Z, fl)) return 1;
-            }
+/* ---- the descent over the hull: an occupancy pyramid of coarse cells ----
+ * Level L >= 1 has one bit per block of 2^L x 2^L x 2^L coarse cells (res_L = ceil(res_{L-1}
+ * / 2), res_0 = the coarse res; top: the first level of res 1 x 1 x 1), bit set iff a cell
+ * of the block is ANY. Levels below l0 are not stored (read as occupied): l0 is the finest
+ * level whose bits and those above fit ALVIS__PYR_BYTES. The descent visits a node only if
+ * it is occupied, meets the reference's cell range and no built axis separates its cube with
+ * ALVIS__NODE_MARGIN to spare; it carries per level the axes whose slab boundary the node's
+ * projection reaches (the others cannot separate anything inside it: skipped below). Children
+ * go nearest C first (their octant order from C's side), so a PARTIAL pair usually exits
+ * on its first few cells. Every rejection of a node, and every skip of an axis, implies the
+ * flat loop's rejection of each cell and voxel inside by the very test it uses (the margin is
+ * far above the double rounding of projections of coordinates <= 2^12 fine units), and the
+ * cells themselves get the flat loop's tests, so the classes are the flat loop's bit for bit
+ * (tests/unit/test_coarse.c checks it against a copy of that loop). */
+
+#define ALVIS__PYR_BYTES 16384   /* stack bitmap of classify_range: 2^17 nodes over all levels */
+#define ALVIS__PYR_LEVELS 16
+#define ALVIS__NODE_MARGIN 1e-9
+
+typedef struct alvis__pyr {
+    int top, l0;                     /* levels [l0, top] stored (l0 > top: none) */
+    int res[ALVIS__PYR_LEVELS][3];
+    size_t off[ALVIS__PYR_LEVELS];   /* first bit of level L */
+    const uint8_t *bits;             /* NULL: every node reads as occupied */
+} alvis__pyr;
+
+typedef struct alvis__walk {
+    alvis__fast *h;
+    const alvis_voxel_grid *fine;
+    const alvis_coarse_grid *coarse;
+    const alvis__pyr *pyr;
+    int C[3], lo[3], hi[3], f;
+} alvis__walk;
+
+/* Level layout over the coarse grid; returns the bits the levels [l0, top] need (l0 chosen as
+ * the finest level that fits `bytes`; bytes 0: nothing stored). */
+static size_t alvis__pyr_layout(const alvis_coarse_grid *c, size_t bytes, alvis__pyr *p) {
+    int L, k;
+    size_t total = 0;
+    for (k = 0; k < 3; k++) p->res[0][k] = c->res[k];
+    for (L = 0; L + 1 < ALVIS__PYR_LEVELS &&
+                (p->res[L][0] > 1 || p->res[L][1] > 1 || p->res[L][2] > 1);
+         L++)
+        for (k = 0; k < 3; k++) p->res[L + 1][k] = (p->res[L][k] + 1) / 2;
+    p->top = L;
+    p->bits = NULL;
+    p->l0 = p->top + 1;
+    for (L = p->top; L >= 1; L--) {
+        size_t n = (size_t)p->res[L][0] * (size_t)p->res[L][1] * (size_t)p->res[L][2];
+        if ((total + n + 7) / 8 > bytes) break;
+        total += n;
+        p->l0 = L;
+    }
+    /* offsets from l0 up */
+    total = 0;
+    for (L = p->l0; L <= p->top; L++) {
+        p->off[L] = total;
+        total += (size_t)p->res[L][0] * (size_t)p->res[L][1] * (size_t)p->res[L][2];
+    }
+    return total;
+}
+
+static size_t alvis__pyr_index(const alvis__pyr *p, int L, int x, int y, int z) {
+    return p->off[L] +
+           ((size_t)z * (size_t)p->res[L][1] + (size_t)y) * (size_t)p->res[L][0] + (size_t)x;
+}
+
+static void alvis__pyr_build(const alvis_coarse_grid *c, uint8_t *bits, size_t bytes,
+                             alvis__pyr *p) {
+    size_t n = alvis__pyr_layout(c, bytes, p), i;
+    int L, x, y, z, s;
+    if (p->l0 > p->top) return;
+    memset(bits, 0, (n + 7) / 8);
+    s = p->l0;
+    for (z = 0; z < c->res[2]; z++)
+        for (y = 0; y < c->res[1]; y++)
+            for (x = 0; x < c->res[0]; x++)
+                if (c->flags[((size_t)z * (size_t)c->res[1] + (size_t)y) * (size_t)c->res[0] +
+                             (size_t)x] & ALVIS_COARSE_ANY) {
+                    i = alvis__pyr_index(p, s, x >> s, y >> s, z >> s);
+                    bits[i >> 3] = (uint8_t)(bits[i >> 3] | (1u << (i & 7)));
+                }
+    for (L = p->l0; L < p->top; L++)
+        for (z = 0; z < p->res[L][2]; z++)
+            for (y = 0; y < p->res[L][1]; y++)
+                for (x = 0; x < p->res[L][0]; x++) {
+                    size_t j = alvis__pyr_index(p, L, x, y, z);
+                    if (!((bits[j >> 3] >> (j & 7)) & 1u)) continue;
+                    i = alvis__pyr_index(p, L + 1, x >> 1, y >> 1, z >> 1);
+                    bits[i >> 3] = (uint8_t)(bits[i >> 3] | (1u << (i & 7)));
+                }
+    p->bits = bits;
+}
+
+static int alvis__pyr_occupied(const alvis__pyr *p, int L, int x, int y, int z) {
+    size_t i;
+    if (!p->bits || L < p->l0) return 1;
+    i = alvis__pyr_index(p, L, x, y, z);
+    return (p->bits[i >> 3] >> (i & 7)) & 1u;
+}
+
+/* Axis a of the parent's list pa[0..pn) and of the axes built since (pm..h->n): the i-th */
+#define ALVIS__AXIS(i) ((i) < pn ? (int)pa[i] : pm + ((i) - pn))
+
+/* 1 if an axis separates the cube [c - hc, c + hc] (grown by slack) from the hull with
+ * ALVIS__NODE_MARGIN to spare; else act[0..*an) = the axes the cube's projection reaches
+ * within the margin of a slab boundary (the only ones that can separate a box inside it) */
+static int alvis__node_cull(const alvis__fast *h, const double c[3], double hc,
+                            const uint8_t *pa, int pn, int pm, uint8_t *act, int *an) {
+    double r = hc + ALVIS__HULL_SLACK;
+    int i, m = pn + (h->n - pm), n = 0;
+    for (i = 0; i < m; i++) {
+        int a = ALVIS__AXIS(i);
+        double p = alvis__dot(h->ax[a], c);
+        if (p - r > h->hi[a] + ALVIS__NODE_MARGIN || p + r < h->lo[a] - ALVIS__NODE_MARGIN)
+            return 1;
+        if (p + r > h->hi[a] - ALVIS__NODE_MARGIN || p - r < h->lo[a] + ALVIS__NODE_MARGIN)
+            act[n++] = (uint8_t)a;
+    }
+    *an = n;
     return 0;
 }
 
-/* index of the lowest set bit of m != 0 (de Bruijn multiply) */
-static int alvis__low_bit(uint64_t m) {
-    static const unsigned char T[64] = {
-        0,  1,  48, 2,  57, 49, 28, 3,  61, 58, 50, 42, 38, 29, 17, 4,  62, 55, 59, 36, 53, 51,
-        43, 22, 45, 39, 33, 30, 24, 18, 12, 5,  63, 47, 56, 27, 60, 41, 37, 16, 54, 35, 52, 21,
-        44, 32, 23, 11, 46, 26, 40, 15, 34, 20, 31, 10, 25, 14, 19, 9,  13, 8,  7,  6};
-    return T[((m & (~m + 1u)) * UINT64_C(0x03f79d71b4cb0a89)) >> 58];
+/* The flat loop's test of a cube against the axes listed (no margin) */
+static int alvis__list_sep(const alvis__fast *h, const double c[3], double hc,
+                           const uint8_t *pa, int pn, int pm) {
+    double r = hc + ALVIS__HULL_SLACK;
+    int i, m = pn + (h->n - pm);
+    for (i = 0; i < m; i++) {
+        int a = ALVIS__AXIS(i);
+        double p = alvis__dot(h->ax[a], c);
+        if (p - r > h->hi[a] || p + r < h->lo[a]) return 1;
+    }
+    return 0;
+}
+
+/* 1 (PARTIAL) if coarse cell (X, Y, Z) is a witness: ANY, inside the range, outside C's near
+ * block, not separated (the flat loop's alvis__fast_cell, with the axes the parent proved
+ * unable to separate skipped) */
+static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z, const uint8_t *pa,
+                            int pn, int pm) {
+    alvis__fast *h = w->h;
+    const alvis_voxel_grid *fine = w->fine;
+    unsigned fl;
+    uint8_t act[ALVIS__HULL_MAX_AXES];
+    double cc[3];
+    int f = w->f, x, y, z, x1, y1, z0 = Z * f, an;
+    size_t wz = (size_t)(z0 >> 5);
+    if (X < w->lo[0] || X > w->hi[0] || Y < w->lo[1] || Y > w->hi[1] || Z < w->lo[2] ||
+        Z > w->hi[2] || alvis__near(w->C, X, Y, Z))
+        return 0;
+    fl = w->coarse->flags[((size_t)Z * (size_t)w->coarse->res[1] + (size_t)Y) *
+                              (size_t)w->coarse->res[0] + (size_t)X];
+    if (!(fl & ALVIS_COARSE_ANY)) return 0;
+    cc[0] = ((double)X + 0.5) * f;
+    cc[1] = ((double)Y + 0.5) * f;
+    cc[2] = ((double)Z + 0.5) * f;
+    h->tests++;
+    if (alvis__list_sep(h, cc, 0.5 * f, pa, pn, pm)) return 0;
+    if ((fl & ALVIS_COARSE_ALL) && alvis__fast_inside(h, cc)) return 1;
+    if (!alvis__fast_touches(h, cc, 0.5 * f)) return 0;
+    if (fl & ALVIS_COARSE_ALL) return 1;
+    /* every axis is built now: the voxels need only those the cell's projection straddles */
+    if (alvis__node_cull(h, cc, 0.5 * f, pa, pn, pm, act, &an)) return 0; /* not reached */
+    x1 = X * f + f < fine->res[0] ? X * f + f : fine->res[0];
+    y1 = Y * f + f < fine->res[1] ? Y * f + f : fine->res[1];
+    for (y = Y * f; y < y1; y++)
+        for (x = X * f; x < x1; x++) {
+            uint32_t wd = fine->words[(wz * (size_t)fine->res[1] + (size_t)y) *
+                                          (size_t)fine->res[0] + (size_t)x] >>
+                          (unsigned)(z0 & 31);
+            for (z = z0; wd && z < z0 + f; z++, wd >>= 1) {
+                double vc[3];
+                if (!(wd & 1u)) continue;
+                vc[0] = x + 0.5;
+                vc[1] = y + 0.5;
+                vc[2] = z + 0.5;
+                h->tests++;
+                if (!alvis__list_sep(h, vc, 0.5, act, an, h->n)) return 1;
+            }
+        }
+    return 0;
+}
+
+/* 1 (PARTIAL) if a witness lies in node (x, y, z) of level L >= 1 (occupied, in range) */
+static int alvis__walk_node(const alvis__walk *w, int L, int x, int y, int z,
+                            const uint8_t *pa, int pn, int pm) {
+    uint8_t act[ALVIS__HULL_MAX_AXES];
+    double c[3], half = (double)(1 << (L - 1)) * w->f;
+    int an, m, o, j, near = 0, k, n3[3];
+    n3[0] = x; n3[1] = y; n3[2] = z;
+    for (k = 0; k < 3; k++) {
+        c[k] = ((double)n3[k] + 0.5) * (double)(1 << L) * w->f;
+        if (w->C[k] >= (2 * n3[k] + 1) << (L - 1)) near |= 1 << k;
+    }
+    w->h->tests++;
+    if (alvis__node_cull(w->h, c, half, pa, pn, pm, act, &an)) return 0;
+    m = w->h->n;
+    for (j = 0; j < 8; j++) {
+        int ch[3], ok = 1;
+        o = near ^ j;
+        for (k = 0; k < 3; k++) {
+            ch[k] = 2 * n3[k] + ((o >> k) & 1);
+            /* child's cells [ch << (L-1), (ch + 1) << (L-1)) against the range */
+            if (ch[k] >= w->pyr->res[L - 1][k] || (ch[k] << (L - 1)) > w->hi[k] ||
+                ((ch[k] + 1) << (L - 1)) - 1 < w->lo[k])
+                ok = 0;
+        }
+        if (!ok) continue;
+        if (L == 1) {
+            if (alvis__walk_cell(w, ch[0], ch[1], ch[2], act, an, m)) return 1;
+        } else if (alvis__pyr_occupied(w->pyr, L - 1, ch[0], ch[1], ch[2]) &&
+                   alvis__walk_node(w, L - 1, ch[0], ch[1], ch[2], act, an, m)) {
+            return 1;
+        }
+    }
+    return 0;
 }
 
 static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
                                  size_t c, const alvis_light *l, float s0, float t0, float s1,
-                                 float t1, float eps, const alvis__blocks *blocks,
-                                 uint32_t *tests) {
+                                 float t1, float eps, const alvis__pyr *pyr, uint32_t *tests) {
     alvis__fast h;
+    alvis__walk w;
+    alvis__pyr flat;
     double ss[2], tt[2], bmin[3], bmax[3], d[3], ax[3];
-    int f = coarse->factor, C[3], lo[3], hi[3], k, i, partial = 0;
+    int f = coarse->factor, k, i, partial = 0;
+    int *C = w.C, *lo = w.lo, *hi = w.hi;
     C[0] = (int)(c % (size_t)coarse->res[0]);
     C[1] = (int)(c / (size_t)coarse->res[0] % (size_t)coarse->res[1]);
     C[2] = (int)(c / ((size_t)coarse->res[0] * (size_t)coarse->res[1]));
@@ -548,7 +679,6 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
         alvis__fast_push(&h, ax, dir_t ? 2 : 1);
     }
     h.na = h.n;
-    h.last = 0;
     h.gen = 0;
     h.ngen = h.nr * 9 + h.nr * 3 + 6;
     /* the reference's cell range (its hull's bounding box), a margin wider */
@@ -564,54 +694,19 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
         if (lo[k] < 0) lo[k] = 0;
         if (hi[k] > coarse->res[k] - 1) hi[k] = coarse->res[k] - 1;
     }
-    {
-        if (!blocks) {
-            partial = alvis__fast_cells(&h, fine, coarse, C, lo, hi);
-        } else {
-            int B = blocks->b, bl[3], bh[3], bx, by, bz;
-            for (k = 0; k < 3; k++) {
-                bl[k] = lo[k] / B;
-                bh[k] = hi[k] < lo[k] ? bl[k] - 1 : hi[k] / B;
-            }
-            for (bz = bl[2]; bz <= bh[2] && !partial; bz++)
-                for (by = bl[1]; by <= bh[1] && !partial; by++)
-                    for (bx = bl[0]; bx <= bh[0] && !partial; bx++) {
-                        size_t bi = ((size_t)bz * (size_t)blocks->res[1] + (size_t)by) *
-                                        (size_t)blocks->res[0] + (size_t)bx;
-                        double bcen[3];
-                        int cl[3], ch[3], b3[3];
-                        if (!((blocks->bits[bi >> 3] >> (bi & 7)) & 1u)) continue;
-                        b3[0] = bx; b3[1] = by; b3[2] = bz;
-                        for (k = 0; k < 3; k++) {
-                            bcen[k] = ((double)b3[k] + 0.5) * B * f;
-                            cl[k] = b3[k] * B > lo[k] ? b3[k] * B : lo[k];
-                            ch[k] = b3[k] * B + B - 1 < hi[k] ? b3[k] * B + B - 1 : hi[k];
-                        }
-                        h.tests++;
-                        if (alvis__fast_sep(&h, bcen, 0.5 * B * f)) continue;
-                        if (!blocks->cells) {
-                            partial = alvis__fast_cells(&h, fine, coarse, C, cl, ch);
-                            continue;
-                        }
-                        {
-                            uint64_t m = blocks->cells[bi];
-                            while (m && !partial) {
-                                int q = alvis__low_bit(m), X = bx * 4 + (q & 3),
-                                    Y = by * 4 + ((q >> 2) & 3), Z = bz * 4 + (q >> 4);
-                                m &= m - 1u;
-                                if (X < cl[0] || X > ch[0] || Y < cl[1] || Y > ch[1] ||
-                                    Z < cl[2] || Z > ch[2] || alvis__near(C, X, Y, Z))
-                                    continue;
-                                partial = alvis__fast_cell(
-                                    &h, fine, f, X, Y, Z,
-                                    coarse->flags[((size_t)Z * (size_t)coarse->res[1] +
-                                                   (size_t)Y) * (size_t)coarse->res[0] +
-                                                  (size_t)X]);
-                            }
-                        }
-                    }
-        }
+    w.h = &h;
+    w.fine = fine;
+    w.coarse = coarse;
+    w.f = f;
+    if (!pyr) {
+        alvis__pyr_layout(coarse, 0, &flat);
+        pyr = &flat;
     }
+    w.pyr = pyr;
+    if (pyr->top == 0)
+        partial = alvis__walk_cell(&w, 0, 0, 0, NULL, 0, 0);
+    else if (alvis__pyr_occupied(pyr, pyr->top, 0, 0, 0))
+        partial = alvis__walk_node(&w, pyr->top, 0, 0, 0, NULL, 0, 0);
     if (tests) *tests += h.tests;
     return partial ? ALVIS_VIS_PARTIAL : ALVIS_VIS_UNOCCLUDED;
 }
@@ -621,37 +716,6 @@ unsigned alvis_coarse_classify_pair(const alvis_voxel_grid *fine,
                                     const alvis_light *l, float s0, float t0, float s1,
                                     float t1, float eps, uint32_t *tests) {
     return alvis__pair_fast(fine, coarse, c, l, s0, t0, s1, t1, eps, NULL, tests);
-}
-
-/* Occupancy bitmap of blocks of b^3 coarse cells, b the smallest power of two >= 4 whose
- * bitmap fits `bytes`. */
-static void alvis__blocks_build(const alvis_coarse_grid *c, uint8_t *bits, size_t bytes,
-                                uint64_t *cells, size_t cell_words, alvis__blocks *dest) {
-    int b = 4, k, x, y, z;
-    size_t n;
-    for (;;) {
-        n = 1;
-        for (k = 0; k < 3; k++) n *= (size_t)((c->res[k] + b - 1) / b);
-        if (n <= bytes * 8) break;
-        b *= 2;
-    }
-    for (k = 0; k < 3; k++) dest->res[k] = (c->res[k] + b - 1) / b;
-    dest->b = b;
-    dest->bits = bits;
-    dest->cells = b == 4 && n <= cell_words ? cells : NULL;
-    memset(bits, 0, (n + 7) / 8);
-    if (dest->cells) memset(cells, 0, n * sizeof *cells);
-    for (z = 0; z < c->res[2]; z++)
-        for (y = 0; y < c->res[1]; y++)
-            for (x = 0; x < c->res[0]; x++)
-                if (c->flags[((size_t)z * (size_t)c->res[1] + (size_t)y) * (size_t)c->res[0] +
-                             (size_t)x] & ALVIS_COARSE_ANY) {
-                    size_t bi = ((size_t)(z / b) * (size_t)dest->res[1] + (size_t)(y / b)) *
-                                    (size_t)dest->res[0] + (size_t)(x / b);
-                    bits[bi >> 3] = (uint8_t)(bits[bi >> 3] | (1u << (bi & 7)));
-                    if (dest->cells)
-                        cells[bi] |= UINT64_C(1) << (((z & 3) * 4 + (y & 3)) * 4 + (x & 3));
-                }
 }
 
 size_t alvis_vis_class_words(size_t cell_count, uint32_t cluster_count) {
@@ -673,9 +737,8 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
                                          int kx, int ky, float eps, const uint8_t *cell_mask,
                                          size_t cell_begin, size_t cell_end, uint32_t *classes,
                                          size_t class_words, size_t *unoccluded) {
-    uint8_t bits[ALVIS__BLOCK_BYTES];
-    uint64_t cells[ALVIS__BLOCK_CELL_WORDS];
-    alvis__blocks blocks;
+    uint8_t bits[ALVIS__PYR_BYTES];
+    alvis__pyr pyr;
     uint32_t clusters, li;
     size_t c, nu = 0;
     if (unoccluded) *unoccluded = 0;
@@ -686,7 +749,7 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
     if (!classes || class_words < alvis_vis_class_words(coarse->cell_count, clusters))
         return ALVIS_E_CAPACITY;
     if (cell_begin == cell_end) return ALVIS_OK;
-    alvis__blocks_build(coarse, bits, sizeof bits, cells, ALVIS__BLOCK_CELL_WORDS, &blocks);
+    alvis__pyr_build(coarse, bits, sizeof bits, &pyr);
     for (c = cell_begin; c < cell_end; c++) {
         int masked = !cell_mask || cell_mask[c];
         for (li = 0; li < light_count; li++) {
@@ -698,7 +761,7 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
                     if (masked)
                         v = alvis__pair_fast(fine, coarse, c, &lights[li], (float)cx / (float)kx,
                                              (float)cy / (float)ky, (float)(cx + 1) / (float)kx,
-                                             (float)(cy + 1) / (float)ky, eps, &blocks, NULL);
+                                             (float)(cy + 1) / (float)ky, eps, &pyr, NULL);
                     if (v == ALVIS_VIS_UNOCCLUDED) nu++;
                     alvis__class_set(classes, c * clusters + k, v);
                 }

@@ -283,7 +283,8 @@ unsigned alvis_coarse_classify_pair_reference(const alvis_voxel_grid *fine,
 typedef struct alvis__fast {
     double ax[ALVIS__HULL_MAX_AXES][3];
     double lo[ALVIS__HULL_MAX_AXES], hi[ALVIS__HULL_MAX_AXES];
-    int na, n, gen, ngen; /* stage A axes, axes built, next / number of B generators */
+    int na, n, gen, ngen, last; /* stage A axes, axes built, next / number of B generators,
+                                 * the last separating axis */
     double rp[8][3], bcorner[8][3], bc[3], half, es[3], et[3], nl[3];
     int nr;
     double O[3], e, g11, g12, g22, det, s0, s1, t0, t1; /* the inside test */
@@ -355,7 +356,24 @@ static void alvis__fast_next(alvis__fast *h) {
     }
 }
 
-/* 1 if no axis of the whole set separates the cube (call after the built ones said so):
+/* 1 if a built axis separates the cube [c - hc, c + hc] (grown by slack). The last
+ * separating axis is tried first: neighbouring candidates tend to share it. */
+static int alvis__fast_sep(alvis__fast *h, const double c[3], double hc) {
+    double r = hc + ALVIS__HULL_SLACK, p;
+    int i, j = h->last;
+    p = alvis__dot(h->ax[j], c);
+    if (p - r > h->hi[j] || p + r < h->lo[j]) return 1;
+    for (i = 0; i < h->n; i++) {
+        p = alvis__dot(h->ax[i], c);
+        if (p - r > h->hi[i] || p + r < h->lo[i]) {
+            h->last = i;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* 1 if no axis of the whole set separates the cube (call after alvis__fast_sep said 0):
  * builds the missing B axes one at a time, stopping at the first that separates */
 static int alvis__fast_touches(alvis__fast *h, const double c[3], double hc) {
     double r = hc + ALVIS__HULL_SLACK;
@@ -365,7 +383,10 @@ static int alvis__fast_touches(alvis__fast *h, const double c[3], double hc) {
         alvis__fast_next(h);
         if (i == h->n) break;
         p = alvis__dot(h->ax[i], c);
-        if (p - r > h->hi[i] || p + r < h->lo[i]) return 0;
+        if (p - r > h->hi[i] || p + r < h->lo[i]) {
+            h->last = i;
+            return 0;
+        }
     }
     return 1;
 }
@@ -503,52 +524,32 @@ static int alvis__pyr_occupied(const alvis__pyr *p, int L, int x, int y, int z) 
     return (p->bits[i >> 3] >> (i & 7)) & 1u;
 }
 
-/* Axis a of the parent's list pa[0..pn) and of the axes built since (pm..h->n): the i-th */
-#define ALVIS__AXIS(i) ((i) < pn ? (int)pa[i] : pm + ((i) - pn))
-
-/* 1 if an axis separates the cube [c - hc, c + hc] (grown by slack) from the hull with
- * ALVIS__NODE_MARGIN to spare; else act[0..*an) = the axes the cube's projection reaches
- * within the margin of a slab boundary (the only ones that can separate a box inside it) */
-static int alvis__node_cull(const alvis__fast *h, const double c[3], double hc,
-                            const uint8_t *pa, int pn, int pm, uint8_t *act, int *an) {
-    double r = hc + ALVIS__HULL_SLACK;
-    int i, m = pn + (h->n - pm), n = 0;
-    for (i = 0; i < m; i++) {
-        int a = ALVIS__AXIS(i);
-        double p = alvis__dot(h->ax[a], c);
-        if (p - r > h->hi[a] + ALVIS__NODE_MARGIN || p + r < h->lo[a] - ALVIS__NODE_MARGIN)
-            return 1;
-        if (p + r > h->hi[a] - ALVIS__NODE_MARGIN || p - r < h->lo[a] + ALVIS__NODE_MARGIN)
-            act[n++] = (uint8_t)a;
-    }
-    *an = n;
-    return 0;
-}
-
-/* The flat loop's test of a cube against the axes listed (no margin) */
-static int alvis__list_sep(const alvis__fast *h, const double c[3], double hc,
-                           const uint8_t *pa, int pn, int pm) {
-    double r = hc + ALVIS__HULL_SLACK;
-    int i, m = pn + (h->n - pm);
-    for (i = 0; i < m; i++) {
-        int a = ALVIS__AXIS(i);
-        double p = alvis__dot(h->ax[a], c);
-        if (p - r > h->hi[a] || p + r < h->lo[a]) return 1;
-    }
-    return 0;
-}
-
 /* 1 (PARTIAL) if coarse cell (X, Y, Z) is a witness: ANY, inside the range, outside C's near
  * block, not separated (the flat loop's alvis__fast_cell, with the axes the parent proved
  * unable to separate skipped) */
-static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z, const uint8_t *pa,
-                            int pn, int pm) {
+/* 1 if a stage A axis separates the node's cube from the hull with ALVIS__NODE_MARGIN to spare
+ * (the last one that did is tried first: neighbouring nodes tend to share it) */
+static int alvis__node_sep(alvis__fast *h, const double c[3], double hc) {
+    double r = hc + ALVIS__HULL_SLACK, p;
+    int i, j = h->last;
+    p = alvis__dot(h->ax[j], c);
+    if (p - r > h->hi[j] + ALVIS__NODE_MARGIN || p + r < h->lo[j] - ALVIS__NODE_MARGIN) return 1;
+    for (i = 0; i < h->na; i++) {
+        p = alvis__dot(h->ax[i], c);
+        if (p - r > h->hi[i] + ALVIS__NODE_MARGIN || p + r < h->lo[i] - ALVIS__NODE_MARGIN) {
+            h->last = i;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z) {
     alvis__fast *h = w->h;
     const alvis_voxel_grid *fine = w->fine;
     unsigned fl;
-    uint8_t act[ALVIS__HULL_MAX_AXES];
     double cc[3];
-    int f = w->f, x, y, z, x1, y1, z0 = Z * f, an;
+    int f = w->f, x, y, z, x1, y1, z0 = Z * f;
     size_t wz = (size_t)(z0 >> 5);
     if (X < w->lo[0] || X > w->hi[0] || Y < w->lo[1] || Y > w->hi[1] || Z < w->lo[2] ||
         Z > w->hi[2] || alvis__near(w->C, X, Y, Z))
@@ -560,12 +561,13 @@ static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z, const uin
     cc[1] = ((double)Y + 0.5) * f;
     cc[2] = ((double)Z + 0.5) * f;
     h->tests++;
-    if (alvis__list_sep(h, cc, 0.5 * f, pa, pn, pm)) return 0;
-    if ((fl & ALVIS_COARSE_ALL) && alvis__fast_inside(h, cc)) return 1;
-    if (!alvis__fast_touches(h, cc, 0.5 * f)) return 0;
-    if (fl & ALVIS_COARSE_ALL) return 1;
-    /* every axis is built now: the voxels need only those the cell's projection straddles */
-    if (alvis__node_cull(h, cc, 0.5 * f, pa, pn, pm, act, &an)) return 0; /* not reached */
+    if (fl & ALVIS_COARSE_ALL) {
+        if (alvis__fast_sep(h, cc, 0.5 * f)) return 0;
+        return alvis__fast_inside(h, cc) || alvis__fast_touches(h, cc, 0.5 * f);
+    }
+    /* a cell with empty voxels is a witness iff one of its set voxels is (a voxel no axis
+     * separates lies in a cell no axis separates): the cell's own test is only a filter */
+    if (alvis__node_sep(h, cc, 0.5 * f)) return 0;
     x1 = X * f + f < fine->res[0] ? X * f + f : fine->res[0];
     y1 = Y * f + f < fine->res[1] ? Y * f + f : fine->res[1];
     for (y = Y * f; y < y1; y++)
@@ -580,26 +582,24 @@ static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z, const uin
                 vc[1] = y + 0.5;
                 vc[2] = z + 0.5;
                 h->tests++;
-                if (!alvis__list_sep(h, vc, 0.5, act, an, h->n)) return 1;
+                if (alvis__fast_sep(h, vc, 0.5)) continue;
+                if (alvis__fast_inside(h, vc) || alvis__fast_touches(h, vc, 0.5)) return 1;
             }
         }
     return 0;
 }
 
 /* 1 (PARTIAL) if a witness lies in node (x, y, z) of level L >= 1 (occupied, in range) */
-static int alvis__walk_node(const alvis__walk *w, int L, int x, int y, int z,
-                            const uint8_t *pa, int pn, int pm) {
-    uint8_t act[ALVIS__HULL_MAX_AXES];
+static int alvis__walk_node(const alvis__walk *w, int L, int x, int y, int z) {
     double c[3], half = (double)(1 << (L - 1)) * w->f;
-    int an, m, o, j, near = 0, k, n3[3];
+    int o, j, near = 0, k, n3[3];
     n3[0] = x; n3[1] = y; n3[2] = z;
     for (k = 0; k < 3; k++) {
         c[k] = ((double)n3[k] + 0.5) * (double)(1 << L) * w->f;
         if (w->C[k] >= (2 * n3[k] + 1) << (L - 1)) near |= 1 << k;
     }
     w->h->tests++;
-    if (alvis__node_cull(w->h, c, half, pa, pn, pm, act, &an)) return 0;
-    m = w->h->n;
+    if (alvis__node_sep(w->h, c, half)) return 0;
     for (j = 0; j < 8; j++) {
         int ch[3], ok = 1;
         o = near ^ j;
@@ -612,9 +612,9 @@ static int alvis__walk_node(const alvis__walk *w, int L, int x, int y, int z,
         }
         if (!ok) continue;
         if (L == 1) {
-            if (alvis__walk_cell(w, ch[0], ch[1], ch[2], act, an, m)) return 1;
+            if (alvis__walk_cell(w, ch[0], ch[1], ch[2])) return 1;
         } else if (alvis__pyr_occupied(w->pyr, L - 1, ch[0], ch[1], ch[2]) &&
-                   alvis__walk_node(w, L - 1, ch[0], ch[1], ch[2], act, an, m)) {
+                   alvis__walk_node(w, L - 1, ch[0], ch[1], ch[2])) {
             return 1;
         }
     }
@@ -679,6 +679,7 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
         alvis__fast_push(&h, ax, dir_t ? 2 : 1);
     }
     h.na = h.n;
+    h.last = 0;
     h.gen = 0;
     h.ngen = h.nr * 9 + h.nr * 3 + 6;
     /* the reference's cell range (its hull's bounding box), a margin wider */
@@ -704,9 +705,9 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
     }
     w.pyr = pyr;
     if (pyr->top == 0)
-        partial = alvis__walk_cell(&w, 0, 0, 0, NULL, 0, 0);
+        partial = alvis__walk_cell(&w, 0, 0, 0);
     else if (alvis__pyr_occupied(pyr, pyr->top, 0, 0, 0))
-        partial = alvis__walk_node(&w, pyr->top, 0, 0, 0, NULL, 0, 0);
+        partial = alvis__walk_node(&w, pyr->top, 0, 0, 0);
     if (tests) *tests += h.tests;
     return partial ? ALVIS_VIS_PARTIAL : ALVIS_VIS_UNOCCLUDED;
 }

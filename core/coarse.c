@@ -288,6 +288,7 @@ typedef struct alvis__fast {
     double rp[8][3], bcorner[8][3], bc[3], half, es[3], et[3], nl[3];
     int nr;
     double O[3], e, g11, g12, g22, det, s0, s1, t0, t1; /* the inside test */
+    int aidx[8]; /* index of stage A edge i's axis (-1: skipped as degenerate) */
     uint32_t tests;
 } alvis__fast;
 
@@ -621,95 +622,289 @@ static int alvis__walk_node(const alvis__walk *w, int L, int x, int y, int z) {
     return 0;
 }
 
-static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
-                                 size_t c, const alvis_light *l, float s0, float t0, float s1,
-                                 float t1, float eps, const alvis__pyr *pyr, uint32_t *tests) {
-    alvis__fast h;
-    alvis__walk w;
-    alvis__pyr flat;
+/* The fast test's state for one pair: cell c, rectangle [s0,s1] x [t0,t1] of light l; stage A
+ * axes built, the reference's cell range (its hull's bounding box, a margin wider) in w */
+static void alvis__pair_setup(alvis__fast *h, alvis__walk *w, const alvis_voxel_grid *fine,
+                              const alvis_coarse_grid *coarse, size_t c, const alvis_light *l,
+                              float s0, float t0, float s1, float t1, float eps) {
     double ss[2], tt[2], bmin[3], bmax[3], d[3], ax[3];
-    int f = coarse->factor, k, i, partial = 0;
-    int *C = w.C, *lo = w.lo, *hi = w.hi;
+    int f = coarse->factor, k, i;
+    int *C = w->C, *lo = w->lo, *hi = w->hi;
     C[0] = (int)(c % (size_t)coarse->res[0]);
     C[1] = (int)(c / (size_t)coarse->res[0] % (size_t)coarse->res[1]);
     C[2] = (int)(c / ((size_t)coarse->res[0] * (size_t)coarse->res[1]));
-    h.e = (double)eps * fine->inv_cell;
+    h->e = (double)eps * fine->inv_cell;
     for (k = 0; k < 3; k++) {
-        h.O[k] = ((double)l->origin[k] - (double)fine->origin[k]) * fine->inv_cell;
-        h.es[k] = (double)l->edge_s[k] * fine->inv_cell;
-        h.et[k] = (double)l->edge_t[k] * fine->inv_cell;
-        h.nl[k] = (double)l->normal[k];
-        h.bc[k] = ((double)C[k] + 0.5) * f;
+        h->O[k] = ((double)l->origin[k] - (double)fine->origin[k]) * fine->inv_cell;
+        h->es[k] = (double)l->edge_s[k] * fine->inv_cell;
+        h->et[k] = (double)l->edge_t[k] * fine->inv_cell;
+        h->nl[k] = (double)l->normal[k];
+        h->bc[k] = ((double)C[k] + 0.5) * f;
     }
-    h.half = 0.5 * f;
+    h->half = 0.5 * f;
     for (i = 0; i < 8; i++)
-        for (k = 0; k < 3; k++) h.bcorner[i][k] = (double)((C[k] + ((i >> k) & 1)) * f);
+        for (k = 0; k < 3; k++) h->bcorner[i][k] = (double)((C[k] + ((i >> k) & 1)) * f);
     ss[0] = s0; ss[1] = s1; tt[0] = t0; tt[1] = t1;
-    h.nr = l->two_sided ? 8 : 4;
-    for (i = 0; i < h.nr; i++) {
-        double side = i < 4 ? h.e : -h.e;
+    h->nr = l->two_sided ? 8 : 4;
+    for (i = 0; i < h->nr; i++) {
+        double side = i < 4 ? h->e : -h->e;
         for (k = 0; k < 3; k++)
-            h.rp[i][k] = h.O[k] + ss[i & 1] * h.es[k] + tt[(i >> 1) & 1] * h.et[k] + side * h.nl[k];
+            h->rp[i][k] = h->O[k] + ss[i & 1] * h->es[k] + tt[(i >> 1) & 1] * h->et[k] + side * h->nl[k];
     }
-    h.s0 = s0; h.s1 = s1; h.t0 = t0; h.t1 = t1;
-    h.g11 = alvis__dot(h.es, h.es);
-    h.g12 = alvis__dot(h.es, h.et);
-    h.g22 = alvis__dot(h.et, h.et);
-    h.det = h.g11 * h.g22 - h.g12 * h.g12;
-    h.n = 0;
-    h.tests = 0;
-    for (k = 0; k < 3; k++) alvis__fast_push(&h, alvis__W[k], 0);
-    alvis__fast_push(&h, h.nl, 0);
+    h->s0 = s0; h->s1 = s1; h->t0 = t0; h->t1 = t1;
+    h->g11 = alvis__dot(h->es, h->es);
+    h->g12 = alvis__dot(h->es, h->et);
+    h->g22 = alvis__dot(h->et, h->et);
+    h->det = h->g11 * h->g22 - h->g12 * h->g12;
+    h->n = 0;
+    h->tests = 0;
+    for (k = 0; k < 3; k++) alvis__fast_push(h, alvis__W[k], 0);
+    alvis__fast_push(h, h->nl, 0);
     /* stage A: per rect edge the plane through it and the box corner farthest out along
      * the edge x (corner - box centre) axis, oriented away from the rectangle: a face of the
      * hull when the box is small against its distance (any choice is one of the reference's
      * axes) */
-    for (i = 0; i < h.nr; i++) {
+    for (i = 0; i < h->nr; i++) {
         int dir_t = i & 1, q = i >> 1, r = alvis__edge_corner(dir_t, q), j = 0;
         double out[3], sgn;
-        const double *dir = dir_t ? h.et : h.es, *across = dir_t ? h.es : h.et;
-        for (k = 0; k < 3; k++) d[k] = h.rp[r][k] - h.bc[k];
+        const double *dir = dir_t ? h->et : h->es, *across = dir_t ? h->es : h->et;
+        for (k = 0; k < 3; k++) d[k] = h->rp[r][k] - h->bc[k];
         alvis__cross(dir, d, out);
         /* the rectangle spans from this edge towards +-across: out points the other way */
         sgn = alvis__dot(out, across) * ((r & (dir_t ? 1 : 2)) ? -1.0 : 1.0);
         for (k = 0; k < 3; k++)
             if ((sgn > 0 ? -out[k] : out[k]) > 0) j |= 1 << k;
-        for (k = 0; k < 3; k++) d[k] = h.rp[r][k] - h.bcorner[j][k];
+        for (k = 0; k < 3; k++) d[k] = h->rp[r][k] - h->bcorner[j][k];
         alvis__cross(dir, d, ax);
-        alvis__fast_push(&h, ax, dir_t ? 2 : 1);
+        h->aidx[i] = h->n;
+        alvis__fast_push(h, ax, dir_t ? 2 : 1);
+        if (h->aidx[i] == h->n) h->aidx[i] = -1;
     }
-    h.na = h.n;
-    h.last = 0;
-    h.gen = 0;
-    h.ngen = h.nr * 9 + h.nr * 3 + 6;
+    h->na = h->n;
+    h->last = 0;
+    h->gen = 0;
+    h->ngen = h->nr * 9 + h->nr * 3 + 6;
     /* the reference's cell range (its hull's bounding box), a margin wider */
     for (k = 0; k < 3; k++) {
         bmin[k] = C[k] * f;
         bmax[k] = (C[k] + 1) * f;
-        for (i = 0; i < h.nr; i++) {
-            if (h.rp[i][k] < bmin[k]) bmin[k] = h.rp[i][k];
-            if (h.rp[i][k] > bmax[k]) bmax[k] = h.rp[i][k];
+        for (i = 0; i < h->nr; i++) {
+            if (h->rp[i][k] < bmin[k]) bmin[k] = h->rp[i][k];
+            if (h->rp[i][k] > bmax[k]) bmax[k] = h->rp[i][k];
         }
         lo[k] = (int)floor((bmin[k] - ALVIS__HULL_SLACK - ALVIS__FAST_MARGIN) / f);
         hi[k] = (int)floor((bmax[k] + ALVIS__HULL_SLACK + ALVIS__FAST_MARGIN) / f);
         if (lo[k] < 0) lo[k] = 0;
         if (hi[k] > coarse->res[k] - 1) hi[k] = coarse->res[k] - 1;
     }
-    w.h = &h;
-    w.fine = fine;
-    w.coarse = coarse;
-    w.f = f;
+    w->h = h;
+    w->fine = fine;
+    w->coarse = coarse;
+    w->f = f;
+}
+
+/* 1 (PARTIAL) if a witness lies in the grid: the descent from the pyramid's top */
+static int alvis__walk_all(const alvis__walk *w) {
+    if (w->pyr->top == 0) return alvis__walk_cell(w, 0, 0, 0);
+    return alvis__pyr_occupied(w->pyr, w->pyr->top, 0, 0, 0) &&
+           alvis__walk_node(w, w->pyr->top, 0, 0, 0);
+}
+
+static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
+                                 size_t c, const alvis_light *l, float s0, float t0, float s1,
+                                 float t1, float eps, const alvis__pyr *pyr, uint32_t *tests) {
+    alvis__fast h;
+    alvis__walk w;
+    alvis__pyr flat;
+    int partial;
+    alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps);
     if (!pyr) {
         alvis__pyr_layout(coarse, 0, &flat);
         pyr = &flat;
     }
     w.pyr = pyr;
-    if (pyr->top == 0)
-        partial = alvis__walk_cell(&w, 0, 0, 0);
-    else if (alvis__pyr_occupied(pyr, pyr->top, 0, 0, 0))
-        partial = alvis__walk_node(&w, pyr->top, 0, 0, 0);
+    partial = alvis__walk_all(&w);
     if (tests) *tests += h.tests;
     return partial ? ALVIS_VIS_PARTIAL : ALVIS_VIS_UNOCCLUDED;
+}
+
+/* ---- one descent for all clusters of a light ----
+ * The clusters of a row (same t range) share the lines of their edges along es, so each
+ * stage A axis of such an edge, edge x (line point - box corner), is the same axis with the
+ * same interval (up to double rounding) for every cluster of the row, and for the row's strip
+ * s in [0, 1]; likewise columns and edges along et. The light normal's interval over the
+ * whole light contains each cluster's. So one descent per (cell, light) tests each node
+ * against the strips' edge axes and the whole light's normal (ALVIS__NODE_MARGIN to spare)
+ * and keeps a mask of the clusters whose every such axis leaves it: a node is culled for a
+ * cluster only by an axis of that cluster's own set. Its occupied cells, with their masks, in
+ * near-first order, are then the candidates of each cluster's flat-loop tests. */
+
+#define ALVIS__SHARE_CAP 2048 /* candidate cells of one descent (more: per-cluster descents) */
+#define ALVIS__SHARE_K 8      /* clusters per side the shared descent takes (masks of 32 bits) */
+
+typedef struct alvis__plane {
+    double ax[3], lo, hi;
+} alvis__plane;
+
+typedef struct alvis__share {
+    alvis__plane nl, row[ALVIS__SHARE_K][4], col[ALVIS__SHARE_K][4];
+    int nrow[ALVIS__SHARE_K], ncol[ALVIS__SHARE_K], kx, ky, C[3], lo[3], hi[3], f;
+    uint32_t rowbits[ALVIS__SHARE_K], colbits[ALVIS__SHARE_K];
+    const alvis_coarse_grid *coarse;
+    const alvis__pyr *pyr;
+    uint32_t cell[ALVIS__SHARE_CAP], mask[ALVIS__SHARE_CAP];
+    int n, overflow;
+} alvis__share;
+
+static void alvis__plane_get(const alvis__fast *h, int i, alvis__plane *p) {
+    int k;
+    for (k = 0; k < 3; k++) p->ax[k] = h->ax[i][k];
+    p->lo = h->lo[i];
+    p->hi = h->hi[i];
+}
+
+/* the edge axes of stage A along es (dir_t 0) or et (1) of a set-up strip */
+static int alvis__strip_planes(const alvis__fast *h, int dir_t, alvis__plane *dest) {
+    int i, n = 0;
+    for (i = 0; i < h->nr; i++)
+        if ((i & 1) == dir_t && h->aidx[i] >= 0) alvis__plane_get(h, h->aidx[i], &dest[n++]);
+    return n;
+}
+
+static int alvis__plane_sep(const alvis__plane *p, const double c[3], double r) {
+    double q = alvis__dot(p->ax, c);
+    return q - r > p->hi + ALVIS__NODE_MARGIN || q + r < p->lo - ALVIS__NODE_MARGIN;
+}
+
+/* m less the clusters some shared axis separates the cube [c - hc, c + hc] from */
+static uint32_t alvis__share_cull(const alvis__share *S, const double c[3], double hc,
+                                  uint32_t m) {
+    double r = hc + ALVIS__HULL_SLACK;
+    int i, j;
+    if (alvis__plane_sep(&S->nl, c, r)) return 0;
+    for (i = 0; i < S->ky; i++)
+        if (m & S->rowbits[i])
+            for (j = 0; j < S->nrow[i]; j++)
+                if (alvis__plane_sep(&S->row[i][j], c, r)) {
+                    m &= ~S->rowbits[i];
+                    break;
+                }
+    for (i = 0; i < S->kx && m; i++)
+        if (m & S->colbits[i])
+            for (j = 0; j < S->ncol[i]; j++)
+                if (alvis__plane_sep(&S->col[i][j], c, r)) {
+                    m &= ~S->colbits[i];
+                    break;
+                }
+    return m;
+}
+
+static void alvis__share_cell(alvis__share *S, int X, int Y, int Z, uint32_t m) {
+    const alvis_coarse_grid *co = S->coarse;
+    size_t ci = ((size_t)Z * (size_t)co->res[1] + (size_t)Y) * (size_t)co->res[0] + (size_t)X;
+    double cc[3];
+    if (alvis__near(S->C, X, Y, Z) || !(co->flags[ci] & ALVIS_COARSE_ANY)) return;
+    cc[0] = ((double)X + 0.5) * S->f;
+    cc[1] = ((double)Y + 0.5) * S->f;
+    cc[2] = ((double)Z + 0.5) * S->f;
+    m = alvis__share_cull(S, cc, 0.5 * S->f, m);
+    if (!m) return;
+    if (S->n == ALVIS__SHARE_CAP) {
+        S->overflow = 1;
+        return;
+    }
+    S->cell[S->n] = (uint32_t)ci;
+    S->mask[S->n++] = m;
+}
+
+static void alvis__share_node(alvis__share *S, int L, int x, int y, int z, uint32_t m) {
+    double c[3], half = (double)(1 << (L - 1)) * S->f;
+    int o, j, near = 0, k, n3[3];
+    n3[0] = x; n3[1] = y; n3[2] = z;
+    for (k = 0; k < 3; k++) {
+        c[k] = ((double)n3[k] + 0.5) * (double)(1 << L) * S->f;
+        if (S->C[k] >= (2 * n3[k] + 1) << (L - 1)) near |= 1 << k;
+    }
+    m = alvis__share_cull(S, c, half, m);
+    if (!m) return;
+    for (j = 0; j < 8 && !S->overflow; j++) {
+        int ch[3], ok = 1;
+        o = near ^ j;
+        for (k = 0; k < 3; k++) {
+            ch[k] = 2 * n3[k] + ((o >> k) & 1);
+            if (ch[k] >= S->pyr->res[L - 1][k] || (ch[k] << (L - 1)) > S->hi[k] ||
+                ((ch[k] + 1) << (L - 1)) - 1 < S->lo[k])
+                ok = 0;
+        }
+        if (!ok) continue;
+        if (L == 1)
+            alvis__share_cell(S, ch[0], ch[1], ch[2], m);
+        else if (alvis__pyr_occupied(S->pyr, L - 1, ch[0], ch[1], ch[2]))
+            alvis__share_node(S, L - 1, ch[0], ch[1], ch[2], m);
+    }
+}
+
+/* Classes of the kx * ky clusters of light l for cell c into v[] (kx, ky <= ALVIS__SHARE_K) */
+static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
+                                  size_t c, const alvis_light *l, int kx, int ky, float eps,
+                                  const alvis__pyr *pyr, alvis__share *S, unsigned *v) {
+    alvis__fast h;
+    alvis__walk w;
+    int cx, cy, k, i;
+    uint32_t all = 0;
+    alvis__pair_setup(&h, &w, fine, coarse, c, l, 0.0f, 0.0f, 1.0f, 1.0f, eps);
+    alvis__plane_get(&h, 3, &S->nl);
+    for (k = 0; k < 3; k++) {
+        S->C[k] = w.C[k];
+        S->lo[k] = w.lo[k] > 0 ? w.lo[k] - 1 : 0; /* only a filter: each cluster's own range */
+        S->hi[k] = w.hi[k] + 1;                   /* is tested on its candidates */
+    }
+    S->kx = kx;
+    S->ky = ky;
+    S->f = coarse->factor;
+    S->coarse = coarse;
+    S->pyr = pyr;
+    S->n = 0;
+    S->overflow = 0;
+    for (cy = 0; cy < ky; cy++) {
+        alvis__pair_setup(&h, &w, fine, coarse, c, l, 0.0f, (float)cy / (float)ky, 1.0f,
+                          (float)(cy + 1) / (float)ky, eps);
+        S->nrow[cy] = alvis__strip_planes(&h, 0, S->row[cy]);
+        S->rowbits[cy] = (uint32_t)((1u << kx) - 1u) << (cy * kx);
+    }
+    for (cx = 0; cx < kx; cx++) {
+        alvis__pair_setup(&h, &w, fine, coarse, c, l, (float)cx / (float)kx, 0.0f,
+                          (float)(cx + 1) / (float)kx, 1.0f, eps);
+        S->ncol[cx] = alvis__strip_planes(&h, 1, S->col[cx]);
+        S->colbits[cx] = 0;
+        for (cy = 0; cy < ky; cy++) S->colbits[cx] |= 1u << (cy * kx + cx);
+    }
+    all = kx * ky == 32 ? 0xffffffffu : (1u << (kx * ky)) - 1u;
+    if (pyr->top == 0)
+        alvis__share_cell(S, 0, 0, 0, all);
+    else if (alvis__pyr_occupied(pyr, pyr->top, 0, 0, 0))
+        alvis__share_node(S, pyr->top, 0, 0, 0, all);
+    for (cy = 0; cy < ky; cy++)
+        for (cx = 0; cx < kx; cx++) {
+            float s0 = (float)cx / (float)kx, t0 = (float)cy / (float)ky,
+                  s1 = (float)(cx + 1) / (float)kx, t1 = (float)(cy + 1) / (float)ky;
+            int q = cy * kx + cx, partial = 0;
+            if (S->overflow) {
+                v[q] = alvis__pair_fast(fine, coarse, c, l, s0, t0, s1, t1, eps, pyr, NULL);
+                continue;
+            }
+            alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps);
+            for (i = 0; i < S->n && !partial; i++) {
+                uint32_t ci = S->cell[i];
+                if (!((S->mask[i] >> q) & 1u)) continue;
+                partial = alvis__walk_cell(&w, (int)(ci % (uint32_t)coarse->res[0]),
+                                           (int)(ci / (uint32_t)coarse->res[0] %
+                                                 (uint32_t)coarse->res[1]),
+                                           (int)(ci / ((uint32_t)coarse->res[0] *
+                                                       (uint32_t)coarse->res[1])));
+            }
+            v[q] = partial ? ALVIS_VIS_PARTIAL : ALVIS_VIS_UNOCCLUDED;
+        }
 }
 
 unsigned alvis_coarse_classify_pair(const alvis_voxel_grid *fine,
@@ -740,8 +935,11 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
                                          size_t class_words, size_t *unoccluded) {
     uint8_t bits[ALVIS__PYR_BYTES];
     alvis__pyr pyr;
+    alvis__share S;
+    unsigned v[ALVIS__SHARE_K * ALVIS__SHARE_K];
     uint32_t clusters, li;
     size_t c, nu = 0;
+    int share = kx <= ALVIS__SHARE_K && ky <= ALVIS__SHARE_K && kx * ky <= 32;
     if (unoccluded) *unoccluded = 0;
     if (kx < 1 || ky < 1 || !isfinite(eps) || eps < 0.0f || !coarse->flags || !fine->words ||
         cell_begin > cell_end || cell_end > coarse->cell_count)
@@ -755,16 +953,20 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
         int masked = !cell_mask || cell_mask[c];
         for (li = 0; li < light_count; li++) {
             int cx, cy;
+            if (masked && share)
+                alvis__classify_light(fine, coarse, c, &lights[li], kx, ky, eps, &pyr, &S, v);
             for (cy = 0; cy < ky; cy++)
                 for (cx = 0; cx < kx; cx++) {
                     uint32_t k = li * (uint32_t)(kx * ky) + (uint32_t)(cy * kx + cx);
-                    unsigned v = ALVIS_VIS_PARTIAL;
-                    if (masked)
-                        v = alvis__pair_fast(fine, coarse, c, &lights[li], (float)cx / (float)kx,
+                    unsigned q = ALVIS_VIS_PARTIAL;
+                    if (masked && share)
+                        q = v[cy * kx + cx];
+                    else if (masked)
+                        q = alvis__pair_fast(fine, coarse, c, &lights[li], (float)cx / (float)kx,
                                              (float)cy / (float)ky, (float)(cx + 1) / (float)kx,
                                              (float)(cy + 1) / (float)ky, eps, &pyr, NULL);
-                    if (v == ALVIS_VIS_UNOCCLUDED) nu++;
-                    alvis__class_set(classes, c * clusters + k, v);
+                    if (q == ALVIS_VIS_UNOCCLUDED) nu++;
+                    alvis__class_set(classes, c * clusters + k, q);
                 }
         }
     }

@@ -443,6 +443,10 @@ static int alvis__near(const int C[3], int X, int Y, int Z) {
 #define ALVIS__PYR_LEVELS 16
 #define ALVIS__NODE_MARGIN 1e-9
 
+typedef struct alvis__plane {
+    double ax[3], lo, hi;
+} alvis__plane;
+
 typedef struct alvis__pyr {
     int top, l0;                     /* levels [l0, top] stored (l0 > top: none) */
     int res[ALVIS__PYR_LEVELS][3];
@@ -491,10 +495,12 @@ static size_t alvis__pyr_index(const alvis__pyr *p, int L, int x, int y, int z) 
            ((size_t)z * (size_t)p->res[L][1] + (size_t)y) * (size_t)p->res[L][0] + (size_t)x;
 }
 
+/* behind: NULL, or a plane: cells its axis separates below lo (with ALVIS__NODE_MARGIN to
+ * spare) read as empty */
 static void alvis__pyr_build(const alvis_coarse_grid *c, uint8_t *bits, size_t bytes,
-                             alvis__pyr *p) {
+                             const alvis__plane *behind, alvis__pyr *p) {
     size_t n = alvis__pyr_layout(c, bytes, p), i;
-    int L, x, y, z, s;
+    int L, x, y, z, s, f = c->factor;
     if (p->l0 > p->top) return;
     memset(bits, 0, (n + 7) / 8);
     s = p->l0;
@@ -503,6 +509,15 @@ static void alvis__pyr_build(const alvis_coarse_grid *c, uint8_t *bits, size_t b
             for (x = 0; x < c->res[0]; x++)
                 if (c->flags[((size_t)z * (size_t)c->res[1] + (size_t)y) * (size_t)c->res[0] +
                              (size_t)x] & ALVIS_COARSE_ANY) {
+                    if (behind) {
+                        double cc[3];
+                        cc[0] = ((double)x + 0.5) * f;
+                        cc[1] = ((double)y + 0.5) * f;
+                        cc[2] = ((double)z + 0.5) * f;
+                        if (alvis__dot(behind->ax, cc) + (0.5 * f + ALVIS__HULL_SLACK) <
+                            behind->lo - ALVIS__NODE_MARGIN)
+                            continue;
+                    }
                     i = alvis__pyr_index(p, s, x >> s, y >> s, z >> s);
                     bits[i >> 3] = (uint8_t)(bits[i >> 3] | (1u << (i & 7)));
                 }
@@ -742,10 +757,6 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
 #define ALVIS__SHARE_CAP 2048 /* candidate cells of one descent (more: per-cluster descents) */
 #define ALVIS__SHARE_K 8      /* clusters per side the shared descent takes (masks of 32 bits) */
 
-typedef struct alvis__plane {
-    double ax[3], lo, hi;
-} alvis__plane;
-
 typedef struct alvis__share {
     alvis__plane nl, row[ALVIS__SHARE_K][4], col[ALVIS__SHARE_K][4];
     int nrow[ALVIS__SHARE_K], ncol[ALVIS__SHARE_K], kx, ky, C[3], lo[3], hi[3], f;
@@ -847,13 +858,19 @@ static void alvis__share_node(alvis__share *S, int L, int x, int y, int z, uint3
 /* Classes of the kx * ky clusters of light l for cell c into v[] (kx, ky <= ALVIS__SHARE_K) */
 static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
                                   size_t c, const alvis_light *l, int kx, int ky, float eps,
-                                  const alvis__pyr *pyr, alvis__share *S, unsigned *v) {
+                                  const alvis__pyr *pyr, const alvis__pyr *front,
+                                  const alvis__plane *behind, alvis__share *S, unsigned *v) {
     alvis__fast h;
     alvis__walk w;
     int cx, cy, k, i;
     uint32_t all = 0;
     alvis__pair_setup(&h, &w, fine, coarse, c, l, 0.0f, 0.0f, 1.0f, 1.0f, eps);
     alvis__plane_get(&h, 3, &S->nl);
+    /* a cell wholly in front of the light: every cluster's normal interval starts at the
+     * rectangle, so the cells front leaves out are the normal axis's to separate */
+    if (front && alvis__dot(behind->ax, h.bc) - h.half >
+                     behind->lo + ALVIS__FAST_MARGIN + ALVIS__NODE_MARGIN)
+        pyr = front;
     for (k = 0; k < 3; k++) {
         S->C[k] = w.C[k];
         S->lo[k] = w.lo[k] > 0 ? w.lo[k] - 1 : 0; /* only a filter: each cluster's own range */
@@ -907,6 +924,23 @@ static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coar
         }
 }
 
+/* The light's normal axis (as the fast test builds it) with lo = the lowest projection of its
+ * pushed rectangle less the margin: the normal interval's low end for a cell in front */
+static void alvis__light_plane(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
+                               const alvis_light *l, float eps, alvis__plane *dest) {
+    alvis__fast h;
+    alvis__walk w;
+    int i;
+    alvis__pair_setup(&h, &w, fine, coarse, 0, l, 0.0f, 0.0f, 1.0f, 1.0f, eps);
+    alvis__plane_get(&h, 3, dest);
+    dest->lo = 1e300;
+    for (i = 0; i < h.nr; i++) {
+        double q = alvis__dot(dest->ax, h.rp[i]);
+        if (q < dest->lo) dest->lo = q;
+    }
+    dest->lo -= ALVIS__FAST_MARGIN;
+}
+
 unsigned alvis_coarse_classify_pair(const alvis_voxel_grid *fine,
                                     const alvis_coarse_grid *coarse, size_t c,
                                     const alvis_light *l, float s0, float t0, float s1,
@@ -933,8 +967,9 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
                                          int kx, int ky, float eps, const uint8_t *cell_mask,
                                          size_t cell_begin, size_t cell_end, uint32_t *classes,
                                          size_t class_words, size_t *unoccluded) {
-    uint8_t bits[ALVIS__PYR_BYTES];
-    alvis__pyr pyr;
+    uint8_t bits[ALVIS__PYR_BYTES], fbits[ALVIS__PYR_BYTES];
+    alvis__pyr pyr, front;
+    alvis__plane behind;
     alvis__share S;
     unsigned v[ALVIS__SHARE_K * ALVIS__SHARE_K];
     uint32_t clusters, li;
@@ -948,13 +983,18 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
     if (!classes || class_words < alvis_vis_class_words(coarse->cell_count, clusters))
         return ALVIS_E_CAPACITY;
     if (cell_begin == cell_end) return ALVIS_OK;
-    alvis__pyr_build(coarse, bits, sizeof bits, &pyr);
-    for (c = cell_begin; c < cell_end; c++) {
-        int masked = !cell_mask || cell_mask[c];
-        for (li = 0; li < light_count; li++) {
-            int cx, cy;
+    alvis__pyr_build(coarse, bits, sizeof bits, NULL, &pyr);
+    for (li = 0; li < light_count; li++) {
+        int one = share && !lights[li].two_sided;
+        if (one) {
+            alvis__light_plane(fine, coarse, &lights[li], eps, &behind);
+            alvis__pyr_build(coarse, fbits, sizeof fbits, &behind, &front);
+        }
+        for (c = cell_begin; c < cell_end; c++) {
+            int masked = !cell_mask || cell_mask[c], cx, cy;
             if (masked && share)
-                alvis__classify_light(fine, coarse, c, &lights[li], kx, ky, eps, &pyr, &S, v);
+                alvis__classify_light(fine, coarse, c, &lights[li], kx, ky, eps, &pyr,
+                                      one ? &front : NULL, &behind, &S, v);
             for (cy = 0; cy < ky; cy++)
                 for (cx = 0; cx < kx; cx++) {
                     uint32_t k = li * (uint32_t)(kx * ky) + (uint32_t)(cy * kx + cx);

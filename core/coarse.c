@@ -334,11 +334,14 @@ static int alvis__edge_corner(int dir_t, int q) {
 
 /* Builds B axes until one more exists or the generators are exhausted. Generators, per edge
  * (nr / 2 along each direction): edge x (corner - box corner j) for the 8 corners, edge x
- * (corner - box centre); then world axis x (rect corner - box centre), world axis x edge. */
+ * (corner - box centre) (g < n1); world axis x (rect corner - box centre); world axis x edge.
+ * Built in the order n1 .. ngen - 1, then 0 .. n1 - 1: a candidate stage A leaves is almost
+ * always separated by a world axis x (corner - centre) if at all (stage A holds the tightest
+ * edge x (corner - box corner) of each edge), and the set once built is the same. */
 static void alvis__fast_next(alvis__fast *h) {
     int before = h->n, ne = h->nr, n1 = ne * 9, n2 = n1 + h->nr * 3;
     while (h->gen < h->ngen && h->n == before) {
-        int g = h->gen++, k;
+        int q = h->gen++, k, g = q < h->ngen - n1 ? n1 + q : q - (h->ngen - n1);
         double d[3], ax[3];
         if (g < n1) {
             int e = g / 9, j = (g % 9 + 8) % 9, dir_t = e & 1, i = alvis__edge_corner(dir_t, e >> 1);

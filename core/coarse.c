@@ -757,6 +757,7 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
  * cluster only by an axis of that cluster's own set. Its occupied cells, with their masks, in
  * near-first order, are then the candidates of each cluster's flat-loop tests. */
 
+#define ALVIS__RING 3         /* the probe's rings around C */
 #define ALVIS__SHARE_CAP 2048 /* candidate cells of one descent (more: per-cluster descents) */
 #define ALVIS__SHARE_K 8      /* clusters per side the shared descent takes (masks of 32 bits) */
 
@@ -767,7 +768,7 @@ typedef struct alvis__share {
     const alvis_coarse_grid *coarse;
     const alvis__pyr *pyr;
     uint32_t cell[ALVIS__SHARE_CAP], mask[ALVIS__SHARE_CAP];
-    int n, overflow;
+    int n, overflow, ring; /* ring > 0: cells within ring of C are left out (probed) */
 } alvis__share;
 
 static void alvis__plane_get(const alvis__fast *h, int i, alvis__plane *p) {
@@ -818,6 +819,10 @@ static void alvis__share_cell(alvis__share *S, int X, int Y, int Z, uint32_t m) 
     size_t ci = ((size_t)Z * (size_t)co->res[1] + (size_t)Y) * (size_t)co->res[0] + (size_t)X;
     double cc[3];
     if (alvis__near(S->C, X, Y, Z) || !(co->flags[ci] & ALVIS_COARSE_ANY)) return;
+    if (S->ring && X >= S->C[0] - S->ring && X <= S->C[0] + S->ring &&
+        Y >= S->C[1] - S->ring && Y <= S->C[1] + S->ring && Z >= S->C[2] - S->ring &&
+        Z <= S->C[2] + S->ring)
+        return; /* tested by the ring probe */
     cc[0] = ((double)X + 0.5) * S->f;
     cc[1] = ((double)Y + 0.5) * S->f;
     cc[2] = ((double)Z + 0.5) * S->f;
@@ -865,8 +870,8 @@ static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coar
                                   const alvis__plane *behind, alvis__share *S, unsigned *v) {
     alvis__fast h;
     alvis__walk w;
-    int cx, cy, k, i;
-    uint32_t all = 0;
+    int cx, cy, k, i, q, pass, ring_n = 0;
+    uint32_t all = 0, undecided;
     alvis__pair_setup(&h, &w, fine, coarse, c, l, 0.0f, 0.0f, 1.0f, 1.0f, eps);
     alvis__plane_get(&h, 3, &S->nl);
     /* a cell wholly in front of the light: every cluster's normal interval starts at the
@@ -900,31 +905,66 @@ static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coar
         for (cy = 0; cy < ky; cy++) S->colbits[cx] |= 1u << (cy * kx + cx);
     }
     all = kx * ky == 32 ? 0xffffffffu : (1u << (kx * ky)) - 1u;
-    if (pyr->top == 0)
-        alvis__share_cell(S, 0, 0, 0, all);
-    else if (alvis__pyr_occupied(pyr, pyr->top, 0, 0, 0))
-        alvis__share_node(S, pyr->top, 0, 0, 0, all);
-    for (cy = 0; cy < ky; cy++)
-        for (cx = 0; cx < kx; cx++) {
-            float s0 = (float)cx / (float)kx, t0 = (float)cy / (float)ky,
-                  s1 = (float)(cx + 1) / (float)kx, t1 = (float)(cy + 1) / (float)ky;
-            int q = cy * kx + cx, partial = 0;
-            if (S->overflow) {
-                v[q] = alvis__pair_fast(fine, coarse, c, l, s0, t0, s1, t1, eps, pyr, NULL);
-                continue;
-            }
-            alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps);
-            for (i = 0; i < S->n && !partial; i++) {
-                uint32_t ci = S->cell[i];
-                if (!((S->mask[i] >> q) & 1u)) continue;
-                partial = alvis__walk_cell(&w, (int)(ci % (uint32_t)coarse->res[0]),
-                                           (int)(ci / (uint32_t)coarse->res[0] %
-                                                 (uint32_t)coarse->res[1]),
-                                           (int)(ci / ((uint32_t)coarse->res[0] *
-                                                       (uint32_t)coarse->res[1])));
-            }
-            v[q] = partial ? ALVIS_VIS_PARTIAL : ALVIS_VIS_UNOCCLUDED;
+    /* the ring probe: the cells at Chebyshev distance 2 .. ALVIS__RING from C first, where
+     * most PARTIAL pairs find their witness; the descent then serves the undecided clusters */
+    S->ring = 0;
+    for (k = 2; k <= ALVIS__RING; k++) {
+        int X, Y, Z;
+        for (Z = S->C[2] - k; Z <= S->C[2] + k; Z++)
+            for (Y = S->C[1] - k; Y <= S->C[1] + k; Y++)
+                for (X = S->C[0] - k; X <= S->C[0] + k; X++) {
+                    if (X < S->lo[0] || X > S->hi[0] || Y < S->lo[1] || Y > S->hi[1] ||
+                        Z < S->lo[2] || Z > S->hi[2] || X >= coarse->res[0] ||
+                        Y >= coarse->res[1] || Z >= coarse->res[2])
+                        continue;
+                    if (X != S->C[0] - k && X != S->C[0] + k && Y != S->C[1] - k &&
+                        Y != S->C[1] + k && Z != S->C[2] - k && Z != S->C[2] + k)
+                        continue; /* inside: an earlier ring */
+                    alvis__share_cell(S, X, Y, Z, all);
+                }
+    }
+    undecided = all;
+    for (q = 0; q < kx * ky; q++) v[q] = ALVIS_VIS_UNOCCLUDED;
+    for (pass = 0; pass < 2; pass++) {
+        int first = pass ? ring_n : 0, last;
+        if (pass) {
+            if (!undecided) break;
+            S->ring = ALVIS__RING;
+            if (pyr->top == 0)
+                alvis__share_cell(S, 0, 0, 0, undecided);
+            else if (alvis__pyr_occupied(pyr, pyr->top, 0, 0, 0))
+                alvis__share_node(S, pyr->top, 0, 0, 0, undecided);
         }
+        last = S->n;
+        for (cy = 0; cy < ky; cy++)
+            for (cx = 0; cx < kx; cx++) {
+                float s0 = (float)cx / (float)kx, t0 = (float)cy / (float)ky,
+                      s1 = (float)(cx + 1) / (float)kx, t1 = (float)(cy + 1) / (float)ky;
+                int partial = 0;
+                q = cy * kx + cx;
+                if (!((undecided >> q) & 1u)) continue;
+                if (S->overflow) {
+                    v[q] = alvis__pair_fast(fine, coarse, c, l, s0, t0, s1, t1, eps, pyr, NULL);
+                    undecided &= ~(1u << q);
+                    continue;
+                }
+                alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps);
+                for (i = first; i < last && !partial; i++) {
+                    uint32_t ci = S->cell[i];
+                    if (!((S->mask[i] >> q) & 1u)) continue;
+                    partial = alvis__walk_cell(&w, (int)(ci % (uint32_t)coarse->res[0]),
+                                               (int)(ci / (uint32_t)coarse->res[0] %
+                                                     (uint32_t)coarse->res[1]),
+                                               (int)(ci / ((uint32_t)coarse->res[0] *
+                                                           (uint32_t)coarse->res[1])));
+                }
+                if (partial) {
+                    v[q] = ALVIS_VIS_PARTIAL;
+                    undecided &= ~(1u << q);
+                }
+            }
+        ring_n = S->n;
+    }
 }
 
 /* The light's normal axis (as the fast test builds it) with lo = the lowest projection of its

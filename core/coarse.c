@@ -543,6 +543,54 @@ static int alvis__pyr_occupied(const alvis__pyr *p, int L, int x, int y, int z) 
     return (p->bits[i >> 3] >> (i & 7)) & 1u;
 }
 
+/* 1 if the segment [a, b] meets the cube [c - hc, c + hc] shrunk by 1e-6 (slab test): the
+ * cube then meets the segment with room far above the rounding */
+static int alvis__seg_cube(const double a[3], const double b[3], const double c[3], double hc) {
+    double t0 = 0.0, t1 = 1.0, hs = hc - 1e-6;
+    int k;
+    for (k = 0; k < 3; k++) {
+        double d = b[k] - a[k], lo = c[k] - hs - a[k], hi = c[k] + hs - a[k], ta, tb;
+        if (d == 0.0) {
+            if (lo > 0.0 || hi < 0.0) return 0;
+            continue;
+        }
+        ta = lo / d;
+        tb = hi / d;
+        if (ta > tb) {
+            double q = ta;
+            ta = tb;
+            tb = q;
+        }
+        if (ta > t0) t0 = ta;
+        if (tb < t1) t1 = tb;
+        if (t0 > t1) return 0;
+    }
+    return 1;
+}
+
+/* 1 if the cube [c - hc, c + hc] certainly meets the hull: a segment from the point of box(C)
+ * nearest c to the middle or a corner of a pushed rectangle passes through it. Such a cube
+ * meets the hull itself, so no axis separates it (each axis's interval holds the hull's
+ * projection): the full set's verdict without building it. */
+static int alvis__fast_certain(const alvis__fast *h, const double c[3], double hc) {
+    double a[3], b[3];
+    int k, i, side;
+    for (k = 0; k < 3; k++) {
+        double lo = h->bc[k] - h->half, hi = h->bc[k] + h->half;
+        a[k] = c[k] < lo ? lo : (c[k] > hi ? hi : c[k]);
+    }
+    for (side = 0; side < (h->nr == 8 ? 2 : 1); side++) {
+        double e = side ? -h->e : h->e;
+        for (i = 0; i < 5; i++) {
+            double s = i == 4 ? 0.5 * (h->s0 + h->s1) : ((i & 1) ? h->s1 : h->s0),
+                   t = i == 4 ? 0.5 * (h->t0 + h->t1) : ((i & 2) ? h->t1 : h->t0);
+            for (k = 0; k < 3; k++) b[k] = h->O[k] + s * h->es[k] + t * h->et[k] + e * h->nl[k];
+            if (alvis__seg_cube(a, b, c, hc)) return 1;
+        }
+    }
+    return 0;
+}
+
 /* 1 (PARTIAL) if coarse cell (X, Y, Z) is a witness: ANY, inside the range, outside C's near
  * block, not separated (the flat loop's alvis__fast_cell, with the axes the parent proved
  * unable to separate skipped) */
@@ -582,7 +630,8 @@ static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z) {
     h->tests++;
     if (fl & ALVIS_COARSE_ALL) {
         if (alvis__fast_sep(h, cc, 0.5 * f)) return 0;
-        return alvis__fast_inside(h, cc) || alvis__fast_touches(h, cc, 0.5 * f);
+        return alvis__fast_inside(h, cc) || alvis__fast_certain(h, cc, 0.5 * f) ||
+               alvis__fast_touches(h, cc, 0.5 * f);
     }
     /* a cell with empty voxels is a witness iff one of its set voxels is (a voxel no axis
      * separates lies in a cell no axis separates): the cell's own test is only a filter */
@@ -602,7 +651,9 @@ static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z) {
                 vc[2] = z + 0.5;
                 h->tests++;
                 if (alvis__fast_sep(h, vc, 0.5)) continue;
-                if (alvis__fast_inside(h, vc) || alvis__fast_touches(h, vc, 0.5)) return 1;
+                if (alvis__fast_inside(h, vc) || alvis__fast_certain(h, vc, 0.5) ||
+                    alvis__fast_touches(h, vc, 0.5))
+                    return 1;
             }
         }
     return 0;

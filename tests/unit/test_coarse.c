@@ -3,12 +3,19 @@
  * many random segments in a room, a thin-wall and a sphere scene; UNOCCLUDED is common in
  * the open room and saves fine steps. The fast pair test is never UNOCCLUDED where the
  * original (alvis_coarse_classify_pair_reference) is PARTIAL, on the test scenes and on
- * random scenes, and the cell-range entry point assembles the same classes. */
+ * random scenes, and the cell-range entry point assembles the same classes. The classes over
+ * whole scenes at 256 and 512 voxels (a sample of the masked cells at 512) are bit for bit
+ * those of the code before the hierarchical descent (coarse_old.h, kept verbatim). */
 #include "alvis_voxel.h"
 #include "harness.h"
 #include "scene_builder.h"
 
+#include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "coarse_old.h"
 
 #define RES 64
 static uint32_t fine_words[RES * RES * (RES / 32) * 2];
@@ -490,6 +497,108 @@ static void test_identity_spheres(void) {
     }
 }
 
+/* ---------------------------------------------------------------- against the old code */
+
+/* Classes of alvis_coarse_classify_range == those of the flat loop it replaced
+ * (old_coarse_classify_range), on a scene at `res` voxels, every `stride`-th masked cell (the
+ * others unmasked: both write PARTIAL), kx x ky clusters, the scene's lights plus a copy of
+ * light 0 moved and turned (a second light). Returns the differing pairs; *unocc = the
+ * UNOCCLUDED pairs, *pairs = the classified pairs. */
+static size_t old_vs_new(alvis_scene *sc, int res, int factor, int stride, int kx, int ky,
+                         size_t *unocc, size_t *pairs) {
+    size_t words = (size_t)res * (size_t)res * (size_t)((res + 31) / 32), cells, cw, k, un_old,
+           un_new, masked = 0, diff = 0;
+    uint32_t *fine = calloc(words, 4), *scratch = calloc(words, 4), *c_old, *c_new, clusters;
+    unsigned char solid[TSB_MAX_MESHES];
+    static unsigned char edge_scratch[1 << 20];
+    uint8_t *flags, *mask;
+    alvis_light lights[4];
+    alvis_voxel_grid g;
+    alvis_coarse_grid c;
+    uint32_t m, nl;
+    float eps;
+    *unocc = *pairs = 0;
+    if (!sc || !fine || !scratch) return 1;
+    for (m = 0; m < sc->mesh_count; m++) {
+        int closed = 0;
+        alvis_mesh_is_closed(sc, m, 1e-4f, edge_scratch, sizeof edge_scratch, &closed);
+        solid[m] = (unsigned char)closed;
+    }
+    if (alvis_voxel_grid_setup(sc->bounds_min, sc->bounds_max, res, fine, words, &g) != ALVIS_OK ||
+        alvis_voxelize_scene(&g, sc, solid, scratch, words) != ALVIS_OK)
+        return 1;
+    free(scratch);
+    nl = sc->light_count < 3 ? sc->light_count : 3;
+    memcpy(lights, sc->lights, nl * sizeof *lights);
+    lights[nl] = sc->lights[0]; /* moved and turned: edges swapped, the normal flipped */
+    for (k = 0; k < 3; k++) {
+        float t = lights[nl].edge_s[k];
+        lights[nl].origin[k] += 0.3f * lights[nl].edge_t[k] - 0.2f * lights[nl].normal[k];
+        lights[nl].edge_s[k] = lights[nl].edge_t[k];
+        lights[nl].edge_t[k] = t;
+        lights[nl].normal[k] = -lights[nl].normal[k];
+    }
+    nl++;
+    clusters = nl * (uint32_t)(kx * ky);
+    cells = alvis_coarse_cell_count(&g, factor);
+    flags = malloc(cells);
+    mask = malloc(cells);
+    cw = alvis_vis_class_words(cells, clusters);
+    c_old = malloc(cw * 4);
+    c_new = malloc(cw * 4);
+    if (!flags || !mask || !c_old || !c_new ||
+        alvis_coarse_build(&g, factor, flags, cells, &c) != ALVIS_OK)
+        return 1;
+    alvis_coarse_mask_near_occupied(&c, mask);
+    for (k = 0; k < cells; k++)
+        if (mask[k] && masked++ % (size_t)stride) mask[k] = 0;
+    for (k = 0; k < cells; k++) *pairs += mask[k] ? clusters : 0;
+    memset(c_old, 0x55, cw * 4);
+    memset(c_new, 0xaa, cw * 4);
+    eps = (float)ALVIS_VOXEL_OFFSET_CELLS * g.cell;
+    if (old_coarse_classify_range(&g, &c, lights, nl, kx, ky, eps, mask, 0, cells, c_old, cw,
+                                  &un_old) != ALVIS_OK ||
+        alvis_coarse_classify_range(&g, &c, lights, nl, kx, ky, eps, mask, 0, cells, c_new, cw,
+                                    &un_new) != ALVIS_OK)
+        return 1;
+    for (k = 0; k < cells * clusters; k++)
+        diff += alvis_vis_class_get(c_old, k) != alvis_vis_class_get(c_new, k);
+    *unocc = un_new;
+    if (un_old != un_new && !diff) diff = 1;
+    printf("  %d voxels, factor %d, %ux%u clusters x %u lights: %zu pairs, %.1f%% unoccluded, "
+           "%zu differ\n",
+           res, factor, (unsigned)kx, (unsigned)ky, (unsigned)nl, *pairs,
+           *pairs ? 100.0 * (double)un_new / (double)*pairs : 0.0, diff);
+    free(fine);
+    free(flags);
+    free(mask);
+    free(c_old);
+    free(c_new);
+    return diff;
+}
+
+static void test_classes_vs_old(void) {
+    static const struct {
+        int scene, res, factor, stride, kx, ky;
+    } runs[] = {
+        {0, 256, 4, 3, 4, 4}, {1, 256, 4, 2, 4, 4}, {2, 256, 4, 3, 4, 4}, {0, 256, 2, 17, 4, 4},
+        {1, 256, 8, 1, 3, 2}, {2, 256, 4, 23, 8, 8}, {0, 512, 4, 41, 4, 4}, {1, 512, 4, 29, 4, 4},
+        {2, 512, 8, 11, 4, 4}, {0, 128, 4, 1, 1, 1},
+    };
+    size_t i;
+    for (i = 0; i < sizeof runs / sizeof runs[0]; i++) {
+        size_t unocc, pairs;
+        alvis_scene *sc = runs[i].scene == 0 ? room_scene()
+                          : runs[i].scene == 1 ? wall_scene()
+                                               : sphere_scene();
+        CHECK(old_vs_new(sc, runs[i].res, runs[i].factor, runs[i].stride, runs[i].kx,
+                         runs[i].ky, &unocc, &pairs) == 0);
+        /* not a trivial agreement: both classes occur */
+        CHECK(pairs > 1000 || runs[i].kx == 1);
+        CHECK(unocc > 0 && unocc < pairs);
+    }
+}
+
 int main(void) {
     RUN(test_coarse_build);
     RUN(test_clusters);
@@ -501,5 +610,6 @@ int main(void) {
     RUN(test_fast_vs_reference_scenes);
     RUN(test_fast_vs_reference_random);
     RUN(test_classify_range);
+    RUN(test_classes_vs_old);
     TEST_MAIN_END();
 }

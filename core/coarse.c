@@ -695,7 +695,7 @@ static int alvis__walk_node(const alvis__walk *w, int L, int x, int y, int z) {
  * axes built, the reference's cell range (its hull's bounding box, a margin wider) in w */
 static void alvis__pair_setup(alvis__fast *h, alvis__walk *w, const alvis_voxel_grid *fine,
                               const alvis_coarse_grid *coarse, size_t c, const alvis_light *l,
-                              float s0, float t0, float s1, float t1, float eps) {
+                              float s0, float t0, float s1, float t1, float eps, int only) {
     double ss[2], tt[2], bmin[3], bmax[3], d[3], ax[3];
     int f = coarse->factor, k, i;
     int *C = w->C, *lo = w->lo, *hi = w->hi;
@@ -727,8 +727,10 @@ static void alvis__pair_setup(alvis__fast *h, alvis__walk *w, const alvis_voxel_
     h->det = h->g11 * h->g22 - h->g12 * h->g12;
     h->n = 0;
     h->tests = 0;
-    for (k = 0; k < 3; k++) alvis__fast_push(h, alvis__W[k], 0);
-    alvis__fast_push(h, h->nl, 0);
+    if (only < 0) {
+        for (k = 0; k < 3; k++) alvis__fast_push(h, alvis__W[k], 0);
+        alvis__fast_push(h, h->nl, 0);
+    }
     /* stage A: per rect edge the plane through it and the box corner farthest out along
      * the edge x (corner - box centre) axis, oriented away from the rectangle: a face of the
      * hull when the box is small against its distance (any choice is one of the reference's
@@ -737,6 +739,8 @@ static void alvis__pair_setup(alvis__fast *h, alvis__walk *w, const alvis_voxel_
         int dir_t = i & 1, q = i >> 1, r = alvis__edge_corner(dir_t, q), j = 0;
         double out[3], sgn;
         const double *dir = dir_t ? h->et : h->es, *across = dir_t ? h->es : h->et;
+        h->aidx[i] = -1;
+        if (only >= 0 && dir_t != only) continue; /* a strip's planes only */
         for (k = 0; k < 3; k++) d[k] = h->rp[r][k] - h->bc[k];
         alvis__cross(dir, d, out);
         /* the rectangle spans from this edge towards +-across: out points the other way */
@@ -786,7 +790,7 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
     alvis__walk w;
     alvis__pyr flat;
     int partial;
-    alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps);
+    alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps, -1);
     if (!pyr) {
         alvis__pyr_layout(coarse, 0, &flat);
         pyr = &flat;
@@ -923,7 +927,7 @@ static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coar
     alvis__walk w;
     int cx, cy, k, i, q, pass, ring_n = 0;
     uint32_t all = 0, undecided;
-    alvis__pair_setup(&h, &w, fine, coarse, c, l, 0.0f, 0.0f, 1.0f, 1.0f, eps);
+    alvis__pair_setup(&h, &w, fine, coarse, c, l, 0.0f, 0.0f, 1.0f, 1.0f, eps, -1);
     alvis__plane_get(&h, 3, &S->nl);
     /* a cell wholly in front of the light: every cluster's normal interval starts at the
      * rectangle, so the cells front leaves out are the normal axis's to separate */
@@ -944,13 +948,13 @@ static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coar
     S->overflow = 0;
     for (cy = 0; cy < ky; cy++) {
         alvis__pair_setup(&h, &w, fine, coarse, c, l, 0.0f, (float)cy / (float)ky, 1.0f,
-                          (float)(cy + 1) / (float)ky, eps);
+                          (float)(cy + 1) / (float)ky, eps, 0);
         S->nrow[cy] = alvis__strip_planes(&h, 0, S->row[cy]);
         S->rowbits[cy] = (uint32_t)((1u << kx) - 1u) << (cy * kx);
     }
     for (cx = 0; cx < kx; cx++) {
         alvis__pair_setup(&h, &w, fine, coarse, c, l, (float)cx / (float)kx, 0.0f,
-                          (float)(cx + 1) / (float)kx, 1.0f, eps);
+                          (float)(cx + 1) / (float)kx, 1.0f, eps, 1);
         S->ncol[cx] = alvis__strip_planes(&h, 1, S->col[cx]);
         S->colbits[cx] = 0;
         for (cy = 0; cy < ky; cy++) S->colbits[cx] |= 1u << (cy * kx + cx);
@@ -999,8 +1003,11 @@ static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coar
                     undecided &= ~(1u << q);
                     continue;
                 }
-                alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps);
-                for (i = first; i < last && !partial; i++) {
+                for (i = first; i < last && !((S->mask[i] >> q) & 1u); i++) {
+                }
+                if (i == last) continue; /* no candidate: nothing to set up */
+                alvis__pair_setup(&h, &w, fine, coarse, c, l, s0, t0, s1, t1, eps, -1);
+                for (; i < last && !partial; i++) {
                     uint32_t ci = S->cell[i];
                     if (!((S->mask[i] >> q) & 1u)) continue;
                     partial = alvis__walk_cell(&w, (int)(ci % (uint32_t)coarse->res[0]),
@@ -1025,7 +1032,7 @@ static void alvis__light_plane(const alvis_voxel_grid *fine, const alvis_coarse_
     alvis__fast h;
     alvis__walk w;
     int i;
-    alvis__pair_setup(&h, &w, fine, coarse, 0, l, 0.0f, 0.0f, 1.0f, 1.0f, eps);
+    alvis__pair_setup(&h, &w, fine, coarse, 0, l, 0.0f, 0.0f, 1.0f, 1.0f, eps, -1);
     alvis__plane_get(&h, 3, dest);
     dest->lo = 1e300;
     for (i = 0; i < h.nr; i++) {

@@ -274,9 +274,12 @@ unsigned alvis_coarse_classify_pair_reference(const alvis_voxel_grid *fine,
  * a candidate survives every axis built so far. Every interval is widened by
  * ALVIS__FAST_MARGIN, far above the double rounding of coordinates <= 2^10 fine units, so a
  * rejection here implies the reference's: never UNOCCLUDED where the reference is PARTIAL.
- * Candidates come from an occupancy bitmap of blocks of coarse cells (a block is rejected as
- * a whole by stage A), and a voxel whose centre lies on a segment from the box centre to the
- * pushed rectangle is inside the hull (PARTIAL without the B axes). */
+ * A pair is PARTIAL iff some candidate is a witness: an ALL cell, or a set voxel, outside the
+ * near block and inside the reference's cell range, that no axis of the whole set separates
+ * (a voxel or cell centred on a segment from the box centre to the pushed rectangle, or that a
+ * segment from the box to the rectangle passes through, is one without the B axes). That
+ * verdict does not depend on the order candidates are visited in, nor on which axes are built
+ * when, so everything below only chooses an order and prunes with margins. */
 
 #define ALVIS__FAST_MARGIN 1e-7
 
@@ -633,8 +636,9 @@ static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z) {
         return alvis__fast_inside(h, cc) || alvis__fast_certain(h, cc, 0.5 * f) ||
                alvis__fast_touches(h, cc, 0.5 * f);
     }
-    /* a cell with empty voxels is a witness iff one of its set voxels is (a voxel no axis
-     * separates lies in a cell no axis separates): the cell's own test is only a filter */
+    /* a cell with empty voxels is a witness iff no axis separates it and one of its set
+     * voxels: the voxels first (a voxel no axis separates lies in a cell no axis separates,
+     * but for a tie within rounding), then the cell once, for the voxel found */
     if (alvis__node_sep(h, cc, 0.5 * f)) return 0;
     x1 = X * f + f < fine->res[0] ? X * f + f : fine->res[0];
     y1 = Y * f + f < fine->res[1] ? Y * f + f : fine->res[1];
@@ -653,7 +657,8 @@ static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z) {
                 if (alvis__fast_sep(h, vc, 0.5)) continue;
                 if (alvis__fast_inside(h, vc) || alvis__fast_certain(h, vc, 0.5) ||
                     alvis__fast_touches(h, vc, 0.5))
-                    return 1;
+                    return !alvis__fast_sep(h, cc, 0.5 * f) &&
+                           alvis__fast_touches(h, cc, 0.5 * f);
             }
         }
     return 0;

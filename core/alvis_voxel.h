@@ -266,8 +266,8 @@ alvis_status alvis_coarse_classify(const alvis_voxel_grid *fine, const alvis_coa
  * at cells c where c * cluster_count is a multiple of 16. Builds per call (O(cells) each) an
  * occupancy pyramid of the coarse cells and, per one-sided light, one without the cells
  * behind the light, and descends it once per (cell, light) for all its clusters (up to 8 x 8
- * and 32 clusters; more: per cluster): about 56 KiB of stack. The classes are those of the
- * flat loop over the hull's bounding box it replaced (tests/unit/coarse_old.h), bit for bit.
+ * and 32 clusters; more: per cluster): about 64 KiB of stack (34 before). The classes are the
+ * flat loop's over the hull's bounding box it replaced (tests/unit/coarse_old.h), bit for bit.
  * ALVIS_E_ARGUMENT also when cell_begin > cell_end or cell_end > cell_count; an empty range
  * writes nothing. */
 alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,

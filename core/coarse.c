@@ -445,7 +445,7 @@ static int alvis__near(const int C[3], int X, int Y, int Z) {
  * cells themselves get the flat loop's tests, so the classes are the flat loop's bit for bit
  * (tests/unit/test_coarse.c checks it against a copy of that loop). */
 
-#define ALVIS__PYR_BYTES 16384   /* stack bitmap of classify_range: 2^17 nodes over all levels */
+#define ALVIS__PYR_BYTES 12288 /* a stack bitmap of classify_range: 98304 nodes over all levels */
 #define ALVIS__PYR_LEVELS 16
 #define ALVIS__NODE_MARGIN 1e-9
 
@@ -818,7 +818,7 @@ static unsigned alvis__pair_fast(const alvis_voxel_grid *fine, const alvis_coars
  * near-first order, are then the candidates of each cluster's flat-loop tests. */
 
 #define ALVIS__RING 3         /* the probe's rings around C */
-#define ALVIS__SHARE_CAP 2048 /* candidate cells of one descent (more: per-cluster descents) */
+#define ALVIS__SHARE_CAP 1024 /* candidate cells of one descent (more: per-cluster descents) */
 #define ALVIS__SHARE_K 8      /* clusters per side the shared descent takes (masks of 32 bits) */
 
 typedef struct alvis__share {
@@ -1032,16 +1032,25 @@ static void alvis__classify_light(const alvis_voxel_grid *fine, const alvis_coar
 
 /* The light's normal axis (as the fast test builds it) with lo = the lowest projection of its
  * pushed rectangle less the margin: the normal interval's low end for a cell in front */
-static void alvis__light_plane(const alvis_voxel_grid *fine, const alvis_coarse_grid *coarse,
-                               const alvis_light *l, float eps, alvis__plane *dest) {
-    alvis__fast h;
-    alvis__walk w;
-    int i;
-    alvis__pair_setup(&h, &w, fine, coarse, 0, l, 0.0f, 0.0f, 1.0f, 1.0f, eps, -1);
-    alvis__plane_get(&h, 3, dest);
+static void alvis__light_plane(const alvis_voxel_grid *fine, const alvis_light *l, float eps,
+                               alvis__plane *dest) {
+    double O[3], es[3], et[3], nl[3], e = (double)eps * fine->inv_cell, len;
+    int i, k;
+    for (k = 0; k < 3; k++) { /* as alvis__pair_setup and alvis__fast_push compute them */
+        O[k] = ((double)l->origin[k] - (double)fine->origin[k]) * fine->inv_cell;
+        es[k] = (double)l->edge_s[k] * fine->inv_cell;
+        et[k] = (double)l->edge_t[k] * fine->inv_cell;
+        nl[k] = (double)l->normal[k];
+    }
+    len = fabs(nl[0]) + fabs(nl[1]) + fabs(nl[2]);
+    for (k = 0; k < 3; k++) dest->ax[k] = len > 0 ? nl[k] / len : 0.0;
     dest->lo = 1e300;
-    for (i = 0; i < h.nr; i++) {
-        double q = alvis__dot(dest->ax, h.rp[i]);
+    dest->hi = -1e300;
+    for (i = 0; i < (l->two_sided ? 8 : 4); i++) {
+        double side = i < 4 ? e : -e, p[3], q;
+        for (k = 0; k < 3; k++)
+            p[k] = O[k] + (double)(i & 1) * es[k] + (double)((i >> 1) & 1) * et[k] + side * nl[k];
+        q = alvis__dot(dest->ax, p);
         if (q < dest->lo) dest->lo = q;
     }
     dest->lo -= ALVIS__FAST_MARGIN;
@@ -1093,7 +1102,7 @@ alvis_status alvis_coarse_classify_range(const alvis_voxel_grid *fine,
     for (li = 0; li < light_count; li++) {
         int one = share && !lights[li].two_sided;
         if (one) {
-            alvis__light_plane(fine, coarse, &lights[li], eps, &behind);
+            alvis__light_plane(fine, &lights[li], eps, &behind);
             alvis__pyr_build(coarse, fbits, sizeof fbits, &behind, &front);
         }
         for (c = cell_begin; c < cell_end; c++) {

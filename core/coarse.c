@@ -639,7 +639,7 @@ static int alvis__walk_cell(const alvis__walk *w, int X, int Y, int Z) {
     /* a cell with empty voxels is a witness iff no axis separates it and one of its set
      * voxels: the voxels first (a voxel no axis separates lies in a cell no axis separates,
      * but for a tie within rounding), then the cell once, for the voxel found */
-    if (alvis__node_sep(h, cc, 0.5 * f)) return 0;
+    if (alvis__fast_sep(h, cc, 0.5 * f)) return 0; /* the axes built so far, as the old loop */
     x1 = X * f + f < fine->res[0] ? X * f + f : fine->res[0];
     y1 = Y * f + f < fine->res[1] ? Y * f + f : fine->res[1];
     for (y = Y * f; y < y1; y++)

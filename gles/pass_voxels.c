@@ -195,6 +195,19 @@ typedef struct range_job {
     alvis_status st;
 } range_job;
 
+/* A worker with a stack of its own size: core's classification keeps ~64 KiB of pyramids and
+ * candidate lists on the stack (core/coarse.c), more than some libcs' default thread stack
+ * (musl: 128 KiB, with the rest of the call chain). 1 if started. */
+static int spawn(pthread_t *th, void *(*fn)(void *), void *arg) {
+    pthread_attr_t a;
+    int ok;
+    if (pthread_attr_init(&a) != 0) return 0;
+    pthread_attr_setstacksize(&a, (size_t)1 << 20);
+    ok = pthread_create(th, &a, fn, arg) == 0;
+    pthread_attr_destroy(&a);
+    return ok;
+}
+
 static int cancelled(classify_job *j) {
     pthread_mutex_lock(&j->mu);
     int c = j->cancel;
@@ -251,7 +264,7 @@ static void *classify_run(void *arg) {
             q[i].unocc = 0;
             q[i].st = ALVIS_OK;
             prev = end;
-            started[i] = i > 0 && pthread_create(&th[i], NULL, range_run, &q[i]) == 0;
+            started[i] = i > 0 && spawn(&th[i], range_run, &q[i]);
         }
         for (int i = 0; i < jobs; i++)
             if (!started[i]) range_run(&q[i]);
@@ -380,7 +393,7 @@ alvis_status alvis_gles__classify(alvis_renderer *r, int wait) {
     j->grid.word_capacity = r->vox.grid.word_count;
     r->vox.job = j;
     j->background = !wait;
-    j->threaded = !wait && pthread_create(&j->th, NULL, classify_run, j) == 0;
+    j->threaded = !wait && spawn(&j->th, classify_run, j);
     if (!j->threaded) classify_run(j);
     if (!wait) return ALVIS_OK;
     alvis_status st = alvis_gles__classify_poll(r);

@@ -581,9 +581,11 @@ static void test_classes_vs_old(void) {
     static const struct {
         int scene, res, factor, stride, kx, ky;
     } runs[] = {
-        {0, 256, 4, 3, 4, 4}, {1, 256, 4, 2, 4, 4}, {2, 256, 4, 3, 4, 4}, {0, 256, 2, 17, 4, 4},
-        {1, 256, 8, 1, 3, 2}, {2, 256, 4, 23, 8, 8}, {0, 512, 4, 41, 4, 4}, {1, 512, 4, 29, 4, 4},
-        {2, 512, 8, 11, 4, 4}, {0, 128, 4, 1, 1, 1},
+        /* strides: every Nth masked cell (the old loop is slow: a stride fit for make test,
+         * and for make check-asan's unoptimized build) */
+        {0, 256, 4, 5, 4, 4}, {1, 256, 4, 4, 4, 4}, {2, 256, 4, 5, 4, 4}, {0, 256, 2, 29, 4, 4},
+        {1, 256, 8, 1, 3, 2}, {2, 256, 4, 37, 8, 8}, {0, 512, 4, 97, 4, 4}, {1, 512, 4, 67, 4, 4},
+        {2, 512, 8, 23, 4, 4}, {0, 128, 4, 1, 1, 1},
     };
     size_t i;
     for (i = 0; i < sizeof runs / sizeof runs[0]; i++) {

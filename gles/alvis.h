@@ -284,6 +284,9 @@ typedef enum alvis_memory_item_id {
 #define ALVIS_MEMORY_DROPPED_FLOAT_TARGETS 0x8u /* RGBA16F instead of RGBA32F (targets auto) */
 #define ALVIS_MEMORY_DROPPED_INCREMENTAL 0x10u /* no incremental re-march: a frame whose meshes
                                                   moved marches every pair */
+#define ALVIS_MEMORY_DROPPED_VOXEL_RES 0x20u /* the voxel grid at a lower resolution than
+                                                desc.voxel_res (voxel_res says which): the last
+                                                step before refusing; visibility is coarser */
 
 typedef struct alvis_memory_item {
     const char *name;
@@ -304,6 +307,14 @@ typedef struct alvis_memory_plan {
     double bytes_per_pixel; /* bytes / (width * height) */
     unsigned dropped;       /* ALVIS_MEMORY_DROPPED_* */
     int fits;               /* bytes + scene_bytes <= budget (or no budget) */
+    int voxel_res;          /* the voxel grid's resolution (along the scene's longest axis)
+                               planned: desc's, or lower (ALVIS_MEMORY_DROPPED_VOXEL_RES); 0
+                               without a grid or a scene */
+    uint64_t voxel_bytes;   /* the grid at voxel_res, its static copy and its occupancy levels
+                               (part of scene_bytes) */
+    int gather_passes;      /* the gather's passes at voxel_res (the VPLs a pixel over the march
+                               bound); targets auto takes RGBA32F from
+                               ALVIS_GATHER_PASSES_FLOAT passes */
     alvis_memory_item item[ALVIS_MEMORY_ITEM_COUNT];
 } alvis_memory_plan;
 
@@ -315,6 +326,21 @@ typedef struct alvis_memory_plan {
  * planned as HALF (a driver that renders RGBA16F). ALVIS_E_ARGUMENT on a size < 1. */
 alvis_status alvis_renderer_plan_bytes(const alvis_renderer_desc *desc, int width, int height,
                                        int lights, alvis_memory_plan *dest);
+/* The same plan for a scene, before create and without GL: its lights (as above: square, equal
+ * power) and its voxel grid from its bounds (the grid, the static meshes' copy where a mesh is
+ * dynamic, the occupancy levels), which count against desc.gpu_budget as in the renderer; when
+ * even every cache dropped is over, the grid is lowered in steps of ALVIS_VOXEL_RES_BUDGET_STEP
+ * down to ALVIS_VOXEL_RES_BUDGET_MIN (voxel_res, ALVIS_MEMORY_DROPPED_VOXEL_RES) before
+ * refusing. scene_bytes is the grid's alone (the scene's geometry, images and light textures,
+ * the renderer's rest of it, are not known here). */
+alvis_status alvis_renderer_plan_scene(const alvis_renderer_desc *desc, int width, int height,
+                                       const alvis_scene *scene, alvis_memory_plan *dest);
+/* the budget's grid steps (alvis_renderer_plan_scene) */
+#define ALVIS_VOXEL_RES_BUDGET_STEP 32
+#define ALVIS_VOXEL_RES_BUDGET_MIN 128
+/* targets auto: RGBA32F for a gather of this many passes or more (their sum by half-float
+ * blending drifts low; doc/design-notes.md), RGBA16F below */
+#define ALVIS_GATHER_PASSES_FLOAT 8
 /* The plan the last render() followed (exact counts, what was dropped), with the scene's
  * bytes as held now: alvis_renderer_gpu_bytes = bytes + scene_bytes. The budget decision
  * counts the scene as held after the frame's voxelization; the coarse classes, built a few

@@ -172,6 +172,19 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
     if (st != ALVIS_OK) return st;
     s.vpls = (uint32_t)r->vpl.total;
     alvis_gles__mark(r, timing, &t, &s.ms_light);
+    /* the size's plan with this frame's counts and the scene's buffers, before the grid is
+     * made: the budget's last step lowers the grid's resolution; a refusal leaves the grid
+     * and the targets as they were */
+    st = alvis_gles__memory_decide(r, w, h);
+    if (st != ALVIS_OK) return st;
+    if (in.visibility && r->mem.voxel_res && r->mem.voxel_res != alvis_gles__grid_res(r)) {
+        /* another resolution (the budget lowered it, or gave it back): every occluder
+         * voxelized again, and the visibility cache (of the old grid) stale */
+        r->vox.static_valid = 0;
+        r->st.vis_valid = 0;
+        plan.voxelize = ALVIS_GLES_VOX_ALL;
+    }
+    if (in.visibility && r->mem.voxel_res) r->vox.res = r->mem.voxel_res;
     if (plan.voxelize != ALVIS_GLES_VOX_NONE) {
         st = alvis_gles__voxelize(r, plan.voxelize, &s.triangles_voxelized);
         if (st != ALVIS_OK) return st;
@@ -183,9 +196,6 @@ alvis_status alvis_gles__render(alvis_renderer *r, unsigned int framebuffer, int
         s.voxelized = 1;
     }
     alvis_gles__mark(r, timing, &t, &s.ms_voxelize);
-    /* the size's plan with this frame's counts and the scene's buffers (voxels included) */
-    st = alvis_gles__memory_decide(r, w, h);
-    if (st != ALVIS_OK) return st;
     int created = 0;
     st = alvis_gles__targets_ensure(r, w, h, &created);
     if (st != ALVIS_OK) return st;

@@ -3,6 +3,7 @@
  * decides on it, so the query before create and the allocation cannot disagree. GL-free. */
 #include <string.h>
 
+#include "alvis_voxel.h"
 #include "alvis_vpl.h"
 #include "memplan.h"
 #include "validate.h"
@@ -53,6 +54,22 @@ void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
     alvis_gles__apply_filter(d, &p); /* API hook: desc.filter or the deprecated flags */
     if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;
     *dest = p;
+}
+
+int alvis_gles_voxel_levels_wanted(unsigned flags, int voxel_res, int vpls_per_subset) {
+    if (flags & ALVIS_FLAG_FINE_MARCH) return 0;
+    if (flags & ALVIS_FLAG_HIER_MARCH) return ALVIS_VOXEL_HIER_LEVELS_DEFAULT;
+    if (voxel_res < ALVIS_GLES_LEVELS_MIN_RES) return 0;
+    /* The levels double the march's worst case (march_bound), so the gather's passes hold half
+     * the VPLs: where that adds a pass, a static frame can no longer write the visibility cache
+     * (it caches single-pass gathers only) and every frame marches again (the high preset, 32
+     * VPLs a subset at 384 voxels: 2400 against ~180 ms a static 640x360 frame). Take them only
+     * where the pass count stays. The grid's sum of resolutions is at most 3 (res + 31) + 3. */
+    int fine = 3 * (voxel_res + 31) + 3, m = vpls_per_subset > 0 ? vpls_per_subset : 1;
+    int pp_fine = ALVIS_GLES_GATHER_LOOP_BUDGET / (fine + 32);
+    int pp_hier = ALVIS_GLES_GATHER_LOOP_BUDGET / (2 * fine + 32);
+    if (pp_hier < 1 || (m + pp_hier - 1) / pp_hier > (m + pp_fine - 1) / pp_fine) return 0;
+    return ALVIS_VOXEL_HIER_LEVELS_DEFAULT;
 }
 
 static uint64_t texels(int w, int h) { return (uint64_t)w * (uint64_t)h; }
@@ -135,11 +152,58 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
 }
 
 static int over(const alvis_gles_mem_input *in, const alvis_memory_plan *m) {
-    return in->budget && sum(m, 1) + in->scene_bytes > in->budget;
+    return in->budget && sum(m, 1) + m->scene_bytes > in->budget;
 }
 
-void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
-    plan_items(in, in->half, m);
+uint64_t alvis_gles__voxel_bytes(const float lo[3], const float hi[3], int res, int copies,
+                                 int levels, int *res_sum) {
+    alvis_voxel_grid g;
+    *res_sum = 0;
+    /* as pass_voxels.c allocates: the grid's words (twice with dynamic meshes: the static
+     * meshes' copy), and the levels' buffer, a copy of the grid then the levels
+     * (pass_voxel_levels.c) */
+    if (res <= 0 || alvis_voxel_grid_setup(lo, hi, res, NULL, 0, &g) != ALVIS_E_CAPACITY) return 0;
+    *res_sum = g.res[0] + g.res[1] + g.res[2];
+    uint64_t b = (uint64_t)g.word_count * 4u * (copies > 1 ? 2u : 1u);
+    if (levels > 0) {
+        alvis_voxel_hier hl;
+        size_t hw = alvis_voxel_hier_layout(&g, levels, &hl);
+        if (hw) b += ((uint64_t)hw + (uint64_t)g.word_count) * 4u;
+    }
+    return b;
+}
+
+int alvis_gles__gather_pass_count(int most, int march_bound) {
+    /* pass_gather.c: a pass holds ALVIS_GLES_GATHER_LOOP_BUDGET iterations, a VPL a march and
+     * 32 for the rest of its loop */
+    int m = most > 1 ? most : 1, pp = ALVIS_GLES_GATHER_LOOP_BUDGET / (march_bound + 32);
+    if (pp < 1) pp = 1;
+    return (m + pp - 1) / pp;
+}
+
+/* The plan with the grid at res: the items (the targets' format by the gather's passes at
+ * that grid), then the budget's drops. */
+static void plan_at(const alvis_gles_mem_input *in, int res, alvis_memory_plan *m) {
+    int rs = 0;
+    uint64_t vb = 0;
+    if (res > 0) {
+        float lo[3], hi[3];
+        memcpy(lo, in->vox_min, sizeof lo);
+        memcpy(hi, in->vox_max, sizeof hi);
+        if (in->vox_bounds) in->vox_bounds(in->vox_ctx, res, lo, hi);
+        vb = alvis_gles__voxel_bytes(lo, hi, res, in->vox_copies, in->vox_levels, &rs);
+    }
+    /* alvis_gles_voxel_levels_march_bound: res sum + 3 a fine march, twice over the levels */
+    int bound = rs > 0 ? (rs + 3) * (in->vox_levels > 0 ? 2 : 1) : 1;
+    int passes = alvis_gles__gather_pass_count(in->most, bound);
+    /* targets auto: many passes summed by half-float blending drift low; RGBA32F there */
+    int half = in->half && !(in->auto_float && passes >= ALVIS_GATHER_PASSES_FLOAT);
+    if (in->vox_unknown) vb = 0;
+    plan_items(in, half, m);
+    m->voxel_res = rs > 0 ? res : 0;
+    m->voxel_bytes = vb;
+    m->scene_bytes = in->scene_bytes + vb;
+    m->gather_passes = passes;
     /* over the budget: the F factors first (F is then summed every frame), then the
      * incremental re-march's copies (a frame whose meshes moved marches every pair), then the
      * rest of the visibility cache where it has more (kept factors, refinement's second bits:
@@ -160,12 +224,16 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
         m->dropped |= ALVIS_MEMORY_DROPPED_VIS_CACHE;
     }
     if (over(in, m)) drop(m, ALVIS_MEMORY_F_LIST);
-    if (over(in, m) && !in->half && in->half_ok) {
+    if (over(in, m) && !half && in->half_ok) {
         alvis_memory_plan f = *m;
         plan_items(in, 1, m);
         for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++)
             if (f.item[i].dropped) drop(m, (alvis_memory_item_id)i);
         m->dropped = f.dropped | ALVIS_MEMORY_DROPPED_FLOAT_TARGETS;
+        m->voxel_res = f.voxel_res;
+        m->voxel_bytes = f.voxel_bytes;
+        m->scene_bytes = f.scene_bytes;
+        m->gather_passes = f.gather_passes;
     }
     if (m->item[ALVIS_MEMORY_F_FACTORS].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_F_FACTORS;
     if (m->item[ALVIS_MEMORY_GBUFFER_PREV].dropped) m->dropped |= ALVIS_MEMORY_DROPPED_INCREMENTAL;
@@ -173,7 +241,21 @@ void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
     m->bytes = sum(m, 1);
     m->required = sum(m, 0);
     m->bytes_per_pixel = (double)m->bytes / (double)texels(in->w, in->h);
-    m->fits = !in->budget || m->bytes + in->scene_bytes <= in->budget;
+    m->fits = !in->budget || m->bytes + m->scene_bytes <= in->budget;
+}
+
+void alvis_gles__memplan(const alvis_gles_mem_input *in, alvis_memory_plan *m) {
+    plan_at(in, in->vox_res, m);
+    if (m->fits || in->vox_unknown || in->vox_res <= ALVIS_VOXEL_RES_BUDGET_MIN) return;
+    /* the last step before refusing: the largest grid (in steps of
+     * ALVIS_VOXEL_RES_BUDGET_STEP, down to ALVIS_VOXEL_RES_BUDGET_MIN) at which the sequence
+     * above fits; visibility is then coarser (an occluder thinner than a cell may be missed) */
+    int res = (in->vox_res - 1) / ALVIS_VOXEL_RES_BUDGET_STEP * ALVIS_VOXEL_RES_BUDGET_STEP;
+    for (; res >= ALVIS_VOXEL_RES_BUDGET_MIN; res -= ALVIS_VOXEL_RES_BUDGET_STEP) {
+        plan_at(in, res, m);
+        if (m->fits) break;
+    }
+    if (m->voxel_res) m->dropped |= ALVIS_MEMORY_DROPPED_VOXEL_RES;
 }
 
 /* The VPL stratification of a light of sides ls x lt: the same search as core/vpl.c's
@@ -217,9 +299,11 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     int subsets = p->tile_w * p->tile_h > 0 ? p->tile_w * p->tile_h : 1;
     in->w = w;
     in->h = h;
-    /* targets auto: RGBA16F where the driver renders them (assumed here), as create takes */
+    /* targets auto: RGBA16F where the driver renders them, RGBA32F for a gather of many passes
+     * (a driver with both and float blending assumed here), as the renderer takes */
     in->half = d->targets != ALVIS_TARGETS_FLOAT;
     in->half_ok = d->targets == ALVIS_TARGETS_AUTO;
+    in->auto_float = d->targets == ALVIS_TARGETS_AUTO;
     in->lights = lights > 0 ? lights : 1;
     in->most = in->most_bound = (p->vpl_budget + subsets - 1) / subsets;
     /* the lights share the budget (alvis_vpl_share_budget): equal powers, equal shares (the
@@ -240,6 +324,15 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     in->list = 1; /* a driver without fragment storage buffers evaluates F in the filter */
     in->keep_factors = in->vis_cache && (d->flags & ALVIS_FLAG_KEEP_FACTORS);
     in->budget = d->gpu_budget;
+    /* the grid: without a scene its bytes are unknown (not counted), its passes a cube's */
+    if (p->visibility == ALVIS_VISIBILITY_VOXEL) {
+        in->vox_res = p->voxel_res;
+        in->vox_max[0] = in->vox_max[1] = in->vox_max[2] = 1.0f;
+        in->vox_copies = 1;
+        in->vox_levels = alvis_gles_voxel_levels_wanted(d->flags, p->voxel_res, in->most_bound);
+        if (in->vox_levels > ALVIS_VOXEL_HIER_LEVELS_MAX) in->vox_levels = ALVIS_VOXEL_HIER_LEVELS_MAX;
+    }
+    in->vox_unknown = 1;
 }
 
 int alvis_gles__vis_cache_enabled(const alvis_renderer_desc *d, const alvis_render_params *p) {
@@ -257,6 +350,28 @@ alvis_status alvis_renderer_plan_bytes(const alvis_renderer_desc *d, int w, int 
     if (w < 1 || h < 1 || lights < 0) return ALVIS_E_ARGUMENT;
     alvis_gles_mem_input in;
     alvis_gles__mem_input_from_desc(d, w, h, lights, &in);
+    alvis_gles__memplan(&in, dest);
+    return ALVIS_OK;
+}
+
+alvis_status alvis_renderer_plan_scene(const alvis_renderer_desc *d, int w, int h,
+                                       const alvis_scene *s, alvis_memory_plan *dest) {
+    if (!dest) return ALVIS_E_ARGUMENT;
+    memset(dest, 0, sizeof *dest);
+    if (w < 1 || h < 1 || !s) return ALVIS_E_ARGUMENT;
+    alvis_gles_mem_input in;
+    alvis_gles__mem_input_from_desc(d, w, h, (int)s->light_count, &in);
+    /* the renderer's grid at set_scene: the scene's bounds (pass_voxels.c grows them only for
+     * a dynamic mesh moved outside), with the static meshes' copy where a mesh is dynamic */
+    in.vox_unknown = 0;
+    memcpy(in.vox_min, s->bounds_min, sizeof in.vox_min);
+    memcpy(in.vox_max, s->bounds_max, sizeof in.vox_max);
+    for (uint32_t m = 0; m < s->mesh_count; m++) {
+        int mat = s->meshes[m].material;
+        int emissive = mat >= 0 && (uint32_t)mat < s->material_count &&
+                       alvis_material_is_emissive(&s->materials[mat]);
+        if (s->meshes[m].dynamic && !emissive) in.vox_copies = 2;
+    }
     alvis_gles__memplan(&in, dest);
     return ALVIS_OK;
 }

@@ -48,6 +48,8 @@ alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
                                     "or EXT_color_buffer_half_float)");
         r->tg.half = f.color_half;
         r->tg.half_ok = f.color_half;
+        r->tg.auto_float = f.color_half && full; /* many gather passes: RGBA32F (memplan.c) */
+        r->tg.prog_half = r->tg.half;
         return ALVIS_OK;
     case ALVIS_TARGETS_FLOAT:
         if (!full)
@@ -55,14 +57,14 @@ alvis_status alvis_gles__targets_choose(alvis_renderer *r) {
                                     "gles: RGBA32F targets with blending are not supported (%s "
                                     "missing); use targets half or auto",
                                     f.color_float ? "EXT_float_blend" : "EXT_color_buffer_float");
-        r->tg.half = 0;
+        r->tg.half = r->tg.prog_half = 0;
         return ALVIS_OK;
     case ALVIS_TARGETS_HALF:
         if (!f.color_half)
             return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
                                     "gles: RGBA16F targets are not supported (needs "
                                     "EXT_color_buffer_half_float)");
-        r->tg.half = 1;
+        r->tg.half = r->tg.prog_half = 1;
         return ALVIS_OK;
     default:
         return alvis_gles__fail(r, ALVIS_E_ARGUMENT, "gles: desc.targets %d unknown",
@@ -96,8 +98,9 @@ static unsigned vis_format(const alvis_renderer *r) {
     return alvis_gles__vis_bits_format(r->ga.vis_cache, vis_most_bound(r));
 }
 
-/* This frame's plan (the VPLs are selected: exact counts) against desc.gpu_budget: what to
- * drop, or ALVIS_E_LIMIT before anything of the size is allocated. */
+/* This frame's plan (the VPLs are selected: exact counts) against desc.gpu_budget, before the
+ * voxel grid is made: what to drop, the grid's resolution, or ALVIS_E_LIMIT before anything of
+ * the size (or a new grid) is allocated. */
 alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     alvis_gles_mem_input in;
     memset(&in, 0, sizeof in);
@@ -106,6 +109,7 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     in.h = h;
     in.half = r->tg.half;
     in.half_ok = r->tg.half_ok;
+    in.auto_float = r->desc.targets == ALVIS_TARGETS_AUTO && r->tg.auto_float;
     in.lights = (int)r->sc.light_count;
     int per_pass = 1, merged = 0;
     alvis_gles__gather_passes(r, &in.most, &per_pass);
@@ -118,17 +122,26 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     in.refine = r->ga.refine_steps > 0;
     in.incremental = ALVIS_GLES_INCREMENTAL(r);
     in.list = r->prog[ALVIS_GLES_P_FILTER_LIST].id != 0;
-    in.scene_bytes = scene_bytes(r);
+    in.scene_bytes = scene_bytes(r) - r->vox.bytes; /* the grid: planned here */
     in.budget = r->desc.gpu_budget;
-    alvis_gles__memplan(&in, &r->mem);
-    if (!r->mem.fits)
+    if (r->p.visibility == ALVIS_VISIBILITY_VOXEL) {
+        in.vox_res = r->p.voxel_res;
+        in.vox_bounds = alvis_gles__grid_bounds;
+        in.vox_ctx = r;
+        in.vox_copies = r->sc.occluder_count > r->sc.occluder_static ? 2 : 1;
+        in.vox_levels = r->vox.levels.prog ? r->vox.levels.levels : 0;
+    }
+    alvis_memory_plan m;
+    alvis_gles__memplan(&in, &m);
+    if (!m.fits) /* r->mem stays the last frame's: nothing of this one was made */
         return alvis_gles__fail(r, ALVIS_E_LIMIT,
                                 "gles: %dx%d needs %llu bytes of GPU memory (%llu for the size "
-                                "with every cache dropped, %llu for the scene), over the GPU "
-                                "budget of %llu",
-                                w, h, (unsigned long long)(r->mem.required + in.scene_bytes),
-                                (unsigned long long)r->mem.required,
-                                (unsigned long long)in.scene_bytes, (unsigned long long)in.budget);
+                                "with every cache dropped, %llu for the scene with the voxel "
+                                "grid at %d), over the GPU budget of %llu",
+                                w, h, (unsigned long long)(m.required + m.scene_bytes),
+                                (unsigned long long)m.required, (unsigned long long)m.scene_bytes,
+                                m.voxel_res, (unsigned long long)in.budget);
+    r->mem = m;
     if (r->mem.dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE) alvis_gles__gather_free(r);
     return ALVIS_OK;
 }
@@ -240,6 +253,13 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
     }
     *created = 1; /* nothing drawn into them yet: no G-buffer, no visibility cache */
     alvis_gles__free_targets(r);
+    /* the program that writes the output as an image is built for its format */
+    int half = r->mem.item[ALVIS_MEMORY_OUTPUT].format == ALVIS_GLES_FMT_RGBA16F;
+    if (half != r->tg.prog_half) {
+        r->tg.prog_half = half;
+        alvis_status st = alvis_gles__rebuild_program(r, ALVIS_GLES_P_FALLBACK);
+        if (st != ALVIS_OK) return st;
+    }
     glGenFramebuffers(1, &r->tg.fbo_g);
     glBindFramebuffer(GL_FRAMEBUFFER, r->tg.fbo_g);
     r->tg.tex_g[0] = alvis_gles__attach_tex(ALVIS_GLES_GBUF_FMT0, w, h, GL_COLOR_ATTACHMENT0);
@@ -290,7 +310,7 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
         alvis_gles__free_targets(r);
         return alvis_gles__fail(r, ALVIS_E_UNSUPPORTED,
                                 "gles: %s render targets are not supported",
-                                r->tg.half ? "half-float (RGBA16F)" : "float (RGBA32F)");
+                                r->tg.prog_half ? "half-float (RGBA16F)" : "float (RGBA32F)");
     }
     return alvis_gles__check("gles: render targets", r->err, sizeof r->err);
 }

@@ -11,21 +11,7 @@
 /* common.glsl declares u_hier_res[8] / u_hier_off[8] */
 typedef char alvis__levels_fit[ALVIS_VOXEL_HIER_LEVELS_MAX + 1 <= 8 ? 1 : -1];
 
-int alvis_gles_voxel_levels_wanted(unsigned flags, int voxel_res, int vpls_per_subset) {
-    if (flags & ALVIS_FLAG_FINE_MARCH) return 0;
-    if (flags & ALVIS_FLAG_HIER_MARCH) return ALVIS_VOXEL_HIER_LEVELS_DEFAULT;
-    if (voxel_res < ALVIS_GLES_LEVELS_MIN_RES) return 0;
-    /* The levels double the march's worst case (march_bound), so the gather's passes hold half
-     * the VPLs: where that adds a pass, a static frame can no longer write the visibility cache
-     * (it caches single-pass gathers only) and every frame marches again (the high preset, 32
-     * VPLs a subset at 384 voxels: 2400 against ~180 ms a static 640x360 frame). Take them only
-     * where the pass count stays. The grid's sum of resolutions is at most 3 (res + 31) + 3. */
-    int fine = 3 * (voxel_res + 31) + 3, m = vpls_per_subset > 0 ? vpls_per_subset : 1;
-    int pp_fine = ALVIS_GLES_GATHER_LOOP_BUDGET / (fine + 32);
-    int pp_hier = ALVIS_GLES_GATHER_LOOP_BUDGET / (2 * fine + 32);
-    if (pp_hier < 1 || (m + pp_hier - 1) / pp_hier > (m + pp_fine - 1) / pp_fine) return 0;
-    return ALVIS_VOXEL_HIER_LEVELS_DEFAULT;
-}
+/* alvis_gles_voxel_levels_wanted: memplan.c (GL-free) */
 
 alvis_status alvis_gles_voxel_levels_create(alvis_gles_voxel_levels *vl, int levels, char *err,
                                             size_t errlen) {

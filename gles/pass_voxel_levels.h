@@ -11,26 +11,16 @@
 #include <GLES3/gl31.h>
 
 #include "alvis_voxel.h"
+#include "memplan.h"
 
 /* the fine grid's binding (gather: Voxels, binding 2): the levels' buffer starts with a copy of
  * the fine grid, so the hierarchical gather reads both from it; binding 5 is the incremental
  * re-march's counter (a levels binding of 5 made the two overlap: wrong images whenever a
  * mesh moved under a still camera at 384 voxels and more) */
 #define ALVIS_GLES_VOXEL_LEVELS_BINDING 2
-/* From this grid resolution the gather marches over the levels by default: measured on
- * llvmpipe (demo 320x180, 1 thread, no classes, 5 frames: CPU s, fine vs hierarchical) 128:
- * 2.1 vs 3.2, 256: 3.1 vs 3.4, 384: 4.6 vs 4.1, 512: 5.7-6.8 vs 3.8-4.4. A hierarchical step
- * costs several fine ones there (SIMD lanes run the jump arithmetic together). */
-#define ALVIS_GLES_LEVELS_MIN_RES 384
+/* ALVIS_GLES_LEVELS_MIN_RES, alvis_gles_voxel_levels_wanted: memplan.h (GL-free: the memory
+ * plan counts the levels) */
 
-/* Levels the renderer uses for desc flags and a grid resolution: 0 (the fine march) with
- * ALVIS_FLAG_FINE_MARCH or below ALVIS_GLES_LEVELS_MIN_RES without ALVIS_FLAG_HIER_MARCH, and
- * none where they would add a gather pass at vpls_per_subset (that would cost the visibility
- * cache). */
-/* llvmpipe ends every loop of an invocation after 65535 iterations in all: a gather pass holds
- * at most this many march iterations (pass_gather.c splits the subset into passes by it) */
-#define ALVIS_GLES_GATHER_LOOP_BUDGET 48000
-int alvis_gles_voxel_levels_wanted(unsigned flags, int voxel_res, int vpls_per_subset);
 
 typedef struct alvis_gles_voxel_levels {
     int levels;              /* wanted; 0: none (the gather marches the fine grid alone) */

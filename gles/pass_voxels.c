@@ -17,7 +17,11 @@ static int identity(const float *m) {
     return !memcmp(m, id, sizeof id);
 }
 
-static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
+int alvis_gles__grid_res(const alvis_renderer *r) { return r->vox.res > 0 ? r->vox.res : r->p.voxel_res; }
+
+/* (the memory plan asks it at each resolution it tries: r as const void *) */
+void alvis_gles__grid_bounds(const void *rv, int res, float bmin[3], float bmax[3]) {
+    const alvis_renderer *r = rv;
     memcpy(bmin, r->sc.bounds_min, 12);
     memcpy(bmax, r->sc.bounds_max, 12);
     /* the scene's cell: a moved mesh within half of it past the scene's bounds is still inside
@@ -26,7 +30,7 @@ static void grid_bounds(const alvis_renderer *r, float bmin[3], float bmax[3]) {
      * out the bounds grow in steps of 4 cells, so small moves keep the grid */
     float e = 0.0f;
     for (int k = 0; k < 3; k++) e = fmaxf(e, bmax[k] - bmin[k]);
-    float cell = e / (float)(r->p.voxel_res - 2 * ALVIS_VOXEL_PAD_CELLS), step = 4.0f * cell;
+    float cell = e / (float)(res - 2 * ALVIS_VOXEL_PAD_CELLS), step = 4.0f * cell;
     float smin[3], smax[3];
     memcpy(smin, bmin, 12);
     memcpy(smax, bmax, 12);
@@ -94,8 +98,9 @@ static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
  * voxelizing everything (voxelization ORs independent triangles). *count: triangles voxelized. */
 static alvis_status grid_setup(const alvis_renderer *r, alvis_voxel_grid *g) {
     float bmin[3], bmax[3];
-    grid_bounds(r, bmin, bmax);
-    return alvis_voxel_grid_setup(bmin, bmax, r->p.voxel_res, NULL, 0, g);
+    int res = alvis_gles__grid_res(r);
+    alvis_gles__grid_bounds(r, res, bmin, bmax);
+    return alvis_voxel_grid_setup(bmin, bmax, res, NULL, 0, g);
 }
 
 /* The kept static voxels are this frame's: the same grid and static transforms. */

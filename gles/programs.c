@@ -109,42 +109,58 @@ static void resolve(alvis_gles_program *p) {
     if (b != GL_INVALID_INDEX) glUniformBlockBinding(p->id, b, ALVIS_GLES_BLOCK_LIGHTS);
 }
 
-alvis_status alvis_gles__build_programs(alvis_renderer *r) {
+/* Program i of the table (0 without building where the renderer does not use it). */
+static alvis_status build_one(alvis_renderer *r, int i) {
     int refine_ratio = r->p.ratio && r->p.filter && r->p.tile_w * r->p.tile_h > 1;
+    const program_def *d = &defs[i];
+    const char *name = d->name, *extra = "";
+    if (d->fragment_only && !r->fragment_ssbo) return ALVIS_OK;
+    if ((i == ALVIS_GLES_P_GATHER_INCR || i == ALVIS_GLES_P_GPREV) && !ALVIS_GLES_INCREMENTAL(r))
+        return ALVIS_OK;
+    if (i == ALVIS_GLES_P_VPL_POWER && r->p.vpl_position_mode != ALVIS_VPL_FIXED) return ALVIS_OK;
+    if (i == ALVIS_GLES_P_GATHER_REFINE) {
+        if (!r->ga.refine_steps) return ALVIS_OK;
+        extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";
+        if (!refine_ratio) name = "gather_refine_plain";
+    }
+    /* hook (occupancy levels): without levels the gathers (the programs that read the
+     * voxels) are built with the fine march (gather_fs.glsl's march()) */
+    char extra_buf[128];
+    if (!r->vox.levels.levels && strstr(d->variant, VOX_READ)) {
+        snprintf(extra_buf, sizeof extra_buf, "#define ALVIS_VARIANT_FINE\n%s", extra);
+        extra = extra_buf;
+    }
+    /* the output's format (ALVIS_HALF_TARGETS: ratio_fallback_cs's image): the plan's */
+    char *lib = shader_lib(d->variant, extra, d->vpl_lib, r->tg.prog_half,
+                           (r->desc.flags & ALVIS_FLAG_KEEP_FACTORS) != 0);
+    if (!lib) return ALVIS_E_NO_MEMORY;
+    GLuint id = 0;
+    alvis_status st = alvis_gles__program(name, lib, d->ka, d->a, d->kb, d->b, &id, r->err,
+                                          sizeof r->err);
+    free(lib);
+    if (st != ALVIS_OK) {
+        if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
+        alvis_gles__set_thread_error(r->err); /* API hook: create's message survives */
+        return st;
+    }
+    if (r->prog[i].id) {
+        glUseProgram(0);
+        glDeleteProgram(r->prog[i].id);
+    }
+    r->prog[i].id = id;
+    resolve(&r->prog[i]);
+    return ALVIS_OK;
+}
+
+alvis_status alvis_gles__build_programs(alvis_renderer *r) {
     for (int i = 0; i < ALVIS_GLES_P_COUNT; i++) {
-        const program_def *d = &defs[i];
-        const char *name = d->name, *extra = "";
-        if (d->fragment_only && !r->fragment_ssbo) continue;
-        if ((i == ALVIS_GLES_P_GATHER_INCR || i == ALVIS_GLES_P_GPREV) && !ALVIS_GLES_INCREMENTAL(r))
-            continue;
-        if (i == ALVIS_GLES_P_VPL_POWER && r->p.vpl_position_mode != ALVIS_VPL_FIXED) continue;
-        if (i == ALVIS_GLES_P_GATHER_REFINE) {
-            if (!r->ga.refine_steps) continue;
-            extra = refine_ratio ? "#define ALVIS_VARIANT_RATIO 1\n" : "#define ALVIS_VARIANT_RATIO 0\n";
-            if (!refine_ratio) name = "gather_refine_plain";
-        }
-        /* hook (occupancy levels): without levels the gathers (the programs that read the
-         * voxels) are built with the fine march (gather_fs.glsl's march()) */
-        char extra_buf[128];
-        if (!r->vox.levels.levels && strstr(d->variant, VOX_READ)) {
-            snprintf(extra_buf, sizeof extra_buf, "#define ALVIS_VARIANT_FINE\n%s", extra);
-            extra = extra_buf;
-        }
-        char *lib = shader_lib(d->variant, extra, d->vpl_lib, r->tg.half,
-                               (r->desc.flags & ALVIS_FLAG_KEEP_FACTORS) != 0);
-        if (!lib) return ALVIS_E_NO_MEMORY;
-        alvis_status st = alvis_gles__program(name, lib, d->ka, d->a, d->kb, d->b, &r->prog[i].id,
-                                              r->err, sizeof r->err);
-        free(lib);
-        if (st != ALVIS_OK) {
-            if (r->desc.log) r->desc.log(r->desc.log_user, r->err);
-            alvis_gles__set_thread_error(r->err); /* API hook: create's message survives */
-            return st;
-        }
-        resolve(&r->prog[i]);
+        alvis_status st = build_one(r, i);
+        if (st != ALVIS_OK) return st;
     }
     return ALVIS_OK;
 }
+
+alvis_status alvis_gles__rebuild_program(alvis_renderer *r, int i) { return build_one(r, i); }
 
 void alvis_gles__delete_programs(alvis_renderer *r) {
     /* a program still current is only flagged for deletion (it and its shaders live on in the

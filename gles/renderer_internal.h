@@ -164,6 +164,9 @@ typedef struct alvis_gles_targets {
     unsigned vis_format; /* of tex_vis (memplan.c: alvis_gles__vis_bits_format) */
     unsigned out_format; /* of the float targets made (the budget may take halves) */
     int half_ok;         /* RGBA16F renders: a budget may take them (targets auto) */
+    int auto_float;      /* targets auto with RGBA32F and its blending too: a gather of many
+                            passes takes it (memplan.c) */
+    int prog_half;       /* the format the output-writing compute program was built for */
 } alvis_gles_targets;
 
 /* What the driver renders and blends (alvis_gles__target_features). */
@@ -218,6 +221,7 @@ typedef struct alvis_gles_voxels {
     alvis_voxel_grid static_grid; /* its geometry (words unused) */
     uint64_t static_serial;
     uint64_t bytes;
+    int res; /* the grid's resolution, as the memory plan chose it (0: none yet) */
     alvis_voxel_grid grid; /* words point at cpu_words (the readback for classification) */
     uint32_t *cpu_words;
     alvis_coarse_grid coarse;
@@ -313,6 +317,12 @@ int alvis_gles__targets_stale(const alvis_renderer *r, int w, int h);
 alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *created);
 uint64_t alvis_gles__targets_bytes(const alvis_renderer *r);
 uint64_t alvis_gles__scene_bytes(const alvis_renderer *r);
+/* The voxel grid's bounds at a resolution (pass_voxels.c; the memory plan's vox_bounds). */
+void alvis_gles__grid_bounds(const void *r, int res, float bmin[3], float bmax[3]);
+/* The grid's resolution this frame: the plan's, else desc's. */
+int alvis_gles__grid_res(const alvis_renderer *r);
+/* Builds program i again (programs.c), with the output format r->tg.prog_half. */
+alvis_status alvis_gles__rebuild_program(alvis_renderer *r, int i);
 void alvis_gles__free_targets(alvis_renderer *r);
 void alvis_gles__bind_gbuffer(const alvis_gles_program *p, const alvis_renderer *r);
 

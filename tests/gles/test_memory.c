@@ -210,13 +210,22 @@ static int budget_render(const alvis_scene *s, uint64_t budget, unsigned flags,
         float *img = render(r, W, H, &st);
         CHECK(img != NULL);
         if (!img) break;
-        CHECK(gles_vs_cpu(s, &d, img, W, H, f ? "budget, second frame" : "budget, first frame"));
+        /* the CPU path at the grid the plan chose (the budget may lower it) */
+        alvis_memory_plan now;
+        alvis_renderer_desc dc = d;
+        if (alvis_renderer_memory_plan(r, &now) == ALVIS_OK && now.voxel_res) dc.voxel_res = now.voxel_res;
+        CHECK(gles_vs_cpu(s, &dc, img, W, H, f ? "budget, second frame" : "budget, first frame"));
         free(img);
         dropped = (int)st.memory_dropped;
         if (f) CHECK(st.vis_cached == !(st.memory_dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE));
     }
     CHECK(alvis_renderer_memory_plan(r, m) == ALVIS_OK);
     CHECK(alvis_renderer_gpu_bytes(r) == m->bytes + m->scene_bytes && m->fits);
+    /* the grid as planned: its buffers as GL holds them, its resolution in the stats */
+    CHECK(gl_buf_bytes(r->vox.ssbo) + gl_buf_bytes(r->vox.ssbo_static) +
+              gl_buf_bytes(r->vox.levels.ssbo) == m->voxel_bytes);
+    CHECK(st.voxel_res[0] == m->voxel_res || st.voxel_res[1] == m->voxel_res ||
+          st.voxel_res[2] == m->voxel_res);
     CHECK(!budget || alvis_renderer_gpu_bytes(r) <= budget);
     printf("     budget %llu: dropped %d, gpu_bytes %llu\n", (unsigned long long)budget, dropped,
            (unsigned long long)alvis_renderer_gpu_bytes(r));
@@ -256,10 +265,21 @@ static void test_budget(void) {
           (int)(ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL |
                 ALVIS_MEMORY_DROPPED_VIS_CACHE));
     CHECK(b.bytes == m.required + fl);
-    /* under what the size needs without caches: refused, nothing of the size made */
+    /* then the grid: 4 KB short of the size without caches at 512 voxels (the first frame's
+     * 1 x 1 light texture is 48 bytes less than the second's 2 x 2: both frames short), the
+     * largest grid at which the size fits (480: every cache kept, the grid 3 MB smaller), the
+     * image the CPU path's at 480 voxels, the second frame cached */
+    CHECK(m.voxel_res == 512 && m.voxel_bytes > 0 && m.voxel_bytes < scene);
+    CHECK(budget_render(s, m.required + scene - 4096, 0, &b) == (int)ALVIS_MEMORY_DROPPED_VOXEL_RES);
+    CHECK(b.voxel_res == 512 - ALVIS_VOXEL_RES_BUDGET_STEP && b.voxel_bytes < m.voxel_bytes);
+    CHECK(b.bytes == m.bytes && b.scene_bytes == scene - m.voxel_bytes + b.voxel_bytes);
+    printf("     grid lowered to %d voxels: %llu bytes (at 512: %llu)\n", b.voxel_res,
+           (unsigned long long)b.voxel_bytes, (unsigned long long)m.voxel_bytes);
+    /* under what the size needs without caches and without the grid: refused, nothing of the
+     * size made, nor a grid */
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    d.gpu_budget = m.required + scene - 1;
+    d.gpu_budget = m.required + scene - m.voxel_bytes - 1;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (r) {
@@ -271,54 +291,76 @@ static void test_budget(void) {
         const char *e = alvis_renderer_last_error(r);
         printf("     refused: %s\n", e);
         CHECK(strstr(e, "budget") != NULL && strstr(e, "64x48") != NULL);
+        CHECK(strstr(e, "voxel grid at 128") != NULL); /* the lowest grid tried */
         CHECK(r->tg.fbo_g == 0 && r->tg.ssbo_flist == 0 && r->ga.kcache == 0);
+        CHECK(r->vox.ssbo == 0 && r->vox.levels.ssbo == 0); /* refused before voxelizing */
         CHECK(alvis_renderer_gpu_bytes(r) == alvis_gles__scene_bytes(r));
         CHECK(glGetError() == GL_NO_ERROR);
         alvis_renderer_destroy(r);
     }
 }
 
-/* The issue's kiosk case: the default preset at 1920x1080 in a budget of 128 MB fits by
- * dropping the F factors and the incremental copies (the pre-create query says so first),
- * holds at most the budget, and renders the image the unbudgeted renderer renders (a cached
- * frame; that renderer is checked against the CPU path at 64x48 above): the drops change the
- * cost, not the image. */
+/* The issue's kiosk case: the default preset (512 voxels) at 1920x1080 in a budget of 128 MB.
+ * The size with every cache dropped (114 MB) and the 512-voxel grid with its levels (18 MB)
+ * are over, so the budget's last step lowers the grid to the largest resolution that fits (the
+ * pre-create query for the scene says so first, to the byte). The renderer first draws a small
+ * frame at 512 voxels, so the 1080p frames lower the grid of an existing scene; a small frame
+ * after them gets the 512-voxel grid back (the first small frame's image again). Holds at most
+ * the budget, and renders the image an unbudgeted renderer renders at the lowered grid (a
+ * cached frame; that renderer is checked against the CPU path at 64x48 above): the drops
+ * change the cost and the grid, nothing else. */
 static void test_budget_1080p(void) {
     enum { BW = 1920, BH = 1080 };
     alvis_scene *s = build_scene(1, 4.0f);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
-    /* 256 voxels: the presets' 512-voxel grid and its levels are 18 MB of the scene's buffers,
-     * which with the 114 MB a 1080p frame needs with every cache dropped is over 128 MB (the
-     * renderer refuses, naming the bytes); at 256 the grid is 2 MB */
-    d.voxel_res = 256;
     d.gpu_budget = 128000000;
     alvis_memory_plan pre, m;
-    CHECK(alvis_renderer_plan_bytes(&d, BW, BH, 1, &pre) == ALVIS_OK && pre.fits);
-    const unsigned want = ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL;
-    CHECK(pre.dropped == want);
-    float *img[2] = {NULL, NULL};
+    CHECK(alvis_renderer_plan_scene(&d, BW, BH, s, &pre) == ALVIS_OK && pre.fits);
+    CHECK(pre.dropped & ALVIS_MEMORY_DROPPED_VOXEL_RES);
+    CHECK(pre.voxel_res >= 256 && pre.voxel_res < 512 && pre.bytes + pre.voxel_bytes <= 128000000);
+    printf("     pre-create, 1080p in 128 MB: %.1f MB + grid %.1f MB at %d voxels, dropped 0x%x\n",
+           pre.bytes / 1e6, pre.voxel_bytes / 1e6, pre.voxel_res, pre.dropped);
+    float *img[2] = {NULL, NULL}, *small[2] = {NULL, NULL};
     float one[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
     for (int k = 0; k < 2; k++) {
+        /* k 0: no budget at the lowered grid (its levels, as the budgeted renderer keeps its
+         * own from 512 voxels); k 1: the default preset in 128 MB */
         d.gpu_budget = k ? 128000000 : 0;
+        d.voxel_res = k ? 0 : pre.voxel_res;
+        d.flags = k || pre.voxel_res >= ALVIS_GLES_LEVELS_MIN_RES ? 0 : ALVIS_FLAG_HIER_MARCH;
         alvis_renderer *r = make(s, &d);
         CHECK(r != NULL);
         if (!r) return;
         alvis_frame_stats st;
+        if (k) {
+            small[0] = render(r, W, H, &st);
+            CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK && m.voxel_res == 512 && !m.dropped);
+        }
         for (int f = 0; f < 2; f++) {
             CHECK(alvis_renderer_set_light_pixels(r, 0, one, 1 + f, 1 + f) == ALVIS_OK);
             free(img[k]);
             img[k] = render(r, BW, BH, &st);
             CHECK(img[k] != NULL);
         }
-        CHECK(st.vis_cached == 1 && st.memory_dropped == (k ? want : 0u));
+        CHECK(st.memory_dropped == (k ? pre.dropped : 0u));
+        CHECK(st.vis_cached == !(st.memory_dropped & ALVIS_MEMORY_DROPPED_VIS_CACHE));
         CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
-        printf("     1080p, budget %s: %.1f MB (%.1f bytes a pixel + scene %.1f MB), dropped 0x%x\n",
+        printf("     1080p, budget %s: %.1f MB (%.1f bytes a pixel + scene %.1f MB, grid %d voxels "
+               "%.1f MB), dropped 0x%x\n",
                k ? "128 MB" : "none", alvis_renderer_gpu_bytes(r) / 1e6, m.bytes_per_pixel,
-               m.scene_bytes / 1e6, m.dropped);
+               m.scene_bytes / 1e6, m.voxel_res, m.voxel_bytes / 1e6, m.dropped);
+        CHECK(m.voxel_res == pre.voxel_res);
+        CHECK(st.voxel_res[0] == m.voxel_res || st.voxel_res[2] == m.voxel_res);
         if (k) {
             CHECK(alvis_renderer_gpu_bytes(r) <= 128000000 && m.fits);
-            CHECK(m.bytes == pre.bytes); /* the query before create said as much */
+            /* the query before create said as much */
+            CHECK(m.bytes == pre.bytes && m.voxel_bytes == pre.voxel_bytes && m.dropped == pre.dropped);
+            /* back to the small size: the whole grid again, the first small frame's image */
+            CHECK(alvis_renderer_set_light_pixels(r, 0, one, 1, 1) == ALVIS_OK);
+            small[1] = render(r, W, H, &st);
+            CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK && m.voxel_res == 512 && !m.dropped);
+            CHECK(small[0] && small[1] && !memcmp(small[0], small[1], (size_t)W * H * 12));
         } else {
             CHECK(m.bytes_per_pixel <= 96.0); /* the target */
         }
@@ -329,10 +371,13 @@ static void test_budget_1080p(void) {
         double e = fabs((double)img[1][i] - (double)img[0][i]) / (fabs((double)img[0][i]) + 1e-4);
         if (e > worst) worst = e;
     }
-    printf("     1080p in 128 MB against no budget: worst relative difference %.2g\n", worst);
+    printf("     1080p in 128 MB against no budget at %d voxels: worst relative difference %.2g\n",
+           pre.voxel_res, worst);
     CHECK(img[0] && img[1] && worst <= 1e-3);
     free(img[0]);
     free(img[1]);
+    free(small[0]);
+    free(small[1]);
 }
 
 /* The factors computed again (the default) against kept ones (ALVIS_FLAG_KEEP_FACTORS), in the

@@ -235,9 +235,83 @@ static void test_budget_order(void) {
     CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL));
 }
 
+/* words of a grid of a x b x c voxels: a bit each, 32 along the third axis a word */
+static uint64_t words3(uint64_t a, uint64_t b, uint64_t c) { return a * b * ((c + 31) / 32); }
+
+/* The unit cube's grid at r voxels (every axis r: the longest, padding included), by hand: its
+ * words, and with levels the levels' buffer (a copy of the grid, then each level halving every
+ * axis, rounded up) */
+static uint64_t cube_bytes(uint64_t r, int levels) {
+    uint64_t fine = words3(r, r, r), lv = 0, q = r;
+    for (int l = 0; l < levels; l++) {
+        q = (q + 1) / 2;
+        lv += words3(q, q, q);
+    }
+    return 4 * (fine + (levels ? fine + lv : 0));
+}
+
+/* The budget's last step: the voxel grid lowered to the largest resolution (steps of 32) at
+ * which the size fits, its bytes by the formula above; refused when even 128 is over. */
+static void test_grid_step(void) {
+    /* by hand: 512^3 / 32 words, twice (the levels' copy), + 256^3/32 + 128^3/32 + 64^2 x 2 +
+     * 32^2 + 16^2 (the levels' 5) */
+    CHECK(cube_bytes(512, 5) == 4ull * (2 * 4194304 + 524288 + 65536 + 8192 + 1024 + 256));
+    CHECK(cube_bytes(384, 0) == 4ull * 384 * 384 * 12);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_gles_mem_input in;
+    alvis_gles__mem_input_from_desc(&d, 1920, 1080, 1, &in);
+    /* the default preset: 512 voxels, marched over 5 levels (8 VPLs a subset: one pass) */
+    CHECK(in.vox_res == 512 && in.vox_levels == 5 && in.vox_unknown && in.vox_copies == 1);
+    int rs = 0;
+    CHECK(alvis_gles__voxel_bytes(in.vox_min, in.vox_max, 512, 1, 5, &rs) == cube_bytes(512, 5));
+    CHECK(rs == 3 * 512);
+    /* a dynamic mesh: the static meshes' copy; no levels */
+    CHECK(alvis_gles__voxel_bytes(in.vox_min, in.vox_max, 448, 2, 0, &rs) == 2 * cube_bytes(448, 0));
+    /* a flat scene 4 x 2 x 4 at 512: 510 cells of 4/510 along x and z, 255 along y, a cell of
+     * padding each side: 512 x 257 x 512 */
+    const float flo[3] = {-2, 0, -2}, fhi[3] = {2, 2, 2};
+    CHECK(alvis_gles__voxel_bytes(flo, fhi, 512, 1, 0, &rs) == 4 * words3(512, 257, 512));
+    CHECK(rs == 512 + 257 + 512);
+    /* without a scene (alvis_renderer_plan_bytes) the grid is not counted */
+    alvis_memory_plan all, m;
+    alvis_gles__memplan(&in, &all);
+    CHECK(all.voxel_res == 512 && all.voxel_bytes == 0 && all.scene_bytes == 0 && all.gather_passes == 1);
+    /* with the unit cube as the scene */
+    in.vox_unknown = 0;
+    alvis_gles__memplan(&in, &all);
+    CHECK(all.voxel_res == 512 && all.voxel_bytes == cube_bytes(512, 5));
+    CHECK(all.scene_bytes == all.voxel_bytes && !all.dropped && all.fits);
+    /* the caches go first: room for all but a byte drops the F factors only */
+    in.budget = all.bytes + all.voxel_bytes - 1;
+    alvis_gles__memplan(&in, &m);
+    CHECK(m.fits && m.voxel_res == 512 && m.dropped == ALVIS_MEMORY_DROPPED_F_FACTORS);
+    /* every cache dropped and the grid at 384 exactly: 384 (416 and up are over) */
+    in.budget = all.required + cube_bytes(384, 5);
+    alvis_gles__memplan(&in, &m);
+    printf("     1080p, the unit cube's grid in %.1f MB: %d voxels, %.1f MB, dropped 0x%x\n",
+           in.budget / 1e6, m.voxel_res, m.voxel_bytes / 1e6, m.dropped);
+    CHECK(m.fits && m.voxel_res == 384 && m.voxel_bytes == cube_bytes(384, 5));
+    CHECK(m.dropped == (ALVIS_MEMORY_DROPPED_F_FACTORS | ALVIS_MEMORY_DROPPED_INCREMENTAL |
+                        ALVIS_MEMORY_DROPPED_F_LIST | ALVIS_MEMORY_DROPPED_VOXEL_RES));
+    CHECK(m.bytes == all.required && m.scene_bytes == m.voxel_bytes);
+    in.budget--;
+    alvis_gles__memplan(&in, &m);
+    CHECK(m.fits && m.voxel_res == 352 && m.voxel_bytes == cube_bytes(352, 5));
+    /* the lowest grid: 128 fits to the byte, one byte less is refused (at 128) */
+    in.budget = all.required + cube_bytes(128, 5);
+    alvis_gles__memplan(&in, &m);
+    CHECK(m.fits && m.voxel_res == ALVIS_VOXEL_RES_BUDGET_MIN && m.voxel_bytes == cube_bytes(128, 5));
+    in.budget--;
+    alvis_gles__memplan(&in, &m);
+    CHECK(!m.fits && m.voxel_res == 128 && (m.dropped & ALVIS_MEMORY_DROPPED_VOXEL_RES));
+    CHECK(m.required + m.scene_bytes == in.budget + 1);
+}
+
 int main(void) {
     RUN(test_f_list_bound);
     RUN(test_default_layout);
     RUN(test_budget_order);
+    RUN(test_grid_step);
     TEST_MAIN_END();
 }

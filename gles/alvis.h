@@ -340,7 +340,7 @@ alvis_status alvis_renderer_plan_scene(const alvis_renderer_desc *desc, int widt
 #define ALVIS_VOXEL_RES_BUDGET_MIN 128
 /* targets auto: RGBA32F for a gather of this many passes or more (their sum by half-float
  * blending drifts low; doc/design-notes.md), RGBA16F below */
-#define ALVIS_GATHER_PASSES_FLOAT 8
+#define ALVIS_GATHER_PASSES_FLOAT 4
 /* The plan the last render() followed (exact counts, what was dropped), with the scene's
  * bytes as held now: alvis_renderer_gpu_bytes = bytes + scene_bytes. The budget decision
  * counts the scene as held after the frame's voxelization; the coarse classes, built a few

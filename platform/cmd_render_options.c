@@ -56,7 +56,8 @@ static int usage(FILE *f) {
             "  --stats [F.json]   per-pass times and counts on stderr; F.json: per frame\n"
             "  --no-skip          recompute everything every frame\n"
             "  --no-incremental   march every pair again when meshes moved (still camera)\n"
-            "  --gpu-budget MB    most GPU memory (MB = 1e6 bytes); over it caches are dropped\n"
+            "  --gpu-budget MB    most GPU memory (MB = 1e6 bytes); over it caches are dropped,\n"
+            "                     then the voxel grid lowered (--stats: what was dropped)\n"
             "  --targets T        auto | float (RGBA32F) | half (RGBA16F) render targets\n"
             "  --quiet            no progress output (progress is shown on a terminal only)\n",
             FRAMES_MAX);

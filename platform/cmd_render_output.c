@@ -163,6 +163,25 @@ static double median_of(const frame_times *t, int n, size_t off) {
     return m;
 }
 
+/* The last frame's memory plan: what --gpu-budget dropped, the voxel grid and the targets. */
+static void print_memory(const job *j) {
+    alvis_memory_plan m;
+    if (!j->ren || alvis_renderer_memory_plan(j->ren, &m) != ALVIS_OK) return;
+    static const struct { unsigned bit; const char *name; } drops[] = {
+        {ALVIS_MEMORY_DROPPED_F_FACTORS, "f_factors"}, {ALVIS_MEMORY_DROPPED_INCREMENTAL, "incremental"},
+        {ALVIS_MEMORY_DROPPED_VIS_CACHE, "vis_cache"}, {ALVIS_MEMORY_DROPPED_F_LIST, "f_list"},
+        {ALVIS_MEMORY_DROPPED_FLOAT_TARGETS, "float_targets"}, {ALVIS_MEMORY_DROPPED_VOXEL_RES, "voxel_res"}};
+    fprintf(stderr, "stats: memory size_bytes=%llu bytes_per_pixel=%.1f scene_bytes=%llu "
+            "budget=%llu targets=%s gather_passes=%d voxel_res=%d voxel_bytes=%llu dropped=",
+            (unsigned long long)m.bytes, m.bytes_per_pixel, (unsigned long long)m.scene_bytes,
+            (unsigned long long)m.budget, m.targets == ALVIS_TARGETS_FLOAT ? "float" : "half",
+            m.gather_passes, m.voxel_res, (unsigned long long)m.voxel_bytes);
+    int any = 0;
+    for (size_t i = 0; i < sizeof drops / sizeof drops[0]; i++)
+        if (m.dropped & drops[i].bit) fprintf(stderr, "%s%s", any++ ? "," : "", drops[i].name);
+    fprintf(stderr, "%s\n", any ? "" : "none");
+}
+
 static int count_of(const frame_times *t, int n, size_t off) {
     int c = 0;
     for (int i = 0; i < n; i++) c += *(const int *)((const char *)&t[i] + off) != 0;
@@ -203,6 +222,7 @@ static void print_stats(const job *j) {
             COUNT(deferred), refining_of(t, n));
 #undef MEDIAN
 #undef COUNT
+    print_memory(j);
 }
 
 static int write_stats_json(const job *j) {

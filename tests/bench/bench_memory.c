@@ -32,22 +32,25 @@ typedef struct mcfg {
     unsigned flags;
     int tile; /* 0: the preset's */
     int voxels;
+    double budget_mb; /* --gpu-budget (0: none); its image is compared with `default`'s */
 } mcfg;
 
 /* bench.c's configurations (make_cfg), as CLI options and as a desc for the plan */
 static const mcfg cfgs[] = {
     {"brute", {"--interleave", "1x1", "--no-coarse", "--no-filter", NULL}, ALVIS_QUALITY_DEFAULT,
-     ALVIS_FLAG_NO_COARSE | ALVIS_FLAG_NO_FILTER, 1, 0},
+     ALVIS_FLAG_NO_COARSE | ALVIS_FLAG_NO_FILTER, 1, 0, 0},
     {"paper", {"--interleave", "4x4", "--voxels", "64", "--no-ratio", NULL}, ALVIS_QUALITY_DEFAULT,
-     ALVIS_FLAG_NO_RATIO, 4, 64},
-    {"fast", {"--quality", "fast", NULL}, ALVIS_QUALITY_FAST, 0, 0, 0},
-    {"default", {NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0},
-    {"high", {"--quality", "high", NULL}, ALVIS_QUALITY_HIGH, 0, 0, 0},
-    {"default-ratio", {"--ratio", NULL}, ALVIS_QUALITY_DEFAULT, ALVIS_FLAG_RATIO, 0, 0},
+     ALVIS_FLAG_NO_RATIO, 4, 64, 0},
+    {"fast", {"--quality", "fast", NULL}, ALVIS_QUALITY_FAST, 0, 0, 0, 0},
+    {"default", {NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0, 0},
+    {"high", {"--quality", "high", NULL}, ALVIS_QUALITY_HIGH, 0, 0, 0, 0},
+    {"default-ratio", {"--ratio", NULL}, ALVIS_QUALITY_DEFAULT, ALVIS_FLAG_RATIO, 0, 0, 0},
     {"high-noratio", {"--quality", "high", "--no-ratio", NULL}, ALVIS_QUALITY_HIGH,
-     ALVIS_FLAG_NO_RATIO, 0, 0},
-    {"unshadowed", {"--no-shadows", NULL}, ALVIS_QUALITY_DEFAULT, ALVIS_FLAG_NO_SHADOWS, 0, 0},
-    {"default-float", {"--targets", "float", NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0},
+     ALVIS_FLAG_NO_RATIO, 0, 0, 0},
+    {"unshadowed", {"--no-shadows", NULL}, ALVIS_QUALITY_DEFAULT, ALVIS_FLAG_NO_SHADOWS, 0, 0, 0},
+    {"default-float", {"--targets", "float", NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0, 0},
+    /* the kiosk case (issue 18): the default in 128 MB, after `default` (its reference) */
+    {"default-128mb", {"--gpu-budget", "128", NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0, 128},
 };
 #define NCFG ((int)(sizeof cfgs / sizeof cfgs[0]))
 
@@ -57,8 +60,13 @@ static const mcfg *find_cfg(const char *name) {
     return NULL;
 }
 
+/* The child's `stats: memory` line's fields (cmd_render_output.c print_memory) and the
+ * compare's numbers. */
+static char mem_line[4096], cmp_line[4096];
+
 /* Runs argv as a child, its stdout and stderr into a pipe; *gpu_bytes from the stats line,
- * *rss_kb from wait4. 0 on success. */
+ * *rss_kb from wait4, the memory line into mem_line, a compare's output into cmp_line. 0 on
+ * success. */
 static int run_child(char *const argv[], unsigned long long *gpu_bytes, long *rss_kb,
                      double *wall_s) {
     int fd[2];
@@ -79,10 +87,14 @@ static int run_child(char *const argv[], unsigned long long *gpu_bytes, long *rs
     FILE *f = fdopen(fd[0], "r");
     char line[4096];
     *gpu_bytes = 0;
+    mem_line[0] = cmp_line[0] = 0;
     while (f && fgets(line, sizeof line, f)) {
+        if (!strncmp(line, "stats: memory ", 14)) snprintf(mem_line, sizeof mem_line, "%s", line);
+        if (strstr(line, "rel_rmse=")) snprintf(cmp_line, sizeof cmp_line, "%s", line);
         const char *g = strstr(line, "gpu_bytes=");
         if (g) *gpu_bytes = strtoull(g + 10, NULL, 10);
-        if (strstr(line, "error") || strstr(line, "alvis render:")) fputs(line, stderr);
+        if (strstr(line, "error") || strstr(line, "alvis render:") || strstr(line, "alvis compare:"))
+            fputs(line, stderr);
     }
     if (f) fclose(f);
     int status = 0;
@@ -93,6 +105,44 @@ static int run_child(char *const argv[], unsigned long long *gpu_bytes, long *rs
     *wall_s = (double)(t1.tv_sec - t0.tv_sec) + 1e-6 * (double)(t1.tv_usec - t0.tv_usec);
     *rss_kb = ru.ru_maxrss;
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+}
+
+/* field=value of a `key=value ...` line, as text ("" when absent) */
+static void field(const char *line, const char *key, char *dest, size_t cap) {
+    const char *p = strstr(line, key);
+    size_t n = 0;
+    if (p) {
+        p += strlen(key);
+        while (p[n] && p[n] != ' ' && p[n] != '\n' && n + 1 < cap) n++;
+        memcpy(dest, p, n);
+    }
+    dest[n] = 0;
+}
+
+/* The budget row's image against `default`'s (its last frames) over the receivers (the mask of
+ * `alvis reference --mask-out`, made once a size): "rel_rmse / bias", or "-". */
+static void against_default(const char *alvis, const char *scene, const char *tmp, const char *size,
+                            int frames, const char *cfg, char *dest, size_t cap) {
+    char mask[512], ref[512], a[512], b[512];
+    snprintf(mask, sizeof mask, "%s/bench_memory_mask_%s.pfm", tmp, size);
+    snprintf(ref, sizeof ref, "%s/bench_memory_ref_%s.pfm", tmp, size);
+    snprintf(a, sizeof a, "%s/bench_memory_%s_%04d.pfm", tmp, cfg, frames - 1);
+    snprintf(b, sizeof b, "%s/bench_memory_default_%04d.pfm", tmp, frames - 1);
+    snprintf(dest, cap, "-");
+    unsigned long long g;
+    long rss;
+    double wall;
+    if (access(mask, R_OK)) {
+        char *av[] = {(char *)alvis, "reference", (char *)scene, "--size", (char *)size, "--out", ref,
+                      "--spp", "1", "--strata", "8", "--mask-out", mask, "--quiet", NULL};
+        if (run_child(av, &g, &rss, &wall)) return;
+    }
+    char *cv[] = {(char *)alvis, "compare", a, b, "--mask", mask, NULL};
+    if (run_child(cv, &g, &rss, &wall) || !cmp_line[0]) return;
+    char rr[64], bi[64];
+    field(cmp_line, "rel_rmse=", rr, sizeof rr);
+    field(cmp_line, " bias=", bi, sizeof bi);
+    snprintf(dest, cap, "%s / %s", rr, bi);
 }
 
 static int usage(void) {
@@ -106,7 +156,7 @@ int main(int argc, char **argv) {
     const char *out = NULL, *tmp = "/tmp";
     char sizes[256] = "640x360,1280x720,1920x1080";
     char configs[512] = "brute,paper,fast,default,high,default-ratio,high-noratio,unshadowed,"
-                        "default-float";
+                        "default-float,default-128mb";
     int frames = 3, append = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -138,9 +188,13 @@ int main(int argc, char **argv) {
                "frame (MB: 1e6 bytes throughout; the scene's buffers included); B/px: the memory plan's "
                "per-size bytes a pixel (alvis_renderer_plan_bytes, without the scene); peak RSS: "
                "the child's ru_maxrss (wait4), the whole process: on llvmpipe the GPU memory is "
-               "host memory, so it is in there too.\n\n",
+               "host memory, so it is in there too. Dropped (--gpu-budget): the caches the budget "
+               "left out and the voxel grid's resolution (`stats: memory`); vs default: the "
+               "budget row's last frame against `default`'s over the receivers (`alvis compare "
+               "--mask`), rel_rmse / bias.\n\n",
             scene, light, frames);
-    fprintf(o, "| size | config | GPU MB | B/px | peak RSS MB | wall s |\n|---|---|---:|---:|---:|---:|\n");
+    fprintf(o, "| size | config | GPU MB | B/px | peak RSS MB | wall s | dropped | vs default |\n"
+               "|---|---|---:|---:|---:|---:|---|---|\n");
     int fails = 0;
     char *sv = sizes, *ssave = NULL;
     for (char *size = strtok_r(sv, ",", &ssave); size; size = strtok_r(NULL, ",", &ssave)) {
@@ -161,7 +215,7 @@ int main(int argc, char **argv) {
             }
             char fr[16], outp[512];
             snprintf(fr, sizeof fr, "%d", frames);
-            snprintf(outp, sizeof outp, "%s/bench_memory_%%04d.pfm", tmp);
+            snprintf(outp, sizeof outp, "%s/bench_memory_%s_%%04d.pfm", tmp, cn);
             char *av[MAXARG];
             int n = 0;
             av[n++] = (char *)alvis;
@@ -191,15 +245,29 @@ int main(int argc, char **argv) {
             d.tile_w = d.tile_h = c->tile;
             d.voxel_res = c->voxels;
             if (!strcmp(cn, "default-float")) d.targets = ALVIS_TARGETS_FLOAT;
+            d.gpu_budget = (uint64_t)(c->budget_mb * 1e6);
             alvis_memory_plan m;
+            /* (a budget's per-size bytes are the renderer's: the plan before create does not
+             * know the scene's grid) */
             double bpp = alvis_renderer_plan_bytes(&d, w, h, 1, &m) == ALVIS_OK ? m.bytes_per_pixel : 0;
+            char dropped[128] = "-", vres[16], vsd[256] = "-";
+            field(mem_line, "dropped=", dropped, sizeof dropped);
+            field(mem_line, "voxel_res=", vres, sizeof vres);
+            if (c->budget_mb > 0) {
+                char bp[32];
+                field(mem_line, "bytes_per_pixel=", bp, sizeof bp);
+                if (bp[0]) bpp = atof(bp);
+                size_t l = strlen(dropped);
+                snprintf(dropped + l, sizeof dropped - l, ", grid %s voxels", vres);
+                if (!rc) against_default(alvis, scene, tmp, size, frames, cn, vsd, sizeof vsd);
+            }
             if (rc) {
                 fails++;
-                fprintf(o, "| %s | %s | failed | %.1f | %.1f | %.1f |\n", size, cn, bpp,
-                        (double)rss * 1024.0 / 1e6, wall);
+                fprintf(o, "| %s | %s | failed | %.1f | %.1f | %.1f | %s | - |\n", size, cn, bpp,
+                        (double)rss * 1024.0 / 1e6, wall, dropped);
             } else {
-                fprintf(o, "| %s | %s | %.1f | %.1f | %.1f | %.1f |\n", size, cn, (double)gpu / 1e6,
-                        bpp, (double)rss * 1024.0 / 1e6, wall);
+                fprintf(o, "| %s | %s | %.1f | %.1f | %.1f | %.1f | %s | %s |\n", size, cn,
+                        (double)gpu / 1e6, bpp, (double)rss * 1024.0 / 1e6, wall, dropped, vsd);
             }
             fflush(o);
         }

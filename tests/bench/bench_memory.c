@@ -90,7 +90,8 @@ static int run_child(char *const argv[], unsigned long long *gpu_bytes, long *rs
     mem_line[0] = cmp_line[0] = 0;
     while (f && fgets(line, sizeof line, f)) {
         if (!strncmp(line, "stats: memory ", 14)) snprintf(mem_line, sizeof mem_line, "%s", line);
-        if (strstr(line, "rel_rmse=")) snprintf(cmp_line, sizeof cmp_line, "%s", line);
+        size_t used = strlen(cmp_line); /* (compare prints a key=value a line) */
+        if (used + strlen(line) < sizeof cmp_line) memcpy(cmp_line + used, line, strlen(line) + 1);
         const char *g = strstr(line, "gpu_bytes=");
         if (g) *gpu_bytes = strtoull(g + 10, NULL, 10);
         if (strstr(line, "error") || strstr(line, "alvis render:") || strstr(line, "alvis compare:"))
@@ -138,10 +139,10 @@ static void against_default(const char *alvis, const char *scene, const char *tm
         if (run_child(av, &g, &rss, &wall)) return;
     }
     char *cv[] = {(char *)alvis, "compare", a, b, "--mask", mask, NULL};
-    if (run_child(cv, &g, &rss, &wall) || !cmp_line[0]) return;
+    if (run_child(cv, &g, &rss, &wall) || !strstr(cmp_line, "rel_rmse=")) return;
     char rr[64], bi[64];
     field(cmp_line, "rel_rmse=", rr, sizeof rr);
-    field(cmp_line, " bias=", bi, sizeof bi);
+    field(cmp_line, "bias=", bi, sizeof bi); /* (the first: all_bias follows) */
     snprintf(dest, cap, "%s / %s", rr, bi);
 }
 

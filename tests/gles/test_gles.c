@@ -309,15 +309,15 @@ static void test_matches_cpu(void) {
     memset(&d, 0, sizeof d);
     d.vpls = 1536;
     d.tile_w = d.tile_h = 1;
-    /* float targets: this checks the split into passes; the many passes' sum in half floats
-     * (targets auto since issue 18) drifts at 512 voxels (bias -0.7% against the CPU, see
-     * test_memory's half-blending test and doc/design-notes.md) */
-    d.targets = ALVIS_TARGETS_FLOAT;
+    /* targets auto: this checks the split into passes, which at 512 voxels takes RGBA32F (the
+     * many passes' sum in half floats drifts: bias -0.7% against the CPU; doc/design-notes.md) */
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
     float *img = render(r, 32, 24, NULL);
     CHECK(img && gles_vs_cpu(s, &d, img, 32, 24, "egl, 1536 VPLs a pixel"));
+    alvis_memory_plan mp; /* the passes took RGBA32F */
+    CHECK(alvis_renderer_memory_plan(r, &mp) == ALVIS_OK && mp.targets == ALVIS_TARGETS_FLOAT);
     free(img);
     alvis_renderer_destroy(r);
 }

@@ -158,15 +158,15 @@ static void test_loop_budget(void) {
     d.vpls = 1536;
     d.tile_w = d.tile_h = 1;
     d.flags = ALVIS_FLAG_HIER_MARCH;
-    /* float targets: this checks the passes' sizing; their sum in half floats (targets auto)
-     * drifts over this many passes (doc/design-notes.md, GPU memory: half targets and many
-     * gather passes) */
-    d.targets = ALVIS_TARGETS_FLOAT;
+    /* targets auto: this checks the passes' sizing; over this many passes auto takes RGBA32F
+     * (their sum in half floats drifts: doc/design-notes.md, GPU memory) */
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
     float *img = render(r, 32, 24, NULL);
     CHECK(img && gles_vs_cpu(s, &d, img, 32, 24, "egl hierarchical, 1536 VPLs a pixel"));
+    alvis_memory_plan mp; /* the passes took RGBA32F */
+    CHECK(alvis_renderer_memory_plan(r, &mp) == ALVIS_OK && mp.targets == ALVIS_TARGETS_FLOAT);
     CHECK(r->ga.passes > 1);
     free(img);
     alvis_renderer_destroy(r);

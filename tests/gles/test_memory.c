@@ -275,6 +275,30 @@ static void test_budget(void) {
     CHECK(b.bytes == m.bytes && b.scene_bytes == scene - m.voxel_bytes + b.voxel_bytes);
     printf("     grid lowered to %d voxels: %llu bytes (at 512: %llu)\n", b.voxel_res,
            (unsigned long long)b.voxel_bytes, (unsigned long long)m.voxel_bytes);
+    /* one byte short: the first frame (its 1 x 1 light texture 48 bytes less) fits at 512
+     * voxels, the second is lowered to 480 at the same size: it voxelizes again and marches
+     * (the cached bits were the 512-voxel grid's), the CPU path's image at 480 */
+    {
+        alvis_renderer_desc dl;
+        memset(&dl, 0, sizeof dl);
+        dl.gpu_budget = m.required + scene - 1;
+        alvis_renderer *r = make(s, &dl);
+        CHECK(r != NULL);
+        float one[12] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1};
+        for (int f = 0; r && f < 2; f++) {
+            CHECK(alvis_renderer_set_light_pixels(r, 0, one, 1 + f, 1 + f) == ALVIS_OK);
+            alvis_frame_stats st;
+            float *img = render(r, W, H, &st);
+            alvis_memory_plan now;
+            CHECK(img && alvis_renderer_memory_plan(r, &now) == ALVIS_OK);
+            CHECK(now.voxel_res == (f ? 480 : 512) && st.voxelized == 1 && st.vis_cached == 0);
+            dl.voxel_res = now.voxel_res;
+            CHECK(img && gles_vs_cpu(s, &dl, img, W, H, f ? "grid lowered at frame 2" : "grid 512 at frame 1"));
+            dl.voxel_res = 0;
+            free(img);
+        }
+        alvis_renderer_destroy(r);
+    }
     /* under what the size needs without caches and without the grid: refused, nothing of the
      * size made, nor a grid */
     alvis_renderer_desc d;
@@ -550,6 +574,42 @@ static void test_half_blending(void) {
     }
 }
 
+/* targets auto by the gather's passes (ALVIS_GATHER_PASSES_FLOAT): the default's one pass
+ * takes RGBA16F; 4096 VPLs (256 a subset of the 4 x 4 tile) at 512 voxels take many passes,
+ * so RGBA32F, as the plan says and GL holds, the image the CPU path's (in halves those passes'
+ * sum drifts low: tests/bench/measure_half_passes). The ratio estimator's F list is on, so the
+ * fallback's program writes the output image in the plan's format. */
+static void test_auto_many_passes(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    for (int c = 0; c < 2; c++) {
+        alvis_renderer_desc d;
+        memset(&d, 0, sizeof d);
+        d.vpls = c ? 4096 : 0;
+        alvis_memory_plan pre, m;
+        CHECK(alvis_renderer_plan_scene(&d, W, H, s, &pre) == ALVIS_OK);
+        alvis_renderer *r = make(s, &d);
+        CHECK(r != NULL);
+        if (!r) continue;
+        alvis_frame_stats st;
+        float *img = render(r, W, H, &st);
+        CHECK(img && gles_vs_cpu(s, &d, img, W, H, c ? "auto, 4096 VPLs" : "auto, default"));
+        CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK);
+        printf("     auto, %d VPLs: %d gather passes, %s targets (pre-create: %d, %s)\n",
+               st.vpls, m.gather_passes, m.targets == ALVIS_TARGETS_FLOAT ? "float" : "half",
+               pre.gather_passes, pre.targets == ALVIS_TARGETS_FLOAT ? "float" : "half");
+        CHECK(m.gather_passes == r->ga.passes && pre.gather_passes == m.gather_passes);
+        CHECK(c ? m.gather_passes >= ALVIS_GATHER_PASSES_FLOAT : m.gather_passes == 1);
+        const alvis_targets want = c ? ALVIS_TARGETS_FLOAT : ALVIS_TARGETS_HALF;
+        CHECK(m.targets == want && pre.targets == want && m.bytes == pre.bytes);
+        GLenum f = 0;
+        gl_tex_bytes(r->tg.tex_out, &f);
+        CHECK(f == (c ? GL_RGBA32F : GL_RGBA16F) && f == m.item[ALVIS_MEMORY_OUTPUT].format);
+        plan_matches_gl(r, &m);
+        free(img);
+        alvis_renderer_destroy(r);
+    }
+}
+
 /* The strict 3.1 child: auto and half targets against the CPU path. */
 static void test_strict_child(void) {
     GLint major = 0, minor = 0;
@@ -605,6 +665,7 @@ int main(int argc, char **argv) {
         RUN(test_f_list_overflow);
         RUN(test_half_targets);
         RUN(test_half_blending);
+        RUN(test_auto_many_passes);
         fflush(stdout);
         RUN(test_strict_31);
     }

@@ -45,11 +45,9 @@ static void budget(int vpls, unsigned flags) {
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     d.vpls = vpls;
-    /* float targets: this checks F's chunks and the gather's passes against the CPU; at the
-     * presets' 512 voxels thousands of VPLs a subset take many gather passes, whose sum in half
-     * floats (targets auto) drifts past this bound (-0.55% at 16384 without the ratio; design
-     * notes, GPU memory: half targets and many gather passes) */
-    d.targets = ALVIS_TARGETS_FLOAT;
+    /* targets auto: thousands of VPLs a subset take many gather passes at the presets' 512
+     * voxels, where auto takes RGBA32F (in halves their sum drifted past this bound: -0.55% at
+     * 16384 without the ratio; design notes, GPU memory: half targets and many gather passes) */
     d.flags = flags | ALVIS_FLAG_NO_SKIP;
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
@@ -63,6 +61,8 @@ static void budget(int vpls, unsigned flags) {
         double m = mean_ratio(s, &d, img);
         printf("     %s: mean GLES / CPU %.6f\n", what, m);
         CHECK(fabs(m - 1.0) < 2e-3);
+        alvis_memory_plan mp; /* the passes took RGBA32F */
+        CHECK(alvis_renderer_memory_plan(r, &mp) == ALVIS_OK && mp.targets == ALVIS_TARGETS_FLOAT);
     }
     free(img);
     alvis_renderer_destroy(r);

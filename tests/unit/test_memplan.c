@@ -308,10 +308,49 @@ static void test_grid_step(void) {
     CHECK(m.required + m.scene_bytes == in.budget + 1);
 }
 
+/* targets auto by the gather's passes: VPLs a subset over the VPLs a pass holds
+ * (ALVIS_GLES_GATHER_LOOP_BUDGET / (march bound + 32)), RGBA32F from ALVIS_GATHER_PASSES_FLOAT */
+static void test_auto_passes(void) {
+    /* the unit cube at 512 voxels, 5 levels: a march of 2 x (3 x 512 + 3) = 3078 iterations,
+     * 48000 / 3110 = 15 VPLs a pass */
+    CHECK(alvis_gles__gather_pass_count(8, 2 * (3 * 512 + 3)) == 1);
+    CHECK(alvis_gles__gather_pass_count(60, 2 * (3 * 512 + 3)) == 4);
+    CHECK(alvis_gles__gather_pass_count(45, 2 * (3 * 512 + 3)) == 3);
+    CHECK(alvis_gles__gather_pass_count(1, 1) == 1 && alvis_gles__gather_pass_count(1000000, 100000) == 1000000);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    alvis_memory_plan m;
+    /* the default preset: 8 a subset, one pass: halves */
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.gather_passes == 1 && m.targets == ALVIS_TARGETS_HALF);
+    /* 960 VPLs: 60 a subset of the 4 x 4 tile; the fine march at 512 (the levels would add a
+     * pass): 48000 / (1539 + 32) = 30 a pass, 2 passes, halves; 1920: 4 passes, floats (24 B/px
+     * of S, U and the output more, 8 a quarter pixel of F) */
+    d.vpls = 960;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.gather_passes == 2 && m.targets == ALVIS_TARGETS_HALF);
+    uint64_t half_bytes = m.item[ALVIS_MEMORY_GATHER].bytes + m.item[ALVIS_MEMORY_OUTPUT].bytes;
+    d.vpls = 1920;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.gather_passes == 4 && m.targets == ALVIS_TARGETS_FLOAT);
+    CHECK(m.item[ALVIS_MEMORY_GATHER].format == ALVIS_GLES_FMT_RGBA32F);
+    CHECK(m.item[ALVIS_MEMORY_GATHER].bytes + m.item[ALVIS_MEMORY_OUTPUT].bytes == 2 * half_bytes);
+    /* forced halves stay halves; a budget takes halves back before lowering the grid */
+    d.targets = ALVIS_TARGETS_HALF;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK && m.targets == ALVIS_TARGETS_HALF);
+    d.targets = ALVIS_TARGETS_AUTO;
+    alvis_memory_plan f;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &f) == ALVIS_OK);
+    d.gpu_budget = f.required - 1;
+    CHECK(alvis_renderer_plan_bytes(&d, 1920, 1080, 1, &m) == ALVIS_OK);
+    CHECK(m.fits && m.targets == ALVIS_TARGETS_HALF && (m.dropped & ALVIS_MEMORY_DROPPED_FLOAT_TARGETS));
+}
+
 int main(void) {
     RUN(test_f_list_bound);
     RUN(test_default_layout);
     RUN(test_budget_order);
     RUN(test_grid_step);
+    RUN(test_auto_passes);
     TEST_MAIN_END();
 }

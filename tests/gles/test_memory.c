@@ -604,6 +604,9 @@ static void test_auto_many_passes(void) {
         GLenum f = 0;
         gl_tex_bytes(r->tg.tex_out, &f);
         CHECK(f == (c ? GL_RGBA32F : GL_RGBA16F) && f == m.item[ALVIS_MEMORY_OUTPUT].format);
+        /* the fallback's output image declared in that format (GLES wants them equal;
+         * llvmpipe converts either way, so the image alone would not show it) */
+        CHECK(r->tg.prog_half == (f == GL_RGBA16F));
         plan_matches_gl(r, &m);
         free(img);
         alvis_renderer_destroy(r);

@@ -51,6 +51,8 @@ static const mcfg cfgs[] = {
     {"default-float", {"--targets", "float", NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0, 0},
     /* the kiosk case (issue 18): the default in 128 MB, after `default` (its reference) */
     {"default-128mb", {"--gpu-budget", "128", NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0, 128},
+    /* under the demo's 1080p with every cache dropped at 512 voxels: the grid lowered */
+    {"default-120mb", {"--gpu-budget", "120", NULL}, ALVIS_QUALITY_DEFAULT, 0, 0, 0, 120},
 };
 #define NCFG ((int)(sizeof cfgs / sizeof cfgs[0]))
 
@@ -157,7 +159,7 @@ int main(int argc, char **argv) {
     const char *out = NULL, *tmp = "/tmp";
     char sizes[256] = "640x360,1280x720,1920x1080";
     char configs[512] = "brute,paper,fast,default,high,default-ratio,high-noratio,unshadowed,"
-                        "default-float,default-128mb";
+                        "default-float,default-128mb,default-120mb";
     int frames = 3, append = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;

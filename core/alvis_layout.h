@@ -26,6 +26,13 @@
 /* Ray end points are pushed off their surfaces by ALVIS_VOXEL_OFFSET_CELLS fine cells along
  * their normals (~sqrt(3): conservative voxels of a plane lie within sqrt(3) cells of it). */
 #define ALVIS_VOXEL_OFFSET_CELLS 1.75
+/* The same for the thin voxelization (alvis_voxel_grid.thin): a cell whose inner diamond meets
+ * a plane of unit normal n has its centre within max_k |n_k| / 2 of the plane and reaches a
+ * further sum_k |n_k| / 2, at most sqrt(6) / 2 = 1.2247 cells (n ~ (2, 1, 1)). */
+#ifndef ALVIS_VOXEL_OFFSET_THIN_CELLS
+#define ALVIS_VOXEL_OFFSET_THIN_CELLS 1.75
+#endif
+#define ALVIS_VOXEL_OFFSET_CELLS_OF(thin) ((thin) ? ALVIS_VOXEL_OFFSET_THIN_CELLS : ALVIS_VOXEL_OFFSET_CELLS)
 /* Coarse visibility classes, 2 bits per (coarse cell, light cluster) pair, 16 pairs per
  * uint32 word: pair p is bits (p & 15) * 2 .. +1 of word p >> 4. 0 (what a cleared array
  * holds) means "march the whole segment". OCCLUDED is reserved, never produced. */

@@ -39,6 +39,8 @@ typedef struct alvis_render_params {
     int tile_w, tile_h;       /* interleave tile; 1 x 1 = brute force (every pixel, all VPLs) */
     int visibility;           /* alvis_visibility_mode */
     int voxel_res;            /* fine grid cells along the scene's longest axis */
+    int voxel_thin;           /* 1: thin (6-separating) surface voxels, alvis_voxel_grid.thin;
+                                 0: conservative (every cell a triangle touches) */
     int coarse_factor;        /* fine cells per coarse cell per axis */
     int coarse_visibility;    /* 1: skip fine marches the coarse classes decide */
     int filter;               /* 1: geometry-aware filter over the tile window */

@@ -37,6 +37,9 @@ typedef struct alvis_voxel_grid {
     uint32_t *words;      /* caller-owned, word_count words used */
     size_t word_count;    /* res[0] * res[1] * res[2] / 32 */
     size_t word_capacity; /* words available at `words` */
+    int thin;             /* surface rule of the voxelizer (0 after setup): 0 conservative,
+                             every cell the triangle touches; 1 thin (6-separating), every cell
+                             whose inner diamond it touches (alvis_tri_cell_overlap) */
 } alvis_voxel_grid;
 
 /* res[0] * res[1] * ceil(res[2] / 32); 0 if any res <= 0. */
@@ -79,9 +82,22 @@ int alvis_voxel_of_point(const alvis_voxel_grid *g, const float p[3], int dest[3
 int alvis_tri_box_overlap(const float center[3], const float half[3], float slack,
                           const float v0[3], const float v1[3], const float v2[3]);
 
+/* The same with thin = 0; with thin = 1 the triangle against the box's inner diamond (the
+ * octahedron |x - c|_1 <= half, its vertices the face centres) on the same 13 axes, each with
+ * the diamond's support max_k h_k |a_k| instead of the box's sum_k h_k |a_k|: the plane test
+ * |n . (c - v0)| <= max_k h_k |n_k| and the edge tests of the three axis projections (Schwarz &
+ * Seidel 2010, 6-separating). 13 of the pair's separating axes, so a diamond the triangle
+ * touches always passes (a few cells near an edge pass without touching it). */
+int alvis_tri_cell_overlap(const float center[3], const float half[3], float slack, int thin,
+                           const float v0[3], const float v1[3], const float v2[3]);
+
 /* Surface voxelization of triangles [first, first + count) (clamped to the scene): sets
  * every voxel that touches the triangle (box grown by 1e-3 cell, so float rounding never
- * loses a voxel: conservative). Skips triangles of emissive meshes (they do not occlude),
+ * loses a voxel: conservative), or with g->thin every voxel whose inner diamond (grown by the
+ * same 1e-3) it touches (alvis_tri_cell_overlap). No leak either way: the centres of a
+ * 6-connected path of cells, joined by straight lines, stay inside the cells' diamonds, so
+ * such a path of empty cells never crosses a triangle; the march visits a 6-connected path
+ * (doc/design-notes.md "Thin voxels"). Skips triangles of emissive meshes (they do not occlude),
  * zero-area and non-finite triangles. Does not clear. For re-voxelizing a dynamic mesh:
  * clear, then voxelize all (bits cannot be removed per triangle).
  * ALVIS_E_ARGUMENT: grid without words. */

@@ -247,9 +247,10 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
         st = alvis_voxel_grid_setup(sc->bounds_min, sc->bounds_max, p->voxel_res,
                                     (uint32_t *)(void *)(base + L.words), L.word_count, &vx->grid);
         if (st != ALVIS_OK) return st;
+        vx->grid.thin = p->voxel_thin != 0;
         st = alvis_voxelize_scene(&vx->grid, sc, NULL, NULL, 0);
         if (st != ALVIS_OK) return st;
-        vx->eps = (float)ALVIS_VOXEL_OFFSET_CELLS * vx->grid.cell;
+        vx->eps = (float)ALVIS_VOXEL_OFFSET_CELLS_OF(vx->grid.thin) * vx->grid.cell;
         if (!p->fine_march) {
             st = alvis_voxel_hier_build(&vx->grid, ALVIS_VOXEL_HIER_LEVELS_DEFAULT,
                                         (uint32_t *)(void *)(base + L.hier), L.hier_words,

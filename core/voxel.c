@@ -98,6 +98,18 @@ static int alvis__finite3(const float *v) {
 
 int alvis_tri_box_overlap(const float center[3], const float half[3], float slack,
                           const float v0[3], const float v1[3], const float v2[3]) {
+    return alvis_tri_cell_overlap(center, half, slack, 0, v0, v1, v2);
+}
+
+/* support of the box (thin 0: sum h_k |a_k|) or of its inner diamond (thin 1: max h_k |a_k|) */
+static float alvis__support(const float h[3], const float a[3], int thin) {
+    float s0 = h[0] * fabsf(a[0]), s1 = h[1] * fabsf(a[1]), s2 = h[2] * fabsf(a[2]);
+    if (thin) return fmaxf(s0, fmaxf(s1, s2));
+    return s0 + s1 + s2;
+}
+
+int alvis_tri_cell_overlap(const float center[3], const float half[3], float slack, int thin,
+                           const float v0[3], const float v1[3], const float v2[3]) {
     float v[3][3], e[3][3], h[3], nrm[3], vmin[3], vmax[3];
     int i, j, k;
     if (!alvis__finite3(center) || !alvis__finite3(half) || !isfinite(slack) ||
@@ -133,13 +145,19 @@ int alvis_tri_box_overlap(const float center[3], const float half[3], float slac
             p2 = ax[0] * v[2][0] + ax[1] * v[2][1] + ax[2] * v[2][2];
             lo = fminf(p0, fminf(p1, p2));
             hi = fmaxf(p0, fmaxf(p1, p2));
-            r = h[0] * fabsf(ax[0]) + h[1] * fabsf(ax[1]) + h[2] * fabsf(ax[2]);
+            r = alvis__support(h, ax, thin);
             if (lo > r || hi < -r) return 0;
         }
     /* triangle plane */
     nrm[0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
     nrm[1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
     nrm[2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
+    if (thin) {
+        /* the plane against the diamond: |n . (centre - v0)| <= max_k h_k |n_k| */
+        float s = nrm[0] * v[0][0] + nrm[1] * v[0][1] + nrm[2] * v[0][2];
+        float r = alvis__support(h, nrm, thin);
+        return !(s > r || s < -r);
+    }
     for (k = 0; k < 3; k++) {
         if (nrm[k] > 0.0f) {
             vmin[k] = -h[k] - v[0][k];
@@ -229,7 +247,7 @@ static void alvis__voxelize_one(alvis_voxel_grid *g, float u[3][3]) {
                 c[0] = (float)x + 0.5f;
                 c[1] = (float)y + 0.5f;
                 c[2] = (float)z + 0.5f;
-                if (alvis_tri_box_overlap(c, half, ALVIS_VOXEL_SLACK, u[0], u[1], u[2]))
+                if (alvis_tri_cell_overlap(c, half, ALVIS_VOXEL_SLACK, g->thin, u[0], u[1], u[2]))
                     g->words[alvis__word(g, x, y, z)] |= 1u << ALVIS_VOXEL_BIT_INDEX(z);
             }
         }

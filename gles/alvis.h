@@ -107,6 +107,12 @@ typedef enum alvis_voxelizer {
  * at default) instead of computing them again from the VPL records in the frames that reuse
  * the visibility bits (the default since issue 18: the same image, no per-pixel factors). */
 #define ALVIS_FLAG_KEEP_FACTORS 0x8000u
+/* The voxelizer's surface rule (alvis_voxel_grid.thin; the preset's when neither is set, both
+ * together are refused): THIN marks the cells whose inner diamond a triangle touches
+ * (6-separating: leak-free for the march, occluders not fattened), CONSERVATIVE every cell a
+ * triangle touches (up to sqrt(3) cells thick for a slanted plane: shadows too dark). */
+#define ALVIS_FLAG_VOXEL_THIN 0x10000u
+#define ALVIS_FLAG_VOXEL_CONSERVATIVE 0x20000u
 
 /* What combines the interleaved subsets (see alvis_render.h). */
 typedef enum alvis_filter_mode {

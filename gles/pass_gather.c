@@ -147,7 +147,7 @@ void alvis_gles__gather_draw(alvis_renderer *r, int w, int h, const alvis_gles_p
     }
     glUniform1i(ALVIS_UNI(p, u_visibility), vis);
     glUniform1i(ALVIS_UNI(p, u_coarse), coarse);
-    glUniform1f(ALVIS_UNI(p, u_eps), ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell);
+    glUniform1f(ALVIS_UNI(p, u_eps), ALVIS_VOXEL_OFFSET_CELLS_OF(r->vox.grid.thin) * r->vox.grid.cell);
     glUniform3i(ALVIS_UNI(p, u_coarse_res), r->vox.coarse.res[0], r->vox.coarse.res[1], r->vox.coarse.res[2]);
     glUniform1i(ALVIS_UNI(p, u_coarse_factor), r->vox.coarse.factor > 0 ? r->vox.coarse.factor : 1);
     glUniform1i(ALVIS_UNI(p, u_cluster_count), (int)r->vox.cluster_count);

@@ -59,6 +59,7 @@ static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32
     glUniform1f(ALVIS_UNI(p, u_vox_inv_cell), g->inv_cell);
     glUniform3i(ALVIS_UNI(p, u_vox_res), g->res[0], g->res[1], g->res[2]);
     glUniform1i(ALVIS_UNI(p, u_use_xf), use_xf);
+    glUniform1i(ALVIS_UNI(p, u_vox_thin), g->thin);
     if (count) {
         if (r->use_fragment_voxelizer) {
             GLuint fbo;
@@ -85,17 +86,26 @@ static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32
 
 static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
     return !memcmp(a->res, b->res, sizeof a->res) && !memcmp(a->origin, b->origin, sizeof a->origin) &&
-           a->cell == b->cell && a->word_count == b->word_count;
+           a->cell == b->cell && a->word_count == b->word_count && a->thin == b->thin;
 }
 
 /* The voxel grid. With dynamic meshes in the scene the static meshes' voxels are kept in a
  * buffer of their own; a frame where only dynamic meshes moved (and the grid's bounds held)
  * copies it and voxelizes the dynamic meshes' triangles on top: the same grid bit for bit as
  * voxelizing everything (voxelization ORs independent triangles). *count: triangles voxelized. */
+int alvis_gles__voxel_thin(const alvis_renderer *r) {
+    if (r->desc.flags & ALVIS_FLAG_VOXEL_CONSERVATIVE) return 0;
+    if (r->desc.flags & ALVIS_FLAG_VOXEL_THIN) return 1;
+    return r->p.voxel_thin != 0;
+}
+
 static alvis_status grid_setup(const alvis_renderer *r, alvis_voxel_grid *g) {
     float bmin[3], bmax[3];
+    alvis_status st;
     grid_bounds(r, bmin, bmax);
-    return alvis_voxel_grid_setup(bmin, bmax, r->p.voxel_res, NULL, 0, g);
+    st = alvis_voxel_grid_setup(bmin, bmax, r->p.voxel_res, NULL, 0, g);
+    g->thin = alvis_gles__voxel_thin(r);
+    return st;
 }
 
 /* The kept static voxels are this frame's: the same grid and static transforms. */
@@ -346,7 +356,7 @@ static classify_job *job_new(alvis_renderer *r) {
     j->ky = r->p.cluster_y;
     j->light_count = r->sc.light_count;
     j->cluster_count = r->sc.light_count * (uint32_t)(j->kx * j->ky);
-    j->eps = ALVIS_VOXEL_OFFSET_CELLS * r->vox.grid.cell;
+    j->eps = ALVIS_VOXEL_OFFSET_CELLS_OF(r->vox.grid.thin) * r->vox.grid.cell;
     for (uint32_t l = 0; l < r->sc.light_count; l++) {
         j->lights[l] = r->sc.lights[l].light;
         j->lights[l].image = NULL; /* (geometry only; the image is the render thread's) */

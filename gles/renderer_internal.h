@@ -98,7 +98,7 @@ typedef enum alvis_gles_program_id {
     X(u_plane_tol) X(u_refine_done) X(u_refine_steps) X(u_src) X(u_srgb) X(u_subset_of) \
     X(u_subsets) X(u_tex) X(u_tile_h) X(u_tile_w) X(u_tri_count) X(u_tri_first) X(u_u) \
     X(u_use_xf) X(u_viewport) X(u_viewproj) X(u_vis) X(u_visibility) X(u_vox_inv_cell) \
-    X(u_vox_origin) X(u_vox_res) X(u_width)
+    X(u_vox_origin) X(u_vox_res) X(u_vox_thin) X(u_width)
 typedef enum alvis_gles_uniform_id {
 #define ALVIS__X(name) ALVIS_GLES_U_##name,
     ALVIS_GLES_UNIFORMS(ALVIS__X)
@@ -349,6 +349,9 @@ alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */
 alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
 int alvis_gles__voxels_static_match(const alvis_renderer *r);
+/* The voxelizer's surface rule: desc.flags ALVIS_FLAG_VOXEL_THIN / _CONSERVATIVE, else the
+ * preset's (alvis_render_params.voxel_thin). */
+int alvis_gles__voxel_thin(const alvis_renderer *r);
 /* starts the classification of the current grid on a worker thread (wait: and waits for it,
  * its classes current when it returns); poll (at the start of a frame): a finished job's
  * classes are uploaded (vox.classes_ready) or discarded (an older grid's); busy: one runs */

@@ -14,7 +14,8 @@
      ALVIS_FLAG_NO_NEAR_FIELD | ALVIS_FLAG_LINEAR_OUTPUT | ALVIS_FLAG_NO_SKIP |              \
      ALVIS_FLAG_NO_RATIO | ALVIS_FLAG_VPL_CENTROID | ALVIS_FLAG_RATIO | ALVIS_FLAG_PROFILE | \
      ALVIS_FLAG_FINE_MARCH | ALVIS_FLAG_HIER_MARCH | ALVIS_FLAG_NO_INCREMENTAL | \
-     ALVIS_FLAG_F_IN_FILTER | ALVIS_FLAG_F_STRICT | ALVIS_FLAG_KEEP_FACTORS)
+     ALVIS_FLAG_F_IN_FILTER | ALVIS_FLAG_F_STRICT | ALVIS_FLAG_KEEP_FACTORS | \
+     ALVIS_FLAG_VOXEL_THIN | ALVIS_FLAG_VOXEL_CONSERVATIVE)
 #define FILTER_FLAGS (ALVIS_FLAG_NO_FILTER | ALVIS_FLAG_NO_RATIO | ALVIS_FLAG_RATIO)
 
 /* 0 (the preset) or lo..hi; else the message names the field */
@@ -59,6 +60,11 @@ alvis_status alvis_gles__validate_desc(const alvis_renderer_desc *d, char *msg, 
     if (d->flags & ~(unsigned)KNOWN_FLAGS) {
         snprintf(msg, cap, "gles: desc.flags 0x%x has unknown bits 0x%x", d->flags,
                  d->flags & ~(unsigned)KNOWN_FLAGS);
+        return ALVIS_E_ARGUMENT;
+    }
+    if ((d->flags & ALVIS_FLAG_VOXEL_THIN) && (d->flags & ALVIS_FLAG_VOXEL_CONSERVATIVE)) {
+        snprintf(msg, cap, "gles: desc.flags: ALVIS_FLAG_VOXEL_THIN contradicts "
+                 "ALVIS_FLAG_VOXEL_CONSERVATIVE");
         return ALVIS_E_ARGUMENT;
     }
     unsigned ff = d->flags & FILTER_FLAGS;

@@ -6,6 +6,7 @@
 uniform vec3 u_vox_origin;
 uniform float u_vox_inv_cell;
 uniform ivec3 u_vox_res;
+uniform int u_vox_thin; // alvis_voxel_grid.thin (the voxelizers)
 
 uint vox_word_index(ivec3 v) {
     return uint(ALVIS_VOXEL_WORD_INDEX(v.x, v.y, v.z, u_vox_res.x, u_vox_res.y));
@@ -18,8 +19,15 @@ int ifloor_c(float u) {
     return int(f);
 }
 
-// alvis_tri_box_overlap (Akenine-Moller, 13 axes), in voxel units.
-bool tri_box_overlap(vec3 center, vec3 half_, float slack, vec3 v0, vec3 v1, vec3 v2) {
+// alvis__support: the box's (sum) or its inner diamond's (thin: max) support along a.
+float cell_support(vec3 h, vec3 a, bool thin) {
+    float s0 = h[0] * abs(a[0]), s1 = h[1] * abs(a[1]), s2 = h[2] * abs(a[2]);
+    if (thin) return max(s0, max(s1, s2));
+    return s0 + s1 + s2;
+}
+
+// alvis_tri_cell_overlap (Akenine-Moller, 13 axes; thin: the inner diamond), in voxel units.
+bool tri_box_overlap(vec3 center, vec3 half_, float slack, bool thin, vec3 v0, vec3 v1, vec3 v2) {
     vec3 h = half_ + vec3(slack);
     vec3 v[3];
     v[0] = v0 - center;
@@ -45,13 +53,18 @@ bool tri_box_overlap(vec3 center, vec3 half_, float slack, vec3 v0, vec3 v1, vec
             float p2 = ax[0] * v[2][0] + ax[1] * v[2][1] + ax[2] * v[2][2];
             float lo = min(p0, min(p1, p2));
             float hi = max(p0, max(p1, p2));
-            float r = h[0] * abs(ax[0]) + h[1] * abs(ax[1]) + h[2] * abs(ax[2]);
+            float r = cell_support(h, ax, thin);
             if (lo > r || hi < -r) return false;
         }
     vec3 nrm;
     nrm[0] = e[0][1] * e[1][2] - e[0][2] * e[1][1];
     nrm[1] = e[0][2] * e[1][0] - e[0][0] * e[1][2];
     nrm[2] = e[0][0] * e[1][1] - e[0][1] * e[1][0];
+    if (thin) {
+        float s = nrm[0] * v[0][0] + nrm[1] * v[0][1] + nrm[2] * v[0][2];
+        float r = cell_support(h, nrm, thin);
+        return !(s > r || s < -r);
+    }
     vec3 vmin, vmax;
     for (int k = 0; k < 3; k++) {
         if (nrm[k] > 0.0) {

@@ -21,7 +21,7 @@ void main() {
     ivec2 zr = vox_column_range(x, y, f_b0, f_b1, n, d, nsum);
     for (int z = zr.x; z <= zr.y; z++) {
         vec3 c = vec3(float(x) + 0.5, float(y) + 0.5, float(z) + 0.5);
-        if (tri_box_overlap(c, vec3(0.5), ALVIS_VOXEL_SLACK, f_u0, f_u1, f_u2))
+        if (tri_box_overlap(c, vec3(0.5), ALVIS_VOXEL_SLACK, u_vox_thin != 0, f_u0, f_u1, f_u2))
             atomicOr(vox_words[vox_word_index(ivec3(x, y, z))],
                      1u << uint(ALVIS_VOXEL_BIT_INDEX(z)));
     }

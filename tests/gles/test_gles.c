@@ -19,14 +19,14 @@
 
 static alvis_context *ctx;
 
-static void voxels_equal(alvis_voxelizer which) {
+static void voxels_equal(alvis_voxelizer which, int thin) {
     alvis_scene *s = build_scene(1, 4.0f);
     CHECK(s != NULL);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     d.voxelizer = which;
     d.voxel_res = 64;
-    d.flags = ALVIS_FLAG_NO_COARSE;
+    d.flags = ALVIS_FLAG_NO_COARSE | (thin ? ALVIS_FLAG_VOXEL_THIN : ALVIS_FLAG_VOXEL_CONSERVATIVE);
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
@@ -38,6 +38,8 @@ static void voxels_equal(alvis_voxelizer which) {
     CHECK(alvis_gles__read_voxels(r, gw, cap, &g) == ALVIS_OK);
     CHECK(alvis_voxel_grid_setup(s->bounds_min, s->bounds_max, 64, cw, cap, &c) == ALVIS_OK);
     alvis_voxel_clear(&c);
+    c.thin = thin;
+    CHECK(g.thin == thin);
     CHECK(alvis_voxelize_triangles(&c, s, 0, s->triangle_count) == ALVIS_OK);
     CHECK(g.word_count == c.word_count);
     CHECK(!memcmp(g.res, c.res, sizeof g.res));
@@ -48,8 +50,9 @@ static void voxels_equal(alvis_voxelizer which) {
         uint32_t y = cw[i];
         while (y) { set += y & 1u; y >>= 1; }
     }
-    printf("     %s voxelizer: %zu set voxels, %zu differ\n",
-           which == ALVIS_VOXELIZER_FRAGMENT ? "fragment" : "compute", set, diff);
+    printf("     %s voxelizer, %s: %zu set voxels, %zu differ\n",
+           which == ALVIS_VOXELIZER_FRAGMENT ? "fragment" : "compute", thin ? "thin" : "conservative",
+           set, diff);
     CHECK(set > 1000);
     CHECK(diff == 0);
     free(gw);
@@ -58,8 +61,14 @@ static void voxels_equal(alvis_voxelizer which) {
     alvis_renderer_destroy(r);
 }
 
-static void test_voxels_fragment(void) { voxels_equal(ALVIS_VOXELIZER_FRAGMENT); }
-static void test_voxels_compute(void) { voxels_equal(ALVIS_VOXELIZER_COMPUTE); }
+static void test_voxels_fragment(void) {
+    voxels_equal(ALVIS_VOXELIZER_FRAGMENT, 0);
+    voxels_equal(ALVIS_VOXELIZER_FRAGMENT, 1);
+}
+static void test_voxels_compute(void) {
+    voxels_equal(ALVIS_VOXELIZER_COMPUTE, 0);
+    voxels_equal(ALVIS_VOXELIZER_COMPUTE, 1);
+}
 
 /* Unoccluded floor: each floor pixel vs albedo/pi * L * G(light, x, n) (Lambert). The VPL
  * point term with 256 VPLs over a 1 m light 2 m away is accurate to well under 0.1%. With the

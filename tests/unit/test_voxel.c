@@ -399,6 +399,237 @@ static void test_solid_fill(void) {
     CHECK(outside_bad == 0);
 }
 
+/* ---------------------------------------------------------------- thin voxels */
+
+/* Thin rule against sampling: every cell whose inner diamond holds a sampled point of the
+ * triangle (|q - c|_1 < 0.499) is set; every thin cell is a conservative cell; thin has fewer. */
+static void test_thin_random_triangles(void) {
+    int n, bad = 0, superset_bad = 0;
+    size_t thin_set = 0, cons_set = 0;
+    for (n = 0; n < 60; n++) {
+        alvis_scene *sc;
+        alvis_voxel_grid g, c;
+        float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1}, p[3][3];
+        double u[3][3];
+        int i, j, k, m, res = 32 + (n % 4) * 16;
+        size_t w;
+        tsb_reset();
+        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
+        tsb_begin_mesh(m, "tri");
+        for (i = 0; i < 3; i++) {
+            float nn[3] = {0, 1, 0};
+            for (k = 0; k < 3; k++) p[i][k] = (float)rnd();
+            if (n % 3 == 1) p[i][1] = 0.37f;
+            tsb_vertex(p[i], nn, 0, 0);
+        }
+        tsb_tri(0, 1, 2);
+        tsb_end_mesh();
+        sc = tsb_finish();
+        CHECK(sc != NULL);
+        if (!sc) return;
+        CHECK(alvis_voxel_grid_setup(lo, hi, res, words_a, sizeof words_a / 4, &g) == ALVIS_OK);
+        CHECK(alvis_voxel_grid_setup(lo, hi, res, words_b, sizeof words_b / 4, &c) == ALVIS_OK);
+        CHECK(g.thin == 0);
+        g.thin = 1;
+        CHECK(alvis_voxelize_scene(&g, sc, NULL, NULL, 0) == ALVIS_OK);
+        CHECK(alvis_voxelize_scene(&c, sc, NULL, NULL, 0) == ALVIS_OK);
+        for (w = 0; w < g.word_count; w++) {
+            uint32_t t = words_a[w], s = words_b[w];
+            if (t & ~s) superset_bad++;
+            for (; t; t &= t - 1) thin_set++;
+            for (; s; s &= s - 1) cons_set++;
+        }
+        for (i = 0; i < 3; i++)
+            for (k = 0; k < 3; k++) u[i][k] = ((double)p[i][k] - g.origin[k]) / g.cell;
+        for (i = 0; i <= 96; i++)
+            for (j = 0; j <= 96 - i; j++) {
+                double s = i / 96.0, t = j / 96.0, q[3];
+                int v[3], dx, dy, dz;
+                for (k = 0; k < 3; k++) {
+                    q[k] = u[0][k] + s * (u[1][k] - u[0][k]) + t * (u[2][k] - u[0][k]);
+                    v[k] = (int)floor(q[k]);
+                }
+                for (dz = -1; dz <= 1; dz++)
+                    for (dy = -1; dy <= 1; dy++)
+                        for (dx = -1; dx <= 1; dx++) {
+                            double l1 = fabs(v[0] + dx + 0.5 - q[0]) + fabs(v[1] + dy + 0.5 - q[1]) +
+                                        fabs(v[2] + dz + 0.5 - q[2]);
+                            if (l1 < 0.499 && !alvis_voxel_get(&g, v[0] + dx, v[1] + dy, v[2] + dz))
+                                bad++;
+                        }
+            }
+    }
+    printf("     60 triangles: %zu thin cells, %zu conservative (%.2fx)\n", thin_set, cons_set,
+           (double)cons_set / (double)(thin_set ? thin_set : 1));
+    CHECK(bad == 0);
+    CHECK(superset_bad == 0);
+    CHECK(thin_set * 5 < cons_set * 4);
+}
+
+/* A large slanted triangle, thin: one cell per column of its dominant axis, the cell holding
+ * the plane at the column's centre (columns with the plane within 0.01 of a cell face are
+ * skipped, as are columns within 2 cells of the triangle's projected edges). */
+static void test_thin_plane_columns(void) {
+    int n, bad = 0, checked = 0;
+    for (n = 0; n < 12; n++) {
+        alvis_scene *sc;
+        alvis_voxel_grid g = unit_grid();
+        double nr[3], len = 0, c0[3] = {15.2, 14.7, 15.4};
+        float p[3][3];
+        int i, k, m, dom = 0, a1, a2, x, y;
+        for (k = 0; k < 3; k++) { nr[k] = rnd() * 2.0 - 1.0; len += nr[k] * nr[k]; }
+        for (k = 0; k < 3; k++) nr[k] /= sqrt(len);
+        for (k = 1; k < 3; k++) if (fabs(nr[k]) > fabs(nr[dom])) dom = k;
+        a1 = (dom + 1) % 3;
+        a2 = (dom + 2) % 3;
+        /* a triangle in the plane through c0 whose dominant projection covers [-5, 35]^2 */
+        {
+            double q[3][2] = {{-10, -10}, {80, -10}, {-10, 80}};
+            for (i = 0; i < 3; i++) {
+                double pt[3];
+                pt[a1] = q[i][0];
+                pt[a2] = q[i][1];
+                pt[dom] = c0[dom] - (nr[a1] * (pt[a1] - c0[a1]) + nr[a2] * (pt[a2] - c0[a2])) / nr[dom];
+                for (k = 0; k < 3; k++) p[i][k] = (float)(pt[k] - 1.0); /* world: origin -1 */
+            }
+        }
+        tsb_reset();
+        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
+        tsb_begin_mesh(m, "tri");
+        for (i = 0; i < 3; i++) {
+            float nn[3] = {0, 1, 0};
+            tsb_vertex(p[i], nn, 0, 0);
+        }
+        tsb_tri(0, 1, 2);
+        tsb_end_mesh();
+        sc = tsb_finish();
+        CHECK(sc != NULL);
+        if (!sc) return;
+        g.thin = 1;
+        CHECK(alvis_voxelize_triangles(&g, sc, 0, 1) == ALVIS_OK);
+        for (y = 2; y < 30; y++)
+            for (x = 2; x < 30; x++) {
+                int v[3], count = 0, z, want;
+                double ctr[3], h;
+                ctr[a1] = x + 0.5;
+                ctr[a2] = y + 0.5;
+                h = c0[dom] - (nr[a1] * (ctr[a1] - c0[a1]) + nr[a2] * (ctr[a2] - c0[a2])) / nr[dom];
+                if (fabs(h - floor(h + 0.5)) < 0.01 || h < 1 || h > 31) continue;
+                want = (int)floor(h);
+                for (z = 0; z < 32; z++) {
+                    v[a1] = x;
+                    v[a2] = y;
+                    v[dom] = z;
+                    if (alvis_voxel_get(&g, v[0], v[1], v[2])) {
+                        count++;
+                        if (z != want) bad++;
+                    }
+                }
+                if (count != 1) bad++;
+                checked++;
+            }
+    }
+    printf("     %d columns of 12 planes checked\n", checked);
+    CHECK(checked > 5000);
+    CHECK(bad == 0);
+}
+
+/* 6-separation: closed meshes (a turned box, a sphere), thin surface cells only. A 6-connected
+ * flood of empty cells from the grid's corner never reaches a cell whose centre is inside a
+ * mesh (the parity solid fill, an independent inside test); a 26-connected one does (thin is
+ * thinner than conservative, which also stops it). */
+static uint32_t flood_q[64 * 64 * 64];
+static unsigned char flood_seen[64 * 64 * 64];
+static size_t flood(const alvis_voxel_grid *g, int diag, const alvis_voxel_grid *inside,
+                    size_t *reached_inside) {
+    size_t head = 0, tail = 0, n = (size_t)g->res[0] * g->res[1] * g->res[2];
+    memset(flood_seen, 0, n);
+    flood_seen[0] = 1;
+    flood_q[tail++] = 0;
+    *reached_inside = 0;
+    while (head < tail) {
+        uint32_t id = flood_q[head++];
+        int x = (int)(id % (uint32_t)g->res[0]), y = (int)(id / (uint32_t)g->res[0] % (uint32_t)g->res[1]),
+            z = (int)(id / (uint32_t)(g->res[0] * g->res[1])), dx, dy, dz;
+        if (alvis_voxel_get(inside, x, y, z)) (*reached_inside)++;
+        for (dz = -1; dz <= 1; dz++)
+            for (dy = -1; dy <= 1; dy++)
+                for (dx = -1; dx <= 1; dx++) {
+                    int X = x + dx, Y = y + dy, Z = z + dz;
+                    uint32_t j;
+                    if (abs(dx) + abs(dy) + abs(dz) != 1 && !(diag && (dx || dy || dz))) continue;
+                    if (X < 0 || Y < 0 || Z < 0 || X >= g->res[0] || Y >= g->res[1] || Z >= g->res[2]) continue;
+                    j = (uint32_t)((Z * g->res[1] + Y) * g->res[0] + X);
+                    if (flood_seen[j] || alvis_voxel_get(g, X, Y, Z)) continue;
+                    flood_seen[j] = 1;
+                    flood_q[tail++] = j;
+                }
+    }
+    return tail;
+}
+
+static void add_turned_box(int m, const float lo[3], const float hi[3], float ay, float ax) {
+    float v[8][3], nn[3] = {0, 1, 0};
+    static const int F[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    int i, f;
+    for (i = 0; i < 8; i++) {
+        float q[3] = {i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]};
+        float x1 = cosf(ay) * q[0] + sinf(ay) * q[2], z1 = -sinf(ay) * q[0] + cosf(ay) * q[2];
+        v[i][0] = x1;
+        v[i][1] = cosf(ax) * q[1] - sinf(ax) * z1;
+        v[i][2] = sinf(ax) * q[1] + cosf(ax) * z1;
+    }
+    tsb_begin_mesh(m, "box");
+    for (i = 0; i < 8; i++) tsb_vertex(v[i], nn, 0, 0);
+    for (f = 0; f < 6; f++) {
+        tsb_tri((uint32_t)F[f][0], (uint32_t)F[f][1], (uint32_t)F[f][2]);
+        tsb_tri((uint32_t)F[f][0], (uint32_t)F[f][2], (uint32_t)F[f][3]);
+    }
+    tsb_end_mesh();
+}
+
+static void test_thin_separating(void) {
+    static const float turn[4][2] = {{0.0f, 0.0f}, {0.61f, 0.23f}, {0.785f, 0.615f}, {0.37f, 1.1f}};
+    int t;
+    for (t = 0; t < 4; t++) {
+        alvis_scene *sc;
+        alvis_voxel_grid g, in, c;
+        float lo[3] = {-0.55f, -0.42f, -0.5f}, hi[3] = {0.5f, 0.47f, 0.52f}, sc_c[3] = {1.7f, 0.3f, 0.1f};
+        float blo[3] = {-1.0f, -1.0f, -1.0f}, bhi[3] = {2.5f, 1.2f, 1.2f};
+        size_t in6, in26, inc26, inside = 0, w;
+        int m;
+        tsb_reset();
+        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
+        add_turned_box(m, lo, hi, turn[t][0], turn[t][1]);
+        tsb_sphere(m, sc_c, 0.45f + 0.05f * (float)t, 24, 12);
+        sc = tsb_finish();
+        CHECK(sc != NULL);
+        if (!sc) return;
+        /* the inside cells (centres inside), into words_b via the solid fill alone */
+        CHECK(alvis_voxel_grid_setup(blo, bhi, 64, words_b, sizeof words_b / 4, &in) == ALVIS_OK);
+        alvis_voxel_clear(&in);
+        CHECK(alvis_voxelize_mesh_solid(&in, sc, 0, words_a, sizeof words_a / 4) == ALVIS_OK);
+        CHECK(alvis_voxelize_mesh_solid(&in, sc, 1, words_a, sizeof words_a / 4) == ALVIS_OK);
+        for (w = 0; w < in.word_count; w++)
+            for (uint32_t b = words_b[w]; b; b &= b - 1) inside++;
+        CHECK(alvis_voxel_grid_setup(blo, bhi, 64, words_a, sizeof words_a / 4, &g) == ALVIS_OK);
+        g.thin = 1;
+        CHECK(alvis_voxelize_scene(&g, sc, NULL, NULL, 0) == ALVIS_OK);
+        flood(&g, 0, &in, &in6);
+        flood(&g, 1, &in, &in26);
+        /* the conservative surface stops the 26-connected flood too */
+        CHECK(alvis_voxel_grid_setup(blo, bhi, 64, words_a, sizeof words_a / 4, &c) == ALVIS_OK);
+        CHECK(alvis_voxelize_scene(&c, sc, NULL, NULL, 0) == ALVIS_OK);
+        flood(&c, 1, &in, &inc26);
+        printf("     turn %.2f %.2f: %zu inside cells; reached 6-connected %zu, 26-connected %zu "
+               "(conservative 26-connected %zu)\n", turn[t][0], turn[t][1], inside, in6, in26, inc26);
+        CHECK(inside > 1000);
+        CHECK(in6 == 0);
+        CHECK(inc26 == 0);
+        if (t > 0) CHECK(in26 > 0);
+    }
+}
+
 /* ---------------------------------------------------------------- march */
 
 static void test_march_edges(void) {
@@ -559,6 +790,9 @@ int main(void) {
     RUN(test_voxelize_skips);
     RUN(test_closed);
     RUN(test_solid_fill);
+    RUN(test_thin_random_triangles);
+    RUN(test_thin_plane_columns);
+    RUN(test_thin_separating);
     RUN(test_march_edges);
     RUN(test_endpoints);
     RUN(test_march_random);

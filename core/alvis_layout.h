@@ -30,7 +30,7 @@
  * a plane of unit normal n has its centre within max_k |n_k| / 2 of the plane and reaches a
  * further sum_k |n_k| / 2, at most sqrt(6) / 2 = 1.2247 cells (n ~ (2, 1, 1)). */
 #ifndef ALVIS_VOXEL_OFFSET_THIN_CELLS
-#define ALVIS_VOXEL_OFFSET_THIN_CELLS 1.75
+#define ALVIS_VOXEL_OFFSET_THIN_CELLS 1.25
 #endif
 #define ALVIS_VOXEL_OFFSET_CELLS_OF(thin) ((thin) ? ALVIS_VOXEL_OFFSET_THIN_CELLS : ALVIS_VOXEL_OFFSET_CELLS)
 /* Coarse visibility classes, 2 bits per (coarse cell, light cluster) pair, 16 pairs per

@@ -23,6 +23,9 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     /* the ratio estimator (its F over 2 x 2 merged VPLs) costs ~1.4x a plain filtered frame on
      * llvmpipe for ~30% less error (tests/bench/results.md): default and high use it */
     d->ratio = 1;
+    /* thin (6-separating) surface voxels: occluders no fatter than they are, no leak (issue 15
+     * item 2; doc/design-notes.md "Thin voxels") */
+    d->voxel_thin = 1;
     /* The voxel grid is what limits accuracy, not the VPL count (issue 15). With the occupancy
      * levels a march costs about the same at 512 voxels as the fine march at 128, so default
      * and high take the finest grid and pay for it with VPLs. Measured on llvmpipe, the demo,

@@ -59,12 +59,38 @@ static void light_at_uv(float u, float v, float dest[3]) {
 typedef struct {
     const char *name;
     float lo[3], hi[3];
+    float rot[2]; /* turned about its centre: rot[0] radians about y, then rot[1] about x */
 } box_case;
 
-static const box_case BOXES[2] = {
-    {"floating box", {-0.3f, 0.6f, -0.3f}, {0.3f, 1.2f, 0.3f}},
-    {"box 2 cm above the floor", {-0.25f, 0.02f, -0.25f}, {0.25f, 0.5f, 0.25f}},
+#define NBOX 3
+static const box_case BOXES[NBOX] = {
+    {"floating box", {-0.3f, 0.6f, -0.3f}, {0.3f, 1.2f, 0.3f}, {0, 0}},
+    {"box 2 cm above the floor", {-0.25f, 0.02f, -0.25f}, {0.25f, 0.5f, 0.25f}, {0, 0}},
+    /* slanted faces: what a conservative voxelization fattens most (up to sqrt(3) cells) */
+    {"turned floating box", {-0.3f, 0.6f, -0.3f}, {0.3f, 1.2f, 0.3f}, {0.52f, 0.61f}},
 };
+
+/* a point of the box's frame to the world (inverse = 0) or back (1); dir: no translation */
+static void box_turn(const box_case *b, const float in[3], int inverse, int dir, float out[3]) {
+    float c[3], q[3], cy = cosf(b->rot[0]), sy = sinf(b->rot[0]), cx = cosf(b->rot[1]), sx = sinf(b->rot[1]);
+    for (int k = 0; k < 3; k++) {
+        c[k] = dir ? 0.0f : 0.5f * (b->lo[k] + b->hi[k]);
+        q[k] = in[k] - c[k];
+    }
+    if (!inverse) {
+        float x1 = cy * q[0] + sy * q[2], z1 = -sy * q[0] + cy * q[2];
+        out[0] = x1; out[1] = cx * q[1] - sx * z1; out[2] = sx * q[1] + cx * z1;
+    } else {
+        float y1 = cx * q[1] + sx * q[2], z1 = -sx * q[1] + cx * q[2];
+        out[0] = cy * q[0] - sy * z1; out[1] = y1; out[2] = sy * q[0] + cy * z1;
+    }
+    for (int k = 0; k < 3; k++) out[k] += c[k];
+}
+
+static void box_corner(const box_case *b, int c, float out[3]) {
+    float q[3] = {c & 1 ? b->hi[0] : b->lo[0], c & 2 ? b->hi[1] : b->lo[1], c & 4 ? b->hi[2] : b->lo[2]};
+    box_turn(b, q, 0, 0, out);
+}
 
 static alvis_scene *floor_scene(const box_case *b, int textured) {
     tsb_reset();
@@ -75,7 +101,14 @@ static alvis_scene *floor_scene(const box_case *b, int textured) {
     const float f0[3] = {-2, 0, 2}, f1[3] = {2, 0, 2}, f3[3] = {-2, 0, -2};
     tsb_quad(fl, f0, f1, f3);
     tsb_quad(li, LP0, LP1, LP3);
-    tsb_box(ob, b->lo, b->hi);
+    if (b->rot[0] == 0.0f && b->rot[1] == 0.0f) {
+        tsb_box(ob, b->lo, b->hi);
+    } else { /* the six faces as parallelograms (p0, p1, p3) of the turned corners */
+        static const int F[6][3] = {{1, 3, 5}, {4, 6, 0}, {2, 6, 3}, {0, 1, 4}, {4, 5, 6}, {1, 0, 3}};
+        float v[8][3];
+        for (int c = 0; c < 8; c++) box_corner(b, c, v[c]);
+        for (int f = 0; f < 6; f++) tsb_quad(ob, v[F[f][0]], v[F[f][1]], v[F[f][2]]);
+    }
     const float eye[3] = {0, 3.2f, 3.8f}, at[3] = {0, 0, 0};
     tsb_look_at(eye, at, 0.9f);
     return tsb_finish();
@@ -128,13 +161,16 @@ static void truth(const alvis_scene *sc, const box_case *b, int textured) {
             for (int k = 0; k < 3; k++) x[k] = o[k] + t * d[k];
             x[1] = 0.0f;
             /* the light's plane crossing (the camera is above it: its back hides the floor) */
-            float tl = (2.0f - o[1]) / d[1], lx = o[0] + tl * d[0], lz = o[2] + tl * d[2];
+            float tl = (2.0f - o[1]) / d[1], lx = o[0] + tl * d[0], lz = o[2] + tl * d[2], ob[3], db[3];
+            box_turn(b, o, 1, 0, ob); /* the camera ray in the box's frame */
+            box_turn(b, d, 1, 1, db);
             int on = t > 0 && fabsf(x[0]) < 1.95f && fabsf(x[2]) < 1.95f &&
-                     !(fabsf(lx) <= 0.51f && fabsf(lz) <= 0.31f) && !ray_box(o, d, b->lo, b->hi, t);
+                     !(fabsf(lx) <= 0.51f && fabsf(lz) <= 0.31f) && !ray_box(ob, db, b->lo, b->hi, t);
             float corners[8][3], sil[9][3];
             int ns;
             for (int c = 0; c < 8; c++) { /* central projection from x onto y = 2 */
-                float q[3] = {c & 1 ? b->hi[0] : b->lo[0], c & 2 ? b->hi[1] : b->lo[1], c & 4 ? b->hi[2] : b->lo[2]};
+                float q[3];
+                box_corner(b, c, q);
                 float f = (2.0f - x[1]) / (q[1] - x[1]);
                 for (int k = 0; k < 3; k++) corners[c][k] = x[k] + (q[k] - x[k]) * f;
             }
@@ -184,15 +220,16 @@ static void truth(const alvis_scene *sc, const box_case *b, int textured) {
 typedef struct {
     double rel, bias;
 } measured;
-static const measured TODAY[2][2][2] = {
+static const measured TODAY[NBOX][2][2] = {
     /* [box][textured][high] */
     {{{0.0473, -0.0157}, {0.0430, -0.0159}}, {{0.0532, -0.0157}, {0.0472, -0.0161}}},
     {{{0.0404, -0.0011}, {0.0384, -0.0011}}, {{0.0441, -0.0013}, {0.0407, -0.0008}}},
+    {{{0.2, -0.1}, {0.2, -0.1}}, {{0.2, -0.1}, {0.2, -0.1}}},
 };
 
 #define EXACT_BOUND 0.05 /* measured 0.037-0.044 (128 VPLs; 0.029-0.035 with 256) */
 static void test_closed_form_floors(void) {
-    for (int b = 0; b < 2; b++)
+    for (int b = 0; b < NBOX; b++)
         for (int tx = 0; tx < 2; tx++) {
             alvis_scene *sc = floor_scene(&BOXES[b], tx);
             CHECK(sc != NULL);
@@ -231,6 +268,16 @@ static void test_closed_form_floors(void) {
                 CHECK(r.rel_rmse <= m->rel * 1.15 + 0.002);
                 CHECK(r.bias <= (m->bias > 0 ? m->bias : 0) + 0.003 &&
                       r.bias >= (m->bias < 0 ? m->bias : 0) - 0.003);
+                if (BOXES[b].rot[0] != 0.0f && p.voxel_thin) {
+                    /* the same with the conservative voxels: fatter, so darker */
+                    alvis_compare_result rc;
+                    p.voxel_thin = 0;
+                    CHECK(alvis_cpu_render_mt(sc, &p, 2, img, NULL, err, sizeof err) == ALVIS_OK);
+                    CHECK(alvis_image_compare(img, expect, mask, W, H, &rc) == ALVIS_OK);
+                    printf("       conservative voxels instead: rel_rmse %.4f bias %+.4f\n",
+                           rc.rel_rmse, rc.bias);
+                    CHECK(rc.bias < r.bias && r.rel_rmse < rc.rel_rmse);
+                }
             }
         }
 }
@@ -334,11 +381,15 @@ static const leak_case LEAKS[] = {
     {"walls one voxel thick", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f},
     {"planar walls, turned, light at a grazing angle", 0.0f, {0.61f, 0.23f}, 0.25f, 2.1f},
     {"walls one voxel thick, turned, grazing", 1.0f, {0.37f, 0.11f}, 0.2f, 2.3f},
+    /* turned so the walls' normals lie along cube diagonals ((1,1,1)-like and (2,1,1)-like:
+     * where a thin voxelization is thinnest against the march's steps) */
+    {"planar walls, turned to the diagonals, grazing", 0.0f, {0.785f, 0.615f}, 0.25f, 2.2f},
+    {"walls one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f},
 };
 
 static alvis_context *ctx;
 
-static void leak_one(const leak_case *lc, int res, int ceiling, int *lit_control) {
+static void leak_one(const leak_case *lc, int res, int thin, int ceiling, int *lit_control) {
     /* the extent the grid is fitted to: the room's turned box and the light, about 2.2-3.5 m;
      * a cell's size from the finished scene's bounds */
     alvis_scene *sc = room_scene(0.0f, lc->rot, lc->lift, lc->side, ceiling);
@@ -352,6 +403,7 @@ static void leak_one(const leak_case *lc, int res, int ceiling, int *lit_control
     char err[256] = "";
     alvis_quality_preset(ALVIS_QUALITY_DEFAULT, LW, LH, &p);
     p.voxel_res = res;
+    p.voxel_thin = thin;
     CHECK(alvis_cpu_render_mt(sc, &p, 2, limg, NULL, err, sizeof err) == ALVIS_OK);
     double cpu = max_value(limg, LW * LH * 3), gl[2] = {-1, -1}, unshadowed;
     /* the control: without visibility the light reaches what the camera sees */
@@ -363,7 +415,8 @@ static void leak_one(const leak_case *lc, int res, int ceiling, int *lit_control
         alvis_renderer_desc d;
         memset(&d, 0, sizeof d);
         d.voxel_res = res;
-        d.flags = f ? ALVIS_FLAG_HIER_MARCH : ALVIS_FLAG_FINE_MARCH;
+        d.flags = (f ? ALVIS_FLAG_HIER_MARCH : ALVIS_FLAG_FINE_MARCH) |
+                  (thin ? ALVIS_FLAG_VOXEL_THIN : ALVIS_FLAG_VOXEL_CONSERVATIVE);
         alvis_renderer *r = NULL;
         if (alvis_renderer_create(&d, &r) != ALVIS_OK || alvis_renderer_set_scene(r, sc) != ALVIS_OK ||
             alvis_renderer_render(r, 0, 0, 0, LW, LH, NULL) != ALVIS_OK ||
@@ -375,9 +428,9 @@ static void leak_one(const leak_case *lc, int res, int ceiling, int *lit_control
         }
         alvis_renderer_destroy(r);
     }
-    printf("     %s%s, %d voxels: max radiance cpu %.3g, gles fine %.3g, hierarchical %.3g "
-           "(unshadowed %.3g)\n", lc->name, ceiling ? "" : " (no ceiling: control)", res, cpu,
-           gl[0], gl[1], unshadowed);
+    printf("     %s%s, %d voxels, %s: max radiance cpu %.3g, gles fine %.3g, hierarchical %.3g "
+           "(unshadowed %.3g)\n", lc->name, ceiling ? "" : " (no ceiling: control)", res,
+           thin ? "thin" : "conservative", cpu, gl[0], gl[1], unshadowed);
     if (ceiling) {
         CHECK(cpu == 0.0);
         CHECK(!ctx || (gl[0] == 0.0 && gl[1] == 0.0));
@@ -389,14 +442,15 @@ static void leak_one(const leak_case *lc, int res, int ceiling, int *lit_control
 static void test_closed_room_no_leak(void) {
     static const int res[] = {128, 512};
     int lit = 0;
-    for (size_t i = 0; i < sizeof LEAKS / sizeof LEAKS[0]; i++)
-        for (int r = 0; r < 2; r++) {
-            leak_one(&LEAKS[i], res[r], 1, &lit);
-            /* the control without the ceiling: the unturned rooms (the turned ones see the
-             * light through a wall) */
-            if (r == 0 && LEAKS[i].rot[0] == 0.0f) leak_one(&LEAKS[i], res[r], 0, &lit);
-        }
-    CHECK(lit == 2);
+    for (int thin = 0; thin < 2; thin++)
+        for (size_t i = 0; i < sizeof LEAKS / sizeof LEAKS[0]; i++)
+            for (int r = 0; r < 2; r++) {
+                leak_one(&LEAKS[i], res[r], thin, 1, &lit);
+                /* the control without the ceiling: the unturned rooms (the turned ones see the
+                 * light through a wall) */
+                if (r == 0 && LEAKS[i].rot[0] == 0.0f) leak_one(&LEAKS[i], res[r], thin, 0, &lit);
+            }
+    CHECK(lit == 4);
 }
 
 int main(void) {

@@ -73,6 +73,13 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
     } else if (!strcmp(name, "default-before")) { /* issue 18: both, as before it */
         d->targets = ALVIS_TARGETS_FLOAT;
         d->flags = ALVIS_FLAG_KEEP_FACTORS;
+    } else if (!strcmp(name, "default-thin") || !strcmp(name, "high-thin")) {
+        /* issue 15 item 2: the voxelizer's surface rule, either way */
+        d->quality = name[0] == 'h' ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
+        d->flags = ALVIS_FLAG_VOXEL_THIN;
+    } else if (!strcmp(name, "default-conservative") || !strcmp(name, "high-conservative")) {
+        d->quality = name[0] == 'h' ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
+        d->flags = ALVIS_FLAG_VOXEL_CONSERVATIVE;
     } else if (!strcmp(name, "default-dec15") || !strcmp(name, "high-dec15")) {
         /* the presets as they stood on 2026-12-15 (before the memory, F-interpolation and
          * 512-voxel work), for before/after ratios in one run: default 256 VPLs at 128 voxels,

@@ -630,6 +630,88 @@ static void test_thin_separating(void) {
     }
 }
 
+/* The self-shadowing offsets (measured with this test: thin planes hit themselves up to 1.15
+ * cells, none from 1.20; conservative ones up to 1.70, none at 1.75): a lone plane (a large triangle), its voxels of either rule; a
+ * segment from a point of it pushed off by the rule's offset to a point up to 12 cells away in
+ * its upper half-space, down to grazing, never meets a voxel (nothing else is there). Normals
+ * along (2,1,1) (where a thin plane's cells reach farthest, sqrt(6)/2 cells), (1,1,1) (the
+ * conservative worst, sqrt(3)) and random ones. *hits: segments blocked (the caller's offset
+ * too small when > 0). */
+static void offset_planes(int thin, double offset, int *hits, int *segments) {
+    static const double fixed[3][3] = {{2, 1, 1}, {1, 1, 1}, {-1, 2, -1}};
+    int n, s;
+    *hits = *segments = 0;
+    for (n = 0; n < 10; n++) {
+        alvis_scene *sc;
+        alvis_voxel_grid g = unit_grid();
+        double nr[3], len = 0, c0[3] = {14.3, 15.1, 14.6}, t1[3], t2[3], l;
+        float p[3][3];
+        int i, k, m;
+        for (k = 0; k < 3; k++) nr[k] = n < 3 ? fixed[n][k] : rnd() * 2.0 - 1.0;
+        for (k = 0; k < 3; k++) len += nr[k] * nr[k];
+        for (k = 0; k < 3; k++) nr[k] /= sqrt(len);
+        /* an orthonormal tangent frame */
+        t1[0] = -nr[1]; t1[1] = nr[0]; t1[2] = 0;
+        if (fabs(nr[2]) > 0.9) { t1[0] = 0; t1[1] = -nr[2]; t1[2] = nr[1]; }
+        l = sqrt(dot3(t1, t1));
+        for (k = 0; k < 3; k++) t1[k] /= l;
+        t2[0] = nr[1] * t1[2] - nr[2] * t1[1];
+        t2[1] = nr[2] * t1[0] - nr[0] * t1[2];
+        t2[2] = nr[0] * t1[1] - nr[1] * t1[0];
+        for (i = 0; i < 3; i++) {
+            double a = 2.0944 * i; /* a triangle of circumradius 40 around c0 */
+            for (k = 0; k < 3; k++) p[i][k] = (float)(c0[k] + 40.0 * (cos(a) * t1[k] + sin(a) * t2[k]) - 1.0);
+        }
+        tsb_reset();
+        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
+        tsb_begin_mesh(m, "tri");
+        for (i = 0; i < 3; i++) {
+            float nn[3] = {0, 1, 0};
+            tsb_vertex(p[i], nn, 0, 0);
+        }
+        tsb_tri(0, 1, 2);
+        tsb_end_mesh();
+        sc = tsb_finish();
+        if (!sc) { CHECK(0); return; }
+        g.thin = thin;
+        CHECK(alvis_voxelize_triangles(&g, sc, 0, 1) == ALVIS_OK);
+        for (s = 0; s < 400; s++) {
+            double u = rnd() * 12 - 6, v = rnd() * 12 - 6, up = s % 4 == 0 ? 0.002 : rnd(),
+                   ph = rnd() * 6.2832, dl = 2 + rnd() * 10, side = sqrt(1 - up * up);
+            float x[3], nx[3], y[3], a[3], b[3];
+            for (k = 0; k < 3; k++) {
+                double d = up * nr[k] + side * (cos(ph) * t1[k] + sin(ph) * t2[k]);
+                x[k] = (float)(c0[k] - 1.0 + u * t1[k] + v * t2[k]);
+                nx[k] = (float)nr[k];
+                y[k] = (float)(x[k] + dl * d);
+            }
+            /* the far end is in free space: pushed along the plane's normal as well */
+            alvis_voxel_segment_endpoints(x, nx, y, nx, (float)offset * g.cell, a, b);
+            *hits += alvis_voxel_segment_blocked(&g, a, b, NULL);
+            (*segments)++;
+        }
+    }
+}
+
+static void test_offset_no_self_hit(void) {
+    int hits, segs;
+    offset_planes(0, ALVIS_VOXEL_OFFSET_CELLS, &hits, &segs);
+    printf("     conservative, offset %.2f cells: %d of %d segments blocked\n",
+           (double)ALVIS_VOXEL_OFFSET_CELLS, hits, segs);
+    CHECK(segs == 4000 && hits == 0);
+    offset_planes(1, ALVIS_VOXEL_OFFSET_THIN_CELLS, &hits, &segs);
+    printf("     thin, offset %.2f cells: %d of %d segments blocked\n",
+           (double)ALVIS_VOXEL_OFFSET_THIN_CELLS, hits, segs);
+    CHECK(segs == 4000 && hits == 0);
+    /* the bounds are close: just under them some grazing segments hit their own plane */
+    offset_planes(1, 1.10, &hits, &segs);
+    printf("     thin, offset 1.10 cells: %d of %d segments blocked\n", hits, segs);
+    CHECK(hits > 0);
+    offset_planes(0, 1.68, &hits, &segs);
+    printf("     conservative, offset 1.68 cells: %d of %d segments blocked\n", hits, segs);
+    CHECK(hits > 0);
+}
+
 /* ---------------------------------------------------------------- march */
 
 static void test_march_edges(void) {
@@ -793,6 +875,7 @@ int main(void) {
     RUN(test_thin_random_triangles);
     RUN(test_thin_plane_columns);
     RUN(test_thin_separating);
+    RUN(test_offset_no_self_hit);
     RUN(test_march_edges);
     RUN(test_endpoints);
     RUN(test_march_random);

@@ -19,8 +19,8 @@
 /* Grid padding (alvis_voxel_grid_setup): one empty cell on every side of the scene's box along
  * the longest axis, and res_z rounded up to whole words (ALVIS_VOXEL_WORD_BITS slices). */
 #define ALVIS_VOXEL_PAD_CELLS 1
-/* Conservative voxelization (core/voxel.c, gles/shaders/common.glsl): a triangle's voxel box
- * grows by this many voxel units, so a vertex on a voxel face reaches both voxels. A float
+/* Voxelization (core/voxel.c, gles/shaders/common.glsl): a triangle's voxel box (conservative)
+ * or the cell's inner diamond (thin) grows by this many voxel units, so a vertex on a voxel face reaches both voxels. A float
  * literal in both languages, so the CPU and GPU grids stay equal bit for bit. */
 #define ALVIS_VOXEL_SLACK 1e-3f
 /* Ray end points are pushed off their surfaces by ALVIS_VOXEL_OFFSET_CELLS fine cells along
@@ -28,7 +28,8 @@
 #define ALVIS_VOXEL_OFFSET_CELLS 1.75
 /* The same for the thin voxelization (alvis_voxel_grid.thin): a cell whose inner diamond meets
  * a plane of unit normal n has its centre within max_k |n_k| / 2 of the plane and reaches a
- * further sum_k |n_k| / 2, at most sqrt(6) / 2 = 1.2247 cells (n ~ (2, 1, 1)). */
+ * further sum_k |n_k| / 2, at most sqrt(6) / 2 = 1.2247 cells (n ~ (2, 1, 1)); segments hit
+ * their own plane up to 1.15 cells and never from 1.20 (tests/unit/test_voxel.c). */
 #ifndef ALVIS_VOXEL_OFFSET_THIN_CELLS
 #define ALVIS_VOXEL_OFFSET_THIN_CELLS 1.25
 #endif

@@ -72,8 +72,8 @@ typedef struct alvis_render_params {
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
- * visibility voxel, coarse visibility, filter and near field on, near_k 2,
- * filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
+ * visibility voxel with thin voxels (voxel_thin 1), coarse visibility, filter and near field
+ * on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
  *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4, paper filter
  *   default: 256 VPLs, tile 4 x 4 (16 VPLs per pixel), voxel_res 128, coarse 4, ratio estimator
  *   high:    512 VPLs, tile 4 x 4 (32 VPLs per pixel), voxel_res 384, coarse 4, ratio estimator

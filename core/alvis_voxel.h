@@ -9,12 +9,14 @@
  * only + - * / min max abs floor and comparisons, in the operation order written in voxel.c.
  *
  * Self-shadowing rule (every renderer uses it):
- *   a = x + n_x * eps,   b = y + n_y * eps,   eps = ALVIS_VOXEL_OFFSET_CELLS * cell
+ *   a = x + n_x * eps,   b = y + n_y * eps,
+ *   eps = ALVIS_VOXEL_OFFSET_CELLS_OF(grid.thin) * cell (1.75 conservative, 1.25 thin)
  * x, n_x: receiver point and its shading normal (flipped to the light's side by the caller);
  * y, n_y: VPL position and the light's normal toward the receiver (for a two-sided light the
- * side facing x). A conservatively voxelized plane lies within sqrt(3) cells of its voxels'
- * extent, so the pushed-off ends do not start inside their own surface's voxels and the
- * wall behind the light is not hit. The segment [a, b] is then marched. */
+ * side facing x). A conservatively voxelized plane's voxels reach at most sqrt(3) cells from
+ * it, a thin one's sqrt(6)/2 (tests/unit/test_voxel.c test_offset_no_self_hit), so the
+ * pushed-off ends do not start inside their own surface's voxels and the wall behind the
+ * light is not hit. The segment [a, b] is then marched. */
 #ifndef ALVIS_VOXEL_H
 #define ALVIS_VOXEL_H
 

@@ -84,6 +84,12 @@ static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
+int alvis_gles__voxel_thin(const alvis_renderer *r) {
+    if (r->desc.flags & ALVIS_FLAG_VOXEL_CONSERVATIVE) return 0;
+    if (r->desc.flags & ALVIS_FLAG_VOXEL_THIN) return 1;
+    return r->p.voxel_thin != 0;
+}
+
 static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
     return !memcmp(a->res, b->res, sizeof a->res) && !memcmp(a->origin, b->origin, sizeof a->origin) &&
            a->cell == b->cell && a->word_count == b->word_count && a->thin == b->thin;
@@ -93,12 +99,6 @@ static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
  * buffer of their own; a frame where only dynamic meshes moved (and the grid's bounds held)
  * copies it and voxelizes the dynamic meshes' triangles on top: the same grid bit for bit as
  * voxelizing everything (voxelization ORs independent triangles). *count: triangles voxelized. */
-int alvis_gles__voxel_thin(const alvis_renderer *r) {
-    if (r->desc.flags & ALVIS_FLAG_VOXEL_CONSERVATIVE) return 0;
-    if (r->desc.flags & ALVIS_FLAG_VOXEL_THIN) return 1;
-    return r->p.voxel_thin != 0;
-}
-
 static alvis_status grid_setup(const alvis_renderer *r, alvis_voxel_grid *g) {
     float bmin[3], bmax[3];
     alvis_status st;

@@ -216,15 +216,28 @@ static void truth(const alvis_scene *sc, const box_case *b, int textured) {
  * the demo does not (demo 320x180 receivers: default 15.1% -> 7.0%, high 7.5% -> 6.2%): the
  * default's contact floor and every high floor lose 0.4-1 point to VPL noise, so those
  * bounds were loosened with the presets (the exact-ray rows show the cause); the default's
- * floating-box floors, where the voxels' fattening dominated, tightened (7.3% -> 4.7%). */
+ * floating-box floors, where the voxels' fattening dominated, tightened (7.3% -> 4.7%).
+ *
+ * Thin voxels with the 1.25-cell end offset (issue 15 item 2, the presets since), against
+ * conservative ones with 1.75 (default / high, plain light; textured alike):
+ *
+ *   | floor under         | conservative, 1.75        | thin, 1.25                |
+ *   | floating box        | 4.73% -1.57% / 4.30% -1.59% | 4.72% -1.54% / 4.29% -1.57% |
+ *   | box 2 cm above      | 4.04% -0.11% / 3.84% -0.11% | 3.91% -0.13% / 3.79% -0.11% |
+ *   | turned floating box | 4.23% -1.39% / 4.28% -1.42% | 3.81% -1.08% / 3.87% -1.05% |
+ *
+ * The unturned boxes' faces are axis-aligned, where both rules set the same cells (the plane's
+ * own layer): only the offset moves them (the contact floor). What bias is left is the cells'
+ * size (a face fills its whole cell), not their count. The bounds were tightened to these,
+ * never loosened (a bias kept where the old one was nearer 0). */
 typedef struct {
     double rel, bias;
 } measured;
 static const measured TODAY[NBOX][2][2] = {
     /* [box][textured][high] */
-    {{{0.0473, -0.0157}, {0.0430, -0.0159}}, {{0.0532, -0.0157}, {0.0472, -0.0161}}},
-    {{{0.0404, -0.0011}, {0.0384, -0.0011}}, {{0.0441, -0.0013}, {0.0407, -0.0008}}},
-    {{{0.2, -0.1}, {0.2, -0.1}}, {{0.2, -0.1}, {0.2, -0.1}}},
+    {{{0.0472, -0.0154}, {0.0429, -0.0157}}, {{0.0531, -0.0153}, {0.0471, -0.0159}}},
+    {{{0.0391, -0.0011}, {0.0379, -0.0011}}, {{0.0428, -0.0013}, {0.0402, -0.0008}}},
+    {{{0.0381, -0.0108}, {0.0387, -0.0105}}, {{0.0427, -0.0110}, {0.0418, -0.0108}}},
 };
 
 #define EXACT_BOUND 0.05 /* measured 0.037-0.044 (128 VPLs; 0.029-0.035 with 256) */

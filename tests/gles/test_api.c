@@ -64,6 +64,7 @@ static void fill_bads(void) {
     bad("desc.flags")->flags = 0x40000000u;
     bad("ALVIS_FLAG_NO_RATIO")->flags = ALVIS_FLAG_RATIO | ALVIS_FLAG_NO_RATIO;
     bad("ALVIS_FLAG_NO_FILTER")->flags = ALVIS_FLAG_RATIO | ALVIS_FLAG_NO_FILTER;
+    bad("ALVIS_FLAG_VOXEL_CONSERVATIVE")->flags = ALVIS_FLAG_VOXEL_THIN | ALVIS_FLAG_VOXEL_CONSERVATIVE;
     alvis_renderer_desc *both = bad("desc.filter");
     both->filter = ALVIS_FILTER_RATIO;
     both->flags = ALVIS_FLAG_NO_RATIO;

@@ -1,8 +1,10 @@
 /* Voxel visibility against closed forms (issue 15), and light leaks.
  *
  * Closed-form floors: a 4 m floor at 192x128 under a 1.0 x 0.6 m rectangular light 2 m up
- * (plain, or a 4x2 colour-block texture), with a floating box (0.6 m cube, 0.6-1.2 m up) or a
- * box standing 2 cm above the floor (the contact case). The truth per floor pixel is Lambert's
+ * (plain, or a 4x2 colour-block texture), with a floating box (0.6 m cube, 0.6-1.2 m up), a
+ * box standing 2 cm above the floor (the contact case), or the floating box turned about two
+ * axes (slanted faces, where conservative voxels are fattest; it is also rendered with
+ * conservative voxels, which must be darker and further off). The truth per floor pixel is Lambert's
  * polygon formula (core/alvis_analytic.h) of each texel minus that of the texel clipped to the
  * box's silhouette seen from the pixel (the convex hull of the box's corners projected from
  * the pixel onto the light's plane): exact for a convex occluder between the floor and the
@@ -18,9 +20,10 @@
  * Leak tests: a closed room (six walls) with the camera inside and the light outside above
  * the ceiling gives exactly 0 at every pixel: zero-thickness walls, walls one voxel thick
  * (boxes of one cell), and the room turned by odd angles with the light beside it, so the
- * rays cross the walls at grazing angles; CPU and GLES (fine and hierarchical march), at the
- * 128 voxels and the presets' 512. The same room with the ceiling left out must be lit
- * (so the test can fail). */
+ * rays cross the walls at grazing angles, also to the cube diagonals; CPU and GLES (fine and
+ * hierarchical march), at 128 voxels and the presets' 512, with thin and with conservative
+ * voxels. The same room with the ceiling left out must be lit (so the test can fail); a thin
+ * rule made too thin (the diamond halved) lights every turned room. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>

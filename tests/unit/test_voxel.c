@@ -1,6 +1,8 @@
 /* Unit tests: voxel grid setup, triangle/box overlap, CPU voxelizer (against dense sampling and
- * a double-precision point-triangle distance), solid fill, closed-mesh check, fine march
- * (against double-precision slab tests of every set voxel) and its edge cases. */
+ * a double-precision point-triangle distance), solid fill, closed-mesh check, the thin rule
+ * (sampling, one cell per column, 6-separation of closed meshes against the solid fill, the
+ * self-shadow offsets), fine march (against double-precision slab tests of every set voxel)
+ * and its edge cases. */
 #include "alvis_voxel.h"
 #include "harness.h"
 #include "scene_builder.h"

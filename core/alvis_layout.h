@@ -19,13 +19,21 @@
 /* Grid padding (alvis_voxel_grid_setup): one empty cell on every side of the scene's box along
  * the longest axis, and res_z rounded up to whole words (ALVIS_VOXEL_WORD_BITS slices). */
 #define ALVIS_VOXEL_PAD_CELLS 1
-/* Conservative voxelization (core/voxel.c, gles/shaders/common.glsl): a triangle's voxel box
- * grows by this many voxel units, so a vertex on a voxel face reaches both voxels. A float
+/* Voxelization (core/voxel.c, gles/shaders/common.glsl): a triangle's voxel box (conservative)
+ * or the cell's inner diamond (thin) grows by this many voxel units, so a vertex on a voxel face reaches both voxels. A float
  * literal in both languages, so the CPU and GPU grids stay equal bit for bit. */
 #define ALVIS_VOXEL_SLACK 1e-3f
 /* Ray end points are pushed off their surfaces by ALVIS_VOXEL_OFFSET_CELLS fine cells along
  * their normals (~sqrt(3): conservative voxels of a plane lie within sqrt(3) cells of it). */
 #define ALVIS_VOXEL_OFFSET_CELLS 1.75
+/* The same for the thin voxelization (alvis_voxel_grid.thin): a cell whose inner diamond meets
+ * a plane of unit normal n has its centre within max_k |n_k| / 2 of the plane and reaches a
+ * further sum_k |n_k| / 2, at most sqrt(6) / 2 = 1.2247 cells (n ~ (2, 1, 1)); segments hit
+ * their own plane up to 1.15 cells and never from 1.20 (tests/unit/test_voxel.c). */
+#ifndef ALVIS_VOXEL_OFFSET_THIN_CELLS
+#define ALVIS_VOXEL_OFFSET_THIN_CELLS 1.25
+#endif
+#define ALVIS_VOXEL_OFFSET_CELLS_OF(thin) ((thin) ? ALVIS_VOXEL_OFFSET_THIN_CELLS : ALVIS_VOXEL_OFFSET_CELLS)
 /* Coarse visibility classes, 2 bits per (coarse cell, light cluster) pair, 16 pairs per
  * uint32 word: pair p is bits (p & 15) * 2 .. +1 of word p >> 4. 0 (what a cleared array
  * holds) means "march the whole segment". OCCLUDED is reserved, never produced. */

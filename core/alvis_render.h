@@ -54,6 +54,8 @@ typedef struct alvis_render_params {
     int tile_w, tile_h;       /* interleave tile; 1 x 1 = brute force (every pixel, all VPLs) */
     int visibility;           /* alvis_visibility_mode */
     int voxel_res;            /* fine grid cells along the scene's longest axis */
+    int voxel_thin;           /* 1: thin (6-separating) surface voxels, alvis_voxel_grid.thin;
+                                 0: conservative (every cell a triangle touches) */
     int coarse_factor;        /* fine cells per coarse cell per axis */
     int coarse_visibility;    /* alvis_coarse_mode: skip fine marches the coarse classes
                                  decide (the same bits as marching them) */
@@ -86,8 +88,9 @@ typedef struct alvis_render_params {
 } alvis_render_params;
 
 /* Presets (shared with gles/), all with VPLs at fixed stratum centres (ALVIS_VPL_FIXED),
- * visibility voxel over the occupancy levels, coarse visibility ALVIS_COARSE_CACHED, filter
- * and near field on, near_k 2, filter_plane_tol 0.02, filter_normal_min 0.9, clusters 4 x 4:
+ * visibility voxel over the occupancy levels with thin voxels (voxel_thin 1), coarse
+ * visibility ALVIS_COARSE_CACHED, filter and near field on, near_k 2, filter_plane_tol 0.02,
+ * filter_normal_min 0.9, clusters 4 x 4:
  *   fast:    128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 64,  coarse 4, paper filter
  *   default: 128 VPLs, tile 4 x 4 ( 8 VPLs per pixel), voxel_res 512, coarse 4, ratio estimator
  *   high:    224 VPLs, tile 4 x 4 (14 VPLs per pixel), voxel_res 512, coarse 4, ratio estimator

@@ -172,7 +172,7 @@ bench: deps
 	@$(MAKE) --no-print-directory _bench
 _bench: _all $(BUILD)/tests/bench/bench $(BUILD)/tests/bench/bench_motion \
   $(BUILD)/tests/bench/measure_frame_stalls $(BUILD)/tests/bench/bench_memory \
-  $(BUILD)/tests/bench/bench_multires
+  $(BUILD)/tests/bench/bench_multires $(BUILD)/tests/bench/bench_coarse
 	@sh tests/bench/run.sh $(BUILD)
 
 # LeakSanitizer: tests/lsan.supp lists third-party leaks only (never alvis code).

@@ -291,6 +291,9 @@ typedef enum alvis_memory_item_id {
     ALVIS_MEMORY_F_FACTORS,   /* optional: the F samples' merged-VPL factors */
     ALVIS_MEMORY_GBUFFER_PREV, /* optional: the incremental re-march's copy of the G-buffer's
                                   position + normal target the visibility cache was written for */
+    ALVIS_MEMORY_MULTIRES,    /* desc.multires > 0: the levels' atlases (position, normal, need,
+                                 S, U, F), the level map and need of the pixels, and (fragment
+                                 storage buffers) the compact gather's targets and list */
     ALVIS_MEMORY_ITEM_COUNT
 } alvis_memory_item_id;
 

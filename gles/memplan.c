@@ -156,6 +156,21 @@ static void plan_items(const alvis_gles_mem_input *in, int half, alvis_memory_pl
      * written for (gprev_fs.glsl; a pixel whose hash differs is marched whole) */
     item(m, ALVIS_MEMORY_GBUFFER_PREV, "gbuffer_prev", ALVIS_GLES_GPREV_FMT,
          incr ? (uint64_t)alvis_gles__format_bytes(ALVIS_GLES_GPREV_FMT) * texels(w, h) : 0, 1);
+    item(m, ALVIS_MEMORY_MULTIRES, "multires", ff,
+         alvis_gles__multires_bytes(w, h, in->p.multires, (int)fb, in->ssbo), 0);
+}
+
+/* pass_multires.c's targets: levels 1..L in one atlas per quantity, ceil(w / 2) texels wide
+ * and the levels' heights ceil(h / 2^L) high (position and normal RGBA32F, need R8UI, S, U and
+ * F in the targets' format of fb bytes), the pixels' level map (R8UI) and need (R8UI, or
+ * R32UI with the list), and with the list the compact gather's S and U and the list itself
+ * (4 bytes a pixel and a count). */
+uint64_t alvis_gles__multires_bytes(int w, int h, int levels, int fb, int ssbo) {
+    uint64_t aw = (uint64_t)((w + 1) / 2), ah = 0;
+    if (levels <= 0 || w <= 0 || h <= 0) return 0;
+    for (int L = 1; L <= levels; L++) ah += (uint64_t)((h + (1 << L) - 1) >> L);
+    return aw * ah * (16 + 16 + 1 + 3 * (uint64_t)fb) +
+           texels(w, h) * (ssbo ? 1 + 4 + 4 + 2 * (uint64_t)fb : 2) + (ssbo ? 4 : 0);
 }
 
 static int over(const alvis_gles_mem_input *in, const alvis_memory_plan *m) {
@@ -329,6 +344,7 @@ void alvis_gles__mem_input_from_desc(const alvis_renderer_desc *d, int w, int h,
     in->refine = in->vis_cache && d->refine_steps >= 2;
     in->incremental = in->vis_cache && !in->refine && !(d->flags & ALVIS_FLAG_NO_INCREMENTAL);
     in->list = 1; /* a driver without fragment storage buffers evaluates F in the filter */
+    in->ssbo = 1;
     in->keep_factors = in->vis_cache && (d->flags & ALVIS_FLAG_KEEP_FACTORS);
     in->budget = d->gpu_budget;
     /* the grid: without a scene its bytes are unknown (not counted), its passes a cube's */

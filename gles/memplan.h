@@ -80,6 +80,7 @@ typedef struct alvis_gles_mem_input {
     int refine;        /* progressive refinement (a second copy of the bits) */
     int incremental;   /* the incremental re-march (a second copy of the bits, a G-buffer copy) */
     int list;          /* the F list exists (fragment storage buffers, ratio estimator) */
+    int ssbo;          /* fragment storage buffers (the multires gather lists its pixels) */
     int keep_factors;  /* ALVIS_FLAG_KEEP_FACTORS with the cache: the factors kept per pixel */
     uint64_t scene_bytes; /* the scene's buffers but the voxel grid (planned here) */
     uint64_t budget;   /* 0: none */
@@ -130,6 +131,9 @@ int alvis_gles__gather_pass_count(int most, int march_bound);
 
 /* Entries of the F-fallback list at w x h with f_chunks merged-VPL chunks. */
 uint64_t alvis_gles__f_list_capacity(int w, int h, int f_chunks);
+/* The multiresolution gather's target bytes at w x h with `levels` levels, targets of fb bytes
+ * a texel, with (ssbo 1) or without the compact list (pass_multires.c allocates exactly these) */
+uint64_t alvis_gles__multires_bytes(int w, int h, int levels, int fb, int ssbo);
 
 /* Bytes per texel of a format of the table above (0 for an unknown one). */
 int alvis_gles__format_bytes(unsigned format);

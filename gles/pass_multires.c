@@ -107,8 +107,10 @@ static void targets_ensure(alvis_renderer *r, int w, int h) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, m->ssbo_count);
         glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof m->counts, NULL, GL_DYNAMIC_READ);
     }
+    /* (the memory plan's ALVIS_MEMORY_MULTIRES: the same formula) */
     m->bytes = (uint64_t)m->aw * (uint64_t)m->ah * (16 + 16 + 1 + 3 * (fmt == GL_RGBA16F ? 8 : 16)) +
-               (uint64_t)w * (uint64_t)h * (m->list ? 5 + 4 + 2 * (fmt == GL_RGBA16F ? 8 : 16) : 2);
+               (uint64_t)w * (uint64_t)h * (m->list ? 5 + 4 + 2 * (fmt == GL_RGBA16F ? 8 : 16) : 2) +
+               (m->list ? 4 : 0);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 

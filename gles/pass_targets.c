@@ -122,6 +122,7 @@ alvis_status alvis_gles__memory_decide(alvis_renderer *r, int w, int h) {
     in.refine = r->ga.refine_steps > 0;
     in.incremental = ALVIS_GLES_INCREMENTAL(r);
     in.list = r->prog[ALVIS_GLES_P_FILTER_LIST].id != 0;
+    in.ssbo = r->fragment_ssbo;
     in.scene_bytes = scene_bytes(r) - r->vox.bytes; /* the grid: planned here */
     in.budget = r->desc.gpu_budget;
     if (r->p.visibility == ALVIS_VISIBILITY_VOXEL) {
@@ -318,7 +319,7 @@ alvis_status alvis_gles__targets_ensure(alvis_renderer *r, int w, int h, int *cr
 /* Per-size bytes held now (the plan's items as allocated). */
 uint64_t alvis_gles__targets_bytes(const alvis_renderer *r) {
     return r->tg.bytes + r->tg.flist_bytes + r->tg.vis2_bytes + r->tg.gprev_bytes +
-           4 * (uint64_t)(r->ga.kcache_cap + r->ga.fcache_cap);
+           4 * (uint64_t)(r->ga.kcache_cap + r->ga.fcache_cap) + r->mr.bytes;
 }
 
 uint64_t alvis_gles__scene_bytes(const alvis_renderer *r) { return scene_bytes(r); }

@@ -44,5 +44,17 @@ mref="$build/bench/multires_demo_320x180"
 { printf '\n## Multiresolution gather, GLES (tests/bench/bench_multires --gles, demo 320x180, default)\n\n```\n'
   "$build/tests/bench/bench_multires" --gles data/scenes/demo.gltf "$mref.pfm" "$mref.mask.pfm" 5 2
   printf '```\n'; } >> "$out"
+# the surface rule (issue 15 item 2): thin voxels (the presets) against the conservative rule
+# of before, interleaved in one run on the demo; the report's tables appended
+"$build/tests/bench/bench" --cache "$build/bench" --sizes 320x180,640x360 --scenes demo \
+  --configs default-conservative,default,high-conservative,high --ref-strata 32 --ref-passes 8 \
+  --warmup 1 --frames 3 --no-skiprows --no-scaling --out "$build/bench/voxel_rule.md" >/dev/null
+{ printf '\n## Voxel surface rule: thin (the presets) against conservative (tests/bench/bench --configs default-conservative,default,high-conservative,high)\n\n'
+  awk '/^### /{on=1} /^## /{on=0} on' "$build/bench/voxel_rule.md"; } >> "$out"
+# the coarse classification (core/coarse.c): today's pyramid descent against the flat loop of
+# before (tests/unit/coarse_old.h), alternating, the same classes required
+{ printf '\n## Coarse classification (tests/bench/bench_coarse data/scenes/demo.gltf 1 128 256 512)\n\n```\n'
+  "$build/tests/bench/bench_coarse" data/scenes/demo.gltf 1 128 256 512
+  printf '```\n'; } >> "$out"
 sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

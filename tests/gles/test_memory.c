@@ -78,6 +78,11 @@ static void plan_matches_gl(alvis_renderer *r, const alvis_memory_plan *m) {
           alvis_gles__mem_kept(r, ALVIS_MEMORY_F_LIST));
     CHECK(gl_buf_bytes(r->ga.kcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_VIS_FACTORS));
     CHECK(gl_buf_bytes(r->ga.fcache) == alvis_gles__mem_kept(r, ALVIS_MEMORY_F_FACTORS));
+    uint64_t mr = gl_buf_bytes(r->mr.ssbo_list);
+    const GLuint mt[] = {r->mr.tex_pos, r->mr.tex_nrm, r->mr.tex_need, r->mr.tex_e, r->mr.tex_u,
+                         r->mr.tex_f, r->mr.tex_lvl, r->mr.tex_need0, r->mr.tex_ce, r->mr.tex_cu};
+    for (size_t i = 0; i < sizeof mt / sizeof mt[0]; i++) mr += gl_tex_bytes(mt[i], NULL);
+    CHECK(mr == m->item[ALVIS_MEMORY_MULTIRES].bytes);
     uint64_t sum = 0;
     for (int i = 0; i < ALVIS_MEMORY_ITEM_COUNT; i++)
         if (!m->item[i].dropped) sum += m->item[i].bytes;
@@ -109,7 +114,8 @@ static void test_plan_is_allocation(void) {
                     (unsigned long long)pre.item[i].bytes, (unsigned long long)m.item[i].bytes);
         CHECK(pre.item[i].bytes == m.item[i].bytes); /* a square light at the full budget */
         /* every item is in use here but the incremental re-march's copy (not with refinement) */
-        CHECK(i == ALVIS_MEMORY_GBUFFER_PREV ? m.item[i].bytes == 0 : m.item[i].bytes > 0);
+        CHECK(i == ALVIS_MEMORY_GBUFFER_PREV || i == ALVIS_MEMORY_MULTIRES ? m.item[i].bytes == 0
+                                                                           : m.item[i].bytes > 0);
     }
     CHECK(m.bytes == pre.bytes && !m.dropped && st.memory_dropped == 0 && m.fits);
     CHECK(m.scene_bytes > 0);
@@ -147,6 +153,35 @@ static void test_plan_is_allocation(void) {
     plan_matches_gl(r, &m);
     CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
     free(img);
+    alvis_renderer_destroy(r);
+}
+
+/* The multiresolution gather's targets are in the plan (before create too), GL holds exactly
+ * them, and gpu_bytes counts them; a new size follows. */
+static void test_multires_bytes(void) {
+    alvis_scene *s = build_scene(1, 4.0f);
+    alvis_renderer_desc d;
+    memset(&d, 0, sizeof d);
+    d.multires = 2;
+    d.voxel_res = 64;
+    alvis_memory_plan pre, m;
+    CHECK(alvis_renderer_plan_bytes(&d, W, H, 1, &pre) == ALVIS_OK);
+    CHECK(pre.item[ALVIS_MEMORY_MULTIRES].bytes > 0);
+    alvis_renderer *r = make(s, &d);
+    CHECK(r != NULL);
+    if (!r) return;
+    for (int k = 0; k < 2; k++) {
+        int w = k ? W / 2 + 1 : W, h = k ? H / 2 + 1 : H; /* (odd sizes: the ceil rule) */
+        float *img = render(r, w, h, NULL);
+        CHECK(img != NULL);
+        free(img);
+        CHECK(alvis_renderer_memory_plan(r, &m) == ALVIS_OK && m.width == w);
+        plan_matches_gl(r, &m);
+        if (!k) CHECK(m.item[ALVIS_MEMORY_MULTIRES].bytes == pre.item[ALVIS_MEMORY_MULTIRES].bytes);
+        CHECK(alvis_renderer_gpu_bytes(r) == m.bytes + m.scene_bytes);
+        printf("     multires 2, %dx%d: %llu bytes of levels and lists\n", w, h,
+               (unsigned long long)m.item[ALVIS_MEMORY_MULTIRES].bytes);
+    }
     alvis_renderer_destroy(r);
 }
 
@@ -661,6 +696,7 @@ int main(int argc, char **argv) {
         RUN(test_strict_child);
     } else {
         RUN(test_plan_is_allocation);
+        RUN(test_multires_bytes);
         RUN(test_many_lights);
         RUN(test_budget);
         RUN(test_budget_1080p);

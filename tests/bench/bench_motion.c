@@ -83,6 +83,8 @@ static void make_cfg(const char *name, alvis_renderer_desc *d) {
         d->filter = ALVIS_FILTER_PAPER;
     } else if (!strcmp(name, "default-full")) d->flags = ALVIS_FLAG_NO_INCREMENTAL;
     else if (!strcmp(name, "default-fstrict")) d->flags = ALVIS_FLAG_F_STRICT;
+    else if (!strcmp(name, "default-mres1")) d->multires = 1; /* (gles/pass_multires.c) */
+    else if (!strcmp(name, "default-mres2")) d->multires = 2;
     d->flags |= ALVIS_FLAG_PROFILE;
 }
 
@@ -448,8 +450,8 @@ int main(int argc, char **argv) {
             return 2;
         }
         static const char *lists[NSEQ][MAXC] = {{"default", "default-fstrict", "fast", "high", "paper"},
-                                                {"default", "default-full", "fast"},
-                                                {"default", "fast", "high"}};
+                                                {"default", "default-full", "default-mres1", "fast"},
+                                                {"default", "default-mres1", "default-mres2", "fast", "high"}};
         cfgdef cfg[MAXC];
         int nc = 0;
         for (; nc < MAXC && lists[seq][nc]; nc++) {

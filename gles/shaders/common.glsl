@@ -415,3 +415,28 @@ uint gpos_hash(uvec4 a) {
     h *= 0xC2B2AE35u;
     return h ^ (h >> 16);
 }
+
+#if ALVIS_VARIANT_MRES
+// The multiresolution gather's sliding box of a level-L pixel along one axis (core/multires.c,
+// its sliding box): pixel c of n level texels, a box tw texels wide about the pixel's centre
+// in level units, shifted inside [-0.5, n - 0.5]; and texel K's overlap with [a, b]. Shared by
+// filter_fs.glsl (the composite) and multires_need_fs.glsl (which texels it reads).
+void mres_box(int c, int L, int n, int tw, out float a, out float b) {
+    float cx = (float(c) + 0.5) / float(1 << L) - 0.5;
+    a = cx - 0.5 * float(tw);
+    b = cx + 0.5 * float(tw);
+    if (b > float(n) - 0.5) {
+        a -= b - (float(n) - 0.5);
+        b = float(n) - 0.5;
+    }
+    if (a < -0.5) {
+        b += -0.5 - a;
+        a = -0.5;
+    }
+}
+
+float mres_overlap(int K, float a, float b) {
+    float lo = max(float(K) - 0.5, a), hi = min(float(K) + 0.5, b);
+    return hi > lo ? hi - lo : 0.0;
+}
+#endif

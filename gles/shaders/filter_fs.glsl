@@ -88,25 +88,6 @@ uniform highp sampler2D u_mres_pos, u_mres_nrm, u_mres_e, u_mres_u, u_mres_f;
 uniform int u_mres_levels, u_mres_debug;
 uniform int u_mres_off[ALVIS_MULTIRES_LEVELS_MAX + 1];
 
-void mres_box(int c, int L, int n, int tw, out float a, out float b) {
-    float cx = (float(c) + 0.5) / float(1 << L) - 0.5;
-    a = cx - 0.5 * float(tw);
-    b = cx + 0.5 * float(tw);
-    if (b > float(n) - 0.5) {
-        a -= b - (float(n) - 0.5);
-        b = float(n) - 0.5;
-    }
-    if (a < -0.5) {
-        b += -0.5 - a;
-        a = -0.5;
-    }
-}
-
-float mres_overlap(int K, float a, float b) {
-    float lo = max(float(K) - 0.5, a), hi = min(float(K) + 0.5, b);
-    return hi > lo ? hi - lo : 0.0;
-}
-
 // the level-L box sums (S, U, weights) of pixel px
 void mres_sums(ivec2 px, int L, vec4 P, vec4 N, out vec3 acc, out vec3 uacc, out float ws) {
     ivec2 n = (textureSize(g_pos, 0) + (1 << L) - 1) >> L;
@@ -170,6 +151,43 @@ bool mres_f(ivec2 px, int L, vec4 P, vec4 N, out vec3 F) {
 }
 #endif
 
+#if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
+// The ratio estimator's irradiance from the window's shadowed and unshadowed sums acc / uacc
+// (per channel; a channel no subset in the window lights keeps the plain average E): E = F *
+// frac. F: f where have_f (the multires level's), else F at the even samples (ratio_f), else
+// every merged VPL's (or, with the list, the pixel is listed for ratio_fallback_cs: false, and
+// the filter writes 0 there, which the fallback pass overwrites).
+bool ratio_resolve(ivec2 px, vec4 P, vec4 N, vec3 acc, vec3 uacc, bool have_f, vec3 f,
+                   inout vec3 E) {
+    vec3 frac = E, F = f;
+    uint plain = 0u;
+    for (int c = 0; c < 3; c++) {
+        if (uacc[c] > 0.0) frac[c] = min(acc[c] / uacc[c], 1.0);
+        else plain |= 1u << uint(c);
+    }
+    if (!have_f && !ratio_f(px, P.xyz, N.xyz, N.w, F)) {
+#if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
+        // the list holds f_item.length() entries (memplan.c: one a pixel with more than one
+        // merged-VPL chunk, else a bound): a pixel past it takes back its count (so f_count
+        // ends at most the length: the count never falls below it once it got there, each
+        // index under it goes to one pixel) and asks for the redraw
+        uint k = atomicAdd(f_count, 1u);
+        if (k < uint(f_item.length()))
+            f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
+        else {
+            atomicAdd(f_count, 0xFFFFFFFFu);
+            f_over[0] = 3u;
+        }
+        return false;
+#else
+        F = unshadowed_all(P.xyz, N.xyz);
+#endif
+    }
+    E = ratio_irradiance(frac, plain, F);
+    return true;
+}
+#endif
+
 void main() {
     ivec2 px = ivec2(gl_FragCoord.xy);
     vec4 P, N;
@@ -190,7 +208,6 @@ void main() {
     }
     vec3 E = texelFetch(u_e, px, 0).rgb;
 #if ALVIS_VARIANT_MRES
-    bool mres_fok = false;
     vec3 mres_F = vec3(0.0);
     if (mres_lv > 0) {
         vec3 acc, uacc;
@@ -199,29 +216,11 @@ void main() {
         E = wsum > 0.0 ? acc / wsum : vec3(0.0);
 #if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
         if (u_filter != 0 && u_tile_w * u_tile_h > 1) {
-            mres_fok = mres_f(px, mres_lv, P, N, mres_F);
-            vec3 frac = E, F = mres_F;
-            uint plain = 0u;
-            for (int c = 0; c < 3; c++) {
-                if (uacc[c] > 0.0) frac[c] = min(acc[c] / uacc[c], 1.0);
-                else plain |= 1u << uint(c);
-            }
-            if (!mres_fok && !ratio_f(px, P.xyz, N.xyz, N.w, F)) {
-#if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
-                uint k = atomicAdd(f_count, 1u);
-                if (k < uint(f_item.length()))
-                    f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
-                else {
-                    atomicAdd(f_count, 0xFFFFFFFFu);
-                    f_over[0] = 3u;
-                }
+            bool fok = mres_f(px, mres_lv, P, N, mres_F);
+            if (!ratio_resolve(px, P, N, acc, uacc, fok, mres_F, E)) {
                 o_col = vec4(0.0, 0.0, 0.0, 1.0);
                 return;
-#else
-                F = unshadowed_all(P.xyz, N.xyz);
-#endif
             }
-            E = ratio_irradiance(frac, plain, F);
         }
 #endif
         o_col = vec4(finite_or_zero(col / 3.14159265358979 * E), 1.0);
@@ -253,34 +252,9 @@ void main() {
             }
         E = acc / wsum;
 #if !defined(ALVIS_VARIANT_RATIO) || ALVIS_VARIANT_RATIO != 0
-        {
-            // per channel; a channel no subset in the window lights keeps the plain average
-            vec3 frac = E, F;
-            uint plain = 0u;
-            for (int c = 0; c < 3; c++) {
-                if (uacc[c] > 0.0) frac[c] = min(acc[c] / uacc[c], 1.0);
-                else plain |= 1u << uint(c);
-            }
-            if (!ratio_f(px, P.xyz, N.xyz, N.w, F)) {
-#if defined(ALVIS_VARIANT_LIST) && ALVIS_VARIANT_LIST
-                // the list holds f_item.length() entries (memplan.c: one a pixel with more than
-                // one merged-VPL chunk, else a bound): a pixel past it takes back its count
-                // (so f_count ends at most the length: the count never falls below it once it
-                // got there, each index under it goes to one pixel) and asks for the redraw
-                uint k = atomicAdd(f_count, 1u);
-                if (k < uint(f_item.length()))
-                    f_item[k] = uvec4(uint(px.x) | uint(px.y) << 14 | plain << 28, floatBitsToUint(frac));
-                else {
-                    atomicAdd(f_count, 0xFFFFFFFFu);
-                    f_over[0] = 3u;
-                }
-                o_col = vec4(0.0, 0.0, 0.0, 1.0);
-                return;
-#else
-                F = unshadowed_all(P.xyz, N.xyz);
-#endif
-            }
-            E = ratio_irradiance(frac, plain, F);
+        if (!ratio_resolve(px, P, N, acc, uacc, false, vec3(0.0), E)) {
+            o_col = vec4(0.0, 0.0, 0.0, 1.0);
+            return;
         }
 #endif
     }

@@ -33,31 +33,12 @@ bool selected(int L, int I, int J) {
     return true;
 }
 
-void box(int c, int L, int n, int tw, out float a, out float b) {
-    float cx = (float(c) + 0.5) / float(1 << L) - 0.5;
-    a = cx - 0.5 * float(tw);
-    b = cx + 0.5 * float(tw);
-    if (b > float(n) - 0.5) {
-        a -= b - (float(n) - 0.5);
-        b = float(n) - 0.5;
-    }
-    if (a < -0.5) {
-        b += -0.5 - a;
-        a = -0.5;
-    }
-}
-
-float overlap(int K, float a, float b) {
-    float lo = max(float(K) - 0.5, a), hi = min(float(K) + 0.5, b);
-    return hi > lo ? hi - lo : 0.0;
-}
-
 bool reads(int T, int X, int L, int n, int tw) {
     float a0, b0, a1, b1;
     int s = 1 << L;
-    box(T * s, L, n, tw, a0, b0);
-    box(T * s + s - 1, L, n, tw, a1, b1);
-    return overlap(X, a0, b1) > 0.0;
+    mres_box(T * s, L, n, tw, a0, b0);
+    mres_box(T * s + s - 1, L, n, tw, a1, b1);
+    return mres_overlap(X, a0, b1) > 0.0;
 }
 
 bool selected0(ivec2 q, ivec2 sz) {

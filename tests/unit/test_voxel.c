@@ -222,6 +222,18 @@ static int check_surface(const alvis_voxel_grid *g, const float *p0, const float
     return bad;
 }
 
+/* A scene of the one triangle p (a white diffuse mesh "tri"). */
+static alvis_scene *one_triangle(float p[3][3]) {
+    float nn[3] = {0, 1, 0};
+    int i;
+    tsb_reset();
+    tsb_begin_mesh(tsb_material(1, 1, 1, 0, 0, 0, 0), "tri");
+    for (i = 0; i < 3; i++) tsb_vertex(p[i], nn, 0, 0);
+    tsb_tri(0, 1, 2);
+    tsb_end_mesh();
+    return tsb_finish();
+}
+
 static void test_voxelize_random_triangles(void) {
     int n, bad = 0;
     for (n = 0; n < 60; n++) {
@@ -478,7 +490,7 @@ static void test_thin_plane_columns(void) {
         alvis_voxel_grid g = unit_grid();
         double nr[3], len = 0, c0[3] = {15.2, 14.7, 15.4};
         float p[3][3];
-        int i, k, m, dom = 0, a1, a2, x, y;
+        int i, k, dom = 0, a1, a2, x, y;
         for (k = 0; k < 3; k++) { nr[k] = rnd() * 2.0 - 1.0; len += nr[k] * nr[k]; }
         for (k = 0; k < 3; k++) nr[k] /= sqrt(len);
         for (k = 1; k < 3; k++) if (fabs(nr[k]) > fabs(nr[dom])) dom = k;
@@ -495,16 +507,7 @@ static void test_thin_plane_columns(void) {
                 for (k = 0; k < 3; k++) p[i][k] = (float)(pt[k] - 1.0); /* world: origin -1 */
             }
         }
-        tsb_reset();
-        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
-        tsb_begin_mesh(m, "tri");
-        for (i = 0; i < 3; i++) {
-            float nn[3] = {0, 1, 0};
-            tsb_vertex(p[i], nn, 0, 0);
-        }
-        tsb_tri(0, 1, 2);
-        tsb_end_mesh();
-        sc = tsb_finish();
+        sc = one_triangle(p);
         CHECK(sc != NULL);
         if (!sc) return;
         g.thin = 1;
@@ -648,7 +651,7 @@ static void offset_planes(int thin, double offset, int *hits, int *segments) {
         alvis_voxel_grid g = unit_grid();
         double nr[3], len = 0, c0[3] = {14.3, 15.1, 14.6}, t1[3], t2[3], l;
         float p[3][3];
-        int i, k, m;
+        int i, k;
         for (k = 0; k < 3; k++) nr[k] = n < 3 ? fixed[n][k] : rnd() * 2.0 - 1.0;
         for (k = 0; k < 3; k++) len += nr[k] * nr[k];
         for (k = 0; k < 3; k++) nr[k] /= sqrt(len);
@@ -664,16 +667,7 @@ static void offset_planes(int thin, double offset, int *hits, int *segments) {
             double a = 2.0944 * i; /* a triangle of circumradius 40 around c0 */
             for (k = 0; k < 3; k++) p[i][k] = (float)(c0[k] + 40.0 * (cos(a) * t1[k] + sin(a) * t2[k]) - 1.0);
         }
-        tsb_reset();
-        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
-        tsb_begin_mesh(m, "tri");
-        for (i = 0; i < 3; i++) {
-            float nn[3] = {0, 1, 0};
-            tsb_vertex(p[i], nn, 0, 0);
-        }
-        tsb_tri(0, 1, 2);
-        tsb_end_mesh();
-        sc = tsb_finish();
+        sc = one_triangle(p);
         if (!sc) { CHECK(0); return; }
         g.thin = thin;
         CHECK(alvis_voxelize_triangles(&g, sc, 0, 1) == ALVIS_OK);

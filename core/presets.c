@@ -45,7 +45,11 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
      * (gles/pass_voxel_levels.c: a second pass would stop the visibility cache). The price:
      * the coarse classification (core/coarse.c), done once per still geometry at its third
      * full march, grows with the grid: ~9-10 s of CPU at 512 voxels against 0.6-1.2 s at 128
-     * (384: 12-14 s, which high already paid). */
+     * (384: 12-14 s, which high already paid; since the classification's pyramid, 2026-12-18,
+     * about half that: tests/bench/bench_coarse). Thin voxels (voxel_thin, 2026-12-18; make
+     * bench's voxel-rule section, conservative -> thin interleaved): default 9.6% -1.5% -> 9.2%
+     * -1.3% at 320x180, 7.7% -1.7% -> 7.2% -1.5% at 640x360; high 8.6% -> 8.1%, 6.5% -> 5.9%,
+     * at the same frame time. */
     switch (q) {
     case ALVIS_QUALITY_FAST: d->vpl_budget = 128; d->voxel_res = 64; d->ratio = 0; break;
     case ALVIS_QUALITY_HIGH: d->vpl_budget = 224; d->voxel_res = 512; break;

@@ -158,7 +158,9 @@ static void demo_animation(doc *d, int sphere, int box) {
 
 /* The demo's screens: 0 the one screen, 1 a 3 x 3 wall of the same area (one material and
  * texture, each panel its crop), 2 a lobby of 16 small screens on three walls (each its own
- * material, tinted, over the test card). */
+ * material, tinted, over the test card). 3: the one screen, and the room's floor runs on
+ * outside its walls to 24 x 24 m (demo_hall: the same view in a scene three times as wide,
+ * whose voxel cell is three times the demo's; issue 15's large scene). */
 static void demo_screens(doc *d, mesh *m, int variant, int tex_card, double strength, float sx,
                          float sy0, float sy1, float sz);
 
@@ -176,6 +178,8 @@ static int demo(doc *d, mesh *m, const char *dir, int animated, int screens) {
     int mat_floor, mat_wall, mat_ceil, mat_screen, mat_red, mat_check, mat_blue, mat_pole, mat_wood;
     int me, kids[8], leg_mesh, i, box_node, sphere_node, tex_card_i = -1;
     float t[3];
+    const int hall = screens == 3;
+    if (hall) screens = 0;
 
     mean = make_testcard(card);
     make_checker(checker);
@@ -213,7 +217,9 @@ static int demo(doc *d, mesh *m, const char *dir, int animated, int screens) {
     }
     /* room: x in [-4, 4], y in [0, 3], z in [-3, 3], open at z = +3; surfaces face inward */
     {
-        const float f0[3] = {-4, 0, 3}, f1[3] = {4, 0, 3}, f3[3] = {-4, 0, -3};
+        const float h = hall ? 3.0f : 1.0f; /* the hall's floor: x in [-12, 12], z in [-9, 15] */
+        const float f0[3] = {-4 * h, 0, 3 + 12 * (h - 1) / 2}, f1[3] = {4 * h, 0, 3 + 12 * (h - 1) / 2},
+                    f3[3] = {-4 * h, 0, -3 - 12 * (h - 1) / 4};
         const float b0[3] = {-4, 0, -3}, b1[3] = {4, 0, -3}, b3[3] = {-4, 3, -3};
         const float l0[3] = {-4, 0, 3}, l1[3] = {-4, 0, -3}, l3[3] = {-4, 3, 3};
         const float r0[3] = {4, 0, -3}, r1[3] = {4, 0, 3}, r3[3] = {4, 3, -3};
@@ -282,7 +288,8 @@ static int demo(doc *d, mesh *m, const char *dir, int animated, int screens) {
     }
     if (animated) demo_animation(d, sphere_node, box_node);
     return doc_write(d, dir,
-                     animated ? "demo_anim" : screens == 1 ? "demo_wall" : screens == 2 ? "demo_lobby" : "demo",
+                     animated ? "demo_anim" : hall ? "demo_hall" : screens == 1 ? "demo_wall"
+                                            : screens == 2 ? "demo_lobby" : "demo",
                      55.0 * PI / 180.0, 16.0 / 9.0);
 }
 
@@ -427,6 +434,7 @@ int main(int argc, char **argv) {
     int ok;
     if (argc != 2 && !(argc == 4 && !strcmp(argv[1], "--highpoly"))) {
         fprintf(stderr, "usage: mkscene DIR   (writes demo.gltf, quad_light.gltf, box_shadow.gltf, demo_anim.gltf,\n"
+                        "                      demo_wall.gltf, demo_lobby.gltf, demo_hall.gltf,\n"
                         "                      anim_occluder.gltf, anim_light.gltf)\n"
                         "       mkscene --highpoly DIR SLICES   (writes DIR/highpoly_SLICES.gltf)\n");
         return 2;
@@ -443,7 +451,7 @@ int main(int argc, char **argv) {
     } else {
     ok = demo(&d, &m, argv[1], 0, 0) && small_scene(&d, &m, argv[1], "quad_light", 0) &&
          small_scene(&d, &m, argv[1], "box_shadow", 1) && demo(&d, &m, argv[1], 1, 0) &&
-         demo(&d, &m, argv[1], 0, 1) && demo(&d, &m, argv[1], 0, 2) &&
+         demo(&d, &m, argv[1], 0, 1) && demo(&d, &m, argv[1], 0, 2) && demo(&d, &m, argv[1], 0, 3) &&
          anim_scene(&d, &m, argv[1], "anim_occluder", 0) && anim_scene(&d, &m, argv[1], "anim_light", 1);
     }
     free(m.pos); free(m.nrm); free(m.uv); free(m.idx);

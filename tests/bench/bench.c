@@ -3,7 +3,7 @@
  * ratios hold on a noisy machine. Not a test: no pass/fail, it writes a report.
  *
  *   bench [--context surfaceless|device|osmesa|auto] [--sizes 320x180,640x360]
- *         [--configs brute,paper,...,default-float,default-keep,default-before] [--scenes demo,dynamic,highpoly,quad_light,box_shadow,wall,lobby]
+ *         [--configs brute,paper,...,default-float,default-keep,default-before] [--scenes demo,dynamic,highpoly,quad_light,box_shadow,wall,lobby,hall]
  *         [--warmup N] [--frames N] [--ref-strata N] [--ref-passes N] [--no-scaling]
  *         [--no-skiprows] [--cache DIR] [--highpoly-dir DIR] [--title TEXT] --out results.md
  *
@@ -599,7 +599,7 @@ int main(int argc, char **argv) {
     }
     static char hp_path[1024];
     snprintf(hp_path, sizeof hp_path, "%s/highpoly_116.gltf", hp_dir);
-    bscene all[7] = {
+    bscene all[8] = {
         {"demo", "data/scenes/demo.gltf", KIND_VIDEO, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
         {"dynamic", "data/scenes/demo.gltf", KIND_DYNAMIC, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
         {"highpoly", hp_path, KIND_STATIC, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
@@ -608,11 +608,14 @@ int main(int argc, char **argv) {
         /* issue 19: the demo's screen as a 3x3 wall (one video across it), 16 screens */
         {"wall", "data/scenes/demo_wall.gltf", KIND_VIDEO, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
         {"lobby", "data/scenes/demo_lobby.gltf", KIND_VIDEO, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
+        /* issue 15: the demo's view in a scene three times as wide (its floor runs on to 24 m
+         * outside the walls): the voxel cell three times the demo's */
+        {"hall", "data/scenes/demo_hall.gltf", KIND_VIDEO, {0}, {{0}, 0, 0, 0}, {0, 0}, NULL},
     };
     bscene *scenes[8];
     for (int i = 0; i < nscene; i++) {
         scenes[i] = NULL;
-        for (int j = 0; j < 7; j++)
+        for (int j = 0; j < (int)(sizeof all / sizeof all[0]); j++)
             if (!strcmp(scene_v[i], all[j].name)) scenes[i] = &all[j];
         if (!scenes[i]) {
             fprintf(stderr, "bench: unknown scene %s\n", scene_v[i]);

@@ -15,9 +15,11 @@ for s in 28 58 116; do
   [ -f "$build/bench/scenes/highpoly_$s.gltf" ] ||
     "$build/data/mkscene" --highpoly "$build/bench/scenes" "$s" >/dev/null
 done
-echo "make bench: this takes about 25 minutes on 2 cores; progress on stderr"
+echo "make bench: this takes about 35 minutes on 2 cores (references cached; over an hour without); progress on stderr"
 "$build/tests/bench/bench" --cache "$build/bench" --highpoly-dir "$build/bench/scenes" \
   --ref-strata 32 --ref-passes 8 --warmup 1 --frames 3 --out "$out" "$@"
+# (the later bench runs write their own pareto.dat into the cache: the plot's is this one's)
+cp "$build/bench/pareto.dat" "$build/bench/pareto_main.dat"
 # moving scenes (issue 14): static with a playing video, moving objects (incremental against a
 # full re-march), an orbiting camera, and the flicker of each; appended to the report
 "$build/tests/bench/bench_motion" --cache "$build/bench" --ref-strata 16 --ref-passes 4 \
@@ -51,10 +53,17 @@ mref="$build/bench/multires_demo_320x180"
   --warmup 1 --frames 3 --no-skiprows --no-scaling --out "$build/bench/voxel_rule.md" >/dev/null
 { printf '\n## Voxel surface rule: thin (the presets) against conservative (tests/bench/bench --configs default-conservative,default,high-conservative,high)\n\n'
   awk '/^### /{on=1} /^## /{on=0} on' "$build/bench/voxel_rule.md"; } >> "$out"
+# a large scene (issue 15): the demo's view in a scene three times as wide (demo_hall: the floor
+# runs on to 24 m outside the walls), so the voxel cell is three times the demo's
+"$build/tests/bench/bench" --cache "$build/bench" --sizes 320x180 --scenes demo,hall \
+  --configs default,high --ref-strata 32 --ref-passes 8 --warmup 1 --frames 3 --no-skiprows \
+  --no-scaling --out "$build/bench/hall.md" >/dev/null
+{ printf '\n## Large scene: the demo against demo_hall, its view in a scene three times as wide (tests/bench/bench --scenes demo,hall)\n\n'
+  awk '/^### /{on=1} /^## /{on=0} on' "$build/bench/hall.md"; } >> "$out"
 # the coarse classification (core/coarse.c): today's pyramid descent against the flat loop of
 # before (tests/unit/coarse_old.h), alternating, the same classes required
 { printf '\n## Coarse classification (tests/bench/bench_coarse data/scenes/demo.gltf 1 128 256 512)\n\n```\n'
   "$build/tests/bench/bench_coarse" data/scenes/demo.gltf 1 128 256 512
   printf '```\n'; } >> "$out"
-sh tests/bench/plot.sh "$build/bench/pareto.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
+sh tests/bench/plot.sh "$build/bench/pareto_main.dat" "$png" "$(sed -n 's/^- Driver: //p' "$out")"
 echo "make bench: wrote $out and $png"

@@ -241,20 +241,13 @@ static void test_voxelize_random_triangles(void) {
         alvis_voxel_grid g;
         float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
         float p[3][3];
-        int i, k, m;
-        tsb_reset();
-        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
-        tsb_begin_mesh(m, "tri");
+        int i, k;
         for (i = 0; i < 3; i++) {
-            float nn[3] = {0, 1, 0};
             for (k = 0; k < 3; k++) p[i][k] = (float)rnd();
             if (n % 3 == 1) p[i][1] = 0.37f; /* axis-aligned plane */
             if (n % 3 == 2 && i == 2) for (k = 0; k < 3; k++) p[2][k] = p[0][k] + 0.01f * (float)rnd();
-            tsb_vertex(p[i], nn, 0, 0);
         }
-        tsb_tri(0, 1, 2);
-        tsb_end_mesh();
-        sc = tsb_finish();
+        sc = one_triangle(p);
         CHECK(sc != NULL);
         if (!sc) return;
         CHECK(alvis_voxel_grid_setup(lo, hi, 32 + (n % 4) * 16, words_a, sizeof words_a / 4, &g) == ALVIS_OK);
@@ -425,20 +418,13 @@ static void test_thin_random_triangles(void) {
         alvis_voxel_grid g, c;
         float lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1}, p[3][3];
         double u[3][3];
-        int i, j, k, m, res = 32 + (n % 4) * 16;
+        int i, j, k, res = 32 + (n % 4) * 16;
         size_t w;
-        tsb_reset();
-        m = tsb_material(1, 1, 1, 0, 0, 0, 0);
-        tsb_begin_mesh(m, "tri");
         for (i = 0; i < 3; i++) {
-            float nn[3] = {0, 1, 0};
             for (k = 0; k < 3; k++) p[i][k] = (float)rnd();
             if (n % 3 == 1) p[i][1] = 0.37f;
-            tsb_vertex(p[i], nn, 0, 0);
         }
-        tsb_tri(0, 1, 2);
-        tsb_end_mesh();
-        sc = tsb_finish();
+        sc = one_triangle(p);
         CHECK(sc != NULL);
         if (!sc) return;
         CHECK(alvis_voxel_grid_setup(lo, hi, res, words_a, sizeof words_a / 4, &g) == ALVIS_OK);

@@ -190,7 +190,7 @@ check-asan: deps
 # (-DALVIS_TEST_ZERO_GATHER, gles/pass_gather.c) must fail every one of these suites (tests/run.sh
 # --expect-fail; GL required, so a missing context cannot pass for a caught failure).
 BROKEN_TESTS := tests/stress/test_stress tests/stress/test_stress_osmesa tests/gles/test_gles \
-  tests/gles/test_osmesa tests/gles/test_vpl_budget
+  tests/gles/test_osmesa tests/gles/test_vpl_budget tests/gles/test_multires_gles
 check-broken:
 	@$(MAKE) --no-print-directory BUILD=build/broken OPT="-O2 -g -DALVIS_TEST_ZERO_GATHER" \
 	  $(BROKEN_TESTS:%=build/broken/%)

@@ -32,7 +32,7 @@ typedef enum alvis_visibility_mode {
     ALVIS_VISIBILITY_EXACT = 2  /* shadow rays through the BVH (testing aid; non-emissive occluders) */
 } alvis_visibility_mode;
 
-/* When the coarse classification (core/coarse.c) runs. It never changes a visibility bit, only
+/* When the coarse classification (core/coarse_classify.c) runs. It never changes a visibility bit, only
  * how many fine steps find it, and it pays only where its classes serve many frames: measured
  * on the CPU renderer (demo 320x180, default preset otherwise, one frame, 2 threads), a frame
  * that classifies costs 2.0x one that does not at 128 voxels, 6.1x at 256 and 17x at 512,

@@ -43,7 +43,7 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
      * More VPLs at 512 voxels buy little (320x180: 192 6.2%, 256 6.0%, 512 6.2%); high's 224
      * VPLs are 14 a subset, the most one gather pass holds over the levels at 512 voxels
      * (gles/pass_voxel_levels.c: a second pass would stop the visibility cache). The price:
-     * the coarse classification (core/coarse.c), done once per still geometry at its third
+     * the coarse classification (core/coarse_classify.c), done once per still geometry at its third
      * full march, grows with the grid: ~9-10 s of CPU at 512 voxels against 0.6-1.2 s at 128
      * (384: 12-14 s, which high already paid; since the classification's pyramid, 2026-12-18,
      * about half that: tests/bench/bench_coarse). Thin voxels (voxel_thin, 2026-12-18; make

@@ -211,7 +211,7 @@ typedef struct range_job {
 } range_job;
 
 /* A worker with a stack of its own size: core's classification keeps ~64 KiB of pyramids and
- * candidate lists on the stack (core/coarse.c), more than some libcs' default thread stack
+ * candidate lists on the stack (core/coarse_classify.c), more than some libcs' default thread stack
  * (musl: 128 KiB, with the rest of the call chain). 1 if started. */
 static int spawn(pthread_t *th, void *(*fn)(void *), void *arg) {
     pthread_attr_t a;

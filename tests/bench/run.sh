@@ -60,7 +60,7 @@ mref="$build/bench/multires_demo_320x180"
   --no-scaling --out "$build/bench/hall.md" >/dev/null
 { printf '\n## Large scene: the demo against demo_hall, its view in a scene three times as wide (tests/bench/bench --scenes demo,hall)\n\n'
   awk '/^### /{on=1} /^## /{on=0} on' "$build/bench/hall.md"; } >> "$out"
-# the coarse classification (core/coarse.c): today's pyramid descent against the flat loop of
+# the coarse classification (core/coarse_classify.c): today's pyramid descent against the flat loop of
 # before (tests/unit/coarse_old.h), alternating, the same classes required
 { printf '\n## Coarse classification (tests/bench/bench_coarse data/scenes/demo.gltf 1 128 256 512)\n\n```\n'
   "$build/tests/bench/bench_coarse" data/scenes/demo.gltf 1 128 256 512

@@ -58,32 +58,16 @@ static int run(const alvis_scene *sc, int res, int stride) {
     for (ch = 0; ch < CHUNKS; ch++) {
         /* chunk bounds on cells whose first pair starts a word (clusters is a multiple of 16) */
         size_t b = cells * (size_t)ch / CHUNKS, e = cells * (size_t)(ch + 1) / CHUNKS, u;
-        double t0, t1, t2;
+        int o;
         for (k = b; k < e; k++) timed += mask[k];
-        if (ch & 1) { /* alternate which goes first */
-            t0 = now();
-            old_coarse_classify_range(&g, &c, sc->lights, sc->light_count, 4, 4, eps, mask, b, e,
-                                      cls_old, cw, &u);
-            un_old += u;
-            t1 = now();
-            alvis_coarse_classify_range(&g, &c, sc->lights, sc->light_count, 4, 4, eps, mask, b, e,
-                                        cls_new, cw, &u);
-            un_new += u;
-            t2 = now();
-            t_old += t1 - t0;
-            t_new += t2 - t1;
-        } else {
-            t0 = now();
-            alvis_coarse_classify_range(&g, &c, sc->lights, sc->light_count, 4, 4, eps, mask, b, e,
-                                        cls_new, cw, &u);
-            un_new += u;
-            t1 = now();
-            old_coarse_classify_range(&g, &c, sc->lights, sc->light_count, 4, 4, eps, mask, b, e,
-                                      cls_old, cw, &u);
-            un_old += u;
-            t2 = now();
-            t_new += t1 - t0;
-            t_old += t2 - t1;
+        for (o = 0; o < 2; o++) { /* alternate which goes first: odd chunks the old one */
+            int old = (o == 0) == ((ch & 1) != 0);
+            double t0 = now();
+            (old ? old_coarse_classify_range : alvis_coarse_classify_range)(
+                &g, &c, sc->lights, sc->light_count, 4, 4, eps, mask, b, e, old ? cls_old : cls_new,
+                cw, &u);
+            *(old ? &un_old : &un_new) += u;
+            *(old ? &t_old : &t_new) += now() - t0;
         }
         for (k = b * clusters / 16; k < e * clusters / 16; k++) diff += cls_new[k] != cls_old[k];
     }

@@ -88,12 +88,6 @@ static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
-int alvis_gles__voxel_thin(const alvis_renderer *r) {
-    if (r->desc.flags & ALVIS_FLAG_VOXEL_CONSERVATIVE) return 0;
-    if (r->desc.flags & ALVIS_FLAG_VOXEL_THIN) return 1;
-    return r->p.voxel_thin != 0;
-}
-
 static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
     return !memcmp(a->res, b->res, sizeof a->res) && !memcmp(a->origin, b->origin, sizeof a->origin) &&
            a->cell == b->cell && a->word_count == b->word_count && a->thin == b->thin;
@@ -109,7 +103,7 @@ static alvis_status grid_setup(const alvis_renderer *r, alvis_voxel_grid *g) {
     alvis_status st;
     alvis_gles__grid_bounds(r, res, bmin, bmax);
     st = alvis_voxel_grid_setup(bmin, bmax, res, NULL, 0, g);
-    g->thin = alvis_gles__voxel_thin(r);
+    g->thin = r->p.voxel_thin != 0; /* (desc.flags applied by alvis_desc_params) */
     return st;
 }
 

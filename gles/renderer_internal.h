@@ -379,9 +379,6 @@ alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */
 alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
 int alvis_gles__voxels_static_match(const alvis_renderer *r);
-/* The voxelizer's surface rule: desc.flags ALVIS_FLAG_VOXEL_THIN / _CONSERVATIVE, else the
- * preset's (alvis_render_params.voxel_thin). */
-int alvis_gles__voxel_thin(const alvis_renderer *r);
 /* starts the classification of the current grid on a worker thread (wait: and waits for it,
  * its classes current when it returns); poll (at the start of a frame): a finished job's
  * classes are uploaded (vox.classes_ready) or discarded (an older grid's); busy: one runs */

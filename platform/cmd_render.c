@@ -78,6 +78,8 @@ static int create_renderer(job *j) {
     desc.log = log_cb;
     desc.gpu_budget = (uint64_t)(o->gpu_budget_mb * 1e6);
     desc.targets = (alvis_targets)o->targets;
+    desc.multires = o->multires; /* core/multires.c, gles/pass_multires.c */
+    desc.multires_debug = o->multires_debug;
     j->rgb = malloc((size_t)o->width * (size_t)o->height * 3 * sizeof(float));
     if (!j->rgb) {
         alvis__render_say("%s: out of memory for a %dx%d frame", o->out, o->width, o->height);
@@ -85,15 +87,11 @@ static int create_renderer(job *j) {
     }
     if (j->cpu) {
         alvis_desc_params(&desc, o->width, o->height, &j->params);
-        j->params.multires = o->multires;
-        j->params.multires_debug = o->multires_debug;
         /* the CPU renderer prepares every frame from scratch, so its classes serve one frame:
          * it classifies only when --coarse asks (ALVIS_COARSE_ALWAYS, alvis_render.h) */
         if (o->coarse > 0 && j->params.coarse_visibility) j->params.coarse_visibility = ALVIS_COARSE_ALWAYS;
         return 0;
     }
-    desc.multires = o->multires; /* gles/pass_multires.c */
-    desc.multires_debug = o->multires_debug;
     alvis_status st = alvis_renderer_create(&desc, &j->ren);
     if (st != ALVIS_OK) return gl_failure(j, st);
     st = alvis_renderer_set_scene(j->ren, &j->scene);

@@ -106,6 +106,40 @@ int alvis_tri_cell_overlap(const float center[3], const float half[3], float sla
 alvis_status alvis_voxelize_triangles(alvis_voxel_grid *g, const alvis_scene *scene,
                                       uint32_t first, uint32_t count);
 
+/* ---- inset: closed meshes voxelized inside their surface (issue 15 item 2) ----
+ * A surface voxel is set wherever the surface passes through it, so a voxelized solid reaches
+ * on average half a cell past its faces, and every occluder's shadow is that much too big (the
+ * renderers' systematic darkening, about -1.2% mean bias on the demo's receivers at 512
+ * voxels, -1.5% on the floating-box floor). The voxelizers instead take each closed mesh's
+ * vertices moved inward by depth = ALVIS_VOXEL_INSET_CELLS cells along their mitre vector m:
+ * the angle-weighted mean of the incident outward face normals, scaled so m . n_f = 1 for the
+ * face that leans furthest from it (every incident face plane moves by the full depth; a box
+ * corner's m is (1,1,1) in the box's frame), at most ALVIS_VOXEL_INSET_MITRE_MAX long (a sharp
+ * tip moves less). The vertices of one position are moved together (snapped to a lattice of
+ * scene extent * 1e-6), so the moved mesh stays closed, and a closed surface's thin voxels
+ * separate its inside from its outside whatever its shape, so a segment between two points
+ * outside the solid that had to pass through it still has to cross it: no new leak (a wall
+ * thinner than a cell turns inside out but stays closed; the leak tests include them). Open
+ * meshes (planes, sheets), emissive meshes and closed meshes enclosing no volume are not moved.
+ * doc/design-notes.md "Inset voxels" has the measurements. */
+#define ALVIS_VOXEL_INSET_CELLS 0.5f
+#define ALVIS_VOXEL_INSET_MITRE_MAX 3.0f
+
+/* Scratch bytes alvis_scene_inset_dirs needs (the largest mesh's tables). */
+size_t alvis_inset_scratch_bytes(const alvis_scene *scene);
+
+/* dirs (3 floats per scene vertex) gets each vertex's mitre vector m (above) for the vertices
+ * of closed, consistently oriented (alvis_mesh_is_closed), non-emissive meshes that enclose a
+ * volume; 0 for every other vertex. *inset_meshes (may be NULL): how many meshes got one.
+ * ALVIS_E_CAPACITY scratch too small (dirs zeroed); ALVIS_E_ARGUMENT NULL scene or dirs. */
+alvis_status alvis_scene_inset_dirs(const alvis_scene *scene, void *scratch, size_t scratch_bytes,
+                                    float *dirs, uint32_t *inset_meshes);
+
+/* dest[i] = positions[i] - depth * dirs[i] for i < count (floats, not vertices; this exact
+ * expression, so every voxelizer fed the result sets the same voxels). */
+void alvis_inset_apply(const float *positions, const float *dirs, size_t count, float depth,
+                       float *dest);
+
 /* Solid fill of one closed mesh: every voxel whose centre is inside the mesh (odd number of
  * crossings along +z of the triangles' xy projections, top-left fill rule on shared edges,
  * evaluated in double) is set, by XOR-ing "all slices above the crossing" into the scratch

@@ -26,6 +26,9 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     /* thin (6-separating) surface voxels: occluders no fatter than they are, no leak (issue 15
      * item 2; doc/design-notes.md "Thin voxels") */
     d->voxel_thin = 1;
+    /* closed meshes voxelized half a cell inside their surface (issue 15 item 2;
+     * doc/design-notes.md "Inset voxels"): the shadows' half-cell fattening gone */
+    d->voxel_inset = 1;
     /* The voxel grid is what limits accuracy, not the VPL count (issue 15). With the occupancy
      * levels a march costs about the same at 512 voxels as the fine march at 128, so default
      * and high take the finest grid and pay for it with VPLs. Measured on llvmpipe, the demo,

@@ -89,6 +89,7 @@ typedef struct alvis__layout {
     size_t fsamp; /* F of the ratio estimator at even (i, j) pixels, rgb + valid */
     size_t fvpls, fcount; /* merged VPLs for the ratio estimator's F */
     size_t mlevel, mres; /* multires: level per pixel, texels of levels 1.. */
+    size_t inset_dirs, inset_pos, inset_scratch, inset_scratch_bytes; /* params.voxel_inset */
 } alvis__layout;
 
 static size_t alvis__al(size_t x) { return (x + 15) & ~(size_t)15; }
@@ -146,6 +147,13 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
         L->word_count = g.word_count;
         L->vox = off; off = alvis__al(off + sizeof(alvis__voxel_state));
         L->words = off; off = alvis__al(off + L->word_count * sizeof(uint32_t));
+        if (p->voxel_inset) {
+            size_t nf = (size_t)sc->vertex_count * 3 * sizeof(float);
+            L->inset_dirs = off; off = alvis__al(off + nf);
+            L->inset_pos = off; off = alvis__al(off + nf);
+            L->inset_scratch_bytes = alvis_inset_scratch_bytes(sc);
+            L->inset_scratch = off; off = alvis__al(off + L->inset_scratch_bytes);
+        }
         if (!p->fine_march) {
             alvis_voxel_hier hl;
             L->hier_words = alvis_voxel_hier_layout(&g, ALVIS_VOXEL_HIER_LEVELS_DEFAULT, &hl);
@@ -249,7 +257,24 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
                                     (uint32_t *)(void *)(base + L.words), L.word_count, &vx->grid);
         if (st != ALVIS_OK) return st;
         vx->grid.thin = p->voxel_thin != 0;
-        st = alvis_voxelize_scene(&vx->grid, sc, NULL, NULL, 0);
+        if (p->voxel_inset) {
+            /* closed meshes half a cell inside their surface (alvis_scene_inset_dirs) */
+            float *dirs = (float *)(void *)(base + L.inset_dirs);
+            float *pos = (float *)(void *)(base + L.inset_pos);
+            alvis_scene moved = *sc;
+            uint32_t insets = 0;
+            st = alvis_scene_inset_dirs(sc, base + L.inset_scratch, L.inset_scratch_bytes, dirs,
+                                        &insets);
+            if (st != ALVIS_OK) return st;
+            if (insets) {
+                alvis_inset_apply(sc->positions, dirs, (size_t)sc->vertex_count * 3,
+                                  ALVIS_VOXEL_INSET_CELLS * vx->grid.cell, pos);
+                moved.positions = pos;
+            }
+            st = alvis_voxelize_scene(&vx->grid, &moved, NULL, NULL, 0);
+        } else {
+            st = alvis_voxelize_scene(&vx->grid, sc, NULL, NULL, 0);
+        }
         if (st != ALVIS_OK) return st;
         vx->eps = (float)ALVIS_VOXEL_OFFSET_CELLS_OF(vx->grid.thin) * vx->grid.cell;
         if (!p->fine_march) {

@@ -52,6 +52,7 @@ void alvis_desc_params(const alvis_renderer_desc *d, int width, int height,
     if (d->flags & ALVIS_FLAG_NO_COARSE) p.coarse_visibility = 0;
     if (d->flags & ALVIS_FLAG_VOXEL_THIN) p.voxel_thin = 1;
     if (d->flags & ALVIS_FLAG_VOXEL_CONSERVATIVE) p.voxel_thin = 0;
+    if (d->flags & ALVIS_FLAG_NO_INSET) p.voxel_inset = 0;
     if (d->flags & ALVIS_FLAG_NO_NEAR_FIELD) p.near_field = 0;
     alvis_gles__apply_filter(d, &p); /* API hook: desc.filter or the deprecated flags */
     if (d->flags & ALVIS_FLAG_VPL_CENTROID) p.vpl_position_mode = ALVIS_VPL_CENTROID;

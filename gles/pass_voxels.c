@@ -88,6 +88,40 @@ static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 
+alvis_status alvis_gles__inset_dirs(alvis_renderer *r, const alvis_scene *s, float **dirs) {
+    *dirs = NULL;
+    if (!r->p.voxel_inset || !s->vertex_count) return ALVIS_OK;
+    size_t sb = alvis_inset_scratch_bytes(s);
+    float *d = malloc((size_t)s->vertex_count * 3 * sizeof(float));
+    void *scratch = malloc(sb ? sb : 1);
+    uint32_t insets = 0;
+    alvis_status st = d && scratch ? alvis_scene_inset_dirs(s, scratch, sb, d, &insets) : ALVIS_E_NO_MEMORY;
+    free(scratch);
+    if (st != ALVIS_OK || !insets) {
+        free(d);
+        return st == ALVIS_OK ? ALVIS_OK : alvis_gles__fail(r, st, "gles: scene: inset: %s", alvis_status_message(st));
+    }
+    *dirs = d;
+    return ALVIS_OK;
+}
+
+/* ssbo_tris at the inset depth of grid g (core's alvis_inset_apply on the kept rest positions,
+ * so the CPU voxelizer fed the same floats sets the same voxels) */
+static alvis_status inset_occluders(alvis_renderer *r, const alvis_voxel_grid *g) {
+    float depth = ALVIS_VOXEL_INSET_CELLS * g->cell;
+    size_t n = (size_t)r->sc.occluder_count * 12;
+    if (!r->sc.occ_dirs || depth == r->sc.occ_depth || !n) return ALVIS_OK;
+    float *tb = malloc(n * sizeof(float));
+    if (!tb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
+    alvis_inset_apply(r->sc.occ_rest, r->sc.occ_dirs, n, depth, tb);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_tris);
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(n * sizeof(float)), tb);
+    free(tb);
+    r->sc.occ_depth = depth;
+    r->vox.static_valid = 0; /* the kept static voxels were of the old positions */
+    return ALVIS_OK;
+}
+
 static int same_grid(const alvis_voxel_grid *a, const alvis_voxel_grid *b) {
     return !memcmp(a->res, b->res, sizeof a->res) && !memcmp(a->origin, b->origin, sizeof a->origin) &&
            a->cell == b->cell && a->word_count == b->word_count && a->thin == b->thin;
@@ -134,6 +168,7 @@ alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mo
     }
     g.words = r->vox.cpu_words;
     g.word_capacity = g.word_count;
+    if ((st = inset_occluders(r, &g)) != ALVIS_OK) return st;
     r->vox.grid = g;
     r->vox.generation++; /* a classification of the grid before is stale */
     GLsizeiptr bytes = (GLsizeiptr)(g.word_count * 4);

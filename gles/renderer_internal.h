@@ -142,6 +142,10 @@ typedef struct alvis_gles_scene {
     uint32_t light_count;
     float bounds_min[3], bounds_max[3];
     uint64_t geometry_bytes;
+    /* the inset (core/alvis_voxel.h): ssbo_tris's positions at rest and each one's mitre
+     * vector (same layout; NULL when no mesh is closed), and the depth ssbo_tris holds now */
+    float *occ_rest, *occ_dirs;
+    float occ_depth;
 } alvis_gles_scene;
 
 /* The render targets of one size (pass_targets.c). */
@@ -378,6 +382,9 @@ alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 /* pass_voxels.c */
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */
 alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
+/* *dirs: the scene's mitre vectors (alvis_scene_inset_dirs, malloc'd, 3 floats a vertex), or
+ * NULL when the inset is off or no mesh is closed */
+alvis_status alvis_gles__inset_dirs(alvis_renderer *r, const alvis_scene *s, float **dirs);
 int alvis_gles__voxels_static_match(const alvis_renderer *r);
 /* starts the classification of the current grid on a worker thread (wait: and waits for it,
  * its classes current when it returns); poll (at the start of a frame): a finished job's

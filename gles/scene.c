@@ -141,8 +141,18 @@ static alvis_status upload_vertices(alvis_renderer *r, const alvis_scene *s) {
  * shader with the same test), and each mesh's box of them. */
 static alvis_status upload_occluders(alvis_renderer *r, const alvis_scene *s) {
     size_t nt = s->triangle_count;
-    float *tb = malloc((nt ? nt : 1) * 12 * sizeof(float));
+    float *tb = malloc((nt ? nt : 1) * 12 * sizeof(float)), *dirs = NULL, *db = NULL;
     if (!tb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    alvis_status ist = alvis_gles__inset_dirs(r, s, &dirs);
+    if (ist != ALVIS_OK) {
+        free(tb);
+        return ist;
+    }
+    if (dirs && !(db = calloc((nt ? nt : 1) * 12, sizeof(float)))) {
+        free(tb);
+        free(dirs);
+        return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: scene: out of memory");
+    }
     r->sc.occluder_static = 0;
     /* static meshes' triangles first, then the dynamic ones': a moved dynamic mesh then
      * re-voxelizes only its range on top of a copy of the static grid */
@@ -164,6 +174,7 @@ static alvis_status upload_occluders(alvis_renderer *r, const alvis_scene *s) {
                     float p = s->positions[(size_t)vi * 3 + (size_t)c];
                     if (!isfinite(p)) finite = 0;
                     o[k * 4 + c] = p;
+                    if (db) db[(size_t)kept * 12 + (size_t)k * 4 + (size_t)c] = dirs[(size_t)vi * 3 + (size_t)c];
                 }
                 o[k * 4 + 3] = (float)m;
             }
@@ -199,7 +210,14 @@ static alvis_status upload_occluders(alvis_renderer *r, const alvis_scene *s) {
     glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)((kept ? kept : 1) * 12 * sizeof(float)),
                  tb, GL_STATIC_DRAW);
     r->sc.geometry_bytes += (uint64_t)kept * 48;
-    free(tb);
+    free(dirs);
+    if (db) { /* kept for the inset at each cell size (pass_voxels.c) */
+        r->sc.occ_rest = tb;
+        r->sc.occ_dirs = db;
+    } else {
+        free(tb);
+    }
+    r->sc.occ_depth = 0.0f;
     return ALVIS_OK;
 }
 
@@ -214,6 +232,9 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     glDeleteBuffers(1, &r->sc.ssbo_tris);
     glDeleteBuffers(1, &r->sc.ssbo_mesh_xf);
     r->sc.vbo = r->sc.ibo = r->sc.vao = r->sc.ssbo_tris = r->sc.ssbo_mesh_xf = 0;
+    free(r->sc.occ_rest);
+    free(r->sc.occ_dirs);
+    r->sc.occ_rest = r->sc.occ_dirs = NULL;
     for (uint32_t i = 0; i < r->sc.image_count; i++) glDeleteTextures(1, &r->sc.image_tex[i]);
     for (uint32_t i = 0; i < r->sc.light_count; i++) {
         alvis_gles_light *l = &r->sc.lights[i];

@@ -142,6 +142,38 @@ static inline int tsb_box(int material, const float lo[3], const float hi[3]) {
     return mi;
 }
 
+/* A closed hexahedron, one mesh: corner i of v is the (i & 1, i & 2, i & 4) corner of a box
+ * (any affine image of one: turned boxes, slabs), each face two triangles with its own flat
+ * normal, wound outward (checked against the centre, so v may come mirrored). */
+static inline int tsb_hexahedron(int material, float v[8][3], const char *name) {
+    static const int f[6][4] = {{1, 3, 7, 5}, {0, 4, 6, 2}, {2, 6, 7, 3}, {0, 1, 5, 4}, {4, 5, 7, 6}, {0, 2, 3, 1}};
+    float c[3] = {0, 0, 0};
+    int i, j, k, mi = tsb_begin_mesh(material, name);
+    for (i = 0; i < 8; i++)
+        for (k = 0; k < 3; k++) c[k] += v[i][k] / 8.0f;
+    for (i = 0; i < 6; i++) {
+        const float *a = v[f[i][0]], *b = v[f[i][1]], *d = v[f[i][3]];
+        float e1[3], e2[3], n[3], m[3], len, s = 0.0f;
+        uint32_t q[4];
+        for (k = 0; k < 3; k++) {
+            e1[k] = b[k] - a[k];
+            e2[k] = d[k] - a[k];
+            m[k] = (a[k] + v[f[i][2]][k]) * 0.5f - c[k];
+        }
+        n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (k = 0; k < 3; k++) s += n[k] * m[k];
+        if (len > 0) for (k = 0; k < 3; k++) n[k] /= s < 0.0f ? -len : len;
+        for (j = 0; j < 4; j++) q[j] = tsb_vertex(v[f[i][s < 0.0f ? 3 - j : j]], n, 0, 0);
+        tsb_tri(q[0], q[1], q[2]);
+        tsb_tri(q[0], q[2], q[3]);
+    }
+    tsb_end_mesh();
+    return mi;
+}
+
 /* UV sphere with smooth normals. */
 static inline int tsb_sphere(int material, const float c[3], float r, int slices, int stacks) {
     int i, j, mi = tsb_begin_mesh(material, "sphere");

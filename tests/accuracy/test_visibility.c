@@ -14,8 +14,9 @@
  * renderer equals it, tests/gles/test_gles.c, test_hier.c) at the default and high presets.
  *
  * Bounds: today's values (the table below, measured by this test) with a margin, so a
- * regression fails; the issue's targets are rel_rmse <= 2.0% at default, <= 1.0% at high and
- * |bias| <= 0.5% (printed as "target met" / "target missed", not asserted yet).
+ * regression fails; the issue's targets are rel_rmse <= 2.0% at default, <= 1.0% at high
+ * (printed as "target met" / "target missed", not asserted: the VPLs' share alone is more) and
+ * |bias| <= 0.5% (asserted).
  *
  * Leak tests: a closed room (six walls) with the camera inside and the light outside above
  * the ceiling gives exactly 0 at every pixel: zero-thickness walls, walls one voxel thick
@@ -23,7 +24,10 @@
  * rays cross the walls at grazing angles, also to the cube diagonals; CPU and GLES (fine and
  * hierarchical march), at 128 voxels and the presets' 512, with thin and with conservative
  * voxels. The same room with the ceiling left out must be lit (so the test can fail); a thin
- * rule made too thin (the diamond halved) lights every turned room. */
+ * rule made too thin (the diamond halved) lights every turned room. The rooms of closed slabs
+ * (each wall one closed mesh, 0.5 to 2 cells thick) are the inset's (core/alvis_voxel.h): every
+ * slab is moved half a cell into itself (the half-cell ones turn inside out), and no light
+ * may get through. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -36,6 +40,7 @@
 #include "alvis_cpu.h"
 #include "alvis_metrics.h"
 #include "alvis_render.h"
+#include "alvis_voxel.h"
 #include "harness.h"
 #include "scene_builder.h"
 
@@ -106,11 +111,10 @@ static alvis_scene *floor_scene(const box_case *b, int textured) {
     tsb_quad(li, LP0, LP1, LP3);
     if (b->rot[0] == 0.0f && b->rot[1] == 0.0f) {
         tsb_box(ob, b->lo, b->hi);
-    } else { /* the six faces as parallelograms (p0, p1, p3) of the turned corners */
-        static const int F[6][3] = {{1, 3, 5}, {4, 6, 0}, {2, 6, 3}, {0, 1, 4}, {4, 5, 6}, {1, 0, 3}};
+    } else { /* the turned corners, one closed mesh (as an imported box is: the inset moves it) */
         float v[8][3];
         for (int c = 0; c < 8; c++) box_corner(b, c, v[c]);
-        for (int f = 0; f < 6; f++) tsb_quad(ob, v[F[f][0]], v[F[f][1]], v[F[f][2]]);
+        tsb_hexahedron(ob, v, "turned box");
     }
     const float eye[3] = {0, 3.2f, 3.8f}, at[3] = {0, 0, 0};
     tsb_look_at(eye, at, 0.9f);
@@ -231,16 +235,32 @@ static void truth(const alvis_scene *sc, const box_case *b, int textured) {
  *
  * The unturned boxes' faces are axis-aligned, where both rules set the same cells (the plane's
  * own layer): only the offset moves them (the contact floor). What bias is left is the cells'
- * size (a face fills its whole cell), not their count. The bounds were tightened to these,
- * never loosened (a bias kept where the old one was nearer 0). */
+ * size (a face fills its whole cell), not their count.
+ *
+ * The inset (closed meshes voxelized half a cell inside their surface, core/alvis_voxel.h; the
+ * presets since), thin voxels, default / high:
+ *
+ *   | floor under         | light    | at the surface               | inset half a cell            |
+ *   | floating box        | plain    | 4.72% -1.54% / 4.29% -1.57%  | 3.78% +0.26% / 3.03% +0.15%  |
+ *   | floating box        | textured | 5.31% -1.53% / 4.71% -1.59%  | 4.30% +0.25% / 3.34% +0.09%  |
+ *   | box 2 cm above      | both     | unchanged (its faces' cells do not move: at +-0.25 m they
+ *   |                     |          | sit 0.1 and 0.87 into their cells)                          |
+ *   | turned floating box | plain    | 3.81% -1.08% / 3.87% -1.05%  | 3.24% -0.26% / 3.30% -0.24%  |
+ *   | turned floating box | textured | 4.27% -1.10% / 4.18% -1.08%  | 3.63% -0.32% / 3.56% -0.29%  |
+ *
+ * (the turned box was 6 open quads before, which the inset does not move; it is one closed
+ * mesh now, as an imported box is). The voxels' error is now within 0.1-0.6 points of the
+ * exact shadow rays' (the VPLs' and the filter's, 3.2-4.4%), and every floor's bias within
+ * the issue's +-0.5% (asserted). The bounds were tightened to these, never loosened (a bias
+ * kept where the old one was nearer 0). */
 typedef struct {
     double rel, bias;
 } measured;
 static const measured TODAY[NBOX][2][2] = {
     /* [box][textured][high] */
-    {{{0.0472, -0.0154}, {0.0429, -0.0157}}, {{0.0531, -0.0153}, {0.0471, -0.0159}}},
+    {{{0.0378, +0.0026}, {0.0303, +0.0015}}, {{0.0430, +0.0025}, {0.0334, +0.0009}}},
     {{{0.0391, -0.0011}, {0.0379, -0.0011}}, {{0.0428, -0.0013}, {0.0402, -0.0008}}},
-    {{{0.0381, -0.0108}, {0.0387, -0.0105}}, {{0.0427, -0.0110}, {0.0418, -0.0108}}},
+    {{{0.0324, -0.0026}, {0.0330, -0.0024}}, {{0.0363, -0.0032}, {0.0356, -0.0029}}},
 };
 
 #define EXACT_BOUND 0.05 /* measured 0.037-0.044 (128 VPLs; 0.029-0.035 with 256) */
@@ -284,6 +304,7 @@ static void test_closed_form_floors(void) {
                 CHECK(r.rel_rmse <= m->rel * 1.15 + 0.002);
                 CHECK(r.bias <= (m->bias > 0 ? m->bias : 0) + 0.003 &&
                       r.bias >= (m->bias < 0 ? m->bias : 0) - 0.003);
+                CHECK(fabs(r.bias) <= 0.005); /* the bias target, met since the inset */
                 if (BOXES[b].rot[0] != 0.0f && p.voxel_thin) {
                     /* the same with the conservative voxels: fatter, so darker */
                     alvis_compare_result rc;
@@ -319,12 +340,18 @@ static void quad_rot(int m, const float a[3], const float b[3], const float d[3]
     tsb_quad(m, ra, rb, rd);
 }
 
-/* a slab: the 6 faces of the box lo..hi, turned */
+/* a slab: the 6 faces of the box lo..hi, turned; closed: one closed mesh (which the inset
+ * moves half a cell into itself, core/alvis_voxel.h), else 6 open quads */
+static int slabs_closed;
 static void slab_rot(int m, const float lo[3], const float hi[3], const float rot[2], const float c[3]) {
     float v[8][3];
     for (int i = 0; i < 8; i++) {
         float q[3] = {i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]};
         rot_point(q, rot, c, v[i]);
+    }
+    if (slabs_closed) {
+        tsb_hexahedron(m, v, "slab");
+        return;
     }
     /* faces as (p0, p1, p3) of the builder's parallelogram; outward by construction */
     tsb_quad(m, v[1], v[3], v[5]); tsb_quad(m, v[4], v[6], v[0]);
@@ -387,20 +414,29 @@ typedef struct {
     const char *name;
     float thick_cells; /* wall thickness in voxels at the grid's resolution (0: a plane) */
     float rot[2], lift, side;
+    int closed; /* each slab one closed mesh: the inset moves it half a cell inward (a wall
+                   thinner than a cell turns inside out) */
 } leak_case;
 
 /* thickness of one voxel: the grid's cell is the longest extent / (res - 2) */
 static float one_cell(int res, float extent) { return extent / (float)(res - 2); }
 
 static const leak_case LEAKS[] = {
-    {"planar walls", 0.0f, {0.0f, 0.0f}, 0.3f, 0.0f},
-    {"walls one voxel thick", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f},
-    {"planar walls, turned, light at a grazing angle", 0.0f, {0.61f, 0.23f}, 0.25f, 2.1f},
-    {"walls one voxel thick, turned, grazing", 1.0f, {0.37f, 0.11f}, 0.2f, 2.3f},
+    {"planar walls", 0.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 0},
+    {"walls one voxel thick", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 0},
+    {"planar walls, turned, light at a grazing angle", 0.0f, {0.61f, 0.23f}, 0.25f, 2.1f, 0},
+    {"walls one voxel thick, turned, grazing", 1.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 0},
     /* turned so the walls' normals lie along cube diagonals ((1,1,1)-like and (2,1,1)-like:
      * where a thin voxelization is thinnest against the march's steps) */
-    {"planar walls, turned to the diagonals, grazing", 0.0f, {0.785f, 0.615f}, 0.25f, 2.2f},
-    {"walls one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f},
+    {"planar walls, turned to the diagonals, grazing", 0.0f, {0.785f, 0.615f}, 0.25f, 2.2f, 0},
+    {"walls one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 0},
+    {"closed slabs one voxel thick", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs half a voxel thick", 0.5f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs two voxels thick, turned, grazing", 2.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
+    {"closed slabs one voxel thick, turned, grazing", 1.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
+    {"closed slabs half a voxel thick, turned, grazing", 0.5f, {0.61f, 0.23f}, 0.25f, 2.1f, 1},
+    {"closed slabs one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 1},
+    {"closed slabs half a voxel thick, turned to the diagonals, grazing", 0.5f, {0.785f, 0.615f}, 0.25f, 2.2f, 1},
 };
 
 static alvis_context *ctx;
@@ -413,8 +449,19 @@ static void leak_one(const leak_case *lc, int res, int thin, int ceiling, int *l
     float ext = 0;
     for (int k = 0; k < 3; k++)
         if (sc->bounds_max[k] - sc->bounds_min[k] > ext) ext = sc->bounds_max[k] - sc->bounds_min[k];
+    slabs_closed = lc->closed;
     if (lc->thick_cells > 0) sc = room_scene(lc->thick_cells * one_cell(res, ext), lc->rot, lc->lift, lc->side, ceiling);
+    slabs_closed = 0;
     if (!sc) { CHECK(0); return; }
+    if (lc->closed) {
+        /* the inset is what these rooms test: every slab must be one it moves */
+        static unsigned char scratch[1 << 16];
+        static float dirs[4096 * 3];
+        uint32_t insets = 0;
+        CHECK(sc->vertex_count <= 4096 && alvis_inset_scratch_bytes(sc) <= sizeof scratch);
+        CHECK(alvis_scene_inset_dirs(sc, scratch, sizeof scratch, dirs, &insets) == ALVIS_OK);
+        CHECK(insets == (uint32_t)(ceiling ? 6 : 5));
+    }
     alvis_render_params p;
     char err[256] = "";
     alvis_quality_preset(ALVIS_QUALITY_DEFAULT, LW, LH, &p);
@@ -457,16 +504,19 @@ static void leak_one(const leak_case *lc, int res, int thin, int ceiling, int *l
 
 static void test_closed_room_no_leak(void) {
     static const int res[] = {128, 512};
-    int lit = 0;
+    int lit = 0, controls = 0;
     for (int thin = 0; thin < 2; thin++)
         for (size_t i = 0; i < sizeof LEAKS / sizeof LEAKS[0]; i++)
             for (int r = 0; r < 2; r++) {
                 leak_one(&LEAKS[i], res[r], thin, 1, &lit);
                 /* the control without the ceiling: the unturned rooms (the turned ones see the
                  * light through a wall) */
-                if (r == 0 && LEAKS[i].rot[0] == 0.0f) leak_one(&LEAKS[i], res[r], thin, 0, &lit);
+                if (r == 0 && LEAKS[i].rot[0] == 0.0f) {
+                    leak_one(&LEAKS[i], res[r], thin, 0, &lit);
+                    controls++;
+                }
             }
-    CHECK(lit == 4);
+    CHECK(controls == 8 && lit == controls);
 }
 
 int main(void) {

@@ -19,14 +19,20 @@
 
 static alvis_context *ctx;
 
-static void voxels_equal(alvis_voxelizer which, int thin) {
-    alvis_scene *s = build_scene(1, 4.0f);
+/* The GLES grid equals core's of the same scene bit for bit; with the inset (the default: the
+ * scene's box, sphere and pole are closed) core's voxelizer is fed alvis_inset_apply's
+ * positions, with ALVIS_FLAG_NO_INSET the scene's own. */
+static void voxels_equal(alvis_voxelizer which, int thin, int inset) {
+    static unsigned char scratch[1 << 20];
+    static float dirs[TSB_MAX_VERTS * 3], moved[TSB_MAX_VERTS * 3];
+    alvis_scene *s = build_scene(1, 4.0f), cs;
     CHECK(s != NULL);
     alvis_renderer_desc d;
     memset(&d, 0, sizeof d);
     d.voxelizer = which;
     d.voxel_res = 64;
-    d.flags = ALVIS_FLAG_NO_COARSE | (thin ? ALVIS_FLAG_VOXEL_THIN : ALVIS_FLAG_VOXEL_CONSERVATIVE);
+    d.flags = ALVIS_FLAG_NO_COARSE | (thin ? ALVIS_FLAG_VOXEL_THIN : ALVIS_FLAG_VOXEL_CONSERVATIVE) |
+              (inset ? 0u : ALVIS_FLAG_NO_INSET);
     alvis_renderer *r = make(s, &d);
     CHECK(r != NULL);
     if (!r) return;
@@ -40,7 +46,14 @@ static void voxels_equal(alvis_voxelizer which, int thin) {
     alvis_voxel_clear(&c);
     c.thin = thin;
     CHECK(g.thin == thin);
-    CHECK(alvis_voxelize_triangles(&c, s, 0, s->triangle_count) == ALVIS_OK);
+    cs = *s;
+    if (inset) {
+        uint32_t n = 0;
+        CHECK(alvis_scene_inset_dirs(s, scratch, sizeof scratch, dirs, &n) == ALVIS_OK && n == 3);
+        alvis_inset_apply(s->positions, dirs, (size_t)s->vertex_count * 3, ALVIS_VOXEL_INSET_CELLS * c.cell, moved);
+        cs.positions = moved;
+    }
+    CHECK(alvis_voxelize_triangles(&c, &cs, 0, s->triangle_count) == ALVIS_OK);
     CHECK(g.word_count == c.word_count);
     CHECK(!memcmp(g.res, c.res, sizeof g.res));
     size_t diff = 0, set = 0;
@@ -50,9 +63,9 @@ static void voxels_equal(alvis_voxelizer which, int thin) {
         uint32_t y = cw[i];
         while (y) { set += y & 1u; y >>= 1; }
     }
-    printf("     %s voxelizer, %s: %zu set voxels, %zu differ\n",
+    printf("     %s voxelizer, %s, %s: %zu set voxels, %zu differ\n",
            which == ALVIS_VOXELIZER_FRAGMENT ? "fragment" : "compute", thin ? "thin" : "conservative",
-           set, diff);
+           inset ? "inset" : "at the surface", set, diff);
     CHECK(set > 1000);
     CHECK(diff == 0);
     free(gw);
@@ -62,12 +75,10 @@ static void voxels_equal(alvis_voxelizer which, int thin) {
 }
 
 static void test_voxels_fragment(void) {
-    voxels_equal(ALVIS_VOXELIZER_FRAGMENT, 0);
-    voxels_equal(ALVIS_VOXELIZER_FRAGMENT, 1);
+    for (int i = 0; i < 4; i++) voxels_equal(ALVIS_VOXELIZER_FRAGMENT, i & 1, i >> 1);
 }
 static void test_voxels_compute(void) {
-    voxels_equal(ALVIS_VOXELIZER_COMPUTE, 0);
-    voxels_equal(ALVIS_VOXELIZER_COMPUTE, 1);
+    for (int i = 0; i < 4; i++) voxels_equal(ALVIS_VOXELIZER_COMPUTE, i & 1, i >> 1);
 }
 
 /* Unoccluded floor: each floor pixel vs albedo/pi * L * G(light, x, n) (Lambert). The VPL

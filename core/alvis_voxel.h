@@ -121,6 +121,11 @@ alvis_status alvis_voxelize_triangles(alvis_voxel_grid *g, const alvis_scene *sc
  * outside the solid that had to pass through it still has to cross it: no new leak (a wall
  * thinner than a cell turns inside out but stays closed; the leak tests include them). Open
  * meshes (planes, sheets), emissive meshes and closed meshes enclosing no volume are not moved.
+ * Nor, fully, are thin ones: a face's thin voxels fatten it along its normal, not along its
+ * plane, so a solid thinner than about a cell (a plate) is fattened through its thickness only
+ * and moving its rim in would shrink its shadow. The depth ramps with the mesh's mean
+ * thickness tau = 2 V / S (a slab's thickness, a third of a cube's side): 0 below one cell, the
+ * full half cell from two (alvis_inset_depth), so a slab never turns inside out.
  * doc/design-notes.md "Inset voxels" has the measurements. */
 #define ALVIS_VOXEL_INSET_CELLS 0.5f
 #define ALVIS_VOXEL_INSET_MITRE_MAX 3.0f
@@ -130,15 +135,23 @@ size_t alvis_inset_scratch_bytes(const alvis_scene *scene);
 
 /* dirs (3 floats per scene vertex) gets each vertex's mitre vector m (above) for the vertices
  * of closed, consistently oriented (alvis_mesh_is_closed), non-emissive meshes that enclose a
- * volume; 0 for every other vertex. *inset_meshes (may be NULL): how many meshes got one.
- * ALVIS_E_CAPACITY scratch too small (dirs zeroed); ALVIS_E_ARGUMENT NULL scene or dirs. */
+ * volume; 0 for every other vertex. thickness (mesh_count floats, may be NULL) gets each such
+ * mesh's mean thickness 2 V / S in scene units, 0 for the others. *inset_meshes (may be NULL):
+ * how many meshes got one. ALVIS_E_CAPACITY scratch too small (dirs zeroed); ALVIS_E_ARGUMENT
+ * NULL scene or dirs. */
 alvis_status alvis_scene_inset_dirs(const alvis_scene *scene, void *scratch, size_t scratch_bytes,
-                                    float *dirs, uint32_t *inset_meshes);
+                                    float *dirs, float *thickness, uint32_t *inset_meshes);
 
-/* dest[i] = positions[i] - depth * dirs[i] for i < count (floats, not vertices; this exact
- * expression, so every voxelizer fed the result sets the same voxels). */
-void alvis_inset_apply(const float *positions, const float *dirs, size_t count, float depth,
-                       float *dest);
+/* The depth a mesh of mean thickness tau moves at cell size cell:
+ * ALVIS_VOXEL_INSET_CELLS * cell * clamp(tau / cell - 1, 0, 1). */
+float alvis_inset_depth(float thickness, float cell);
+
+/* dest (3 floats per scene vertex): the positions the voxelizers take, p - depth_m * dirs[v]
+ * for the vertices of each mesh m's triangles (depth_m = alvis_inset_depth(thickness[m],
+ * cell)), p for every other vertex; this exact expression, so every voxelizer fed the result
+ * (gles/pass_voxels.c computes it the same way) sets the same voxels. */
+void alvis_scene_inset_apply(const alvis_scene *scene, const float *dirs, const float *thickness,
+                             float cell, float *dest);
 
 /* Solid fill of one closed mesh: every voxel whose centre is inside the mesh (odd number of
  * crossings along +z of the triangles' xy projections, top-left fill rule on shared edges,

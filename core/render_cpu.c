@@ -89,7 +89,7 @@ typedef struct alvis__layout {
     size_t fsamp; /* F of the ratio estimator at even (i, j) pixels, rgb + valid */
     size_t fvpls, fcount; /* merged VPLs for the ratio estimator's F */
     size_t mlevel, mres; /* multires: level per pixel, texels of levels 1.. */
-    size_t inset_dirs, inset_pos, inset_scratch, inset_scratch_bytes; /* params.voxel_inset */
+    size_t inset_dirs, inset_pos, inset_thick, inset_scratch, inset_scratch_bytes; /* voxel_inset */
 } alvis__layout;
 
 static size_t alvis__al(size_t x) { return (x + 15) & ~(size_t)15; }
@@ -151,6 +151,7 @@ static int alvis__layout_of(const alvis_scene *sc, const alvis_render_params *p,
             size_t nf = (size_t)sc->vertex_count * 3 * sizeof(float);
             L->inset_dirs = off; off = alvis__al(off + nf);
             L->inset_pos = off; off = alvis__al(off + nf);
+            L->inset_thick = off; off = alvis__al(off + (size_t)sc->mesh_count * sizeof(float));
             L->inset_scratch_bytes = alvis_inset_scratch_bytes(sc);
             L->inset_scratch = off; off = alvis__al(off + L->inset_scratch_bytes);
         }
@@ -261,14 +262,14 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
             /* closed meshes half a cell inside their surface (alvis_scene_inset_dirs) */
             float *dirs = (float *)(void *)(base + L.inset_dirs);
             float *pos = (float *)(void *)(base + L.inset_pos);
+            float *thick = (float *)(void *)(base + L.inset_thick);
             alvis_scene moved = *sc;
             uint32_t insets = 0;
             st = alvis_scene_inset_dirs(sc, base + L.inset_scratch, L.inset_scratch_bytes, dirs,
-                                        &insets);
+                                        thick, &insets);
             if (st != ALVIS_OK) return st;
             if (insets) {
-                alvis_inset_apply(sc->positions, dirs, (size_t)sc->vertex_count * 3,
-                                  ALVIS_VOXEL_INSET_CELLS * vx->grid.cell, pos);
+                alvis_scene_inset_apply(sc, dirs, thick, vx->grid.cell, pos);
                 moved.positions = pos;
             }
             st = alvis_voxelize_scene(&vx->grid, &moved, NULL, NULL, 0);

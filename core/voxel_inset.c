@@ -13,9 +13,12 @@ typedef struct alvis__inset_slot {
     float minc;    /* smallest cosine between the mean normal and a face's */
 } alvis__inset_slot;
 
-static size_t alvis__inset_table_size(uint32_t tris) {
-    size_t n = 16, need = (size_t)tris * 6 + 16;
-    while (n < need) n <<= 1;
+/* slots for a mesh: twice its distinct positions (at most its vertices, or its corners),
+ * so a probe always ends; alvis__inset_find refuses past half full */
+static size_t alvis__inset_table_size(const alvis_mesh *m) {
+    size_t corners = (size_t)m->triangle_count * 3, n = 16;
+    size_t most = m->vertex_count > 0 && m->vertex_count < corners ? m->vertex_count : corners;
+    while (n < 2 * most + 16) n <<= 1;
     return n;
 }
 
@@ -32,18 +35,21 @@ static float alvis__inset_quantum(const alvis_scene *sc) {
 }
 
 size_t alvis_inset_scratch_bytes(const alvis_scene *scene) {
-    uint32_t m, most = 0;
-    size_t a, b;
-    for (m = 0; m < scene->mesh_count; m++)
-        if (scene->meshes[m].triangle_count > most) most = scene->meshes[m].triangle_count;
-    a = alvis_mesh_closed_scratch_bytes(most);
-    b = alvis__inset_table_size(most) * sizeof(alvis__inset_slot);
-    return a > b ? a : b;
+    uint32_t m;
+    size_t most = 0;
+    for (m = 0; m < scene->mesh_count; m++) {
+        size_t a = alvis_mesh_closed_scratch_bytes(scene->meshes[m].triangle_count);
+        size_t b = alvis__inset_table_size(&scene->meshes[m]) * sizeof(alvis__inset_slot);
+        if (a > most) most = a;
+        if (b > most) most = b;
+    }
+    return most;
 }
 
-/* the slot of a snapped position (inserted when new); the table never fills (size > 2x the
- * corners) */
-static alvis__inset_slot *alvis__inset_find(alvis__inset_slot *tab, size_t mask, const int64_t q[3]) {
+/* the slot of a snapped position (inserted when new); NULL when the table is half full (a
+ * mesh whose triangles reach vertices outside its own range: it is then not moved) */
+static alvis__inset_slot *alvis__inset_find(alvis__inset_slot *tab, size_t mask, size_t *used,
+                                            const int64_t q[3]) {
     uint64_t h = 0x51ed27ull;
     size_t i;
     int k;
@@ -54,6 +60,8 @@ static alvis__inset_slot *alvis__inset_find(alvis__inset_slot *tab, size_t mask,
     }
     for (i = (size_t)h & mask;; i = (i + 1) & mask) {
         if (!tab[i].used) {
+            if (2 * (*used + 1) > mask + 1) return NULL;
+            (*used)++;
             memset(&tab[i], 0, sizeof tab[i]);
             memcpy(tab[i].q, q, sizeof tab[i].q);
             tab[i].used = 1;
@@ -102,11 +110,12 @@ static int alvis__inset_tri(const alvis_scene *sc, uint32_t t, float quantum, fl
     return 1;
 }
 
-/* one closed mesh's mitre vectors into dirs (its vertices) */
-static void alvis__inset_mesh(const alvis_scene *sc, const alvis_mesh *m, float quantum, float sign,
-                              alvis__inset_slot *tab, size_t size, float *dirs) {
+/* one closed mesh's mitre vectors into dirs (its vertices); 0 when its table overflowed
+ * (dirs of the vertices written so far are then cleared by the caller) */
+static int alvis__inset_mesh(const alvis_scene *sc, const alvis_mesh *m, float quantum, float sign,
+                             alvis__inset_slot *tab, size_t size, float *dirs) {
     uint32_t t, end = m->first_triangle + m->triangle_count;
-    size_t mask = size - 1;
+    size_t mask = size - 1, used = 0;
     int pass, j, k;
     if (end > sc->triangle_count) end = sc->triangle_count;
     memset(tab, 0, size * sizeof *tab);
@@ -116,8 +125,10 @@ static void alvis__inset_mesh(const alvis_scene *sc, const alvis_mesh *m, float 
             float fn[3], ang[3];
             if (!alvis__inset_tri(sc, t, quantum, sign, q, fn, ang)) continue;
             for (j = 0; j < 3; j++) {
-                alvis__inset_slot *s = alvis__inset_find(tab, mask, q[j]);
-                float l = sqrtf(s->acc[0] * s->acc[0] + s->acc[1] * s->acc[1] + s->acc[2] * s->acc[2]);
+                alvis__inset_slot *s = alvis__inset_find(tab, mask, &used, q[j]);
+                float l;
+                if (!s) return 0;
+                l = sqrtf(s->acc[0] * s->acc[0] + s->acc[1] * s->acc[1] + s->acc[2] * s->acc[2]);
                 float *d = dirs + (size_t)sc->indices[(size_t)t * 3 + (size_t)j] * 3;
                 if (pass == 0) {
                     for (k = 0; k < 3; k++) s->acc[k] += ang[j] * fn[k];
@@ -132,21 +143,23 @@ static void alvis__inset_mesh(const alvis_scene *sc, const alvis_mesh *m, float 
                 }
             }
         }
+    return 1;
 }
 
 alvis_status alvis_scene_inset_dirs(const alvis_scene *scene, void *scratch, size_t scratch_bytes,
-                                    float *dirs, uint32_t *inset_meshes) {
+                                    float *dirs, float *thickness, uint32_t *inset_meshes) {
     uint32_t mi, t;
     float quantum;
     if (inset_meshes) *inset_meshes = 0;
     if (!scene || !dirs || (scene->vertex_count && !scene->positions)) return ALVIS_E_ARGUMENT;
     memset(dirs, 0, (size_t)scene->vertex_count * 3 * sizeof(float));
+    if (thickness) memset(thickness, 0, (size_t)scene->mesh_count * sizeof(float));
     if (!scratch || scratch_bytes < alvis_inset_scratch_bytes(scene)) return ALVIS_E_CAPACITY;
     quantum = alvis__inset_quantum(scene);
     for (mi = 0; mi < scene->mesh_count; mi++) {
         const alvis_mesh *m = &scene->meshes[mi];
         uint32_t end = m->first_triangle + m->triangle_count;
-        double vol = 0.0, ext = 0.0;
+        double vol = 0.0, ext = 0.0, area = 0.0;
         int closed = 0, k;
         if (alvis__inset_emissive(scene, m) || m->triangle_count == 0) continue;
         if (alvis_mesh_is_closed(scene, mi, quantum, scratch, scratch_bytes, &closed) != ALVIS_OK ||
@@ -159,20 +172,61 @@ alvis_status alvis_scene_inset_dirs(const alvis_scene *scene, void *scratch, siz
             vol += (double)p[0][0] * ((double)p[1][1] * p[2][2] - (double)p[1][2] * p[2][1]) -
                    (double)p[0][1] * ((double)p[1][0] * p[2][2] - (double)p[1][2] * p[2][0]) +
                    (double)p[0][2] * ((double)p[1][0] * p[2][1] - (double)p[1][1] * p[2][0]);
+            {
+                double e1[3], e2[3], c[3];
+                for (k = 0; k < 3; k++) {
+                    e1[k] = (double)p[1][k] - p[0][k];
+                    e2[k] = (double)p[2][k] - p[0][k];
+                }
+                c[0] = e1[1] * e2[2] - e1[2] * e2[1];
+                c[1] = e1[2] * e2[0] - e1[0] * e2[2];
+                c[2] = e1[0] * e2[1] - e1[1] * e2[0];
+                area += 0.5 * sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+            }
         }
         for (k = 0; k < 3; k++) ext = fmax(ext, (double)scene->bounds_max[k] - scene->bounds_min[k]);
         /* vol is 6x the signed volume; a closed mesh that encloses nothing (a double-sided
          * sheet) has no inside to move into */
         if (!(fabs(vol) > 6e-12 * ext * ext * ext)) continue;
-        alvis__inset_mesh(scene, m, quantum, vol > 0.0 ? 1.0f : -1.0f, (alvis__inset_slot *)scratch,
-                          alvis__inset_table_size(m->triangle_count), dirs);
+        if (!alvis__inset_mesh(scene, m, quantum, vol > 0.0 ? 1.0f : -1.0f,
+                               (alvis__inset_slot *)scratch, alvis__inset_table_size(m), dirs)) {
+            /* (only pass 0 can overflow, before any direction is written) */
+            continue;
+        }
+        /* mean thickness 2 V / S (a slab: its thickness; a cube: a third of its side) */
+        if (thickness) thickness[mi] = (float)(fabs(vol) / 6.0 * 2.0 / area);
         if (inset_meshes) (*inset_meshes)++;
     }
     return ALVIS_OK;
 }
 
-void alvis_inset_apply(const float *positions, const float *dirs, size_t count, float depth,
-                       float *dest) {
-    size_t i;
-    for (i = 0; i < count; i++) dest[i] = positions[i] - depth * dirs[i];
+float alvis_inset_depth(float thickness, float cell) {
+    float f = thickness / cell - 1.0f;
+    if (!(f > 0.0f)) return 0.0f;
+    if (f > 1.0f) f = 1.0f;
+    return ALVIS_VOXEL_INSET_CELLS * cell * f;
 }
+
+void alvis_scene_inset_apply(const alvis_scene *scene, const float *dirs, const float *thickness,
+                             float cell, float *dest) {
+    uint32_t mi, t;
+    int j, k;
+    memcpy(dest, scene->positions, (size_t)scene->vertex_count * 3 * sizeof(float));
+    for (mi = 0; mi < scene->mesh_count; mi++) {
+        const alvis_mesh *m = &scene->meshes[mi];
+        uint32_t end = m->first_triangle + m->triangle_count;
+        float depth = alvis_inset_depth(thickness[mi], cell);
+        if (!(depth > 0.0f)) continue;
+        if (end > scene->triangle_count) end = scene->triangle_count;
+        /* through the triangles' corners: every vertex the voxelizer reads, however the mesh
+         * ranges its vertices (the same value each time a vertex comes again) */
+        for (t = m->first_triangle; t < end; t++)
+            for (j = 0; j < 3; j++) {
+                size_t v = (size_t)scene->indices[(size_t)t * 3 + (size_t)j];
+                if (v >= scene->vertex_count) continue;
+                for (k = 0; k < 3; k++)
+                    dest[v * 3 + (size_t)k] = scene->positions[v * 3 + (size_t)k] - depth * dirs[v * 3 + (size_t)k];
+            }
+    }
+}
+

@@ -93,31 +93,41 @@ alvis_status alvis_gles__inset_dirs(alvis_renderer *r, const alvis_scene *s, flo
     if (!r->p.voxel_inset || !s->vertex_count) return ALVIS_OK;
     size_t sb = alvis_inset_scratch_bytes(s);
     float *d = malloc((size_t)s->vertex_count * 3 * sizeof(float));
+    float *th = malloc((s->mesh_count ? s->mesh_count : 1) * sizeof(float));
     void *scratch = malloc(sb ? sb : 1);
     uint32_t insets = 0;
-    alvis_status st = d && scratch ? alvis_scene_inset_dirs(s, scratch, sb, d, &insets) : ALVIS_E_NO_MEMORY;
+    alvis_status st = d && th && scratch ? alvis_scene_inset_dirs(s, scratch, sb, d, th, &insets)
+                                         : ALVIS_E_NO_MEMORY;
     free(scratch);
     if (st != ALVIS_OK || !insets) {
         free(d);
+        free(th);
         return st == ALVIS_OK ? ALVIS_OK : alvis_gles__fail(r, st, "gles: scene: inset: %s", alvis_status_message(st));
     }
+    free(r->sc.occ_thick);
+    r->sc.occ_thick = th;
     *dirs = d;
     return ALVIS_OK;
 }
 
-/* ssbo_tris at the inset depth of grid g (core's alvis_inset_apply on the kept rest positions,
- * so the CPU voxelizer fed the same floats sets the same voxels) */
+/* ssbo_tris inset for grid g's cell: each vertex p - depth_m * m with its mesh's depth, the
+ * expression of core's alvis_scene_inset_apply on the kept rest positions, so the CPU
+ * voxelizer fed the same floats sets the same voxels */
 static alvis_status inset_occluders(alvis_renderer *r, const alvis_voxel_grid *g) {
-    float depth = ALVIS_VOXEL_INSET_CELLS * g->cell;
     size_t n = (size_t)r->sc.occluder_count * 12;
-    if (!r->sc.occ_dirs || depth == r->sc.occ_depth || !n) return ALVIS_OK;
+    if (!r->sc.occ_dirs || g->cell == r->sc.occ_cell || !n) return ALVIS_OK;
     float *tb = malloc(n * sizeof(float));
     if (!tb) return alvis_gles__fail(r, ALVIS_E_NO_MEMORY, "gles: out of memory");
-    alvis_inset_apply(r->sc.occ_rest, r->sc.occ_dirs, n, depth, tb);
+    for (size_t i = 0; i < n; i += 4) {
+        uint32_t m = (uint32_t)r->sc.occ_rest[i + 3];
+        float depth = m < r->sc.mesh_count ? alvis_inset_depth(r->sc.occ_thick[m], g->cell) : 0.0f;
+        for (size_t c = 0; c < 3; c++) tb[i + c] = r->sc.occ_rest[i + c] - depth * r->sc.occ_dirs[i + c];
+        tb[i + 3] = r->sc.occ_rest[i + 3];
+    }
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_tris);
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(n * sizeof(float)), tb);
     free(tb);
-    r->sc.occ_depth = depth;
+    r->sc.occ_cell = g->cell;
     r->vox.static_valid = 0; /* the kept static voxels were of the old positions */
     return ALVIS_OK;
 }

@@ -145,7 +145,8 @@ typedef struct alvis_gles_scene {
     /* the inset (core/alvis_voxel.h): ssbo_tris's positions at rest and each one's mitre
      * vector (same layout; NULL when no mesh is closed), and the depth ssbo_tris holds now */
     float *occ_rest, *occ_dirs;
-    float occ_depth;
+    float *occ_thick; /* each mesh's mean thickness (alvis_scene_inset_dirs) */
+    float occ_cell;   /* the cell ssbo_tris is inset for (0: at rest) */
 } alvis_gles_scene;
 
 /* The render targets of one size (pass_targets.c). */
@@ -383,7 +384,8 @@ alvis_status alvis_gles__light_unshare(alvis_renderer *r, uint32_t l);
 /* mode: DYNAMIC or ALL (the planner's); *count: triangles voxelized */
 alvis_status alvis_gles__voxelize(alvis_renderer *r, alvis_gles_voxelize_mode mode, uint32_t *count);
 /* *dirs: the scene's mitre vectors (alvis_scene_inset_dirs, malloc'd, 3 floats a vertex), or
- * NULL when the inset is off or no mesh is closed */
+ * NULL when the inset is off or no mesh is closed; the meshes' thicknesses go to
+ * r->sc.occ_thick */
 alvis_status alvis_gles__inset_dirs(alvis_renderer *r, const alvis_scene *s, float **dirs);
 int alvis_gles__voxels_static_match(const alvis_renderer *r);
 /* starts the classification of the current grid on a worker thread (wait: and waits for it,

@@ -217,7 +217,7 @@ static alvis_status upload_occluders(alvis_renderer *r, const alvis_scene *s) {
     } else {
         free(tb);
     }
-    r->sc.occ_depth = 0.0f;
+    r->sc.occ_cell = 0.0f;
     return ALVIS_OK;
 }
 
@@ -234,7 +234,8 @@ void alvis_gles__free_scene(alvis_renderer *r) {
     r->sc.vbo = r->sc.ibo = r->sc.vao = r->sc.ssbo_tris = r->sc.ssbo_mesh_xf = 0;
     free(r->sc.occ_rest);
     free(r->sc.occ_dirs);
-    r->sc.occ_rest = r->sc.occ_dirs = NULL;
+    free(r->sc.occ_thick);
+    r->sc.occ_rest = r->sc.occ_dirs = r->sc.occ_thick = NULL;
     for (uint32_t i = 0; i < r->sc.image_count; i++) glDeleteTextures(1, &r->sc.image_tex[i]);
     for (uint32_t i = 0; i < r->sc.light_count; i++) {
         alvis_gles_light *l = &r->sc.lights[i];

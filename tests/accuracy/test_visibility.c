@@ -25,9 +25,9 @@
  * hierarchical march), at 128 voxels and the presets' 512, with thin and with conservative
  * voxels. The same room with the ceiling left out must be lit (so the test can fail); a thin
  * rule made too thin (the diamond halved) lights every turned room. The rooms of closed slabs
- * (each wall one closed mesh, 0.5 to 2 cells thick) are the inset's (core/alvis_voxel.h): every
- * slab is moved half a cell into itself (the half-cell ones turn inside out), and no light
- * may get through. */
+ * (each wall one closed mesh, 1 to 3 cells thick) are the inset's (core/alvis_voxel.h): the
+ * slabs 1.5 cells thick or more are moved into themselves (a quarter cell at 1.5, half a cell
+ * from 2; the one-cell ones, too thin, are not), and no light may get through. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -430,13 +430,14 @@ static const leak_case LEAKS[] = {
      * where a thin voxelization is thinnest against the march's steps) */
     {"planar walls, turned to the diagonals, grazing", 0.0f, {0.785f, 0.615f}, 0.25f, 2.2f, 0},
     {"walls one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 0},
-    {"closed slabs one voxel thick", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
-    {"closed slabs half a voxel thick", 0.5f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
-    {"closed slabs two voxels thick, turned, grazing", 2.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
-    {"closed slabs one voxel thick, turned, grazing", 1.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
-    {"closed slabs half a voxel thick, turned, grazing", 0.5f, {0.61f, 0.23f}, 0.25f, 2.1f, 1},
-    {"closed slabs one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 1},
-    {"closed slabs half a voxel thick, turned to the diagonals, grazing", 0.5f, {0.785f, 0.615f}, 0.25f, 2.2f, 1},
+    {"closed slabs one voxel thick (not moved)", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs 1.5 voxels thick", 1.5f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs two voxels thick", 2.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs 1.5 voxels thick, turned, grazing", 1.5f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
+    {"closed slabs two voxels thick, turned, grazing", 2.0f, {0.61f, 0.23f}, 0.25f, 2.1f, 1},
+    {"closed slabs three voxels thick, turned, grazing", 3.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
+    {"closed slabs 1.5 voxels thick, turned to the diagonals, grazing", 1.5f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 1},
+    {"closed slabs two voxels thick, turned to the diagonals, grazing", 2.0f, {0.785f, 0.615f}, 0.25f, 2.2f, 1},
 };
 
 static alvis_context *ctx;
@@ -456,11 +457,17 @@ static void leak_one(const leak_case *lc, int res, int thin, int ceiling, int *l
     if (lc->closed) {
         /* the inset is what these rooms test: every slab must be one it moves */
         static unsigned char scratch[1 << 16];
-        static float dirs[4096 * 3];
-        uint32_t insets = 0;
+        static float dirs[4096 * 3], thick[TSB_MAX_MESHES];
+        uint32_t insets = 0, moved = 0;
         CHECK(sc->vertex_count <= 4096 && alvis_inset_scratch_bytes(sc) <= sizeof scratch);
-        CHECK(alvis_scene_inset_dirs(sc, scratch, sizeof scratch, dirs, &insets) == ALVIS_OK);
+        CHECK(alvis_scene_inset_dirs(sc, scratch, sizeof scratch, dirs, thick, &insets) == ALVIS_OK);
         CHECK(insets == (uint32_t)(ceiling ? 6 : 5));
+        /* the slabs 1.5 cells thick or more are moved (in part below 2: alvis_inset_depth) */
+        alvis_voxel_grid g;
+        CHECK(alvis_voxel_grid_setup(sc->bounds_min, sc->bounds_max, res, NULL, 0, &g) == ALVIS_E_CAPACITY);
+        for (uint32_t m = 0; m < sc->mesh_count; m++)
+            moved += alvis_inset_depth(thick[m], g.cell) > 0.0f;
+        CHECK(moved == (lc->thick_cells >= 1.5f ? insets : 0u));
     }
     alvis_render_params p;
     char err[256] = "";
@@ -516,7 +523,7 @@ static void test_closed_room_no_leak(void) {
                     controls++;
                 }
             }
-    CHECK(controls == 8 && lit == controls);
+    CHECK(controls == 10 && lit == controls);
 }
 
 int main(void) {

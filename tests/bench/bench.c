@@ -77,6 +77,10 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
         /* issue 15 item 2: the voxelizer's surface rule, either way */
         d->quality = name[0] == 'h' ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
         d->flags = ALVIS_FLAG_VOXEL_THIN;
+    } else if (!strcmp(name, "default-noinset") || !strcmp(name, "high-noinset")) {
+        /* issue 15 item 2: closed meshes voxelized at their surface, as before the inset */
+        d->quality = name[0] == 'h' ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
+        d->flags = ALVIS_FLAG_NO_INSET;
     } else if (!strcmp(name, "default-conservative") || !strcmp(name, "high-conservative")) {
         d->quality = name[0] == 'h' ? ALVIS_QUALITY_HIGH : ALVIS_QUALITY_DEFAULT;
         d->flags = ALVIS_FLAG_VOXEL_CONSERVATIVE;
@@ -89,7 +93,7 @@ static int make_cfg(const char *name, alvis_renderer_desc *d) {
         d->vpls = high ? 512 : 256;
         d->voxel_res = high ? 384 : 128;
         d->targets = ALVIS_TARGETS_FLOAT;
-        d->flags = ALVIS_FLAG_KEEP_FACTORS | ALVIS_FLAG_F_STRICT;
+        d->flags = ALVIS_FLAG_KEEP_FACTORS | ALVIS_FLAG_F_STRICT | ALVIS_FLAG_NO_INSET;
     } else
         return 0;
     d->flags |= ALVIS_FLAG_PROFILE; /* the tables are pass times */

@@ -53,6 +53,15 @@ mref="$build/bench/multires_demo_320x180"
   --warmup 1 --frames 3 --no-skiprows --no-scaling --out "$build/bench/voxel_rule.md" >/dev/null
 { printf '\n## Voxel surface rule: thin (the presets) against conservative (tests/bench/bench --configs default-conservative,default,high-conservative,high)\n\n'
   awk '/^### /{on=1} /^## /{on=0} on' "$build/bench/voxel_rule.md"; } >> "$out"
+# the inset (issue 15 item 2): closed meshes voxelized half a cell inside their surface (the
+# presets) against at their surface, interleaved, on the scenes with closed occluders and the
+# large one
+"$build/tests/bench/bench" --cache "$build/bench" --sizes 320x180,640x360 \
+  --scenes demo,dynamic,lobby,wall,box_shadow,hall \
+  --configs default-noinset,default,high-noinset,high --ref-strata 32 --ref-passes 8 \
+  --warmup 1 --frames 3 --no-skiprows --no-scaling --out "$build/bench/inset.md" >/dev/null
+{ printf '\n## Voxel inset: closed meshes half a cell inside their surface (the presets) against at it (tests/bench/bench --configs default-noinset,default,high-noinset,high)\n\n'
+  awk '/^### /{on=1} /^## /{on=0} on' "$build/bench/inset.md"; } >> "$out"
 # a large scene (issue 15): the demo's view in a scene three times as wide (demo_hall: the floor
 # runs on to 24 m outside the walls), so the voxel cell is three times the demo's
 "$build/tests/bench/bench" --cache "$build/bench" --sizes 320x180 --scenes demo,hall \

@@ -20,11 +20,12 @@
 static alvis_context *ctx;
 
 /* The GLES grid equals core's of the same scene bit for bit; with the inset (the default: the
- * scene's box, sphere and pole are closed) core's voxelizer is fed alvis_inset_apply's
- * positions, with ALVIS_FLAG_NO_INSET the scene's own. */
+ * scene's box, sphere and pole are closed; the pole, thinner than a cell, is not moved) core's
+ * voxelizer is fed alvis_scene_inset_apply's positions, with ALVIS_FLAG_NO_INSET the scene's
+ * own. */
 static void voxels_equal(alvis_voxelizer which, int thin, int inset) {
     static unsigned char scratch[1 << 20];
-    static float dirs[TSB_MAX_VERTS * 3], moved[TSB_MAX_VERTS * 3];
+    static float dirs[TSB_MAX_VERTS * 3], moved[TSB_MAX_VERTS * 3], thick[TSB_MAX_MESHES];
     alvis_scene *s = build_scene(1, 4.0f), cs;
     CHECK(s != NULL);
     alvis_renderer_desc d;
@@ -49,8 +50,8 @@ static void voxels_equal(alvis_voxelizer which, int thin, int inset) {
     cs = *s;
     if (inset) {
         uint32_t n = 0;
-        CHECK(alvis_scene_inset_dirs(s, scratch, sizeof scratch, dirs, &n) == ALVIS_OK && n == 3);
-        alvis_inset_apply(s->positions, dirs, (size_t)s->vertex_count * 3, ALVIS_VOXEL_INSET_CELLS * c.cell, moved);
+        CHECK(alvis_scene_inset_dirs(s, scratch, sizeof scratch, dirs, thick, &n) == ALVIS_OK && n == 3);
+        alvis_scene_inset_apply(s, dirs, thick, c.cell, moved);
         cs.positions = moved;
     }
     CHECK(alvis_voxelize_triangles(&c, &cs, 0, s->triangle_count) == ALVIS_OK);

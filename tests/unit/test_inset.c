@@ -1,5 +1,6 @@
 /* The inset (core/voxel_inset.c): closed meshes voxelized half a cell inside their surface.
  *
+ * - the depth against its ramp, a box's mean thickness against abc / (ab + bc + ca);
  * - mitre vectors against closed forms: an axis-aligned cube's corners get (+-1, +-1, +-1)
  *   exactly (each face plane moves by the full depth), pointing out of the cube, whatever the
  *   winding (a cube wound inside out gets the same); a sphere's vertices get its radial unit
@@ -15,12 +16,12 @@
 #include "scene_builder.h"
 
 static unsigned char scratch[1 << 22];
-static float dirs[TSB_MAX_VERTS * 3], moved[TSB_MAX_VERTS * 3];
+static float dirs[TSB_MAX_VERTS * 3], moved[TSB_MAX_VERTS * 3], thick[TSB_MAX_MESHES];
 
 static uint32_t insets_of(const alvis_scene *sc) {
     uint32_t n = 0;
     CHECK(alvis_inset_scratch_bytes(sc) <= sizeof scratch);
-    CHECK(alvis_scene_inset_dirs(sc, scratch, sizeof scratch, dirs, &n) == ALVIS_OK);
+    CHECK(alvis_scene_inset_dirs(sc, scratch, sizeof scratch, dirs, thick, &n) == ALVIS_OK);
     return n;
 }
 
@@ -40,12 +41,29 @@ static void test_cube_mitres(void) {
         CHECK(sc != NULL);
         if (!sc) return;
         CHECK(insets_of(sc) == 1);
+        {
+            /* mean thickness 2 V / S of an a x b x c box: abc / (ab + bc + ca) */
+            double a = hi[0] - lo[0], b = hi[1] - lo[1], c = hi[2] - lo[2];
+            CHECK_NEAR(thick[0], a * b * c / (a * b + b * c + c * a), 1e-6);
+        }
         for (uint32_t v = 0; v < sc->vertex_count; v++)
             for (int k = 0; k < 3; k++) {
                 float c = 0.5f * (lo[k] + hi[k]), want = sc->positions[v * 3 + k] > c ? 1.0f : -1.0f;
                 CHECK_NEAR(dirs[v * 3 + k], want, 1e-5);
             }
     }
+}
+
+/* the depth's ramp: none up to a cell of mean thickness, half a cell from two, linear between */
+static void test_depth_ramp(void) {
+    const float cell = 0.04f;
+    CHECK(alvis_inset_depth(0.0f, cell) == 0.0f);
+    CHECK(alvis_inset_depth(0.5f * cell, cell) == 0.0f);
+    CHECK(alvis_inset_depth(1.0f * cell, cell) == 0.0f);
+    CHECK_NEAR(alvis_inset_depth(1.5f * cell, cell), 0.25f * cell, 1e-7);
+    CHECK_NEAR(alvis_inset_depth(2.0f * cell, cell), 0.5f * cell, 1e-7);
+    CHECK_NEAR(alvis_inset_depth(40.0f * cell, cell), 0.5f * cell, 1e-7);
+    CHECK(alvis_inset_depth(NAN, cell) == 0.0f);
 }
 
 static void test_sphere_mitres(void) {
@@ -105,7 +123,7 @@ static void test_not_moved(void) {
     if (!sc) return;
     CHECK(insets_of(sc) == 0);
     for (uint32_t v = 0; v < sc->vertex_count * 3; v++) CHECK(dirs[v] == 0.0f);
-    CHECK(alvis_scene_inset_dirs(sc, scratch, 16, dirs, NULL) == ALVIS_E_CAPACITY);
+    CHECK(alvis_scene_inset_dirs(sc, scratch, 16, dirs, NULL, NULL) == ALVIS_E_CAPACITY);
 }
 
 /* the grid's cells of [lo, hi] in cell units: floor of each end */
@@ -163,8 +181,7 @@ static void test_cube_voxels(void) {
         g.thin = 1;
         alvis_voxel_clear(&g);
         if (inset) {
-            alvis_inset_apply(sc->positions, dirs, (size_t)sc->vertex_count * 3,
-                              ALVIS_VOXEL_INSET_CELLS * g.cell, moved);
+            alvis_scene_inset_apply(sc, dirs, thick, g.cell, moved);
             s2.positions = moved;
         }
         CHECK(alvis_voxelize_triangles(&g, &s2, 0, 12) == ALVIS_OK); /* the cube alone */
@@ -210,7 +227,7 @@ static void test_turned_cube_closed(void) {
     CHECK(alvis_voxel_grid_setup(sc->bounds_min, sc->bounds_max, 64, words, sizeof words / 4, &g) == ALVIS_OK);
     CHECK(g.res[0] <= 64 && g.res[1] <= 64 && g.res[2] <= 64);
     CHECK(insets_of(sc) >= 1);
-    alvis_inset_apply(sc->positions, dirs, (size_t)sc->vertex_count * 3, ALVIS_VOXEL_INSET_CELLS * g.cell, moved);
+    alvis_scene_inset_apply(sc, dirs, thick, g.cell, moved);
     alvis_scene s2 = *sc;
     s2.positions = moved;
     g.thin = 1;
@@ -256,6 +273,7 @@ static void test_turned_cube_closed(void) {
 
 int main(void) {
     RUN(test_cube_mitres);
+    RUN(test_depth_ramp);
     RUN(test_sphere_mitres);
     RUN(test_not_moved);
     RUN(test_cube_voxels);

@@ -74,7 +74,7 @@ static int create_renderer(job *j) {
                  (o->no_skip ? ALVIS_FLAG_NO_SKIP : 0) |
                  (o->no_incremental ? ALVIS_FLAG_NO_INCREMENTAL : 0) | (o->ratio < 0 ? ALVIS_FLAG_NO_RATIO : 0) |
                  (o->ratio > 0 ? ALVIS_FLAG_RATIO : 0) | (o->vpl_centroid ? ALVIS_FLAG_VPL_CENTROID : 0) |
-                 (o->stats ? ALVIS_FLAG_PROFILE : 0);
+                 (o->stats ? ALVIS_FLAG_PROFILE : 0) | (o->no_inset ? ALVIS_FLAG_NO_INSET : 0);
     desc.log = log_cb;
     desc.gpu_budget = (uint64_t)(o->gpu_budget_mb * 1e6);
     desc.targets = (alvis_targets)o->targets;

@@ -34,7 +34,7 @@ typedef struct options {
     int vpls, tile_w, tile_h, voxels, coarse, threads;
     alvis_quality quality;
     double gpu_budget_mb; int targets; /* --gpu-budget MB, --targets (alvis_targets) */
-    int no_shadows, no_coarse, no_filter, no_near, stats, quiet, no_skip, no_incremental, vpl_centroid, ratio /* 1 --ratio, -1 --no-ratio */;
+    int no_shadows, no_coarse, no_filter, no_near, no_inset, stats, quiet, no_skip, no_incremental, vpl_centroid, ratio /* 1 --ratio, -1 --no-ratio */;
     alvis_voxelizer voxelizer;
     light_arg lights[MAX_LIGHT_ARGS];
     int light_args;

@@ -29,6 +29,8 @@ static int usage(FILE *f) {
             "  --no-coarse        no coarse visibility classes (fine march everywhere)\n"
             "  --no-filter        no geometry-aware filter\n"
             "  --no-near-field    point-VPL term everywhere\n"
+            "  --no-inset         voxelize closed meshes at their surface (default: half a\n"
+            "                     voxel inside it, so shadows are not too big)\n"
             "  --no-ratio         the paper's filter (average of shadowed sums) instead of the\n"
             "                     ratio estimator (default and high use it)\n"
             "  --ratio            the ratio estimator with any preset\n"
@@ -88,7 +90,8 @@ enum {
     OPT_COARSE, OPT_THREADS, OPT_VOXELIZER, OPT_LIGHT, OPT_FIT, OPT_LIGHT_SIZE, OPT_FPS,
     OPT_START, OPT_FRAMES, OPT_STATS, OPT_NO_SHADOWS, OPT_NO_COARSE, OPT_NO_FILTER,
     OPT_NO_NEAR, OPT_NO_SKIP, OPT_NO_RATIO, OPT_RATIO, OPT_CENTROID, OPT_REFINE, OPT_QUIET,
-    OPT_GPU_BUDGET, OPT_TARGETS, OPT_NO_INCREMENTAL, OPT_MULTIRES, OPT_MULTIRES_DEBUG
+    OPT_GPU_BUDGET, OPT_TARGETS, OPT_NO_INCREMENTAL, OPT_MULTIRES, OPT_MULTIRES_DEBUG,
+    OPT_NO_INSET
 };
 
 static const struct option long_opts[] = {
@@ -114,6 +117,7 @@ static const struct option long_opts[] = {
     {"no-coarse", no_argument, NULL, OPT_NO_COARSE},
     {"no-filter", no_argument, NULL, OPT_NO_FILTER},
     {"no-near-field", no_argument, NULL, OPT_NO_NEAR},
+    {"no-inset", no_argument, NULL, OPT_NO_INSET},
     {"no-skip", no_argument, NULL, OPT_NO_SKIP},
     {"no-incremental", no_argument, NULL, OPT_NO_INCREMENTAL},
     {"no-ratio", no_argument, NULL, OPT_NO_RATIO},
@@ -236,6 +240,7 @@ static int set_flag(options *o, int id) {
     case OPT_NO_COARSE: o->no_coarse = 1; return 1;
     case OPT_NO_FILTER: o->no_filter = 1; return 1;
     case OPT_NO_NEAR: o->no_near = 1; return 1;
+    case OPT_NO_INSET: o->no_inset = 1; return 1;
     case OPT_NO_SKIP: o->no_skip = 1; return 1;
     case OPT_NO_INCREMENTAL: o->no_incremental = 1; return 1;
     case OPT_NO_RATIO: o->ratio = -1; return 1;

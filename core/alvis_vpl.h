@@ -132,13 +132,21 @@ typedef struct alvis_interleave {
 alvis_status alvis_interleave_init(int tile_w, int tile_h, alvis_interleave *dest);
 
 /* Deals the VPLs into subsets: VPLs ordered by the Morton code of their rectangle centre on a
- * 2^10 x 2^10 grid over (s,t) (ties: index), the r-th gets subset r % subset_count; so every
- * subset has one VPL out of each run of subset_count consecutive ones in that order, which
- * spreads it over the light (any quarter holding >= subset_count VPLs is touched by every
- * subset). Power balance follows from dealing along the curve (neighbouring VPLs have similar
- * power). Sorts vpls in place by (subset, Morton rank) so each subset is one contiguous range;
- * scratch holds 2 * count ints. Fills ilv's subset_power, subset_size and each record's subset.
- * Returns ALVIS_E_ARGUMENT on NULL or count < 0. */
+ * 2^10 x 2^10 grid over (s,t) (ties: index) are cut into runs of n = subset_count consecutive
+ * ones; member k of full run r gets subset (k + a r) % n, a = the least integer >= 7 coprime
+ * to n (taken mod n: 7 for the 2x2, 3x3, 4x4 and 8x8 tiles), and the members of the last,
+ * partial run (count % n of them) get subsets 0, 1, ... in order. So every subset has exactly
+ * one VPL out of each full run, which spreads it over the light (any quarter holding >= n
+ * VPLs is touched by every subset) and balances power (neighbouring VPLs have similar power);
+ * the subset sizes are floor(count / n) + (s < count % n), as alvis_vpl_deal_rotate needs.
+ * The rotation is there because plain r % n (a = 0) makes each subset one lattice (128 VPLs
+ * on 16 x 8 strata, 4 x 4 tile: stride 4 in s and t, all subsets translates of it), which
+ * aliases with structured light content (colour bars); with a coprime the subset's member
+ * walks through every position of the runs over n runs (doc/design-notes.md, "Subset
+ * dealing": measured 0.066 -> 0.061 rel_rmse on the demo). Sorts vpls in place by (subset,
+ * Morton rank) so each subset is one contiguous range; scratch holds 2 * count ints. Fills
+ * ilv's subset_power, subset_size and each record's subset. Returns ALVIS_E_ARGUMENT on NULL
+ * or count < 0. */
 alvis_status alvis_interleave_assign(alvis_vpl *vpls, int count, int *scratch,
                                      alvis_interleave *ilv);
 

@@ -82,9 +82,25 @@ static void alvis__sort(int *idx, const uint32_t *key, int n) {
     }
 }
 
+/* The dealing's rotation step: the least a >= 7 coprime to n, reduced mod n (7 for the
+ * power-of-two tiles and 3 x 3; see alvis_interleave_assign in alvis_vpl.h). */
+static int alvis__deal_step(int n) {
+    int a = 7;
+    for (;;) {
+        int x = a, y = n;
+        while (y) {
+            int t = x % y;
+            x = y;
+            y = t;
+        }
+        if (x == 1) return a % n;
+        a++;
+    }
+}
+
 alvis_status alvis_interleave_assign(alvis_vpl *vpls, int count, int *scratch,
                                      alvis_interleave *ilv) {
-    int i, n;
+    int i, n, step, full;
     int *idx;
     uint32_t *key;
     if (!ilv || count < 0 || (count > 0 && (!vpls || !scratch)) || ilv->subset_count < 1 ||
@@ -98,13 +114,18 @@ alvis_status alvis_interleave_assign(alvis_vpl *vpls, int count, int *scratch,
     if (count == 0) return ALVIS_OK;
     idx = scratch;
     key = (uint32_t *)(void *)(scratch + count);
-    /* pass 1: Morton rank -> subset */
+    /* pass 1: Morton rank -> subset (run r = rank / n, member k = rank % n) */
     for (i = 0; i < count; i++) {
         key[i] = alvis__morton(&vpls[i]);
         idx[i] = i;
     }
     alvis__sort(idx, key, count);
-    for (i = 0; i < count; i++) vpls[idx[i]].subset = i % n;
+    step = alvis__deal_step(n);
+    full = count / n;
+    for (i = 0; i < count; i++) {
+        int r = i / n, k = i % n;
+        vpls[idx[i]].subset = r < full ? (k + step * (r % n)) % n : k;
+    }
     /* pass 2: order by (subset, rank): key = subset * count + rank */
     for (i = 0; i < count; i++) key[idx[i]] = (uint32_t)(vpls[idx[i]].subset * count + i);
     for (i = 0; i < count; i++) idx[i] = i;

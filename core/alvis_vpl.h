@@ -136,9 +136,10 @@ alvis_status alvis_interleave_init(int tile_w, int tile_h, alvis_interleave *des
  * ones; member k of full run r gets subset (k + a r) % n, a = the least integer >= 7 coprime
  * to n (taken mod n: 7 for the 2x2, 3x3, 4x4 and 8x8 tiles), and the members of the last,
  * partial run (count % n of them) get subsets 0, 1, ... in order. So every subset has exactly
- * one VPL out of each full run, which spreads it over the light (any quarter holding >= n
- * VPLs is touched by every subset) and balances power (neighbouring VPLs have similar power);
- * the subset sizes are floor(count / n) + (s < count % n), as alvis_vpl_deal_rotate needs.
+ * one VPL out of each full run, which spreads it over the light (any quarter holding >= 2n - 1
+ * VPLs holds a whole run, so every subset touches it) and balances power (neighbouring VPLs
+ * have similar power); the subset sizes are floor(count / n) + (s < count % n), as
+ * alvis_vpl_deal_rotate needs.
  * The rotation is there because plain r % n (a = 0) makes each subset one lattice (128 VPLs
  * on 16 x 8 strata, 4 x 4 tile: stride 4 in s and t, all subsets translates of it), which
  * aliases with structured light content (colour bars); with a coprime the subset's member

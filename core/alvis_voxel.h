@@ -121,13 +121,17 @@ alvis_status alvis_voxelize_triangles(alvis_voxel_grid *g, const alvis_scene *sc
  * outside the solid that had to pass through it still has to cross it: no new leak (a wall
  * thinner than a cell turns inside out but stays closed; the leak tests include them). Open
  * meshes (planes, sheets), emissive meshes and closed meshes enclosing no volume are not moved.
- * Nor, fully, are thin ones: a face's thin voxels fatten it along its normal, not along its
- * plane, so a solid thinner than about a cell (a plate) is fattened through its thickness only
- * and moving its rim in would shrink its shadow. The depth ramps with the mesh's mean
- * thickness tau = 2 V / S (a slab's thickness, a third of a cube's side): 0 below one cell, the
- * full half cell from two (alvis_inset_depth), so a slab never turns inside out.
+ * Nor, fully, are thin ones: a solid much thinner than a cell is one voxel layer through its
+ * thickness whatever is done, and moving it in only shrinks it along its plane (a plate's
+ * footprint), a coin flip on the cells it then sets. The depth ramps with the mesh's mean
+ * thickness tau = 2 V / S (a slab's thickness, half a square column's width, a third of a
+ * cube's side): 0 below ALVIS_VOXEL_INSET_THIN_CELLS cells, the full depth from
+ * ALVIS_VOXEL_INSET_FULL_CELLS, linear between (alvis_inset_depth; measured in
+ * doc/design-notes.md "Inset voxels").
  * doc/design-notes.md "Inset voxels" has the measurements. */
 #define ALVIS_VOXEL_INSET_CELLS 0.5f
+#define ALVIS_VOXEL_INSET_THIN_CELLS 0.25f
+#define ALVIS_VOXEL_INSET_FULL_CELLS 0.75f
 #define ALVIS_VOXEL_INSET_MITRE_MAX 3.0f
 
 /* Scratch bytes alvis_scene_inset_dirs needs (the largest mesh's tables). */
@@ -143,7 +147,7 @@ alvis_status alvis_scene_inset_dirs(const alvis_scene *scene, void *scratch, siz
                                     float *dirs, float *thickness, uint32_t *inset_meshes);
 
 /* The depth a mesh of mean thickness tau moves at cell size cell:
- * ALVIS_VOXEL_INSET_CELLS * cell * clamp(tau / cell - 1, 0, 1). */
+ * ALVIS_VOXEL_INSET_CELLS * cell * clamp((tau / cell - THIN) / (FULL - THIN), 0, 1). */
 float alvis_inset_depth(float thickness, float cell);
 
 /* dest (3 floats per scene vertex): the positions the voxelizers take, p - depth_m * dirs[v]

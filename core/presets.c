@@ -28,9 +28,11 @@ void alvis_quality_preset(alvis_quality q, int width, int height, alvis_render_p
     d->voxel_thin = 1;
     /* closed meshes voxelized half a cell inside their surface (issue 15 item 2;
      * doc/design-notes.md "Inset voxels"): the shadows' half-cell fattening gone. make
-     * bench's inset section (GLES, demo with its video, receivers): default 9.2% -1.3% ->
-     * 8.8% -0.1% at 320x180, 7.2% -1.5% -> 6.3% -0.1% at 640x360; high 8.1% -1.5% -> 7.9%
-     * -0.2%, 5.9% -> 5.2%; the large scene (hall) 13.2% -3.5% -> 10.1% -0.6%; same frame time */
+     * bench's inset section (GLES, demo with its video, receivers, the rotated subset dealing
+     * in both): default 8.4% -1.5% -> 8.2% -0.2% at 320x180, 6.2% -1.5% -> 5.3% -0.1% at
+     * 640x360; high 8.0% -1.5% -> 7.8% -0.2%, 5.9% -> 5.3%; the large scene (hall) 12.5% -3.5%
+     * -> 9.6% -1.3%; the same frame time. Before both (and thin voxels above): default 9.2%
+     * -1.3%, 7.2% -1.5% */
     d->voxel_inset = 1;
     /* The voxel grid is what limits accuracy, not the VPL count (issue 15). With the occupancy
      * levels a march costs about the same at 512 voxels as the fine march at 128, so default

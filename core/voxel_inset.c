@@ -201,7 +201,8 @@ alvis_status alvis_scene_inset_dirs(const alvis_scene *scene, void *scratch, siz
 }
 
 float alvis_inset_depth(float thickness, float cell) {
-    float f = thickness / cell - 1.0f;
+    float f = (thickness / cell - ALVIS_VOXEL_INSET_THIN_CELLS) /
+              (ALVIS_VOXEL_INSET_FULL_CELLS - ALVIS_VOXEL_INSET_THIN_CELLS);
     if (!(f > 0.0f)) return 0.0f;
     if (f > 1.0f) f = 1.0f;
     return ALVIS_VOXEL_INSET_CELLS * cell * f;

@@ -25,9 +25,10 @@
  * hierarchical march), at 128 voxels and the presets' 512, with thin and with conservative
  * voxels. The same room with the ceiling left out must be lit (so the test can fail); a thin
  * rule made too thin (the diamond halved) lights every turned room. The rooms of closed slabs
- * (each wall one closed mesh, 1 to 3 cells thick) are the inset's (core/alvis_voxel.h): the
- * slabs 1.5 cells thick or more are moved into themselves (a quarter cell at 1.5, half a cell
- * from 2; the one-cell ones, too thin, are not), and no light may get through. */
+ * (each wall one closed mesh, 0.2 to 2 cells thick) are the inset's (core/alvis_voxel.h): the
+ * slabs half a cell thick or more are moved into themselves (a quarter cell at 0.5, half a
+ * cell from 0.75, so the one-cell ones turn inside out; the 0.2-cell ones, too thin, are not),
+ * and no light may get through. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -249,21 +250,35 @@ static void truth(const alvis_scene *sc, const box_case *b, int textured) {
  *   | turned floating box | textured | 4.27% -1.10% / 4.18% -1.08%  | 3.63% -0.32% / 3.56% -0.29%  |
  *
  * (the turned box was 6 open quads before, which the inset does not move; it is one closed
- * mesh now, as an imported box is). The voxels' error is now within 0.1-0.6 points of the
- * exact shadow rays' (the VPLs' and the filter's, 3.2-4.4%), and every floor's bias within
- * the issue's +-0.5% (asserted). The bounds were tightened to these, never loosened (a bias
- * kept where the old one was nearer 0). */
+ * mesh now, as an imported box is). Then the subset dealing's rotated runs (core/interleave.c,
+ * doc/design-notes.md "Subset dealing"), the exact shadow rays' error (VPLs and filter) and
+ * the voxels' together, default / high:
+ *
+ *   | floor under         | light    | exact rays    | voxels, default / high       |
+ *   | floating box        | plain    | 2.63% -0.19%  | 2.67% -0.10% / 2.62% +0.06%  |
+ *   | floating box        | textured | 3.13% -0.16%  | 3.18% -0.07% / 2.75% +0.05%  |
+ *   | box 2 cm above      | plain    | 3.59% -0.12%  | 3.56% -0.13% / 3.47% -0.11%  |
+ *   | box 2 cm above      | textured | 3.78% -0.10%  | 3.75% -0.10% / 3.64% -0.09%  |
+ *   | turned floating box | plain    | 3.65% -0.20%  | 3.62% -0.18% / 3.44% -0.21%  |
+ *   | turned floating box | textured | 3.99% -0.24%  | 3.97% -0.20% / 3.72% -0.26%  |
+ *
+ * The voxels now add nothing measurable to the exact rays' error: what is left on these floors
+ * is the VPLs' and the filter's, and every floor's bias is within the issue's +-0.5% (asserted).
+ * (The dealing lowered the exact-ray error of the unturned floors by 0.4-1.1 points and raised
+ * the turned box's by 0.4, under every rotation measured.) The bounds are these values with the
+ * margin; the turned box's rose from the inset-only values (3.24% / 3.63%), which were never
+ * a committed bound, and stay under the values before the session (3.81% / 4.27%). */
 typedef struct {
     double rel, bias;
 } measured;
 static const measured TODAY[NBOX][2][2] = {
     /* [box][textured][high] */
-    {{{0.0378, +0.0026}, {0.0303, +0.0015}}, {{0.0430, +0.0025}, {0.0334, +0.0009}}},
-    {{{0.0391, -0.0011}, {0.0379, -0.0011}}, {{0.0428, -0.0013}, {0.0402, -0.0008}}},
-    {{{0.0324, -0.0026}, {0.0330, -0.0024}}, {{0.0363, -0.0032}, {0.0356, -0.0029}}},
+    {{{0.0267, -0.0010}, {0.0262, +0.0006}}, {{0.0318, -0.0007}, {0.0275, +0.0005}}},
+    {{{0.0356, -0.0013}, {0.0347, -0.0011}}, {{0.0375, -0.0010}, {0.0364, -0.0009}}},
+    {{{0.0362, -0.0018}, {0.0344, -0.0021}}, {{0.0397, -0.0020}, {0.0372, -0.0026}}},
 };
 
-#define EXACT_BOUND 0.05 /* measured 0.037-0.044 (128 VPLs; 0.029-0.035 with 256) */
+#define EXACT_BOUND 0.05 /* measured 0.026-0.040 (128 VPLs, the rotated dealing) */
 static void test_closed_form_floors(void) {
     for (int b = 0; b < NBOX; b++)
         for (int tx = 0; tx < 2; tx++) {
@@ -430,14 +445,14 @@ static const leak_case LEAKS[] = {
      * where a thin voxelization is thinnest against the march's steps) */
     {"planar walls, turned to the diagonals, grazing", 0.0f, {0.785f, 0.615f}, 0.25f, 2.2f, 0},
     {"walls one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 0},
-    {"closed slabs one voxel thick (not moved)", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
-    {"closed slabs 1.5 voxels thick", 1.5f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
-    {"closed slabs two voxels thick", 2.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
-    {"closed slabs 1.5 voxels thick, turned, grazing", 1.5f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
+    {"closed slabs a fifth of a voxel thick (not moved)", 0.2f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs half a voxel thick", 0.5f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs one voxel thick", 1.0f, {0.0f, 0.0f}, 0.3f, 0.0f, 1},
+    {"closed slabs half a voxel thick, turned, grazing", 0.5f, {0.61f, 0.23f}, 0.25f, 2.1f, 1},
+    {"closed slabs one voxel thick, turned, grazing", 1.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
     {"closed slabs two voxels thick, turned, grazing", 2.0f, {0.61f, 0.23f}, 0.25f, 2.1f, 1},
-    {"closed slabs three voxels thick, turned, grazing", 3.0f, {0.37f, 0.11f}, 0.2f, 2.3f, 1},
-    {"closed slabs 1.5 voxels thick, turned to the diagonals, grazing", 1.5f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 1},
-    {"closed slabs two voxels thick, turned to the diagonals, grazing", 2.0f, {0.785f, 0.615f}, 0.25f, 2.2f, 1},
+    {"closed slabs half a voxel thick, turned to the diagonals, grazing", 0.5f, {0.785f, 0.615f}, 0.25f, 2.2f, 1},
+    {"closed slabs one voxel thick, turned to the diagonals, grazing", 1.0f, {0.4636f, 0.4205f}, 0.2f, 2.3f, 1},
 };
 
 static alvis_context *ctx;
@@ -462,12 +477,13 @@ static void leak_one(const leak_case *lc, int res, int thin, int ceiling, int *l
         CHECK(sc->vertex_count <= 4096 && alvis_inset_scratch_bytes(sc) <= sizeof scratch);
         CHECK(alvis_scene_inset_dirs(sc, scratch, sizeof scratch, dirs, thick, &insets) == ALVIS_OK);
         CHECK(insets == (uint32_t)(ceiling ? 6 : 5));
-        /* the slabs 1.5 cells thick or more are moved (in part below 2: alvis_inset_depth) */
+        /* the slabs a quarter cell thick or more are moved (in part below 0.75, and those of a
+         * cell turned inside out: alvis_inset_depth) */
         alvis_voxel_grid g;
         CHECK(alvis_voxel_grid_setup(sc->bounds_min, sc->bounds_max, res, NULL, 0, &g) == ALVIS_E_CAPACITY);
         for (uint32_t m = 0; m < sc->mesh_count; m++)
             moved += alvis_inset_depth(thick[m], g.cell) > 0.0f;
-        CHECK(moved == (lc->thick_cells >= 1.5f ? insets : 0u));
+        CHECK(moved == (lc->thick_cells >= 0.5f ? insets : 0u));
     }
     alvis_render_params p;
     char err[256] = "";

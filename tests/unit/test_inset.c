@@ -54,13 +54,15 @@ static void test_cube_mitres(void) {
     }
 }
 
-/* the depth's ramp: none up to a cell of mean thickness, half a cell from two, linear between */
+/* the depth's ramp: none up to a quarter cell of mean thickness, half a cell from three
+ * quarters, linear between */
 static void test_depth_ramp(void) {
     const float cell = 0.04f;
     CHECK(alvis_inset_depth(0.0f, cell) == 0.0f);
-    CHECK(alvis_inset_depth(0.5f * cell, cell) == 0.0f);
-    CHECK(alvis_inset_depth(1.0f * cell, cell) == 0.0f);
-    CHECK_NEAR(alvis_inset_depth(1.5f * cell, cell), 0.25f * cell, 1e-7);
+    CHECK(alvis_inset_depth(0.2f * cell, cell) == 0.0f);
+    CHECK(alvis_inset_depth(0.25f * cell, cell) == 0.0f);
+    CHECK_NEAR(alvis_inset_depth(0.5f * cell, cell), 0.25f * cell, 1e-7);
+    CHECK_NEAR(alvis_inset_depth(0.75f * cell, cell), 0.5f * cell, 1e-7);
     CHECK_NEAR(alvis_inset_depth(2.0f * cell, cell), 0.5f * cell, 1e-7);
     CHECK_NEAR(alvis_inset_depth(40.0f * cell, cell), 0.5f * cell, 1e-7);
     CHECK(alvis_inset_depth(NAN, cell) == 0.0f);

@@ -90,7 +90,7 @@ static void voxelize_range(alvis_renderer *r, GLuint buf, uint32_t first, uint32
 
 alvis_status alvis_gles__inset_dirs(alvis_renderer *r, const alvis_scene *s, float **dirs) {
     *dirs = NULL;
-    if (!r->p.voxel_inset || !s->vertex_count) return ALVIS_OK;
+    if (!r->p.voxel_inset || r->p.visibility != ALVIS_VISIBILITY_VOXEL || !s->vertex_count) return ALVIS_OK;
     size_t sb = alvis_inset_scratch_bytes(s);
     float *d = malloc((size_t)s->vertex_count * 3 * sizeof(float));
     float *th = malloc((s->mesh_count ? s->mesh_count : 1) * sizeof(float));

@@ -56,9 +56,10 @@ typedef struct alvis_render_params {
     int voxel_res;            /* fine grid cells along the scene's longest axis */
     int voxel_thin;           /* 1: thin (6-separating) surface voxels, alvis_voxel_grid.thin;
                                  0: conservative (every cell a triangle touches) */
-    int voxel_inset;          /* 1: closed meshes voxelized ALVIS_VOXEL_INSET_CELLS inside
-                                 their surface (alvis_scene_inset_dirs: occluders no fatter
-                                 than they are); 0: at their surface */
+    int voxel_inset;          /* 1: closed meshes voxelized up to ALVIS_VOXEL_INSET_CELLS
+                                 inside their surface (alvis_scene_inset_dirs,
+                                 alvis_inset_depth: occluders no fatter than they are); 0: at
+                                 their surface */
     int coarse_factor;        /* fine cells per coarse cell per axis */
     int coarse_visibility;    /* alvis_coarse_mode: skip fine marches the coarse classes
                                  decide (the same bits as marching them) */

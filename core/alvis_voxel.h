@@ -119,16 +119,16 @@ alvis_status alvis_voxelize_triangles(alvis_voxel_grid *g, const alvis_scene *sc
  * scene extent * 1e-6), so the moved mesh stays closed, and a closed surface's thin voxels
  * separate its inside from its outside whatever its shape, so a segment between two points
  * outside the solid that had to pass through it still has to cross it: no new leak (a wall
- * thinner than a cell turns inside out but stays closed; the leak tests include them). Open
+ * thinner than twice the depth turns inside out but stays closed; the leak tests include
+ * them). Open
  * meshes (planes, sheets), emissive meshes and closed meshes enclosing no volume are not moved.
  * Nor, fully, are thin ones: a solid much thinner than a cell is one voxel layer through its
  * thickness whatever is done, and moving it in only shrinks it along its plane (a plate's
  * footprint), a coin flip on the cells it then sets. The depth ramps with the mesh's mean
  * thickness tau = 2 V / S (a slab's thickness, half a square column's width, a third of a
  * cube's side): 0 below ALVIS_VOXEL_INSET_THIN_CELLS cells, the full depth from
- * ALVIS_VOXEL_INSET_FULL_CELLS, linear between (alvis_inset_depth; measured in
- * doc/design-notes.md "Inset voxels").
- * doc/design-notes.md "Inset voxels" has the measurements. */
+ * ALVIS_VOXEL_INSET_FULL_CELLS, linear between (alvis_inset_depth). doc/design-notes.md
+ * "Inset voxels" has the measurements. */
 #define ALVIS_VOXEL_INSET_CELLS 0.5f
 #define ALVIS_VOXEL_INSET_THIN_CELLS 0.25f
 #define ALVIS_VOXEL_INSET_FULL_CELLS 0.75f

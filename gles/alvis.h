@@ -114,8 +114,8 @@ typedef enum alvis_voxelizer {
 #define ALVIS_FLAG_VOXEL_THIN 0x10000u
 #define ALVIS_FLAG_VOXEL_CONSERVATIVE 0x20000u
 /* Voxelize closed meshes at their surface, as before the inset (every preset voxelizes them
- * ALVIS_VOXEL_INSET_CELLS inside it, core/alvis_voxel.h: shadows no bigger than the occluder),
- * to measure the inset against. */
+ * ALVIS_VOXEL_INSET_CELLS inside it, less when thinner than a cell, core/alvis_voxel.h:
+ * shadows no bigger than the occluder), to measure the inset against. */
 #define ALVIS_FLAG_NO_INSET 0x40000u
 
 /* What combines the interleaved subsets (see alvis_render.h). */

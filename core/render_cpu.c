@@ -258,23 +258,23 @@ alvis_status alvis_cpu_prepare(const alvis_scene *sc, const alvis_render_params 
                                     (uint32_t *)(void *)(base + L.words), L.word_count, &vx->grid);
         if (st != ALVIS_OK) return st;
         vx->grid.thin = p->voxel_thin != 0;
-        if (p->voxel_inset) {
-            /* closed meshes half a cell inside their surface (alvis_scene_inset_dirs) */
-            float *dirs = (float *)(void *)(base + L.inset_dirs);
-            float *pos = (float *)(void *)(base + L.inset_pos);
-            float *thick = (float *)(void *)(base + L.inset_thick);
+        {
+            /* the voxelizer's positions: closed meshes inset (alvis_scene_inset_dirs) */
             alvis_scene moved = *sc;
-            uint32_t insets = 0;
-            st = alvis_scene_inset_dirs(sc, base + L.inset_scratch, L.inset_scratch_bytes, dirs,
-                                        thick, &insets);
-            if (st != ALVIS_OK) return st;
-            if (insets) {
-                alvis_scene_inset_apply(sc, dirs, thick, vx->grid.cell, pos);
-                moved.positions = pos;
+            if (p->voxel_inset) {
+                float *dirs = (float *)(void *)(base + L.inset_dirs);
+                float *pos = (float *)(void *)(base + L.inset_pos);
+                float *thick = (float *)(void *)(base + L.inset_thick);
+                uint32_t insets = 0;
+                st = alvis_scene_inset_dirs(sc, base + L.inset_scratch, L.inset_scratch_bytes,
+                                            dirs, thick, &insets);
+                if (st != ALVIS_OK) return st;
+                if (insets) {
+                    alvis_scene_inset_apply(sc, dirs, thick, vx->grid.cell, pos);
+                    moved.positions = pos;
+                }
             }
             st = alvis_voxelize_scene(&vx->grid, &moved, NULL, NULL, 0);
-        } else {
-            st = alvis_voxelize_scene(&vx->grid, sc, NULL, NULL, 0);
         }
         if (st != ALVIS_OK) return st;
         vx->eps = (float)ALVIS_VOXEL_OFFSET_CELLS_OF(vx->grid.thin) * vx->grid.cell;

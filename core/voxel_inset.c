@@ -110,8 +110,8 @@ static int alvis__inset_tri(const alvis_scene *sc, uint32_t t, float quantum, fl
     return 1;
 }
 
-/* one closed mesh's mitre vectors into dirs (its vertices); 0 when its table overflowed
- * (dirs of the vertices written so far are then cleared by the caller) */
+/* one closed mesh's mitre vectors into dirs (its vertices); 0 when its table overflowed,
+ * which only pass 0 can do, before any direction is written */
 static int alvis__inset_mesh(const alvis_scene *sc, const alvis_mesh *m, float quantum, float sign,
                              alvis__inset_slot *tab, size_t size, float *dirs) {
     uint32_t t, end = m->first_triangle + m->triangle_count;
@@ -189,10 +189,8 @@ alvis_status alvis_scene_inset_dirs(const alvis_scene *scene, void *scratch, siz
          * sheet) has no inside to move into */
         if (!(fabs(vol) > 6e-12 * ext * ext * ext)) continue;
         if (!alvis__inset_mesh(scene, m, quantum, vol > 0.0 ? 1.0f : -1.0f,
-                               (alvis__inset_slot *)scratch, alvis__inset_table_size(m), dirs)) {
-            /* (only pass 0 can overflow, before any direction is written) */
+                               (alvis__inset_slot *)scratch, alvis__inset_table_size(m), dirs))
             continue;
-        }
         /* mean thickness 2 V / S (a slab: its thickness; a cube: a third of its side) */
         if (thickness) thickness[mi] = (float)(fabs(vol) / 6.0 * 2.0 / area);
         if (inset_meshes) (*inset_meshes)++;

@@ -127,8 +127,7 @@ static alvis_status inset_occluders(alvis_renderer *r, const alvis_voxel_grid *g
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->sc.ssbo_tris);
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(n * sizeof(float)), tb);
     free(tb);
-    r->sc.occ_cell = g->cell;
-    r->vox.static_valid = 0; /* the kept static voxels were of the old positions */
+    r->sc.occ_cell = g->cell; /* (a new cell is a new grid: the kept static voxels no longer match) */
     return ALVIS_OK;
 }
 

@@ -204,6 +204,18 @@ static void test_cube_voxels(void) {
 static unsigned char seen[64 * 64 * 64];
 static int queue[64 * 64 * 64];
 
+/* how deep cell (x, y, z)'s centre lies inside the unit cube at c turned by a (about y) then b
+ * (about x): its distance to the nearest face in the cube's frame (negative outside) */
+static float turned_depth(const alvis_voxel_grid *g, int x, int y, int z, const float c[3], float a,
+                          float b) {
+    float p[3] = {g->origin[0] + ((float)x + 0.5f) * g->cell - c[0],
+                  g->origin[1] + ((float)y + 0.5f) * g->cell - c[1],
+                  g->origin[2] + ((float)z + 0.5f) * g->cell - c[2]};
+    float y1 = cosf(b) * p[1] + sinf(b) * p[2], z1 = -sinf(b) * p[1] + cosf(b) * p[2];
+    float q[3] = {cosf(a) * p[0] - sinf(a) * z1, y1, sinf(a) * p[0] + cosf(a) * z1};
+    return 0.5f - fmaxf(fabsf(q[0]), fmaxf(fabsf(q[1]), fabsf(q[2])));
+}
+
 static void test_turned_cube_closed(void) {
     float v[8][3];
     const float c[3] = {1.0f, 1.0f, 1.0f}, a = 0.61f, b = 0.37f;
@@ -241,13 +253,7 @@ static void test_turned_cube_closed(void) {
     seen[0] = 1;
     while (head < tail) {
         int id = queue[head++], x = id % rx, y = (id / rx) % ry, z = id / (rx * ry);
-        /* the centre's depth inside the cube: its distance to the nearest face, in the cube's frame */
-        float p[3] = {g.origin[0] + ((float)x + 0.5f) * g.cell - c[0], g.origin[1] + ((float)y + 0.5f) * g.cell - c[1],
-                      g.origin[2] + ((float)z + 0.5f) * g.cell - c[2]};
-        float y1 = cosf(b) * p[1] + sinf(b) * p[2], z1 = -sinf(b) * p[1] + cosf(b) * p[2];
-        float q[3] = {cosf(a) * p[0] - sinf(a) * z1, y1, sinf(a) * p[0] + cosf(a) * z1};
-        float depth = 0.5f - fmaxf(fabsf(q[0]), fmaxf(fabsf(q[1]), fabsf(q[2])));
-        if (depth > g.cell) reached++;
+        if (turned_depth(&g, x, y, z, c, a, b) > g.cell) reached++;
         static const int N[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
         for (int n = 0; n < 6; n++) {
             int X = x + N[n][0], Y = y + N[n][1], Z = z + N[n][2];
@@ -260,13 +266,7 @@ static void test_turned_cube_closed(void) {
     }
     for (int z = 0; z < rz; z++)
         for (int y = 0; y < ry; y++)
-            for (int x = 0; x < rx; x++) {
-                float p[3] = {g.origin[0] + ((float)x + 0.5f) * g.cell - c[0], g.origin[1] + ((float)y + 0.5f) * g.cell - c[1],
-                              g.origin[2] + ((float)z + 0.5f) * g.cell - c[2]};
-                float y1 = cosf(b) * p[1] + sinf(b) * p[2], z1 = -sinf(b) * p[1] + cosf(b) * p[2];
-                float q[3] = {cosf(a) * p[0] - sinf(a) * z1, y1, sinf(a) * p[0] + cosf(a) * z1};
-                if (0.5f - fmaxf(fabsf(q[0]), fmaxf(fabsf(q[1]), fabsf(q[2]))) > g.cell) deep++;
-            }
+            for (int x = 0; x < rx; x++) deep += turned_depth(&g, x, y, z, c, a, b) > g.cell;
     printf("     turned cube, inset: %d empty cells reached from outside, %d of the %d cells a cell "
            "deep inside\n", tail, reached, deep);
     CHECK(deep > 1000);
